@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(bodyskin VERSION 0.1.0 LANGUAGES CXX)
+
+# bodyskin: whole-body scan -> watertight bicubic B-spline patch surface.
+# Every dependency comes from Debian 12 packages (see tools/install-deps.sh).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BODYSKIN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BODYSKIN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(BODYSKIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_library(bodyskin_warnings INTERFACE)
+target_compile_options(bodyskin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${BODYSKIN_WARNINGS_AS_ERRORS}>:-Werror>)
+
+add_subdirectory(src)
+
+if(BODYSKIN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(BODYSKIN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,5 @@
+# One library per pipeline stage; the CLI links them together.
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(simulate)
+add_subdirectory(cli)

@@ -1,0 +1,37 @@
+#include "cli/cli_util.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace bodyskin::cli {
+
+int report(const Error& e) {
+  std::fprintf(stderr, "error: %s\n", e.message.c_str());
+  return static_cast<int>(e.code);
+}
+
+void add_axes_options(CLI::App& cmd, AxesOptions& opts) {
+  cmd.add_option("--units", opts.units, "Input units: mm, cm, m or auto (from the body's height)")
+      ->check(CLI::IsMember({"mm", "cm", "m", "auto"}))
+      ->capture_default_str();
+  cmd.add_option("--up", opts.up, "Input up axis: z, y or auto (the taller of y and z)")
+      ->check(CLI::IsMember({"z", "y", "Z", "Y", "auto"}))
+      ->capture_default_str();
+}
+
+bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
+
+void Progress::begin(const std::string& stage) {
+  stage_ = stage;
+  t0_ = std::chrono::steady_clock::now();
+  if (enabled_) std::fprintf(stderr, "  %-28s ...", stage.c_str());
+}
+
+void Progress::end() {
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_).count();
+  if (enabled_) std::fprintf(stderr, " %8.0f ms\n", ms);
+}
+
+}  // namespace bodyskin::cli

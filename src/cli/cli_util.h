@@ -1,0 +1,41 @@
+// Small helpers shared by the subcommands: error printing, progress, axes options.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <string>
+
+#include "core/axes.h"
+#include "core/result.h"
+
+namespace bodyskin::cli {
+
+// Prints "error: <message>" on stderr and returns the error's exit code.
+int report(const Error& e);
+
+// --units and --up, validated by CLI11 (a bad value is a usage error, exit 2).
+struct AxesOptions {
+  std::string units = "auto";
+  std::string up = "auto";
+  Units parsed_units() const { return *parse_units(units); }
+  UpAxis parsed_up() const { return *parse_up_axis(up); }
+};
+void add_axes_options(CLI::App& cmd, AxesOptions& opts);
+
+// Stage progress on stderr, only when stderr is a terminal or --verbose is given:
+// "[simulate] reading mesh ... 12 ms".
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled) {}
+  void begin(const std::string& stage);
+  void end();
+
+ private:
+  bool enabled_;
+  std::string stage_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+bool stderr_is_terminal();
+
+}  // namespace bodyskin::cli

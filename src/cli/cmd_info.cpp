@@ -1,0 +1,121 @@
+// bodyskin info SCAN: what is in a scan file, before any reconstruction.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/cli_util.h"
+#include "cli/commands.h"
+#include "core/axes.h"
+#include "core/tri_mesh.h"
+#include "io/scan_reader.h"
+
+namespace bodyskin::cli {
+
+namespace {
+
+struct InfoOptions {
+  std::string scan;
+  AxesOptions axes;
+  bool json = false;
+};
+
+struct IntensityStats {
+  float min = 0, max = 0, median = 0;
+  double mean = 0;
+  std::vector<std::size_t> histogram;  // kHistogramBins equal bins over [min, max]
+};
+constexpr int kHistogramBins = 10;
+
+IntensityStats intensity_stats(std::vector<float> v) {
+  IntensityStats s;
+  if (v.empty()) return s;
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  s.min = *lo;
+  s.max = *hi;
+  double sum = 0;
+  for (float x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  s.histogram.assign(kHistogramBins, 0);
+  const double width = std::max<double>(s.max - s.min, 1e-30);
+  for (float x : v) {
+    const int b = std::min(kHistogramBins - 1, static_cast<int>((x - s.min) / width * kHistogramBins));
+    ++s.histogram[b];
+  }
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  s.median = *mid;
+  return s;
+}
+
+int run(const InfoOptions& o) {
+  auto format = detect_scan_format(o.scan);
+  if (!format.ok()) return report(format.error());
+  auto cloud = read_scan(o.scan, *format);
+  if (!cloud.ok()) return report(cloud.error());
+  auto axes = normalize_axes(cloud->positions, o.axes.parsed_units(), o.axes.parsed_up());
+  if (!axes.ok()) return report(Error{axes.error().code, o.scan + ": " + axes.error().message});
+  const Bounds b = bounds_of(cloud->positions);
+  const IntensityStats st = intensity_stats(cloud->intensity);
+
+  if (o.json) {
+    nlohmann::json j;
+    j["scan"] = o.scan;
+    j["format"] = to_string(*format);
+    j["points"] = cloud->size();
+    j["units_in"] = to_string(axes->units);
+    j["up_in"] = to_string(axes->up);
+    j["units_detected"] = axes->units_detected;
+    j["up_detected"] = axes->up_detected;
+    j["bounds_mm"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}},
+                      {"max", {b.max.x(), b.max.y(), b.max.z()}}};
+    j["height_mm"] = axes->height_in_units * millimetres_per_unit(axes->units);
+    if (cloud->has_intensity()) {
+      j["intensity"] = {{"min", st.min},       {"max", st.max},
+                        {"mean", st.mean},     {"median", st.median},
+                        {"histogram", st.histogram}};
+    } else {
+      j["intensity"] = nullptr;
+    }
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+
+  std::printf("scan        %s\n", o.scan.c_str());
+  std::printf("format      %s\n", to_string(*format));
+  std::printf("points      %zu\n", cloud->size());
+  std::printf("axes        %s\n", axes->describe().c_str());
+  std::printf("bounds mm   x [%.1f, %.1f]  y [%.1f, %.1f]  z [%.1f, %.1f]  (Z up)\n", b.min.x(),
+              b.max.x(), b.min.y(), b.max.y(), b.min.z(), b.max.z());
+  const Eigen::Vector3d e = b.extent();
+  std::printf("size mm     %.1f x %.1f x %.1f; robust height %.1f\n", e.x(), e.y(), e.z(),
+              axes->height_in_units * millimetres_per_unit(axes->units));
+  if (!cloud->has_intensity()) {
+    std::printf("intensity   none\n");
+    return 0;
+  }
+  std::printf("intensity   min %.4g  max %.4g  mean %.4g  median %.4g\n", st.min, st.max, st.mean,
+              st.median);
+  const double width = (st.max - st.min) / kHistogramBins;
+  for (int i = 0; i < kHistogramBins; ++i) {
+    const double share = 100.0 * static_cast<double>(st.histogram[i]) / static_cast<double>(cloud->size());
+    std::printf("  [%8.4g, %8.4g)  %9zu  %5.1f%%  %s\n", st.min + i * width,
+                st.min + (i + 1) * width, st.histogram[i], share,
+                std::string(static_cast<std::size_t>(share / 2 + 0.5), '#').c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Runner add_info_command(CLI::App& app) {
+  auto o = std::make_shared<InfoOptions>();
+  CLI::App* cmd = app.add_subcommand("info", "Describe a scan: points, bounds, units, up axis, intensity");
+  cmd->add_option("SCAN", o->scan, "Scan file: PLY, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")->required();
+  add_axes_options(*cmd, o->axes);
+  cmd->add_flag("--json", o->json, "Print one JSON object instead of the table");
+  return [o] { return run(*o); };
+}
+
+}  // namespace bodyskin::cli

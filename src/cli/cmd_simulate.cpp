@@ -1,0 +1,178 @@
+// bodyskin simulate MESH -o SCAN.ply: scan a ground-truth mesh with the virtual
+// body-line scanner, and print (and write with --truth) its exact area, volume and
+// height.
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+
+#include "cli/cli_util.h"
+#include "cli/commands.h"
+#include "core/atomic_file.h"
+#include "core/axes.h"
+#include "core/tri_mesh.h"
+#include "io/mesh_reader.h"
+#include "io/ply_writer.h"
+#include "simulate/body_line_scanner.h"
+
+namespace bodyskin::cli {
+
+namespace {
+
+struct SimulateOptions {
+  std::string mesh, out, truth;
+  AxesOptions axes;
+  ScannerOptions scanner;
+  double rotate_deg = 0.0;
+  std::vector<double> offset{0.0, 0.0};
+  double height_mm = 0.0;  // 0: keep the mesh's own size
+  std::string out_units = "mm";
+  std::string out_up = "z";
+  bool no_walls = false;
+  bool ascii = false;
+  bool verbose = false;
+};
+
+constexpr double kMm2PerM2 = 1e6;
+constexpr double kMm3PerM3 = 1e9;
+
+// Stand the mesh in the scanner: footprint centred on the axis, lowest point on
+// the floor, then turned about the vertical and moved by the offset.
+void place_in_scanner(TriMesh& mesh, const SimulateOptions& o) {
+  const Bounds b = bounds_of(mesh.vertices);
+  double s = 1.0;
+  if (o.height_mm > 0) s = o.height_mm / b.extent().z();
+  const Eigen::Vector3d c(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()), b.min.z());
+  const double a = o.rotate_deg * std::numbers::pi / 180.0;
+  const double ca = std::cos(a), sa = std::sin(a);
+  for (auto& v : mesh.vertices) {
+    const Eigen::Vector3d p = (v - c) * s;
+    v = Eigen::Vector3d(ca * p.x() - sa * p.y() + o.offset[0], sa * p.x() + ca * p.y() + o.offset[1],
+                        p.z());
+  }
+}
+
+// The scan is simulated in mm, Z up; write it in the units and up axis asked for
+// (the inverse of core/axes.h apply_axes).
+void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {
+  const double s = 1.0 / millimetres_per_unit(units);
+  for (auto& p : cloud.positions) {
+    p = up == UpAxis::kY ? Eigen::Vector3d(p.x(), p.z(), -p.y()) * s : Eigen::Vector3d(p * s);
+  }
+}
+
+int run(SimulateOptions o) {
+  Progress progress(o.verbose || stderr_is_terminal());
+  progress.begin("reading mesh");
+  auto mesh = read_mesh(o.mesh);
+  progress.end();
+  if (!mesh.ok()) return report(mesh.error());
+  if (mesh->triangles.empty()) return report(input_error(o.mesh + ": the mesh has no triangles"));
+  auto axes = normalize_axes(mesh->vertices, o.axes.parsed_units(), o.axes.parsed_up());
+  if (!axes.ok()) return report(Error{axes.error().code, o.mesh + ": " + axes.error().message});
+  place_in_scanner(*mesh, o);
+
+  const double area_mm2 = mesh_area(*mesh);
+  const double volume_mm3 = mesh_volume(*mesh);
+  const double height_mm = bounds_of(mesh->vertices).extent().z();
+  if (volume_mm3 < 0) {
+    std::fprintf(stderr, "warning: %s: the triangles face inwards (negative volume); using |volume|\n",
+                 o.mesh.c_str());
+  }
+
+  o.scanner.walls = !o.no_walls;
+  progress.begin("scanning");
+  SimulatedScan scan = simulate_scan(*mesh, o.scanner);
+  progress.end();
+  std::size_t count[5] = {0, 0, 0, 0, 0};
+  for (PointSource s : scan.source) ++count[static_cast<int>(s)];
+
+  to_output_axes(scan.cloud, *parse_units(o.out_units), *parse_up_axis(o.out_up));
+  progress.begin("writing scan");
+  Status written =
+      write_ply(o.out, scan.cloud, o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
+  progress.end();
+  if (!written.ok()) return report(written.error());
+
+  nlohmann::json truth;
+  truth["mesh"] = o.mesh;
+  truth["scan"] = o.out;
+  truth["area_m2"] = area_mm2 / kMm2PerM2;
+  truth["volume_m3"] = std::abs(volume_mm3) / kMm3PerM3;
+  truth["height_m"] = height_mm / 1000.0;
+  truth["units_in"] = to_string(axes->units);
+  truth["up_in"] = to_string(axes->up);
+  truth["scan_units"] = o.out_units;
+  truth["scan_up"] = o.out_up;
+  truth["points"] = scan.cloud.size();
+  truth["points_by_source"] = {{"body", count[0]},  {"secondary", count[1]}, {"outlier", count[2]},
+                               {"wall", count[3]},  {"floor", count[4]}};
+  truth["slices"] = scan.slices;
+  truth["scanner"] = {{"step_mm", o.scanner.step_mm},       {"cameras", o.scanner.cameras},
+                      {"leds", o.scanner.leds},             {"noise_mm", o.scanner.noise_mm},
+                      {"secondary_fraction", o.scanner.secondary_fraction},
+                      {"outlier_fraction", o.scanner.outlier_fraction},
+                      {"walls", o.scanner.walls},           {"seed", o.scanner.seed},
+                      {"rotate_deg", o.rotate_deg},         {"offset_mm", o.offset}};
+  if (!o.truth.empty()) {
+    auto f = AtomicOutput::create(o.truth);
+    if (!f.ok()) return report(f.error());
+    f->write(truth.dump(2) + "\n");
+    Status s = f->commit();
+    if (!s.ok()) return report(s.error());
+  }
+
+  std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(), mesh->vertices.size(),
+              mesh->triangles.size(), axes->describe().c_str());
+  std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
+              std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+  std::printf("scan    %zu points in %d slices (body %zu, secondary %zu, outliers %zu, walls %zu, "
+              "floor %zu) -> %s (%s, %s up)\n",
+              scan.cloud.size(), scan.slices, count[0], count[1], count[2], count[3], count[4],
+              o.out.c_str(), o.out_units.c_str(), o.out_up.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Runner add_simulate_command(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "Scan a closed body mesh with the virtual body-line scanner (Hamamatsu BL model)");
+  cmd->add_option("MESH", o->mesh, "Closed body mesh: OBJ or STL")->required();
+  cmd->add_option("-o,--output", o->out, "Scan to write (PLY: x y z intensity, mm, Z up)")->required();
+  add_axes_options(*cmd, o->axes);
+  ScannerOptions& s = o->scanner;
+  cmd->add_option("--seed", s.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--noise", s.noise_mm, "Range noise, mm (1 sigma along the ray)")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_option("--step", s.step_mm, "Slice spacing, mm")->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
+  cmd->add_option("--cams", s.cameras, "Camera heads on the ring")->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--leds", s.leds, "LED rays per head and slice")->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  cmd->add_option("--secondary", s.secondary_fraction,
+                  "Share of low-intensity points from secondary reflection")
+      ->check(CLI::Range(0.0, 0.95))->capture_default_str();
+  cmd->add_option("--outliers", s.outlier_fraction, "Share of high-intensity outliers near the body")
+      ->check(CLI::Range(0.0, 0.5))->capture_default_str();
+  cmd->add_flag("--no-walls", o->no_walls, "Leave out the points of the scanner's walls and floor");
+  cmd->add_option("--rotate", o->rotate_deg, "Turn the body about the vertical, degrees")
+      ->capture_default_str();
+  cmd->add_option("--offset", o->offset, "Move the body on the floor by X,Y mm from the axis")
+      ->expected(2)->delimiter(',')->capture_default_str();
+  cmd->add_option("--height", o->height_mm, "Scale the body to this height, mm (0: as it is)")
+      ->check(CLI::Range(0.0, 10000.0))->capture_default_str();
+  cmd->add_option("--out-units", o->out_units, "Units of the written scan: mm, cm or m")
+      ->check(CLI::IsMember({"mm", "cm", "m"}))->capture_default_str();
+  cmd->add_option("--out-up", o->out_up, "Up axis of the written scan: z or y")
+      ->check(CLI::IsMember({"z", "y"}))->capture_default_str();
+  cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
+  cmd->add_option("--truth", o->truth, "Also write the ground truth (area, volume, height) as JSON");
+  cmd->add_flag("-v,--verbose", o->verbose, "Progress per stage even when stderr is not a terminal");
+  return [o] { return run(*o); };
+}
+
+}  // namespace bodyskin::cli

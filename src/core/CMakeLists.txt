@@ -1,0 +1,7 @@
+add_library(bodyskin_core STATIC
+  atomic_file.cpp
+  axes.cpp
+  tri_mesh.cpp
+)
+target_include_directories(bodyskin_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(bodyskin_core PUBLIC Eigen3::Eigen PRIVATE bodyskin_warnings)

@@ -1,0 +1,4 @@
+add_library(bodyskin_simulate STATIC
+  body_line_scanner.cpp
+)
+target_link_libraries(bodyskin_simulate PUBLIC bodyskin_core PRIVATE bodyskin_warnings)

@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+# Tests find the shared ground-truth bodies and the bundled sample through these.
+set(BODYSKIN_SHARED_BODIES_DIR "${PROJECT_SOURCE_DIR}/../shared/data/bodies" CACHE PATH
+    "Folder of the MakeHuman ground-truth bodies (tests that need them skip when absent)")
+set(BODYSKIN_SAMPLES_DIR "${PROJECT_SOURCE_DIR}/samples")
+
+# bodyskin_add_test(NAME SOURCES... LIBS...)
+function(bodyskin_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main bodyskin_warnings)
+  target_compile_definitions(${name} PRIVATE
+    BODYSKIN_SHARED_BODIES_DIR="${BODYSKIN_SHARED_BODIES_DIR}"
+    BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
+    BODYSKIN_CLI="$<TARGET_FILE:bodyskin>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(simulate)
+add_subdirectory(cli)

@@ -1,0 +1,111 @@
+#include "core/atomic_file.h"
+
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <csignal>
+
+#include <filesystem>
+#include <fstream>
+
+namespace bodyskin {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("bodyskin_atomic_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::size_t files_in(const fs::path& d) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
+}
+
+TEST(AtomicOutput, CommitPutsTheWholeFileInPlace) {
+  fs::path d = scratch_dir("commit");
+  const std::string path = (d / "out.txt").string();
+  {
+    auto f = AtomicOutput::create(path);
+    ASSERT_TRUE(f.ok());
+    f->write("hello ");
+    EXPECT_FALSE(fs::exists(path));  // nothing under the final name until commit
+    f->write("world");
+    ASSERT_TRUE(f->commit().ok());
+  }
+  std::ifstream in(path);
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(s, "hello world");
+  EXPECT_EQ(files_in(d), 1u);  // no temporary left
+}
+
+TEST(AtomicOutput, AbandonedWriteLeavesNothing) {
+  fs::path d = scratch_dir("abandon");
+  {
+    auto f = AtomicOutput::create((d / "out.bin").string());
+    ASSERT_TRUE(f.ok());
+    f->write("partial");
+  }
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+TEST(AtomicOutput, MissingDirectoryIsAnOutputError) {
+  fs::path d = scratch_dir("missing");
+  auto f = AtomicOutput::create((d / "no" / "such" / "out.ply").string());
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(f.error().code, ExitCode::kOutput);
+  EXPECT_NE(f.error().message.find("out.ply"), std::string::npos);
+  EXPECT_NE(f.error().message.find("No such file"), std::string::npos);
+}
+
+TEST(AtomicOutput, ReadOnlyDirectoryIsAnOutputError) {
+  // Root writes through permission bits, so for root use sysfs, which refuses new
+  // files to everyone (EACCES); otherwise a directory made read-only here.
+  fs::path d = scratch_dir("readonly");
+  std::string path = (d / "out.ply").string();
+  if (::geteuid() == 0) {
+    ASSERT_TRUE(fs::exists("/sys")) << "need sysfs for the root case";
+    path = "/sys/bodyskin_out.ply";
+  } else {
+    fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
+  }
+  auto f = AtomicOutput::create(path);
+  fs::permissions(d, fs::perms::owner_all);
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(f.error().code, ExitCode::kOutput);
+  EXPECT_NE(f.error().message.find("out.ply"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(AtomicOutput, FailedWriteIsReportedAtCommitAndNothingIsLeft) {
+  // A file-size limit makes the kernel fail writes past 4 KiB (EFBIG), as a full
+  // disk fails them with ENOSPC: the same path through fwrite/fflush/fclose.
+  fs::path d = scratch_dir("full");
+  struct rlimit old {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  Status s = ok_status();
+  {
+    auto f = AtomicOutput::create((d / "big.bin").string());
+    ASSERT_TRUE(f.ok());
+    const std::string chunk(1 << 16, 'x');
+    for (int i = 0; i < 4; ++i) f->write(chunk);
+    s = f->commit();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ExitCode::kOutput);
+  EXPECT_NE(s.error().message.find("big.bin"), std::string::npos);
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+}  // namespace
+}  // namespace bodyskin

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# README command 1: install, build, and run the main job on the bundled sample.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/install-deps.sh
+bash tools/build.sh
+BUILD_DIR=${BUILD_DIR:-build}
+mkdir -p out
+# The bundled scan, as the scanner wrote it.
+"$BUILD_DIR/bodyskin" info samples/neutral_scan.ply
+# Scan the bundled ground-truth body again with the virtual body-line scanner.
+"$BUILD_DIR/bodyskin" simulate samples/mh_body_neutral.obj -o out/neutral_scan.ply \
+  --seed 1 --truth out/neutral_truth.json
