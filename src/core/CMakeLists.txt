@@ -1,6 +1,7 @@
 add_library(bodyskin_core STATIC
   atomic_file.cpp
   axes.cpp
+  patch_surface.cpp
   tri_mesh.cpp
 )
 target_include_directories(bodyskin_core PUBLIC ${PROJECT_SOURCE_DIR}/src)

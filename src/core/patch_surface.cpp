@@ -1,0 +1,70 @@
+#include "core/patch_surface.h"
+
+#include <cassert>
+
+namespace bodyskin {
+
+namespace {
+
+void bernstein(double t, double b[4], double d[4]) {
+  const double s = 1.0 - t;
+  b[0] = s * s * s;
+  b[1] = 3.0 * t * s * s;
+  b[2] = 3.0 * t * t * s;
+  b[3] = t * t * t;
+  d[0] = -3.0 * s * s;
+  d[1] = 3.0 * s * s - 6.0 * t * s;
+  d[2] = 6.0 * t * s - 3.0 * t * t;
+  d[3] = 3.0 * t * t;
+}
+
+}  // namespace
+
+std::array<Eigen::Vector3d, 4> side_points(const Patch& p, int side) {
+  assert(side >= 0 && side < 4);
+  std::array<Eigen::Vector3d, 4> r;
+  for (int k = 0; k < 4; ++k) {
+    switch (side) {
+      case 0: r[k] = p.cp[0][k]; break;
+      case 1: r[k] = p.cp[k][3]; break;
+      case 2: r[k] = p.cp[3][k]; break;
+      default: r[k] = p.cp[k][0]; break;
+    }
+  }
+  return r;
+}
+
+Eigen::Vector2d side_uv(int side, double t) {
+  switch (side) {
+    case 0: return {t, 0.0};
+    case 1: return {1.0, t};
+    case 2: return {t, 1.0};
+    default: return {0.0, t};
+  }
+}
+
+void patch_derivatives(const ControlNet& cp, double u, double v, Eigen::Vector3d* s,
+                       Eigen::Vector3d* su, Eigen::Vector3d* sv) {
+  double bu[4], du[4], bv[4], dv[4];
+  bernstein(u, bu, du);
+  bernstein(v, bv, dv);
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), pu = p, pv = p;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      p += bv[i] * bu[j] * cp[i][j];
+      pu += bv[i] * du[j] * cp[i][j];
+      pv += dv[i] * bu[j] * cp[i][j];
+    }
+  }
+  if (s) *s = p;
+  if (su) *su = pu;
+  if (sv) *sv = pv;
+}
+
+Eigen::Vector3d patch_point(const ControlNet& cp, double u, double v) {
+  Eigen::Vector3d p;
+  patch_derivatives(cp, u, v, &p, nullptr, nullptr);
+  return p;
+}
+
+}  // namespace bodyskin

@@ -1,0 +1,95 @@
+// Measure (DESIGN.md, "measure"): area, volume, per-segment area, G1 and
+// watertightness figures of a PatchSurface.
+//
+// Area and volume by Gauss-Legendre quadrature over every patch; volume by the
+// divergence theorem, V = 1/3 * integral of (S . n) dA, which needs a closed,
+// outward-oriented surface.
+//
+// Quadrature order. For a bicubic patch S is degree 3 in u (and in v), Su degree 2 in u
+// and 3 in v, Sv degree 3 in u and 2 in v, so Su x Sv is degree 5 and the volume
+// integrand S . (Su x Sv) degree 8 in each variable. An n-point Gauss-Legendre rule is
+// exact for degree 2n - 1, so n >= 5 integrates the volume exactly (up to rounding).
+// The area integrand |Su x Sv| is the square root of a degree-10 polynomial: not a
+// polynomial (except on flat patches, where it is |det J|, degree 5), so the area only
+// converges (exponentially, the integrand being analytic where Su x Sv != 0). The
+// default 8 points makes the volume exact and the area error far below 1e-9 relative
+// on body-like patches (tests/measure: AreaQuadratureConverges).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "core/patch_surface.h"
+
+namespace bodyskin {
+
+struct MeasureOptions {
+  int gauss_points = 8;     // per direction and patch, clamped to 1..32 (volume exact from 5)
+  int g1_samples = 17;      // samples per shared edge for the G1 figure (>= 2: both ends included)
+};
+
+struct SurfaceMeasures {
+  double area_mm2 = 0;
+  double volume_mm3 = 0;
+  std::array<double, kSegmentCount> segment_area_mm2{};  // indexed by index_of(Segment)
+  double g1_max_deg = 0;      // largest angle between the two sides' normals, non-cusp edges
+  int shared_edges = 0;       // edges shared by two patches (each counted once)
+  int cusp_edges = 0;         // of those, flagged cusp (excluded from g1_max_deg)
+  int degenerate_sides = 0;   // collapsed rows
+  int open_sides = 0;         // sides with no neighbour that are not degenerate
+  int mismatched_edges = 0;   // shared edges whose control points differ
+  bool watertight = false;    // open_sides == 0 && mismatched_edges == 0 && adjacency symmetric
+  // Additions to the original contract:
+  int asymmetric_sides = 0;   // sides whose link is invalid (index out of range, itself) or is
+                              // not returned by the neighbour with the same side, reversed and
+                              // cusp flags. Not counted in shared_edges.
+  int g1_skipped_samples = 0; // G1 samples where a normal stayed undefined (see kNormalSteps)
+  int g1_max_patch = -1;      // where g1_max_deg was found: patch and side (-1: none)
+  int g1_max_side = -1;
+};
+
+SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOptions& options = {});
+
+// ---- Helpers shared with tessellate (and usable by the patch stage) ----
+
+// A side is degenerate (a collapsed row) when each of its control points lies within
+// kDegenerateSideRelTol * control_net_diagonal of its first one. Collapsed rows are
+// meant to be one point assigned four times (exactly equal); the slack only absorbs
+// rounding when a pole is computed by different expressions (~1e-16 relative), while
+// staying far below any real side (1e-9 of a ~100 mm patch is 1e-7 mm).
+inline constexpr double kDegenerateSideRelTol = 1e-9;
+
+// The normal Su x Sv / |Su x Sv| is taken as undefined where |Su x Sv| is below
+// kUndefinedNormalRelTol * diagonal^2 (a regular patch has |Su x Sv| of the order of
+// diagonal^2): at a collapsed corner or row it is 0 up to rounding noise, and a
+// direction computed from noise would be meaningless.
+inline constexpr double kUndefinedNormalRelTol = 1e-7;
+
+// Where a normal is undefined, evaluation moves this far (parameter units), tried in
+// order, towards the middle of the edge (G1 samples: the two patches are still compared
+// at the same surface point) or of the patch (tessellation normals: the limit normal).
+inline constexpr std::array<double, 4> kNormalSteps = {1e-5, 1e-4, 1e-3, 1e-2};
+
+// Bounding-box diagonal of a control net (mm).
+double control_net_diagonal(const ControlNet& cp);
+
+bool side_is_degenerate(const Patch& p, int side);
+
+// The state of the link from (patch, side) to its neighbour.
+enum class LinkState {
+  kNone,        // no neighbour (patch == -1)
+  kAsymmetric,  // invalid, or the neighbour does not link back identically
+  kMismatched,  // symmetric, but the four control points differ (given `reversed`)
+  kShared,      // symmetric and the control points are exactly equal
+};
+LinkState check_link(const PatchSurface& surface, int patch, int side);
+
+// Gauss-Legendre rule on [0, 1]: nodes ascending, weights summing to 1. n in 1..32
+// (clamped), by Newton's iteration on the Legendre polynomial P_n.
+struct GaussRule {
+  std::vector<double> nodes;
+  std::vector<double> weights;
+};
+GaussRule gauss_legendre(int n);
+
+}  // namespace bodyskin

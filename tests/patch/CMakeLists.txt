@@ -1,0 +1,1 @@
+bodyskin_add_test(test_patch SOURCES hermite_patches_test.cpp LIBS bodyskin_patch bodyskin_measure bodyskin_tessellate)
