@@ -17,6 +17,11 @@
 
 namespace bodyskin {
 
+// A body is at least this many points after cleaning; fewer, and clean_scan fails.
+// (A body-line scan of an adult at the paper's 5 mm step has ~20 000; 500 is below
+// the coarsest scan a later stage can still segment.)
+inline constexpr std::size_t kMinBodyPoints = 500;
+
 struct CleanOptions {
   std::optional<float> min_intensity;  // overrides the histogram threshold
   bool spatial = true;                 // walls and floor
@@ -41,8 +46,11 @@ struct CleanResult {
   CleanReport report;
 };
 
-// Precondition: `scan` is in mm, Z up (core/axes.h). Fails (kReconstruct, stage
-// "clean") when too few points are left to be a body.
+// Precondition: `scan` is in mm, Z up (core/axes.h). Fails (kReconstruct, message
+// starting "clean: ") when the scan is empty or fewer than kMinBodyPoints are left.
+// Points with a non-finite position are counted as outliers; a non-finite intensity
+// passes stage 1. `min_intensity` is ignored when the scan has no intensity.
+// `kept` is in increasing order; body.intensity is filled when the scan has one.
 Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& options = {});
 
 }  // namespace bodyskin

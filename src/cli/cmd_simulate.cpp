@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <string>
 
 #include "cli/cli_util.h"
@@ -15,6 +14,7 @@
 #include "io/mesh_reader.h"
 #include "io/ply_writer.h"
 #include "simulate/body_line_scanner.h"
+#include "simulate/placement.h"
 
 namespace bodyskin::cli {
 
@@ -37,22 +37,6 @@ struct SimulateOptions {
 constexpr double kMm2PerM2 = 1e6;
 constexpr double kMm3PerM3 = 1e9;
 
-// Stand the mesh in the scanner: footprint centred on the axis, lowest point on
-// the floor, then turned about the vertical and moved by the offset.
-void place_in_scanner(TriMesh& mesh, const SimulateOptions& o) {
-  const Bounds b = bounds_of(mesh.vertices);
-  double s = 1.0;
-  if (o.height_mm > 0) s = o.height_mm / b.extent().z();
-  const Eigen::Vector3d c(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()), b.min.z());
-  const double a = o.rotate_deg * std::numbers::pi / 180.0;
-  const double ca = std::cos(a), sa = std::sin(a);
-  for (auto& v : mesh.vertices) {
-    const Eigen::Vector3d p = (v - c) * s;
-    v = Eigen::Vector3d(ca * p.x() - sa * p.y() + o.offset[0], sa * p.x() + ca * p.y() + o.offset[1],
-                        p.z());
-  }
-}
-
 // The scan is simulated in mm, Z up; write it in the units and up axis asked for
 // (the inverse of core/axes.h apply_axes).
 void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {
@@ -63,6 +47,8 @@ void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {
 }
 
 int run(SimulateOptions o) {
+  o.scanner.walls = !o.no_walls;
+  if (Status ok = check_scanner_options(o.scanner); !ok.ok()) return report(ok.error());
   Progress progress(o.verbose || stderr_is_terminal());
   progress.begin("reading mesh");
   auto mesh = read_mesh(o.mesh);
@@ -71,7 +57,7 @@ int run(SimulateOptions o) {
   if (mesh->triangles.empty()) return report(input_error(o.mesh + ": the mesh has no triangles"));
   auto axes = normalize_axes(mesh->vertices, o.axes.parsed_units(), o.axes.parsed_up());
   if (!axes.ok()) return report(Error{axes.error().code, o.mesh + ": " + axes.error().message});
-  place_in_scanner(*mesh, o);
+  stand_in_scanner(*mesh, {o.rotate_deg, o.offset[0], o.offset[1], o.height_mm});
 
   const double area_mm2 = mesh_area(*mesh);
   const double volume_mm3 = mesh_volume(*mesh);
@@ -81,7 +67,6 @@ int run(SimulateOptions o) {
                  o.mesh.c_str());
   }
 
-  o.scanner.walls = !o.no_walls;
   progress.begin("scanning");
   SimulatedScan scan = simulate_scan(*mesh, o.scanner);
   progress.end();

@@ -15,4 +15,7 @@ Runner add_info_command(CLI::App& app);
 // `bodyskin simulate MESH -o SCAN.ply`: the virtual body-line scanner.
 Runner add_simulate_command(CLI::App& app);
 
+// `bodyskin reconstruct SCAN --report REPORT.json`: the whole pipeline.
+Runner add_reconstruct_command(CLI::App& app);
+
 }  // namespace bodyskin::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
 
   const auto run_info = bodyskin::cli::add_info_command(app);
   const auto run_simulate = bodyskin::cli::add_simulate_command(app);
+  const auto run_reconstruct = bodyskin::cli::add_reconstruct_command(app);
 
   try {
     app.parse(argc, argv);
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("info")) return run_info();
     if (app.got_subcommand("simulate")) return run_simulate();
+    if (app.got_subcommand("reconstruct")) return run_reconstruct();
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "error: out of memory\n");
     return static_cast<int>(bodyskin::ExitCode::kInternal);

@@ -1,6 +1,7 @@
 add_library(bodyskin_core STATIC
   atomic_file.cpp
   axes.cpp
+  closest_point.cpp
   patch_surface.cpp
   tri_mesh.cpp
 )

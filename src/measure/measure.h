@@ -5,15 +5,21 @@
 // divergence theorem, V = 1/3 * integral of (S . n) dA, which needs a closed,
 // outward-oriented surface.
 //
-// Quadrature order. For a bicubic patch S is degree 3 in u (and in v), Su degree 2 in u
-// and 3 in v, Sv degree 3 in u and 2 in v, so Su x Sv is degree 5 and the volume
-// integrand S . (Su x Sv) degree 8 in each variable. An n-point Gauss-Legendre rule is
-// exact for degree 2n - 1, so n >= 5 integrates the volume exactly (up to rounding).
-// The area integrand |Su x Sv| is the square root of a degree-10 polynomial: not a
-// polynomial (except on flat patches, where it is |det J|, degree 5), so the area only
-// converges (exponentially, the integrand being analytic where Su x Sv != 0). The
-// default 8 points makes the volume exact and the area error far below 1e-9 relative
-// on body-like patches (tests/measure: AreaQuadratureConverges).
+// Quadrature order. For a bicubic patch write S = a0 + a1 u + a2 u^2 + a3 u^3 (a_k
+// cubic in v). Su is degree 2 and Sv degree 3 in u, so the volume integrand
+// S . (Su x Sv) = det[S, Su, Sv] looks degree 8 in u; but its u^8 coefficient is
+// det[a3, 3 a3, a3'] = 0 (a repeated column), so it is degree 7 in u, and likewise in v
+// (the u^7 coefficient, det[a2, a3, a3'], is not zero in general). An n-point
+// Gauss-Legendre rule is exact for degree 2n - 1: n >= 4 integrates the volume exactly,
+// up to rounding (tests/measure: VolumeExactFromFourPoints; 3 points are not). Collapsed
+// rows change nothing: the integrand is still that polynomial, merely zero along them.
+// The area integrand |Su x Sv| is the square root of a polynomial of degree 10 in each
+// variable: not a polynomial (except on flat patches, where it is the Jacobian, degree
+// 5, exact from 3 points), so the area converges (exponentially: the integrand is
+// analytic where Su x Sv != 0). The default of 8 points gives the volume exactly and the
+// area to ~1e-9 relative on a coarse, strongly curved test torus of 48 patches (45 x 60
+// degree spans), 2e-13 on a 32-patch sphere (AreaQuadratureConverges); body patches are
+// smaller relative to their curvature. Cost grows as n^2.
 #pragma once
 
 #include <array>
@@ -24,7 +30,7 @@
 namespace bodyskin {
 
 struct MeasureOptions {
-  int gauss_points = 8;     // per direction and patch, clamped to 1..32 (volume exact from 5)
+  int gauss_points = 8;     // per direction and patch, clamped to 1..32 (volume exact from 4)
   int g1_samples = 17;      // samples per shared edge for the G1 figure (>= 2: both ends included)
 };
 
@@ -46,6 +52,13 @@ struct SurfaceMeasures {
   int g1_skipped_samples = 0; // G1 samples where a normal stayed undefined (see kNormalSteps)
   int g1_max_patch = -1;      // where g1_max_deg was found: patch and side (-1: none)
   int g1_max_side = -1;
+  // Poles: points where collapsed sides meet (grouped by position, kDegenerateSideRelTol).
+  // Per-edge G1 cannot see a pole without a tangent plane (a cone tip: neighbours agree
+  // along every shared edge), so: the largest angle between the limit normals at the pole
+  // over every patch and direction meeting there (g1_samples along each collapsed side).
+  // 0 when the pole has a tangent plane. Cusp flags are not consulted.
+  int poles = 0;
+  double pole_max_deg = 0;
 };
 
 SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOptions& options = {});

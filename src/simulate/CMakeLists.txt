@@ -1,4 +1,5 @@
 add_library(bodyskin_simulate STATIC
   body_line_scanner.cpp
+  placement.cpp
 )
 target_link_libraries(bodyskin_simulate PUBLIC bodyskin_core PRIVATE bodyskin_warnings)

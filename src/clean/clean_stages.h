@@ -1,0 +1,71 @@
+// The three stages of clean_scan (clean.h), one file each, declared here so that the
+// tests can drive each on its own (private to src/clean and tests/clean).
+//
+// Every stage takes the ids of the points still alive (indices into the scan, in
+// increasing order), returns the ids it keeps (same order) and says how many it
+// removed in which category.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace bodyskin::clean_detail {
+
+using Ids = std::vector<std::uint32_t>;
+
+// ---- Stage 1: intensity (intensity.cpp) ----------------------------------------
+
+// The threshold between the two main modes of the histogram of `values` (in their own
+// scale), or nullopt when the histogram has no clear second mode (unimodal, constant,
+// fewer than kMinHistogramValues finite values). Non-finite values are ignored.
+std::optional<double> intensity_valley_threshold(std::span<const float> values);
+
+// ---- Stage 2: spatial (spatial.cpp) --------------------------------------------
+
+struct FloorFit {
+  bool found = false;
+  double z_mm = 0;     // height of the floor plane
+  double band_mm = 0;  // half-thickness removed around it
+};
+
+struct SpatialResult {
+  Ids kept;
+  std::size_t floor = 0;  // removed as floor
+  std::size_t walls = 0;  // removed as far from the body
+  FloorFit floor_fit;
+};
+
+// Floor, then everything not connected to the body. Precondition: the positions of
+// `alive` are finite (mm, Z up).
+SpatialResult remove_walls_and_floor(const std::vector<Eigen::Vector3d>& positions, const Ids& alive);
+
+// ---- Stage 3: proximity (proximity.cpp) ----------------------------------------
+
+struct ProximityResult {
+  Ids kept;
+  std::size_t outliers = 0;
+  double spacing_mm = 0;    // median distance of a point to its nearest neighbour
+  double radius_mm = 0;     // neighbourhood of the plane test
+  std::size_t suspects = 0; // points tested against their neighbours' plane
+};
+
+// The tolerances of stage 3 (proximity.cpp says why each default).
+struct ProximityParams {
+  double min_radius_mm = 15.0;
+  double radius_spacings = 5.0;
+  double min_suspect_mm = 6.0;
+  double suspect_spacings = 1.5;
+  std::size_t min_neighbours = 5;
+  double min_offset_mm = 6.0;
+  double offset_sigmas = 3.5;
+};
+
+// Points off the local surface of their neighbours. Precondition as for stage 2.
+ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, const Ids& alive,
+                                const ProximityParams& params = {});
+
+}  // namespace bodyskin::clean_detail

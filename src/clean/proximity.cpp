@@ -1,0 +1,231 @@
+// Stage 3 of the clean (paper section 3.3): "a series of more complicated
+// proximity-based operations follow in order to reject the remaining, high intensity
+// outliers".
+//
+// What is left after stages 1 and 2 is the body plus outliers floating near it (the
+// simulator's lie 5-40 mm off the skin, in their slice, mostly towards the camera). A
+// nearest-neighbour distance alone does not separate them well: a body-line scan is
+// anisotropic (points ~1-30 mm apart along a slice, slices 5-10 mm apart), so a body
+// point where a single camera sees the skin, or at the top of a shoulder where the
+// outline moves between slices, has its nearest neighbour 15-20 mm away, as far as an
+// outlier 15 mm off the skin. What tells them apart is the distance to the surface
+// the neighbours describe.
+//
+// So, in two steps:
+//   suspects   points with no other point within tau = max(6 mm, 1.5 x spacing), where
+//              spacing is the scan's median nearest-neighbour distance. Most body
+//              points have one (the next slice, the next LED): they are kept at the
+//              cost of a look into their own voxel. Everything farther than tau from
+//              the surface is a suspect.
+//   plane test a suspect's neighbours within R = max(25 mm, 3 x spacing) (excluding
+//              itself): fewer than 5 and it is isolated, an outlier. Otherwise fit a
+//              plane to them (PCA); the suspect is an outlier when its distance to
+//              the plane exceeds max(6 mm, 3.5 sigma), sigma the neighbours' RMS
+//              distance to their plane (noise, curvature, or both sides of a thin
+//              part such as a hand all widen it). Neighbours on a line (a single
+//              slice) give the distance to the line instead.
+// Outliers closer to the skin than ~6 mm are kept: they are within 2-3 noise sigmas
+// and harmless to the later stages, which take medians per sector.
+//
+// Cost: one hashed grid with cells of side R, so all neighbours within R of a point
+// lie in its 27 cells; body points mostly stop at their own cell. O(n).
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "clean/cell_grid.h"
+#include "clean/clean_stages.h"
+
+namespace bodyskin::clean_detail {
+namespace {
+
+// The spacing is the median over about this many points, evenly spread in scan order.
+constexpr std::size_t kSpacingSamples = 1000;
+// Neighbours whose plane is a line: the middle eigenvalue below this share of the
+// largest.
+constexpr double kCollinearRatio = 0.01;
+// The refit keeps the neighbours within this many robust sigmas of the first plane.
+constexpr double kInlierSigmas = 3.0;
+constexpr double kMadToSigma = 1.4826;
+
+// Nearest-neighbour distance of positions[id] among the points of `grid` in its 27
+// cells (exact up to the cell size; larger distances come back as the cell size).
+double nearest_distance(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
+                        std::uint32_t id, std::int32_t cell) {
+  const Eigen::Vector3d& p = pos[id];
+  double best = grid.cell_mm() * grid.cell_mm();
+  const Eigen::Vector3i& k = grid.coord(cell);
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        const std::int32_t c = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
+        if (c < 0) continue;
+        for (const std::uint32_t j : grid.points(c)) {
+          if (j != id) best = std::min(best, (pos[j] - p).squaredNorm());
+        }
+      }
+    }
+  }
+  return std::sqrt(best);
+}
+
+// Whether some other point lies within `radius` of positions[id], the k-th point of
+// the grid: its own cell first, outwards from it in input order (in a scan in
+// acquisition order, the next LEDs and cameras of the same slice), then the others.
+bool has_neighbour_within(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
+                          std::uint32_t id, std::size_t k_input, double radius) {
+  const Eigen::Vector3d& p = pos[id];
+  const double r2 = radius * radius;
+  const std::int32_t cell = grid.cell_of_input(k_input);
+  const std::span<const std::uint32_t> own = grid.points(cell);
+  const std::size_t at = grid.rank_in_cell(k_input);
+  for (std::size_t d = 1; d < own.size(); ++d) {
+    if (at + d < own.size() && (pos[own[at + d]] - p).squaredNorm() <= r2) return true;
+    if (d <= at && (pos[own[at - d]] - p).squaredNorm() <= r2) return true;
+    if (d > at && at + d >= own.size()) break;
+  }
+  const Eigen::Vector3i& k = grid.coord(cell);
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const std::int32_t c = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
+        if (c < 0) continue;
+        for (const std::uint32_t j : grid.points(c)) {
+          if ((pos[j] - p).squaredNorm() <= r2) return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+struct PlaneFit {
+  double offset;  // of the suspect (the origin) from the plane, or from the line
+  double sigma;   // RMS distance of the points used from it
+};
+
+// Least-squares plane of the points d[i] for which use(i), relative to the suspect.
+// Precondition: at least one point used.
+template <class Use>
+PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& d, Use&& use, Eigen::Vector3d& normal,
+                   Eigen::Vector3d& mean) {
+  std::size_t n = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (!use(i)) continue;
+    ++n;
+    sum += d[i];
+    outer += d[i] * d[i].transpose();
+  }
+  mean = sum / double(n);
+  const Eigen::Matrix3d cov = outer / double(n) - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);  // ascending
+  normal = eig.eigenvectors().col(0);
+  if (lambda(1) < kCollinearRatio * lambda(2)) {
+    // Points on a line: the distance to the line, and no plane normal.
+    const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+    normal.setZero();
+    return {(mean - mean.dot(axis) * axis).norm(), std::sqrt(lambda(0) + lambda(1))};
+  }
+  return {std::abs(normal.dot(mean)), std::sqrt(lambda(0))};
+}
+
+// The plane test of a suspect (see the top of the file): true when it is an outlier.
+// `d` is scratch space.
+bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::uint32_t id,
+                     std::int32_t cell, double radius, const ProximityParams& params,
+                     std::vector<Eigen::Vector3d>& d) {
+  const Eigen::Vector3d& p = pos[id];
+  const double r2 = radius * radius;
+  d.clear();
+  const Eigen::Vector3i& k = grid.coord(cell);
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        const std::int32_t c = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
+        if (c < 0) continue;
+        for (const std::uint32_t j : grid.points(c)) {
+          const Eigen::Vector3d v = pos[j] - p;  // relative to p: no cancellation
+          if (j != id && v.squaredNorm() <= r2) d.push_back(v);
+        }
+      }
+    }
+  }
+  if (d.size() < params.min_neighbours) return true;  // isolated
+  Eigen::Vector3d normal, mean;
+  PlaneFit fit = fit_plane(d, [](std::size_t) { return true; }, normal, mean);
+  if (normal.isZero()) return fit.offset > std::max(params.min_offset_mm, params.offset_sigmas * fit.sigma);
+
+  // Refit without the neighbours far off the first plane (other outliers nearby pull
+  // the plane and widen sigma, hiding the suspect): at most kInlierSigmas robust sigmas
+  // (MAD) away, and never closer than min_offset_mm.
+  std::vector<double> residual(d.size());
+  for (std::size_t i = 0; i < d.size(); ++i) residual[i] = std::abs(normal.dot(d[i] - mean));
+  std::vector<double> sorted = residual;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                   sorted.end());
+  const double keep_within =
+      std::max(params.min_offset_mm, kInlierSigmas * kMadToSigma * sorted[sorted.size() / 2]);
+  std::size_t inliers = 0;
+  for (const double r : residual) inliers += r <= keep_within;
+  if (inliers >= params.min_neighbours && inliers < d.size()) {
+    fit = fit_plane(d, [&](std::size_t i) { return residual[i] <= keep_within; }, normal, mean);
+  }
+  return fit.offset > std::max(params.min_offset_mm, params.offset_sigmas * fit.sigma);
+}
+
+}  // namespace
+
+ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, const Ids& alive,
+                                const ProximityParams& params) {
+  ProximityResult out;
+  if (alive.size() < 2) {
+    out.kept = alive;
+    return out;
+  }
+
+  // The scan's spacing, on a grid of the smallest radius.
+  double radius = params.min_radius_mm;
+  CellGrid grid(positions, alive, radius);
+  std::vector<double> nn;
+  const std::size_t stride = std::max<std::size_t>(1, alive.size() / kSpacingSamples);
+  for (std::size_t k = 0; k < alive.size(); k += stride) {
+    nn.push_back(nearest_distance(grid, positions, alive[k], grid.cell_of_input(k)));
+  }
+  std::nth_element(nn.begin(), nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2), nn.end());
+  const double spacing = nn[nn.size() / 2];
+  if (params.radius_spacings * spacing > radius) {
+    radius = params.radius_spacings * spacing;
+    grid = CellGrid(positions, alive, radius);
+  }
+  const double suspect =
+      std::min(radius, std::max(params.min_suspect_mm, params.suspect_spacings * spacing));
+  out.spacing_mm = spacing;
+  out.radius_mm = radius;
+
+  out.kept.reserve(alive.size());
+  std::vector<Eigen::Vector3d> scratch;
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    const std::uint32_t id = alive[k];
+    const std::int32_t cell = grid.cell_of_input(k);
+    bool outlier = false;
+    if (!has_neighbour_within(grid, positions, id, k, suspect)) {
+      ++out.suspects;
+      outlier = off_the_surface(grid, positions, id, cell, radius, params, scratch);
+    }
+    if (outlier) {
+      ++out.outliers;
+    } else {
+      out.kept.push_back(id);
+    }
+  }
+  return out;
+}
+
+}  // namespace bodyskin::clean_detail

@@ -1,0 +1,382 @@
+// Stage 2 of the clean (paper section 3.3): "points that correspond to the scanner's
+// internal structure are removed. This is a spatial thresholding operation that is
+// also easy, since the locations of the scanner walls are known."
+//
+// We do not know them: scans come from other scanners, and the body may stand anywhere
+// in the booth. What we know instead is what the structure looks like next to a body.
+//
+// The floor: a horizontal plane at the bottom, much wider than the feet. Its points
+// have nothing above them, while every point of a foot (the soles included: a
+// body-line scanner sees the foot only in horizontal slices, so the lowest slices are
+// outlines just inside the outlines above them) lies under more foot. So: take the
+// points near the bottom that no point covers from above (within a margin, a few cm
+// higher up); their densest thin layer in z is the floor, its spread in z the noise.
+// Uncovered points within a few sigmas of it are removed, and anything below it. The
+// soles are covered and kept whatever the noise; what the floor leaves next to the
+// feet (within the cover margin, a few per cent of its points) is tested again by the
+// later stages.
+//
+// The walls: everything not connected to the body. With the floor gone, the body is
+// one connected object and the booth's walls, posts and ceiling are apart from it by
+// decimetres (the simulator's wall is a circle 0.8 m from the axis; a body must keep
+// inside the 0.5 m working radius to be scanned). Points are binned in 40 mm voxels
+// and the voxels joined into components (26-neighbourhood). Only "core" voxels, with
+// a tenth of the point count of a typical body voxel, join: sparse voxels (stray
+// points; secondary reflections when there is no intensity to remove them by) must
+// not bridge the gap. The body is the component with the most points per unit of
+// horizontal area (N / (r + r0)^2, r the RMS horizontal distance of its points from
+// their centroid): a booth wall encloses the body and has a far larger r, so it loses
+// even when it has more points (it does at the simulator's defaults), and a small
+// cluster loses on N. Components lying mostly within the body's footprint (its
+// columns, 80 mm around) are kept as body too (a hand the voxels cut off), and then
+// the sparse voxels next to the kept ones (two voxels deep): the top of the head, the
+// fingers and the edges of the fan. The rest is removed as walls.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+#include <unordered_set>
+#include <vector>
+
+#include "clean/cell_grid.h"
+#include "clean/clean_stages.h"
+
+namespace bodyskin::clean_detail {
+namespace {
+
+// ---- Floor ----
+// The search starts from a robust lowest point: the z of rank max(10, n / 5000), so
+// that a few stray points below the floor do not move it.
+constexpr std::size_t kLowRankMin = 10;
+constexpr double kLowRankFraction = 1.0 / 5000.0;
+// The floor is sought among the points at most this far above that lowest point.
+constexpr double kFloorSearchMm = 60.0;
+// Points cover the ground below them from this high above the lowest point (above the
+// floor with its noise: 4 sigma of a 3 mm noise, plus the rank margin)...
+constexpr double kCoverGapMm = 25.0;
+// ...up to this much higher (the feet and ankles).
+constexpr double kCoverHeightMm = 100.0;
+// Columns of this side, one column of margin around each covered one: a point is
+// covered when a point 15-30 mm away horizontally lies above it (the slack for the
+// outline of a foot shrinking towards the sole, and for the spacing of the outline's
+// points).
+constexpr double kCoverCellMm = 15.0;
+// The floor's layer: the densest window of this half-width in z among the uncovered
+// low points, then the median and MAD of those within kFloorRefineMm of it.
+constexpr double kFloorWindowMm = 5.0;
+constexpr double kFloorRefineMm = 10.0;
+// Removed: uncovered points within this many sigmas of the floor (4 sigma keeps the
+// loss of floor points to 1e-4), and at least this far (a noiseless floor).
+constexpr double kFloorSigmas = 4.0;
+constexpr double kMinFloorBandMm = 1.5;
+constexpr double kMadToSigma = 1.4826;
+// A floor is thin, dense and wide: it has at least this many points, which are at
+// least this share of the uncovered low points, with a noise sigma at most this
+// (scanners: 1-3 mm) and spread at least this wide (bounding-box diagonal). Without a
+// floor, the uncovered low points are a few toe tips and heels over several slices
+// (in a body-line scan, slices are exact planes, but a few of them apart).
+constexpr std::size_t kMinFloorPoints = 10;
+constexpr double kMinFloorShare = 0.5;
+constexpr double kMaxFloorSigmaMm = 5.0;
+constexpr double kMinFloorSpanMm = 200.0;
+
+// ---- Walls ----
+// Voxel side: bridges the slice spacing (5-10 mm) and the widest spacing of points in
+// a slice (~30 mm where a single camera sees the surface), while the body-wall gap is
+// several voxels.
+constexpr double kVoxelMm = 40.0;
+// Core voxels: at least this share of the count of a typical body voxel (the 90th
+// percentile of the voxel counts seen by the points: body surfaces are the densest
+// part of a scan), and at least 2 points. A secondary reflection fills ~1.2 points per
+// voxel at the simulator's defaults; a body voxel holds 15-60.
+constexpr double kTypicalVoxelQuantile = 0.9;
+constexpr double kCoreShareOfTypical = 0.3;
+constexpr std::size_t kMinCoreCount = 2;
+// r0 of the body score N / (r + r0)^2: keeps tight clusters of a few points from
+// winning on density alone.
+constexpr double kCompactnessMm = 100.0;
+// The body's footprint grown by this many voxels (80 mm) takes in other components.
+constexpr int kFootprintDilation = 2;
+constexpr double kTakeInShare = 0.5;
+// Sparse voxels are added up to this many voxels from the kept ones.
+constexpr int kGrowSteps = 2;
+
+std::uint64_t key2(int x, int y) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
+         static_cast<std::uint32_t>(y);
+}
+
+struct Floor {
+  FloorFit fit;
+  std::vector<bool> removed;  // per alive index
+};
+
+Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
+  Floor out;
+  out.removed.assign(alive.size(), false);
+  if (alive.empty()) return out;
+
+  std::vector<double> z(alive.size());
+  for (std::size_t k = 0; k < alive.size(); ++k) z[k] = pos[alive[k]].z();
+  const std::size_t rank = std::min(
+      alive.size() - 1,
+      std::max(kLowRankMin, static_cast<std::size_t>(kLowRankFraction * double(alive.size()))));
+  std::vector<double> zs = z;
+  std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(rank), zs.end());
+  const double z_low = zs[rank];
+
+  Ids cover_ids;
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    if (z[k] > z_low + kCoverGapMm && z[k] <= z_low + kCoverGapMm + kCoverHeightMm) {
+      cover_ids.push_back(alive[k]);
+    }
+  }
+  const CellGrid cover(pos, cover_ids, kCoverCellMm, /*flat=*/true);
+  const auto covered = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3i c = cover.coord_of(p);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        if (cover.find({c.x() + dx, c.y() + dy, 0}) >= 0) return true;
+      }
+    }
+    return false;
+  };
+
+  std::vector<std::size_t> open;  // uncovered low points (alive indices)
+  std::vector<bool> is_open(alive.size(), false);
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    if (z[k] <= z_low + kFloorSearchMm && !covered(pos[alive[k]])) {
+      open.push_back(k);
+      is_open[k] = true;
+    }
+  }
+  if (open.size() < kMinFloorPoints) return out;
+
+  std::vector<double> oz;
+  for (const std::size_t k : open) oz.push_back(z[k]);
+  std::sort(oz.begin(), oz.end());
+  // Densest window [oz[i], oz[i] + 2w].
+  std::size_t best_i = 0, best_n = 0;
+  for (std::size_t i = 0, j = 0; i < oz.size(); ++i) {
+    while (j < oz.size() && oz[j] <= oz[i] + 2.0 * kFloorWindowMm) ++j;
+    if (j - i > best_n) {
+      best_n = j - i;
+      best_i = i;
+    }
+  }
+  const auto median_near = [&](double centre, double half) {
+    std::vector<double> v;
+    for (const double x : oz) {
+      if (std::abs(x - centre) <= half) v.push_back(x);
+    }
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return std::make_pair(v[v.size() / 2], v);
+  };
+  const double centre = median_near(oz[best_i] + kFloorWindowMm, kFloorWindowMm).first;
+  auto [floor_z, near] = median_near(centre, kFloorRefineMm);
+  for (double& x : near) x = std::abs(x - floor_z);
+  std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2), near.end());
+  const double sigma = kMadToSigma * near[near.size() / 2];
+  const double band = std::max(kMinFloorBandMm, kFloorSigmas * sigma);
+
+  std::size_t in_band = 0;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d lo(kInf, kInf), hi(-kInf, -kInf);
+  for (const std::size_t k : open) {
+    if (std::abs(z[k] - floor_z) > band) continue;
+    ++in_band;
+    lo = lo.cwiseMin(pos[alive[k]].head<2>());
+    hi = hi.cwiseMax(pos[alive[k]].head<2>());
+  }
+  if (in_band < kMinFloorPoints || double(in_band) < kMinFloorShare * double(open.size()) ||
+      sigma > kMaxFloorSigmaMm || (hi - lo).norm() < kMinFloorSpanMm) {
+    return out;
+  }
+
+  out.fit = {true, floor_z, band};
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    out.removed[k] = z[k] < floor_z - band || (is_open[k] && z[k] <= floor_z + band);
+  }
+  return out;
+}
+
+// Union-find over cells.
+struct Components {
+  std::vector<std::int32_t> parent;
+  explicit Components(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t root(std::int32_t c) {
+    while (parent[static_cast<std::size_t>(c)] != c) {
+      auto& p = parent[static_cast<std::size_t>(c)];
+      p = parent[static_cast<std::size_t>(p)];  // path halving
+      c = p;
+    }
+    return c;
+  }
+  void join(std::int32_t a, std::int32_t b) {
+    a = root(a);
+    b = root(b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+// Which of `ids` are connected to the body (see the top of the file).
+std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, const Ids& ids) {
+  std::vector<bool> keep(ids.size(), false);
+  if (ids.empty()) return keep;
+  const CellGrid grid(pos, ids, kVoxelMm);
+  const std::size_t cells = grid.cell_count();
+  const auto cell_index = [](std::int32_t c) { return static_cast<std::size_t>(c); };
+
+  // Core threshold from the point-weighted distribution of voxel counts.
+  std::vector<std::size_t> sizes(cells);
+  for (std::size_t c = 0; c < cells; ++c) sizes[c] = grid.size(static_cast<std::int32_t>(c));
+  std::vector<std::size_t> sorted = sizes;
+  std::sort(sorted.begin(), sorted.end());
+  std::size_t typical = sorted.back(), seen = 0;
+  for (const std::size_t s : sorted) {
+    seen += s;
+    if (double(seen) >= kTypicalVoxelQuantile * double(ids.size())) {
+      typical = s;
+      break;
+    }
+  }
+  const std::size_t core_min = std::max(
+      kMinCoreCount, static_cast<std::size_t>(std::ceil(kCoreShareOfTypical * double(typical))));
+  std::vector<bool> core(cells);
+  for (std::size_t c = 0; c < cells; ++c) core[c] = sizes[c] >= core_min;
+
+  const auto for_neighbours = [&](std::int32_t c, auto&& f) {
+    const Eigen::Vector3i& k = grid.coord(c);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const std::int32_t n = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
+          if (n >= 0) f(n);
+        }
+      }
+    }
+  };
+
+  Components uf(cells);
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (!core[c]) continue;
+    for_neighbours(static_cast<std::int32_t>(c), [&](std::int32_t n) {
+      if (core[cell_index(n)]) uf.join(static_cast<std::int32_t>(c), n);
+    });
+  }
+
+  // Per component (by root): points and horizontal moments.
+  struct Stats {
+    double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
+  };
+  std::vector<Stats> stats(cells);
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (!core[c]) continue;
+    Stats& s = stats[cell_index(uf.root(static_cast<std::int32_t>(c)))];
+    for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) {
+      const double x = pos[id].x(), y = pos[id].y();
+      s.n += 1;
+      s.sx += x;
+      s.sy += y;
+      s.sxx += x * x;
+      s.syy += y * y;
+    }
+  }
+  std::int32_t body = -1;
+  double best = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    const Stats& s = stats[c];
+    if (s.n == 0) continue;
+    const double mx = s.sx / s.n, my = s.sy / s.n;
+    const double r = std::sqrt(std::max(0.0, s.sxx / s.n - mx * mx + s.syy / s.n - my * my));
+    const double score = s.n / ((r + kCompactnessMm) * (r + kCompactnessMm));
+    if (score > best) {
+      best = score;
+      body = static_cast<std::int32_t>(c);
+    }
+  }
+
+  std::vector<bool> kept_cell(cells, false);
+  if (body < 0) {
+    // No core voxel at all (a handful of points): nothing to tell apart here.
+    std::fill(keep.begin(), keep.end(), true);
+    return keep;
+  }
+
+  // The body's footprint, grown; components mostly inside it are taken in.
+  std::unordered_set<std::uint64_t> footprint;
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (!core[c] || uf.root(static_cast<std::int32_t>(c)) != body) continue;
+    const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
+    for (int dx = -kFootprintDilation; dx <= kFootprintDilation; ++dx) {
+      for (int dy = -kFootprintDilation; dy <= kFootprintDilation; ++dy) {
+        footprint.insert(key2(k.x() + dx, k.y() + dy));
+      }
+    }
+  }
+  std::vector<double> inside(cells, 0.0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (!core[c]) continue;
+    const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
+    if (footprint.count(key2(k.x(), k.y()))) {
+      inside[cell_index(uf.root(static_cast<std::int32_t>(c)))] += double(sizes[c]);
+    }
+  }
+  std::vector<std::int32_t> frontier;
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (!core[c]) continue;
+    const std::size_t r = cell_index(uf.root(static_cast<std::int32_t>(c)));
+    if (inside[r] >= kTakeInShare * stats[r].n) {
+      kept_cell[c] = true;
+      frontier.push_back(static_cast<std::int32_t>(c));
+    }
+  }
+
+  // Grow into sparse voxels.
+  for (int step = 0; step < kGrowSteps && !frontier.empty(); ++step) {
+    std::vector<std::int32_t> next;
+    for (const std::int32_t c : frontier) {
+      for_neighbours(c, [&](std::int32_t n) {
+        if (!core[cell_index(n)] && !kept_cell[cell_index(n)]) {
+          kept_cell[cell_index(n)] = true;
+          next.push_back(n);
+        }
+      });
+    }
+    frontier.swap(next);
+  }
+
+  for (std::size_t k = 0; k < ids.size(); ++k) keep[k] = kept_cell[cell_index(grid.cell_of_input(k))];
+  return keep;
+}
+
+}  // namespace
+
+SpatialResult remove_walls_and_floor(const std::vector<Eigen::Vector3d>& positions, const Ids& alive) {
+  SpatialResult out;
+  const Floor floor = find_floor(positions, alive);
+  out.floor_fit = floor.fit;
+  Ids rest;
+  rest.reserve(alive.size());
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    if (floor.removed[k]) {
+      ++out.floor;
+    } else {
+      rest.push_back(alive[k]);
+    }
+  }
+  const std::vector<bool> keep = connected_to_body(positions, rest);
+  out.kept.reserve(rest.size());
+  for (std::size_t k = 0; k < rest.size(); ++k) {
+    if (keep[k]) {
+      out.kept.push_back(rest[k]);
+    } else {
+      ++out.walls;
+    }
+  }
+  return out;
+}
+
+}  // namespace bodyskin::clean_detail

@@ -1,0 +1,99 @@
+#include "cli/debug_output.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "io/ply_writer.h"
+#include "tessellate/tessellate.h"
+
+namespace bodyskin::cli {
+
+namespace {
+
+void put_vertex(AtomicOutput& f, const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "v %.4f %.4f %.4f\n", p.x(), p.y(), p.z());
+  f.write(buf);
+}
+
+Status write_quadmesh(const std::string& path, const QuadMesh& m,
+                      const std::vector<Eigen::Vector3d>& vertices) {
+  auto f = AtomicOutput::create(path);
+  if (!f.ok()) return f.error();
+  for (const auto& v : vertices) put_vertex(*f, v);
+  for (Segment s : kAllSegments) {
+    f->write(std::string("g ") + to_string(s) + "\n");
+    for (std::size_t q = 0; q < m.quads.size(); ++q) {
+      if (m.quad_segment[q] != s) continue;
+      const auto& c = m.quads[q];
+      if (c[0] == c[1]) {
+        f->write("f " + std::to_string(c[1] + 1) + " " + std::to_string(c[2] + 1) + " " +
+                 std::to_string(c[3] + 1) + "\n");
+      } else {
+        f->write("f " + std::to_string(c[0] + 1) + " " + std::to_string(c[1] + 1) + " " +
+                 std::to_string(c[2] + 1) + " " + std::to_string(c[3] + 1) + "\n");
+      }
+    }
+  }
+  return f->commit();
+}
+
+Status write_control_nets(const std::string& path, const PatchSurface& s) {
+  auto f = AtomicOutput::create(path);
+  if (!f.ok()) return f.error();
+  for (const Patch& p : s.patches) {
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) put_vertex(*f, p.cp[i][j]);
+    }
+  }
+  for (std::size_t k = 0; k < s.patches.size(); ++k) {
+    const std::size_t base = 16 * k + 1;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        const std::size_t a = base + 4 * i + j;
+        f->write("f " + std::to_string(a) + " " + std::to_string(a + 1) + " " +
+                 std::to_string(a + 5) + " " + std::to_string(a + 4) + "\n");
+      }
+    }
+  }
+  return f->commit();
+}
+
+Status write_tessellation(const std::string& path, const PatchSurface& s) {
+  const Tessellation t = tessellate_uniform(s, 8);
+  auto f = AtomicOutput::create(path);
+  if (!f.ok()) return f.error();
+  for (const auto& v : t.mesh.vertices) put_vertex(*f, v);
+  for (const auto& tri : t.mesh.triangles) {
+    f->write("f " + std::to_string(tri[0] + 1) + " " + std::to_string(tri[1] + 1) + " " +
+             std::to_string(tri[2] + 1) + "\n");
+  }
+  return f->commit();
+}
+
+}  // namespace
+
+Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return output_error("cannot create the debug folder " + dir + ": " + ec.message());
+  const std::string d = dir + "/";
+  BODYSKIN_RETURN_IF_ERROR(write_ply(d + "clean.ply", r.clean.body));
+  for (Segment s : kAllSegments) {
+    PointCloud part;
+    for (std::size_t i = 0; i < r.clean.body.size(); ++i) {
+      if (r.segmentation.label[i] != s) continue;
+      part.positions.push_back(r.clean.body.positions[i]);
+      if (r.clean.body.has_intensity()) part.intensity.push_back(r.clean.body.intensity[i]);
+    }
+    BODYSKIN_RETURN_IF_ERROR(write_ply(d + "segment_" + to_string(s) + ".ply", part));
+  }
+  BODYSKIN_RETURN_IF_ERROR(write_quadmesh(d + "quadmesh.obj", r.body_mesh.mesh, r.patches.vertices));
+  BODYSKIN_RETURN_IF_ERROR(write_control_nets(d + "control_nets.obj", r.patches.surface));
+  BODYSKIN_RETURN_IF_ERROR(write_tessellation(d + "surface.obj", r.patches.surface));
+  return ok_status();
+}
+
+}  // namespace bodyskin::cli

@@ -1,0 +1,4 @@
+add_library(bodyskin_grid STATIC
+  cylinder_field.cpp
+)
+target_link_libraries(bodyskin_grid PUBLIC bodyskin_core PRIVATE bodyskin_warnings)

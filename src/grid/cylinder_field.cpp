@@ -1,0 +1,296 @@
+#include "grid/cylinder_field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace bodyskin {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// A slice needs this many points, and this share of its sectors filled, to give a
+// frame and radii of its own; sparser slices are interpolated from their neighbours.
+constexpr std::size_t kMinSlicePoints = 8;
+constexpr double kMinFilledShare = 0.25;
+// Frames are smoothed along the medial axis over this many slices either side.
+constexpr int kFrameSmoothing = 3;
+
+double wrap01(double s) {
+  s -= std::floor(s);
+  return s >= 1.0 ? 0.0 : s;
+}
+
+struct Capsule {
+  double h, rho;
+  double perimeter() const { return 4.0 * h + 2.0 * kPi * rho; }
+};
+
+// (lambda, mu): the point relative to the slice centre along e and f.
+void to_capsule(const Capsule& c, double lambda, double mu, double* sigma, double* r) {
+  const double P = c.perimeter();
+  double s;
+  if (std::abs(lambda) <= c.h) {
+    if (mu >= 0) {
+      s = kPi * c.rho / 2 + (c.h - lambda);
+      *r = mu;
+    } else {
+      s = kPi * c.rho / 2 + 2 * c.h + kPi * c.rho + (lambda + c.h);
+      *r = -mu;
+    }
+  } else if (lambda > c.h) {
+    const double phi = std::atan2(mu, lambda - c.h);  // (-pi/2, pi/2)
+    s = phi >= 0 ? c.rho * phi : P + c.rho * phi;
+    *r = std::hypot(lambda - c.h, mu);
+  } else {
+    double phi = std::atan2(mu, lambda + c.h);  // (pi/2, pi] or (-pi, -pi/2)
+    if (phi < 0) phi += 2 * kPi;
+    s = kPi * c.rho / 2 + 2 * c.h + c.rho * (phi - kPi / 2);
+    *r = std::hypot(lambda + c.h, mu);
+  }
+  *sigma = wrap01(s / P);
+}
+
+// The ray of sigma: origin (lambda, mu) on the core and unit direction (de, df).
+void from_capsule(const Capsule& c, double sigma, double* lo, double* mo, double* de, double* df) {
+  const double s = wrap01(sigma) * c.perimeter();
+  const double q = kPi * c.rho / 2;
+  if (s < q) {
+    const double phi = s / c.rho;
+    *lo = c.h, *mo = 0, *de = std::cos(phi), *df = std::sin(phi);
+  } else if (s < q + 2 * c.h) {
+    *lo = c.h - (s - q), *mo = 0, *de = 0, *df = 1;
+  } else if (s < 3 * q + 2 * c.h) {
+    const double phi = kPi / 2 + (s - q - 2 * c.h) / c.rho;
+    *lo = -c.h, *mo = 0, *de = std::cos(phi), *df = std::sin(phi);
+  } else if (s < 3 * q + 4 * c.h) {
+    *lo = -c.h + (s - 3 * q - 2 * c.h), *mo = 0, *de = 0, *df = -1;
+  } else {
+    const double phi = -kPi / 2 + (s - 3 * q - 4 * c.h) / c.rho;
+    *lo = c.h, *mo = 0, *de = std::cos(phi), *df = std::sin(phi);
+  }
+}
+
+}  // namespace
+
+Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& points, double z0,
+                                           double z1, const FieldAxes& axes,
+                                           const FieldOptions& options, const char* name) {
+  CylinderField f;
+  f.z0_ = z0;
+  f.z1_ = z1;
+  f.step_ = options.slice_mm;
+  f.sectors_ = options.sectors;
+  f.e_ = Eigen::Vector2d(axes.e.x(), axes.e.y()).normalized();
+  f.f_ = Eigen::Vector2d(-f.e_.y(), f.e_.x());  // z x e
+  const int n = std::max(1, static_cast<int>(std::ceil((z1 - z0) / f.step_)));
+  const int K = f.sectors_;
+
+  // Points per slice, in (lambda, mu) of the slice plane (origin at 0 for now).
+  std::vector<std::vector<Eigen::Vector2d>> slice(n);
+  for (const auto& p : points) {
+    if (p.z() < z0 || p.z() > z1) continue;
+    const int k = std::min(n - 1, static_cast<int>((p.z() - z0) / f.step_));
+    slice[k].push_back(Eigen::Vector2d(p.x(), p.y()));
+  }
+
+  // Frames: centre of the extents along e and f (robust to one-sided sampling),
+  // core half-length from the difference of the extents.
+  std::vector<Frame> raw(n);
+  std::vector<bool> has(n, false);
+  int with_data = 0;
+  for (int k = 0; k < n; ++k) {
+    if (slice[k].size() < kMinSlicePoints) continue;
+    double emin = 1e300, emax = -1e300, fmin = 1e300, fmax = -1e300;
+    for (const auto& q : slice[k]) {
+      const double a = q.dot(f.e_), b = q.dot(f.f_);
+      emin = std::min(emin, a), emax = std::max(emax, a);
+      fmin = std::min(fmin, b), fmax = std::max(fmax, b);
+    }
+    const double ce = 0.5 * (emin + emax), cf = 0.5 * (fmin + fmax);
+    raw[k].centre = ce * f.e_ + cf * f.f_;
+    const double we = 0.5 * (emax - emin), wf = 0.5 * (fmax - fmin);
+    raw[k].half_length = std::max(0.0, we - wf);
+    raw[k].ref_radius = std::max(1.0, wf);
+    has[k] = true;
+    ++with_data;
+  }
+  if (with_data < 3) {
+    return reconstruct_error(std::string("grid: the ") + name + " has too few points to model (" +
+                             std::to_string(with_data) + " slices with data)");
+  }
+  // Fill frames of empty slices from the nearest slices with data, then smooth.
+  for (int k = 0; k < n; ++k) {
+    if (has[k]) continue;
+    int a = k - 1, b = k + 1;
+    while (a >= 0 && !has[a]) --a;
+    while (b < n && !has[b]) ++b;
+    if (a < 0) raw[k] = raw[b];
+    else if (b >= n) raw[k] = raw[a];
+    else {
+      const double t = double(k - a) / double(b - a);
+      raw[k].centre = (1 - t) * raw[a].centre + t * raw[b].centre;
+      raw[k].half_length = (1 - t) * raw[a].half_length + t * raw[b].half_length;
+      raw[k].ref_radius = (1 - t) * raw[a].ref_radius + t * raw[b].ref_radius;
+    }
+  }
+  f.frames_.resize(n);
+  for (int k = 0; k < n; ++k) {
+    Frame acc{Eigen::Vector2d::Zero(), 0, 0};
+    int cnt = 0;
+    for (int d = -kFrameSmoothing; d <= kFrameSmoothing; ++d) {
+      const int j = std::clamp(k + d, 0, n - 1);
+      acc.centre += raw[j].centre;
+      acc.half_length += raw[j].half_length;
+      acc.ref_radius += raw[j].ref_radius;
+      ++cnt;
+    }
+    f.frames_[k] = {acc.centre / cnt, acc.half_length / cnt, acc.ref_radius / cnt};
+  }
+
+  // Median radius per sector.
+  f.radius_.assign(static_cast<std::size_t>(n) * K, -1.0);
+  std::vector<std::vector<double>> bins(K);
+  std::vector<bool> row_ok(n, false);
+  std::size_t filled = 0;
+  for (int k = 0; k < n; ++k) {
+    for (auto& b : bins) b.clear();
+    const Frame& fr = f.frames_[k];
+    const Capsule cap{fr.half_length, fr.ref_radius};
+    for (const auto& q : slice[k]) {
+      const Eigen::Vector2d d = q - fr.centre;
+      double sigma, r;
+      to_capsule(cap, d.dot(f.e_), d.dot(f.f_), &sigma, &r);
+      bins[std::min(K - 1, static_cast<int>(sigma * K))].push_back(r);
+    }
+    int nf = 0;
+    for (int s = 0; s < K; ++s) {
+      auto& b = bins[s];
+      if (b.empty()) continue;
+      auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
+      std::nth_element(b.begin(), mid, b.end());
+      f.radius_[static_cast<std::size_t>(k) * K + s] = *mid;
+      ++nf;
+    }
+    filled += static_cast<std::size_t>(nf);
+    if (nf >= kMinFilledShare * K) {
+      row_ok[k] = true;
+      // Around the slice: linear interpolation across empty sectors.
+      double* row = &f.radius_[static_cast<std::size_t>(k) * K];
+      std::vector<double> copy(row, row + K);
+      for (int s = 0; s < K; ++s) {
+        if (copy[s] >= 0) continue;
+        int da = 1, db = 1;
+        while (copy[((s - da) % K + K) % K] < 0) ++da;
+        while (copy[(s + db) % K] < 0) ++db;
+        const double ra = copy[((s - da) % K + K) % K], rb = copy[(s + db) % K];
+        row[s] = ra + (rb - ra) * da / double(da + db);
+      }
+    }
+  }
+  f.filled_fraction_ = static_cast<double>(filled) / (static_cast<double>(n) * K);
+  int ok_rows = 0;
+  for (bool b : row_ok) ok_rows += b;
+  if (ok_rows < 2) {
+    return reconstruct_error(std::string("grid: the ") + name +
+                             " is too sparse to model (no two slices cover a quarter of its outline)");
+  }
+  // Between slices: rows without enough data from the nearest good rows.
+  for (int k = 0; k < n; ++k) {
+    if (row_ok[k]) continue;
+    int a = k - 1, b = k + 1;
+    while (a >= 0 && !row_ok[a]) --a;
+    while (b < n && !row_ok[b]) ++b;
+    for (int s = 0; s < K; ++s) {
+      double v;
+      if (a < 0) v = f.radius_[static_cast<std::size_t>(b) * K + s];
+      else if (b >= n) v = f.radius_[static_cast<std::size_t>(a) * K + s];
+      else {
+        const double t = double(k - a) / double(b - a);
+        v = (1 - t) * f.radius_[static_cast<std::size_t>(a) * K + s] +
+            t * f.radius_[static_cast<std::size_t>(b) * K + s];
+      }
+      f.radius_[static_cast<std::size_t>(k) * K + s] = v;
+    }
+  }
+  // Mean filter, 3 x 3 over (slice, sector), sectors wrapping, slices clamped.
+  std::vector<double> tmp(f.radius_.size());
+  for (int pass = 0; pass < options.smooth_passes; ++pass) {
+    for (int k = 0; k < n; ++k) {
+      for (int s = 0; s < K; ++s) {
+        double acc = 0;
+        for (int dk = -1; dk <= 1; ++dk) {
+          const int kk = std::clamp(k + dk, 0, n - 1);
+          for (int ds = -1; ds <= 1; ++ds) acc += f.radius_[static_cast<std::size_t>(kk) * K + (s + ds + K) % K];
+        }
+        tmp[static_cast<std::size_t>(k) * K + s] = acc / 9.0;
+      }
+    }
+    f.radius_.swap(tmp);
+  }
+  return f;
+}
+
+CylinderField::Frame CylinderField::frame_at(double z) const {
+  const int n = static_cast<int>(frames_.size());
+  const double x = std::clamp((z - z0_) / step_ - 0.5, 0.0, static_cast<double>(n - 1));
+  const int a = std::min(n - 1, static_cast<int>(x));
+  const int b = std::min(n - 1, a + 1);
+  const double t = x - a;
+  return {(1 - t) * frames_[a].centre + t * frames_[b].centre,
+          (1 - t) * frames_[a].half_length + t * frames_[b].half_length,
+          (1 - t) * frames_[a].ref_radius + t * frames_[b].ref_radius};
+}
+
+double CylinderField::radius_at(double sigma, double z) const {
+  const int n = static_cast<int>(frames_.size());
+  const int K = sectors_;
+  const double x = std::clamp((z - z0_) / step_ - 0.5, 0.0, static_cast<double>(n - 1));
+  const int a = std::min(n - 1, static_cast<int>(x));
+  const int b = std::min(n - 1, a + 1);
+  const double t = x - a;
+  const double y = wrap01(sigma) * K - 0.5;
+  const double yf = std::floor(y);
+  const int s0 = ((static_cast<int>(yf) % K) + K) % K, s1 = (s0 + 1) % K;
+  const double u = y - yf;
+  const auto R = [&](int k, int s) { return radius_[static_cast<std::size_t>(k) * K + s]; };
+  return (1 - t) * ((1 - u) * R(a, s0) + u * R(a, s1)) + t * ((1 - u) * R(b, s0) + u * R(b, s1));
+}
+
+Eigen::Vector3d CylinderField::eval(double sigma, double z) const {
+  const double zc = std::clamp(z, z0_, z1_);
+  const Frame fr = frame_at(zc);
+  double lo, mo, de, df;
+  from_capsule({fr.half_length, fr.ref_radius}, sigma, &lo, &mo, &de, &df);
+  const double r = radius_at(sigma, zc);
+  const Eigen::Vector2d xy = fr.centre + (lo + r * de) * e_ + (mo + r * df) * f_;
+  return {xy.x(), xy.y(), z};
+}
+
+double CylinderField::sigma_of(const Eigen::Vector3d& p) const {
+  const Frame fr = frame_at(std::clamp(p.z(), z0_, z1_));
+  const Eigen::Vector2d d = Eigen::Vector2d(p.x(), p.y()) - fr.centre;
+  double sigma, r;
+  to_capsule({fr.half_length, fr.ref_radius}, d.dot(e_), d.dot(f_), &sigma, &r);
+  return sigma;
+}
+
+Eigen::Vector3d CylinderField::centre(double z) const {
+  const Frame fr = frame_at(std::clamp(z, z0_, z1_));
+  return {fr.centre.x(), fr.centre.y(), z};
+}
+
+double CylinderField::perimeter(double z) const {
+  constexpr int kSamples = 64;
+  double len = 0;
+  Eigen::Vector3d prev = eval(0, z);
+  for (int i = 1; i <= kSamples; ++i) {
+    const Eigen::Vector3d p = eval(double(i) / kSamples, z);
+    len += (p - prev).norm();
+    prev = p;
+  }
+  return len;
+}
+
+}  // namespace bodyskin

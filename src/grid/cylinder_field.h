@@ -1,0 +1,72 @@
+// Grid stage (paper section 3.3): one body segment as a deformed cylinder.
+//
+// The segment's points are cut into horizontal slices. Each slice gets a frame (a
+// centre on the medial axis and a horizontal core segment of half-length h along the
+// body's left-right axis e, h = 0 for round sections) and every point gets capsule
+// coordinates (sigma, r): sigma in [0, 1) runs once around the core counter-clockwise
+// seen from above, r is the distance from the core. For h = 0 these are the paper's
+// local cylindrical coordinates (sigma = theta / 2 pi); h > 0 keeps wide sections
+// (shoulders with the upper arms) single-valued in sigma where a polar ray would graze
+// them. Then, as in the paper: theta-sector binning, the median radius per sector,
+// gaps (occlusions) filled by linear interpolation around the slice and between
+// slices ("data complement"), and mean-filter smoothing.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/result.h"
+
+namespace bodyskin {
+
+struct FieldOptions {
+  double slice_mm = 5.0;  // slice thickness
+  int sectors = 64;       // sigma bins per slice
+  int smooth_passes = 2;  // 3 x 3 mean filter passes over (sigma, z)
+};
+
+// The left-right axis e (unit, horizontal) and f = up x e... here f = z x e rotated so
+// that (e, f, z) is right-handed: f = z.cross(e).
+struct FieldAxes {
+  Eigen::Vector3d e{1, 0, 0};
+};
+
+class CylinderField {
+ public:
+  // Points of one segment, mm, Z up, kept where z0 <= z <= z1. Fails (kReconstruct)
+  // when fewer than three slices hold enough points.
+  static Result<CylinderField> build(const std::vector<Eigen::Vector3d>& points, double z0,
+                                     double z1, const FieldAxes& axes, const FieldOptions& options,
+                                     const char* name);
+
+  // The surface point at (sigma, z); sigma wraps, z is clamped to [z0, z1].
+  Eigen::Vector3d eval(double sigma, double z) const;
+  // The sigma of a point, in the frame of the slice at its height.
+  double sigma_of(const Eigen::Vector3d& p) const;
+  // The medial axis at z.
+  Eigen::Vector3d centre(double z) const;
+  // Mean circumference at z, mm.
+  double perimeter(double z) const;
+
+  double z0() const { return z0_; }
+  double z1() const { return z1_; }
+  double filled_fraction() const { return filled_fraction_; }  // sectors with data
+
+ private:
+  struct Frame {
+    Eigen::Vector2d centre;
+    double half_length = 0;  // h
+    double ref_radius = 1;   // rho: the caps' share of sigma
+  };
+  Frame frame_at(double z) const;
+  double radius_at(double sigma, double z) const;
+
+  double z0_ = 0, z1_ = 0, step_ = 5;
+  int sectors_ = 64;
+  Eigen::Vector2d e_{1, 0}, f_{0, 1};
+  std::vector<Frame> frames_;
+  std::vector<double> radius_;  // slices x sectors, row-major
+  double filled_fraction_ = 0;
+};
+
+}  // namespace bodyskin

@@ -1,0 +1,301 @@
+#include "join/body_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace bodyskin {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+int even_at_least(double x, int minimum) {
+  int n = std::max(minimum, static_cast<int>(std::lround(x)));
+  return n + (n & 1);
+}
+
+double wrap01(double s) { return s - std::floor(s); }
+
+// Builder state: positions and the quads with their segment.
+struct Builder {
+  QuadMesh m;
+  int add(const Vec3& p) {
+    m.vertices.push_back(p);
+    return static_cast<int>(m.vertices.size()) - 1;
+  }
+  void quad(int a, int b, int c, int d, Segment s) {
+    m.quads.push_back({a, b, c, d});
+    m.quad_segment.push_back(s);
+  }
+  // Quads between two rows of equal length (closed loops), counter-clockwise seen
+  // from outside when the rows run counter-clockwise seen from above and `upper` is
+  // above `lower`.
+  void band(const std::vector<int>& lower, const std::vector<int>& upper, Segment s) {
+    const std::size_t n = lower.size();
+    for (std::size_t j = 0; j < n; ++j) {
+      quad(lower[j], lower[(j + 1) % n], upper[(j + 1) % n], upper[j], s);
+    }
+  }
+  // A pole below a row (sole, arm tip) or above it (top of the head).
+  void pole_below(int p, const std::vector<int>& row, Segment s) {
+    for (std::size_t j = 0; j < row.size(); ++j) quad(p, p, row[(j + 1) % row.size()], row[j], s);
+  }
+  void pole_above(int p, const std::vector<int>& row, Segment s) {
+    for (std::size_t j = 0; j < row.size(); ++j) quad(p, p, row[j], row[(j + 1) % row.size()], s);
+  }
+};
+
+// Sigma of each loop vertex in `field`, made increasing around the loop. Where the
+// field's own sigma is not monotonic along the loop (a concave junction), the loop's
+// arc-length share is used instead.
+std::vector<double> loop_sigmas(const CylinderField& field, const std::vector<Vec3>& loop) {
+  const std::size_t n = loop.size();
+  std::vector<double> s(n);
+  bool monotonic = true;
+  s[0] = field.sigma_of(loop[0]);
+  for (std::size_t j = 1; j < n; ++j) {
+    double d = wrap01(field.sigma_of(loop[j]) - field.sigma_of(loop[j - 1]));
+    if (d <= 0 || d > 0.5) monotonic = false;
+    s[j] = s[j - 1] + d;
+  }
+  if (monotonic && s[n - 1] - s[0] < 1.0) return s;
+  double total = 0;
+  std::vector<double> len(n, 0);
+  for (std::size_t j = 1; j <= n; ++j) {
+    total += (loop[j % n] - loop[j - 1]).norm();
+    if (j < n) len[j] = total;
+  }
+  for (std::size_t j = 0; j < n; ++j) s[j] = s[0] + len[j] / total;
+  return s;
+}
+
+}  // namespace
+
+Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg,
+                                 const JoinOptions& options) {
+  const Landmarks& lm = seg.landmarks;
+  const double ps = options.patch_size_mm;
+  const double zc = lm.crotch.z();
+  const double za = std::min(lm.left_armpit.z(), lm.right_armpit.z());
+  const double ztop = lm.head_top.z();
+  if (!(zc < za && za < ztop)) {
+    return reconstruct_error("join: the crotch, armpits and top of the head are not in that order from the floor up");
+  }
+  FieldAxes axes{lm.left};
+
+  // Points per segment as the mesh divides the body: legs below the crotch, arms
+  // below the armpits, torso between, head and shoulders above the armpits.
+  std::array<std::vector<Vec3>, kSegmentCount> pts;
+  std::array<double, kSegmentCount> zmin;
+  zmin.fill(1e300);
+  for (std::size_t i = 0; i < body.size(); ++i) {
+    const Vec3& p = body.positions[i];
+    Segment s = seg.label[i];
+    if (p.z() >= za) s = Segment::kHead;
+    else if (s == Segment::kHead) s = Segment::kTorso;
+    if ((s == Segment::kLeftLeg || s == Segment::kRightLeg) && p.z() > zc) s = Segment::kTorso;
+    if (s == Segment::kTorso && p.z() < zc) continue;  // stray: belongs to no tube here
+    pts[index_of(s)].push_back(p);
+    zmin[index_of(s)] = std::min(zmin[index_of(s)], p.z());
+  }
+  const double half = options.field.slice_mm;
+  auto field = [&](Segment s, double z0, double z1) {
+    return CylinderField::build(pts[index_of(s)], z0, z1, axes, options.field, to_string(s));
+  };
+  auto leg_l = field(Segment::kLeftLeg, zmin[index_of(Segment::kLeftLeg)], zc + half);
+  if (!leg_l.ok()) return leg_l.error();
+  auto leg_r = field(Segment::kRightLeg, zmin[index_of(Segment::kRightLeg)], zc + half);
+  if (!leg_r.ok()) return leg_r.error();
+  auto torso = field(Segment::kTorso, zc - half, za + half);
+  if (!torso.ok()) return torso.error();
+  auto arm_l = field(Segment::kLeftArm, zmin[index_of(Segment::kLeftArm)], za + half);
+  if (!arm_l.ok()) return arm_l.error();
+  auto arm_r = field(Segment::kRightArm, zmin[index_of(Segment::kRightArm)], za + half);
+  if (!arm_r.ok()) return arm_r.error();
+  auto head = field(Segment::kHead, za - half, ztop);
+  if (!head.ok()) return head.error();
+
+  BodyMesh out;
+  out.z_crotch = zc;
+  out.z_armpit = za;
+  Builder b;
+
+  // Columns: legs and arms from their circumference near the join, for patches of
+  // about `ps`; the seams take about a quarter of each.
+  const int p_leg = even_at_least(std::max(leg_l->perimeter(zc - ps), leg_r->perimeter(zc - ps)) / ps, 12);
+  const int p_arm = even_at_least(std::max(arm_l->perimeter(za - ps), arm_r->perimeter(za - ps)) / ps, 10);
+  const int kc = std::max(2, p_leg / 4);
+  const int ka = std::max(3, p_arm / 4);
+  out.crotch_seam_edges = kc;
+  out.armpit_seam_edges = ka;
+
+  const auto rows_between = [&](double z0, double z1) {
+    return std::max(3, static_cast<int>(std::lround((z1 - z0) / ps)));
+  };
+
+  // --- Legs -----------------------------------------------------------------------
+  struct Tube {
+    std::vector<std::vector<int>> row;  // row[r][j]
+    std::vector<double> z;
+  };
+  const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
+                               double sigma0, Segment s) {
+    Tube t;
+    const int n = rows_between(z0, z1);
+    for (int r = 0; r <= n; ++r) {
+      const double z = z0 + (z1 - z0) * r / n;
+      t.z.push_back(z);
+      std::vector<int> row(cols);
+      for (int j = 0; j < cols; ++j) row[j] = b.add(f.eval(sigma0 + double(j) / cols, z));
+      t.row.push_back(std::move(row));
+    }
+    out.grid[index_of(s)].rows = n + 1;
+    out.grid[index_of(s)].columns = cols;
+    out.grid[index_of(s)].filled_fraction = f.filled_fraction();
+    return t;
+  };
+  // Sole rings a little above the lowest point, so the sole caps are nearly flat.
+  const double sole_gap = std::min(0.3 * ps, 8.0);
+  const Vec3 cl = leg_l->centre(zc), cr = leg_r->centre(zc);
+  const double sig_l = leg_l->sigma_of(cr) - 0.5 * kc / p_leg;
+  const double sig_r = leg_r->sigma_of(cl) - 0.5 * kc / p_leg;
+  Tube L = sample_tube(*leg_l, leg_l->z0() + sole_gap, zc, p_leg, sig_l, Segment::kLeftLeg);
+  Tube R = sample_tube(*leg_r, leg_r->z0() + sole_gap, zc, p_leg, sig_r, Segment::kRightLeg);
+  // Crotch seam: L's inner vertex i meets R's inner vertex kc - i.
+  std::vector<int> crotch_seam(kc + 1);
+  auto& ltop = L.row.back();
+  auto& rtop = R.row.back();
+  for (int i = 0; i <= kc; ++i) {
+    const int a = ltop[i], c = rtop[kc - i];
+    b.m.vertices[a] = 0.5 * (b.m.vertices[a] + b.m.vertices[c]);
+    crotch_seam[i] = a;
+  }
+  for (int i = 0; i <= kc; ++i) rtop[kc - i] = crotch_seam[i];
+  for (int i = 0; i < kc; ++i) b.m.cusp_edges.push_back({crotch_seam[i], crotch_seam[i + 1]});
+  for (std::size_t r = 0; r + 1 < L.row.size(); ++r) b.band(L.row[r], L.row[r + 1], Segment::kLeftLeg);
+  for (std::size_t r = 0; r + 1 < R.row.size(); ++r) b.band(R.row[r], R.row[r + 1], Segment::kRightLeg);
+  const int sole_l = b.add(Vec3(leg_l->centre(leg_l->z0()).x(), leg_l->centre(leg_l->z0()).y(), leg_l->z0()));
+  const int sole_r = b.add(Vec3(leg_r->centre(leg_r->z0()).x(), leg_r->centre(leg_r->z0()).y(), leg_r->z0()));
+  b.pole_below(sole_l, L.row.front(), Segment::kLeftLeg);
+  b.pole_below(sole_r, R.row.front(), Segment::kRightLeg);
+
+  // --- Torso ------------------------------------------------------------------------
+  std::vector<int> trow0;
+  trow0.push_back(crotch_seam[kc]);
+  for (int j = kc + 1; j < p_leg; ++j) trow0.push_back(ltop[j]);
+  trow0.push_back(crotch_seam[0]);
+  for (int j = kc + 1; j < p_leg; ++j) trow0.push_back(rtop[j]);
+  const int nt = static_cast<int>(trow0.size());
+  std::vector<Vec3> loop;
+  for (int v : trow0) loop.push_back(b.m.vertices[v]);
+  const std::vector<double> tsig = loop_sigmas(*torso, loop);
+  const int mt = rows_between(zc, za);
+  std::vector<std::vector<int>> T{trow0};
+  for (int r = 1; r <= mt; ++r) {
+    const double z = zc + (za - zc) * r / mt;
+    std::vector<int> row(nt);
+    for (int j = 0; j < nt; ++j) row[j] = b.add(torso->eval(tsig[j], z));
+    T.push_back(std::move(row));
+  }
+  out.grid[index_of(Segment::kTorso)] = {mt + 1, nt, torso->filled_fraction()};
+
+  // --- Arms and the armpit seams -------------------------------------------------
+  std::vector<int>& ttop = T.back();
+  const auto nearest_column = [&](const Vec3& target) {
+    const double s = torso->sigma_of(target);
+    int best = 0;
+    double bd = 2;
+    for (int j = 0; j < nt; ++j) {
+      const double d = std::abs(wrap01(tsig[j] - s + 0.5) - 0.5);
+      if (d < bd) bd = d, best = j;
+    }
+    return best;
+  };
+  const double tip_gap = 0.5 * ps;
+  struct ArmJoin {
+    Tube tube;
+    int start = 0;  // first torso column of the lateral arc
+    std::vector<int> seam;
+    int tip = -1;
+  };
+  const auto join_arm = [&](const CylinderField& arm, Segment s) {
+    ArmJoin a;
+    const Vec3 ca = arm.centre(za), ct = torso->centre(za);
+    const double sig = arm.sigma_of(ct) - 0.5 * ka / p_arm;
+    a.tube = sample_tube(arm, arm.z0() + tip_gap, za, p_arm, sig, s);
+    a.start = ((nearest_column(ca) - ka / 2) % nt + nt) % nt;
+    auto& top = a.tube.row.back();
+    a.seam.resize(ka + 1);
+    for (int i = 0; i <= ka; ++i) {
+      const int t = ttop[(a.start + i) % nt], v = top[ka - i];
+      b.m.vertices[t] = 0.5 * (b.m.vertices[t] + b.m.vertices[v]);
+      a.seam[i] = t;
+    }
+    for (int i = 0; i <= ka; ++i) top[ka - i] = a.seam[i];
+    for (std::size_t r = 0; r + 1 < a.tube.row.size(); ++r) b.band(a.tube.row[r], a.tube.row[r + 1], s);
+    const Vec3 c0 = arm.centre(arm.z0());
+    a.tip = b.add(Vec3(c0.x(), c0.y(), arm.z0()));
+    b.pole_below(a.tip, a.tube.row.front(), s);
+    return a;
+  };
+  ArmJoin AL = join_arm(*arm_l, Segment::kLeftArm);
+  ArmJoin AR = join_arm(*arm_r, Segment::kRightArm);
+  const auto overlaps = [&](int s0, int s1) {
+    for (int i = 0; i <= ka; ++i) {
+      for (int k = 0; k <= ka; ++k) {
+        if ((s0 + i) % nt == (s1 + k) % nt) return true;
+      }
+    }
+    return false;
+  };
+  if (overlaps(AL.start, AR.start)) {
+    return reconstruct_error("join: the armpits are too close together on the torso to join the arms");
+  }
+  for (std::size_t r = 0; r + 1 < T.size(); ++r) b.band(T[r], T[r + 1], Segment::kTorso);
+
+  // --- Head and shoulders ---------------------------------------------------------
+  // The torso top row with each lateral arc replaced by its arm's outer arc.
+  std::vector<int> hrow0;
+  {
+    std::vector<bool> skip(nt, false);
+    for (const ArmJoin* a : {&AL, &AR}) {
+      for (int i = 0; i <= ka; ++i) skip[(a->start + i) % nt] = true;
+    }
+    for (int j = 0; j < nt; ++j) {
+      for (const ArmJoin* a : {&AL, &AR}) {
+        if (j == a->start) {
+          hrow0.push_back(a->seam[0]);
+          const auto& top = a->tube.row.back();
+          for (int k = ka + 1; k < p_arm; ++k) hrow0.push_back(top[k]);
+          hrow0.push_back(a->seam[ka]);
+        }
+      }
+      if (!skip[j]) hrow0.push_back(ttop[j]);
+    }
+  }
+  const int nh = static_cast<int>(hrow0.size());
+  loop.clear();
+  for (int v : hrow0) loop.push_back(b.m.vertices[v]);
+  const std::vector<double> hsig = loop_sigmas(*head, loop);
+  const double top_gap = 0.4 * ps;
+  const double zh1 = ztop - top_gap;
+  const int mh = rows_between(za, zh1);
+  std::vector<std::vector<int>> H{hrow0};
+  for (int r = 1; r <= mh; ++r) {
+    const double z = za + (zh1 - za) * r / mh;
+    std::vector<int> row(nh);
+    for (int j = 0; j < nh; ++j) row[j] = b.add(head->eval(hsig[j], z));
+    H.push_back(std::move(row));
+  }
+  for (std::size_t r = 0; r + 1 < H.size(); ++r) b.band(H[r], H[r + 1], Segment::kHead);
+  const Vec3 ch = head->centre(ztop);
+  const int crown = b.add(Vec3(ch.x(), ch.y(), ztop));
+  b.pole_above(crown, H.back(), Segment::kHead);
+  out.grid[index_of(Segment::kHead)] = {mh + 1, nh, head->filled_fraction()};
+
+  out.mesh = std::move(b.m);
+  return out;
+}
+
+}  // namespace bodyskin

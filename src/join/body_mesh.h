@@ -1,0 +1,50 @@
+// Join stage (paper section 3.5): sample the six segments' deformed cylinders and join
+// them into one closed whole-body quad mesh with 4-neighbour structure.
+//
+// Topology (all rows horizontal, columns counter-clockwise seen from above):
+//  - each leg: rows from just above the sole up to the crotch; the sole is closed by a
+//    pole (collapsed-row patches) at the floor;
+//  - crotch: the top rows of the two legs share the vertices of their inner arcs
+//    (k_c + 1 each): a seam of k_c edges from the front to the back of the crotch,
+//    flagged as cusp edges (paper section 5.2). The legs' outer arcs form the torso's
+//    first row. The two seam ends have 6 edges (extraordinary vertices);
+//  - torso: rows from the crotch up to the armpits;
+//  - armpits: each arm's top row shares its inner arc (k_a + 1 vertices) with the
+//    torso's top row beside it: a smooth seam over the armpit with 6-edge
+//    extraordinary vertices at its front and back (paper section 5.3). The torso's
+//    remaining top row and the arms' outer arcs form the first row of head+shoulders;
+//  - arms: rows from just above the hand tip up to the armpit; the tip is a pole;
+//  - head and shoulders: rows up to just below the top of the head; the top is a pole.
+#pragma once
+
+#include <array>
+
+#include "core/point_cloud.h"
+#include "core/quad_mesh.h"
+#include "core/result.h"
+#include "grid/cylinder_field.h"
+#include "segment/segment.h"
+
+namespace bodyskin {
+
+struct JoinOptions {
+  double patch_size_mm = 25.0;  // target patch edge length
+  FieldOptions field;
+};
+
+struct BodyMesh {
+  QuadMesh mesh;
+  struct SegmentGrid {
+    int rows = 0, columns = 0;
+    double filled_fraction = 0;  // sectors of the dense grid that had data
+  };
+  std::array<SegmentGrid, kSegmentCount> grid;  // indexed by index_of(Segment)
+  int crotch_seam_edges = 0, armpit_seam_edges = 0;
+  double z_crotch = 0, z_armpit = 0;
+};
+
+// Precondition: `body` cleaned and labelled by `seg` (mm, Z up).
+Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg,
+                                 const JoinOptions& options = {});
+
+}  // namespace bodyskin

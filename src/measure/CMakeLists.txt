@@ -1,0 +1,4 @@
+add_library(bodyskin_measure STATIC
+  measure.cpp
+)
+target_link_libraries(bodyskin_measure PUBLIC bodyskin_core PRIVATE bodyskin_warnings)

@@ -1,0 +1,376 @@
+#include "measure/measure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace bodyskin {
+
+namespace {
+
+using Eigen::Vector3d;
+
+constexpr int kMaxGaussPoints = 32;
+
+void bernstein(double t, double b[4], double d[4]) {
+  const double s = 1.0 - t;
+  b[0] = s * s * s;
+  b[1] = 3.0 * t * s * s;
+  b[2] = 3.0 * t * t * s;
+  b[3] = t * t * t;
+  d[0] = -3.0 * s * s;
+  d[1] = 3.0 * s * s - 6.0 * t * s;
+  d[2] = 6.0 * t * s - 3.0 * t * t;
+  d[3] = 3.0 * t * t;
+}
+
+// Su and Sv at parameter t along side `side` (as walked), from the two control rows
+// next to the side only (the other Bernstein terms vanish on the boundary). Exactly
+// the full tensor formula, but on a collapsed row the along-side derivative comes out
+// as exactly zero and the cross derivative has no cancellation.
+void side_derivatives(const ControlNet& cp, int side, double t, Vector3d* su, Vector3d* sv) {
+  double b[4], d[4];
+  bernstein(t, b, d);
+  Vector3d along = Vector3d::Zero(), across = Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    switch (side) {
+      case 0:
+        along += d[k] * cp[0][k];
+        across += b[k] * (cp[1][k] - cp[0][k]);
+        break;
+      case 2:
+        along += d[k] * cp[3][k];
+        across += b[k] * (cp[3][k] - cp[2][k]);
+        break;
+      case 3:
+        along += d[k] * cp[k][0];
+        across += b[k] * (cp[k][1] - cp[k][0]);
+        break;
+      default:
+        along += d[k] * cp[k][3];
+        across += b[k] * (cp[k][3] - cp[k][2]);
+        break;
+    }
+  }
+  across *= 3.0;
+  if (side == 0 || side == 2) {
+    *su = along;
+    *sv = across;
+  } else {
+    *su = across;
+    *sv = along;
+  }
+}
+
+// Unit normal at parameter t along a side; false where undefined.
+bool side_normal(const ControlNet& cp, double diag2, int side, double t, Vector3d* n) {
+  Vector3d su, sv;
+  side_derivatives(cp, side, t, &su, &sv);
+  const Vector3d c = su.cross(sv);
+  const double len = c.norm();
+  if (!(len >= kUndefinedNormalRelTol * diag2) || !std::isfinite(len)) return false;
+  *n = c / len;
+  return true;
+}
+
+// Limit of the unit normal at parameter t along a collapsed side (false where it is
+// undefined too). On side 0 (v = 0) Su vanishes, Su(u, v) ~ v Suv(u, 0), so Su x Sv
+// points along Suv x Sv; on side 2, Su ~ -(1 - v) Suv, the opposite; sides 3 and 1 in u
+// likewise with Sv ~ u Suv and -(1 - u) Suv.
+bool collapsed_side_normal(const ControlNet& cp, double diag2, int side, double t, Vector3d* n) {
+  double b[4], d[4];
+  bernstein(t, b, d);
+  Vector3d twist = Vector3d::Zero(), across = Vector3d::Zero();  // Suv / 9 and Scross / 3
+  for (int k = 0; k < 4; ++k) {
+    Vector3d diff;
+    switch (side) {
+      case 0: diff = cp[1][k] - cp[0][k]; break;
+      case 2: diff = cp[3][k] - cp[2][k]; break;
+      case 3: diff = cp[k][1] - cp[k][0]; break;
+      default: diff = cp[k][3] - cp[k][2]; break;
+    }
+    twist += d[k] * diff;
+    across += b[k] * diff;
+  }
+  Vector3d c;
+  switch (side) {
+    case 0: c = twist.cross(across); break;   // Suv x Sv
+    case 2: c = -twist.cross(across); break;  // -Suv x Sv
+    case 3: c = across.cross(twist); break;   // Su x Suv
+    default: c = -across.cross(twist); break; // -Su x Suv
+  }
+  // twist and across are each ~diagonal / 3: scale the threshold accordingly.
+  const double len = c.norm();
+  if (!(len >= kUndefinedNormalRelTol * diag2 / 9.0) || !std::isfinite(len)) return false;
+  *n = c / len;
+  return true;
+}
+
+// Angle in degrees between unit vectors; atan2 keeps precision near 0 and 180.
+double angle_deg(const Vector3d& a, const Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * (180.0 / std::numbers::pi);
+}
+
+}  // namespace
+
+double control_net_diagonal(const ControlNet& cp) {
+  Vector3d lo = cp[0][0], hi = cp[0][0];
+  for (const auto& row : cp) {
+    for (const auto& p : row) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  return (hi - lo).norm();
+}
+
+bool side_is_degenerate(const Patch& p, int side) {
+  const auto pts = side_points(p, side);
+  const double tol = kDegenerateSideRelTol * control_net_diagonal(p.cp);
+  for (int k = 1; k < 4; ++k) {
+    if (!((pts[k] - pts[0]).norm() <= tol)) return false;
+  }
+  return true;
+}
+
+LinkState check_link(const PatchSurface& surface, int patch, int side) {
+  const int np = static_cast<int>(surface.patches.size());
+  const int na = static_cast<int>(surface.adjacency.size());
+  if (patch < 0 || patch >= na || side < 0 || side > 3) return LinkState::kNone;
+  const PatchSide& link = surface.adjacency[patch][side];
+  if (link.patch < 0) return LinkState::kNone;
+  if (patch >= np || link.patch >= np || link.patch >= na || link.side < 0 || link.side > 3) {
+    return LinkState::kAsymmetric;
+  }
+  if (link.patch == patch && link.side == side) return LinkState::kAsymmetric;
+  const PatchSide& back = surface.adjacency[link.patch][link.side];
+  if (back.patch != patch || back.side != side || back.reversed != link.reversed ||
+      back.cusp != link.cusp) {
+    return LinkState::kAsymmetric;
+  }
+  const auto a = side_points(surface.patches[patch], side);
+  const auto b = side_points(surface.patches[link.patch], link.side);
+  for (int k = 0; k < 4; ++k) {
+    if (a[k] != b[link.reversed ? 3 - k : k]) return LinkState::kMismatched;
+  }
+  return LinkState::kShared;
+}
+
+GaussRule gauss_legendre(int n) {
+  n = std::clamp(n, 1, kMaxGaussPoints);
+  GaussRule r;
+  r.nodes.assign(static_cast<std::size_t>(n), 0.0);
+  r.weights.assign(static_cast<std::size_t>(n), 0.0);
+  const int half = (n + 1) / 2;
+  for (int i = 0; i < half; ++i) {
+    // Root i of P_n (descending from near 1), Newton from the usual asymptotic guess.
+    double z = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
+    double dp = 1.0;
+    for (int iter = 0; iter < 100; ++iter) {
+      double p1 = 1.0, p0 = 0.0;
+      for (int j = 1; j <= n; ++j) {  // three-term recurrence: p1 = P_j(z), p0 = P_{j-1}(z)
+        const double pm = p0;
+        p0 = p1;
+        p1 = ((2.0 * j - 1.0) * z * p0 - (j - 1.0) * pm) / j;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1.0);
+      const double step = p1 / dp;
+      z -= step;
+      if (std::abs(step) < 1e-16) break;
+    }
+    // Recompute P_n' at the converged root for the weight.
+    {
+      double p1 = 1.0, p0 = 0.0;
+      for (int j = 1; j <= n; ++j) {
+        const double pm = p0;
+        p0 = p1;
+        p1 = ((2.0 * j - 1.0) * z * p0 - (j - 1.0) * pm) / j;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1.0);
+    }
+    const double w = 2.0 / ((1.0 - z * z) * dp * dp);  // on [-1, 1]
+    // Map to [0, 1]: x = (1 -+ z) / 2, weight w / 2. Middle node of odd n is z = 0.
+    const std::size_t lo = static_cast<std::size_t>(i), hi = static_cast<std::size_t>(n - 1 - i);
+    r.nodes[lo] = 0.5 - 0.5 * z;
+    r.nodes[hi] = 0.5 + 0.5 * z;
+    r.weights[lo] = 0.5 * w;
+    r.weights[hi] = 0.5 * w;
+  }
+  if (n % 2 == 1) r.nodes[static_cast<std::size_t>(n / 2)] = 0.5;
+  return r;
+}
+
+SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOptions& options) {
+  SurfaceMeasures m;
+  const int np = static_cast<int>(surface.patches.size());
+  if (np == 0) return m;  // nothing enclosed: not watertight
+
+  // ---- Area and volume ----
+  const GaussRule rule = gauss_legendre(options.gauss_points);
+  const int ng = static_cast<int>(rule.nodes.size());
+  struct Basis {
+    double b[4], d[4], w;
+  };
+  std::array<Basis, kMaxGaussPoints> basis{};
+  for (int k = 0; k < ng; ++k) {
+    bernstein(rule.nodes[k], basis[k].b, basis[k].d);
+    basis[k].w = rule.weights[k];
+  }
+
+  // Volume about the centre of the control points' bounds instead of the origin: the
+  // same value for a closed surface (the integral of n dA vanishes), less cancellation
+  // for a body far from the origin, and invariant under translation.
+  Vector3d lo = surface.patches[0].cp[0][0], hi = lo;
+  for (const Patch& p : surface.patches) {
+    for (const auto& row : p.cp) {
+      for (const auto& q : row) {
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+    }
+  }
+  const Vector3d ref = 0.5 * (lo + hi);
+
+  double area = 0.0, three_vol = 0.0;
+  for (const Patch& p : surface.patches) {
+    ControlNet c;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) c[i][j] = p.cp[i][j] - ref;
+    }
+    double pa = 0.0, pv = 0.0;
+    for (int iv = 0; iv < ng; ++iv) {
+      const Basis& bv = basis[iv];
+      Vector3d a[4], dv[4];  // contracted over the rows (v direction)
+      for (int j = 0; j < 4; ++j) {
+        a[j] = bv.b[0] * c[0][j] + bv.b[1] * c[1][j] + bv.b[2] * c[2][j] + bv.b[3] * c[3][j];
+        dv[j] = bv.d[0] * c[0][j] + bv.d[1] * c[1][j] + bv.d[2] * c[2][j] + bv.d[3] * c[3][j];
+      }
+      double ra = 0.0, rv = 0.0;
+      for (int iu = 0; iu < ng; ++iu) {
+        const Basis& bu = basis[iu];
+        const Vector3d s = bu.b[0] * a[0] + bu.b[1] * a[1] + bu.b[2] * a[2] + bu.b[3] * a[3];
+        const Vector3d su = bu.d[0] * a[0] + bu.d[1] * a[1] + bu.d[2] * a[2] + bu.d[3] * a[3];
+        const Vector3d sv = bu.b[0] * dv[0] + bu.b[1] * dv[1] + bu.b[2] * dv[2] + bu.b[3] * dv[3];
+        const Vector3d n = su.cross(sv);
+        ra += bu.w * n.norm();
+        rv += bu.w * s.dot(n);
+      }
+      pa += bv.w * ra;
+      pv += bv.w * rv;
+    }
+    area += pa;
+    three_vol += pv;
+    const int seg = index_of(p.segment);
+    if (seg >= 0 && seg < kSegmentCount) m.segment_area_mm2[static_cast<std::size_t>(seg)] += pa;
+  }
+  m.area_mm2 = area;
+  m.volume_mm3 = three_vol / 3.0;
+
+  // ---- Sides, links, G1 ----
+  const int samples = std::max(options.g1_samples, 1);
+  std::vector<double> diag2(static_cast<std::size_t>(np));
+  for (int p = 0; p < np; ++p) {
+    const double d = control_net_diagonal(surface.patches[p].cp);
+    diag2[static_cast<std::size_t>(p)] = d * d;
+  }
+  for (int p = 0; p < np; ++p) {
+    const Patch& patch = surface.patches[p];
+    for (int s = 0; s < 4; ++s) {
+      const bool degenerate = side_is_degenerate(patch, s);
+      if (degenerate) ++m.degenerate_sides;
+      const LinkState state = check_link(surface, p, s);
+      if (state == LinkState::kNone) {
+        if (!degenerate) ++m.open_sides;
+        continue;
+      }
+      if (state == LinkState::kAsymmetric) {
+        ++m.asymmetric_sides;
+        continue;
+      }
+      const PatchSide& link = surface.adjacency[p][s];
+      const int q = link.patch, qs = link.side;
+      if (q < p || (q == p && qs < s)) continue;  // counted from the other side
+      ++m.shared_edges;
+      if (link.cusp) ++m.cusp_edges;
+      if (state == LinkState::kMismatched) {
+        ++m.mismatched_edges;  // no common surface point to compare normals at
+        continue;
+      }
+      if (link.cusp) continue;
+      const ControlNet& cq = surface.patches[q].cp;
+      for (int k = 0; k < samples; ++k) {
+        const double t0 = samples == 1 ? 0.5 : static_cast<double>(k) / (samples - 1);
+        Vector3d n1, n2;
+        bool ok = side_normal(patch.cp, diag2[static_cast<std::size_t>(p)], s, t0, &n1) &&
+                  side_normal(cq, diag2[static_cast<std::size_t>(q)], qs,
+                              link.reversed ? 1.0 - t0 : t0, &n2);
+        for (std::size_t st = 0; !ok && st < kNormalSteps.size(); ++st) {
+          // Step along the shared edge towards its middle: still the same surface point
+          // on both patches, off a collapsed corner.
+          const double t = t0 + 2.0 * kNormalSteps[st] * (0.5 - t0);
+          ok = side_normal(patch.cp, diag2[static_cast<std::size_t>(p)], s, t, &n1) &&
+               side_normal(cq, diag2[static_cast<std::size_t>(q)], qs,
+                           link.reversed ? 1.0 - t : t, &n2);
+        }
+        if (!ok) {
+          ++m.g1_skipped_samples;
+          continue;
+        }
+        const double a = angle_deg(n1, n2);
+        if (a > m.g1_max_deg || m.g1_max_patch < 0) {
+          m.g1_max_deg = a;
+          m.g1_max_patch = p;
+          m.g1_max_side = s;
+        }
+      }
+    }
+  }
+  // ---- Poles: limit normals of every collapsed side meeting at one point ----
+  struct Collapsed {
+    Vector3d at;
+    double tol;
+    int group;
+    std::vector<Vector3d> normals;
+  };
+  std::vector<Collapsed> collapsed;
+  for (int p = 0; p < np; ++p) {
+    const Patch& patch = surface.patches[p];
+    const double d2 = diag2[static_cast<std::size_t>(p)];
+    for (int s = 0; s < 4; ++s) {
+      if (!side_is_degenerate(patch, s)) continue;
+      Collapsed c{side_points(patch, s)[0], kDegenerateSideRelTol * std::sqrt(d2), -1, {}};
+      for (int k = 0; k < samples; ++k) {
+        const double t = samples == 1 ? 0.5 : static_cast<double>(k) / (samples - 1);
+        Vector3d nrm;
+        if (collapsed_side_normal(patch.cp, d2, s, t, &nrm)) c.normals.push_back(nrm);
+      }
+      collapsed.push_back(std::move(c));
+    }
+  }
+  for (std::size_t i = 0; i < collapsed.size(); ++i) {
+    if (collapsed[i].group >= 0) continue;
+    collapsed[i].group = m.poles++;
+    std::vector<std::size_t> members = {i};
+    for (std::size_t j = i + 1; j < collapsed.size(); ++j) {
+      if (collapsed[j].group < 0 &&
+          (collapsed[j].at - collapsed[i].at).norm() <= collapsed[i].tol + collapsed[j].tol) {
+        collapsed[j].group = collapsed[i].group;
+        members.push_back(j);
+      }
+    }
+    std::vector<const Vector3d*> all;
+    for (std::size_t k : members) {
+      for (const Vector3d& nrm : collapsed[k].normals) all.push_back(&nrm);
+    }
+    for (std::size_t a = 0; a < all.size(); ++a) {
+      for (std::size_t b = a + 1; b < all.size(); ++b) {
+        m.pole_max_deg = std::max(m.pole_max_deg, angle_deg(*all[a], *all[b]));
+      }
+    }
+  }
+
+  m.watertight = m.open_sides == 0 && m.mismatched_edges == 0 && m.asymmetric_sides == 0;
+  return m;
+}
+
+}  // namespace bodyskin

@@ -1,0 +1,265 @@
+#include "tessellate/tessellate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <unordered_map>
+
+#include "measure/measure.h"
+
+namespace bodyskin {
+
+namespace {
+
+using Eigen::Vector3d;
+
+void bernstein(double t, double b[4], double d[4]) {
+  const double s = 1.0 - t;
+  b[0] = s * s * s;
+  b[1] = 3.0 * t * s * s;
+  b[2] = 3.0 * t * t * s;
+  b[3] = t * t * t;
+  d[0] = -3.0 * s * s;
+  d[1] = 3.0 * s * s - 6.0 * t * s;
+  d[2] = 6.0 * t * s - 3.0 * t * t;
+  d[3] = 3.0 * t * t;
+}
+
+// Exact bit pattern of a point, with -0.0 folded onto +0.0 (equal values, one key).
+struct PointKey {
+  std::uint64_t x, y, z;
+  bool operator==(const PointKey&) const = default;
+};
+std::uint64_t bits_of(double d) {
+  if (d == 0.0) d = 0.0;
+  std::uint64_t b;
+  std::memcpy(&b, &d, sizeof b);
+  return b;
+}
+PointKey key_of(const Vector3d& p) { return {bits_of(p.x()), bits_of(p.y()), bits_of(p.z())}; }
+struct PointKeyHash {
+  std::size_t operator()(const PointKey& k) const {
+    std::uint64_t h = k.x * 0x9E3779B97F4A7C15ULL;
+    h ^= k.y + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+    h ^= k.z + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+    return static_cast<std::size_t>(h ^ (h >> 31));
+  }
+};
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+// Corners: 0 = (u0, v0) cp[0][0], 1 = (u1, v0) cp[0][3], 2 = (u0, v1) cp[3][0],
+// 3 = (u1, v1) cp[3][3]. The corners at t = 0 and t = 1 of each side as walked.
+constexpr int kSideStart[4] = {0, 1, 2, 0};
+constexpr int kSideEnd[4] = {1, 3, 3, 2};
+
+const Vector3d& corner_point(const ControlNet& cp, int c) {
+  return cp[c >= 2 ? 3 : 0][(c & 1) ? 3 : 0];
+}
+
+// Grid coordinates (a along u, b along v) of point k of side `side` (as walked).
+void side_grid(int side, int k, int n, int* a, int* b) {
+  switch (side) {
+    case 0: *a = k; *b = 0; break;
+    case 1: *a = n; *b = k; break;
+    case 2: *a = k; *b = n; break;
+    default: *a = 0; *b = k; break;
+  }
+}
+
+}  // namespace
+
+Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
+  n = std::max(n, 1);
+  Tessellation out;
+  const int np = static_cast<int>(surface.patches.size());
+  if (np == 0) return out;
+  const int g = n + 1;  // grid points per direction
+  const int inner = n - 1;
+
+  std::vector<std::array<double, 4>> tb(static_cast<std::size_t>(g)), td(tb.size());
+  for (int k = 0; k <= n; ++k) {
+    bernstein(static_cast<double>(k) / n, tb[k].data(), td[k].data());
+  }
+
+  std::vector<Vector3d>& verts = out.mesh.vertices;
+  const std::size_t estimate = static_cast<std::size_t>(np) * static_cast<std::size_t>(n * n) + 2;
+  verts.reserve(estimate);
+
+  // ---- Corners: one id per exact position, degenerate sides merge their two ends ----
+  std::unordered_map<PointKey, int, PointKeyHash> corner_ids;
+  corner_ids.reserve(static_cast<std::size_t>(np) * 2);
+  std::vector<int> corner_id(static_cast<std::size_t>(np) * 4);
+  std::vector<Vector3d> corner_pos;
+  std::vector<char> degenerate(static_cast<std::size_t>(np) * 4);
+  for (int p = 0; p < np; ++p) {
+    for (int c = 0; c < 4; ++c) {
+      const Vector3d& x = corner_point(surface.patches[p].cp, c);
+      auto [it, fresh] = corner_ids.try_emplace(key_of(x), static_cast<int>(corner_pos.size()));
+      if (fresh) corner_pos.push_back(x);
+      corner_id[static_cast<std::size_t>(p) * 4 + c] = it->second;
+    }
+  }
+  std::vector<int> parent(corner_pos.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int p = 0; p < np; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      const bool d = side_is_degenerate(surface.patches[p], s);
+      degenerate[static_cast<std::size_t>(p) * 4 + s] = d;
+      if (!d) continue;
+      const int a = find_root(parent, corner_id[static_cast<std::size_t>(p) * 4 + kSideStart[s]]);
+      const int b = find_root(parent, corner_id[static_cast<std::size_t>(p) * 4 + kSideEnd[s]]);
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  }
+  std::vector<int> corner_vertex(corner_pos.size(), -1);
+  for (int i = 0; i < static_cast<int>(corner_pos.size()); ++i) {
+    const int r = find_root(parent, i);
+    if (corner_vertex[static_cast<std::size_t>(r)] < 0) {
+      corner_vertex[static_cast<std::size_t>(r)] = static_cast<int>(verts.size());
+      verts.push_back(corner_pos[static_cast<std::size_t>(r)]);
+    }
+    corner_vertex[static_cast<std::size_t>(i)] = corner_vertex[static_cast<std::size_t>(r)];
+  }
+
+  // ---- Per patch: evaluate the grid, index it, emit triangles and normals ----
+  std::vector<int> side_vert(static_cast<std::size_t>(np) * 4 * static_cast<std::size_t>(inner));
+  std::vector<Vector3d> acc;  // per vertex, sum of unit normals
+  acc.reserve(estimate);
+  std::vector<Vector3d> gs(static_cast<std::size_t>(g * g)), gn(gs.size());
+  std::vector<int> idx(gs.size());
+  out.mesh.triangles.reserve(static_cast<std::size_t>(np) * 2 * static_cast<std::size_t>(n * n));
+  out.triangle_patch.reserve(out.mesh.triangles.capacity());
+  auto at = [g](int a, int b) { return static_cast<std::size_t>(b * g + a); };
+
+  for (int p = 0; p < np; ++p) {
+    const ControlNet& cp = surface.patches[p].cp;
+    const double diag = control_net_diagonal(cp);
+    const double min_cross = kUndefinedNormalRelTol * diag * diag;
+    for (int b = 0; b <= n; ++b) {
+      Vector3d rowp[4], rowd[4];  // contracted over the rows (v direction)
+      for (int j = 0; j < 4; ++j) {
+        rowp[j] = tb[b][0] * cp[0][j] + tb[b][1] * cp[1][j] + tb[b][2] * cp[2][j] + tb[b][3] * cp[3][j];
+        rowd[j] = td[b][0] * cp[0][j] + td[b][1] * cp[1][j] + td[b][2] * cp[2][j] + td[b][3] * cp[3][j];
+      }
+      for (int a = 0; a <= n; ++a) {
+        const auto& bu = tb[a];
+        const auto& du = td[a];
+        gs[at(a, b)] = bu[0] * rowp[0] + bu[1] * rowp[1] + bu[2] * rowp[2] + bu[3] * rowp[3];
+        const Vector3d su = du[0] * rowp[0] + du[1] * rowp[1] + du[2] * rowp[2] + du[3] * rowp[3];
+        const Vector3d sv = bu[0] * rowd[0] + bu[1] * rowd[1] + bu[2] * rowd[2] + bu[3] * rowd[3];
+        Vector3d c = su.cross(sv);
+        double len = c.norm();
+        if (!(len >= min_cross && std::isfinite(len))) {
+          // Collapsed corner or row: the limit normal, a little towards the patch centre.
+          const double u0 = static_cast<double>(a) / n, v0 = static_cast<double>(b) / n;
+          for (double step : kNormalSteps) {
+            Vector3d su2, sv2;
+            patch_derivatives(cp, u0 + 2.0 * step * (0.5 - u0), v0 + 2.0 * step * (0.5 - v0),
+                              nullptr, &su2, &sv2);
+            c = su2.cross(sv2);
+            len = c.norm();
+            if (len >= min_cross && std::isfinite(len)) break;
+          }
+        }
+        gn[at(a, b)] = (len >= min_cross && std::isfinite(len)) ? Vector3d(c / len)
+                                                                 : Vector3d::Zero();
+      }
+    }
+
+    auto new_vertex = [&](const Vector3d& x) {
+      verts.push_back(x);
+      return static_cast<int>(verts.size()) - 1;
+    };
+    // Corners.
+    const std::size_t pc = static_cast<std::size_t>(p) * 4;
+    idx[at(0, 0)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 0])];
+    idx[at(n, 0)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 1])];
+    idx[at(0, n)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 2])];
+    idx[at(n, n)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 3])];
+    // Sides: collapsed, copied from the owner, or owned here.
+    for (int s = 0; s < 4; ++s) {
+      int* mine = side_vert.data() + (pc + static_cast<std::size_t>(s)) * static_cast<std::size_t>(inner);
+      if (degenerate[pc + static_cast<std::size_t>(s)]) {
+        const int v = corner_vertex[static_cast<std::size_t>(corner_id[pc + static_cast<std::size_t>(kSideStart[s])])];
+        std::fill(mine, mine + inner, v);
+      } else {
+        const PatchSide& link = surface.adjacency.size() > static_cast<std::size_t>(p)
+                                    ? surface.adjacency[p][s]
+                                    : PatchSide{};
+        const bool from_owner = inner > 0 && check_link(surface, p, s) == LinkState::kShared &&
+                                (link.patch < p || (link.patch == p && link.side < s));
+        if (from_owner) {
+          const int* src = side_vert.data() + (static_cast<std::size_t>(link.patch) * 4 +
+                                               static_cast<std::size_t>(link.side)) *
+                                                  static_cast<std::size_t>(inner);
+          for (int k = 1; k < n; ++k) mine[k - 1] = src[(link.reversed ? n - k : k) - 1];
+        } else {
+          for (int k = 1; k < n; ++k) {
+            int a, b;
+            side_grid(s, k, n, &a, &b);
+            mine[k - 1] = new_vertex(gs[at(a, b)]);
+          }
+        }
+      }
+      for (int k = 1; k < n; ++k) {
+        int a, b;
+        side_grid(s, k, n, &a, &b);
+        idx[at(a, b)] = mine[k - 1];
+      }
+    }
+    // Interior.
+    for (int b = 1; b < n; ++b) {
+      for (int a = 1; a < n; ++a) idx[at(a, b)] = new_vertex(gs[at(a, b)]);
+    }
+    // Normals.
+    acc.resize(verts.size(), Vector3d::Zero());
+    for (std::size_t i = 0; i < idx.size(); ++i) acc[static_cast<std::size_t>(idx[i])] += gn[i];
+    // Triangles, counter-clockwise in (u, v); drop those with a repeated vertex.
+    auto emit = [&](int x, int y, int z) {
+      if (x == y || y == z || z == x) return;
+      out.mesh.triangles.push_back({x, y, z});
+      out.triangle_patch.push_back(p);
+    };
+    for (int b = 0; b < n; ++b) {
+      for (int a = 0; a < n; ++a) {
+        const int v00 = idx[at(a, b)], v10 = idx[at(a + 1, b)];
+        const int v01 = idx[at(a, b + 1)], v11 = idx[at(a + 1, b + 1)];
+        emit(v00, v10, v11);
+        emit(v00, v11, v01);
+      }
+    }
+  }
+
+  // ---- Normals: normalise; fall back to the triangles' normals where undefined ----
+  acc.resize(verts.size(), Vector3d::Zero());
+  std::vector<char> undefined(verts.size(), 0);
+  bool any_undefined = false;
+  for (std::size_t v = 0; v < verts.size(); ++v) {
+    if (acc[v].squaredNorm() == 0.0) undefined[v] = any_undefined = true;
+  }
+  if (any_undefined) {
+    for (const auto& t : out.mesh.triangles) {
+      const Vector3d f = (verts[t[1]] - verts[t[0]]).cross(verts[t[2]] - verts[t[0]]);
+      for (int k = 0; k < 3; ++k) {
+        if (undefined[static_cast<std::size_t>(t[k])]) acc[static_cast<std::size_t>(t[k])] += f;
+      }
+    }
+  }
+  out.normals.resize(verts.size());
+  for (std::size_t v = 0; v < verts.size(); ++v) {
+    const double len = acc[v].norm();
+    out.normals[v] = len > 0.0 && std::isfinite(len) ? Vector3d(acc[v] / len) : Vector3d::UnitZ();
+  }
+  return out;
+}
+
+}  // namespace bodyskin

@@ -1,0 +1,1 @@
+bodyskin_add_test(test_clean SOURCES clean_test.cpp LIBS bodyskin_clean bodyskin_simulate bodyskin_io)

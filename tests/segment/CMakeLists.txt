@@ -1,0 +1,1 @@
+bodyskin_add_test(test_segment SOURCES segment_test.cpp LIBS bodyskin_segment bodyskin_clean bodyskin_simulate bodyskin_io)

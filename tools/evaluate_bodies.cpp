@@ -1,0 +1,166 @@
+// evaluate_bodies: the reconstruction's figures against the ground-truth bodies.
+//
+// For each MakeHuman body (metres, Y up) and seed: stand it in the virtual scanner,
+// scan it (default scanner settings unless given), reconstruct with default options,
+// and compare with the mesh: area, volume, distance from the mesh's vertices to the
+// surface per segment (mean, 95th percentile), watertightness, G1, and an independent
+// area and volume from a fine tessellation of the patches.
+//
+//   build/tools/evaluate_bodies [--bodies DIR] [--seeds 1,2,3] [--noise MM] [--json FILE]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/axes.h"
+#include "core/closest_point.h"
+#include "io/mesh_reader.h"
+#include "reconstruct/reconstruct.h"
+#include "simulate/body_line_scanner.h"
+#include "simulate/placement.h"
+#include "tessellate/tessellate.h"
+
+using namespace bodyskin;
+
+namespace {
+
+// Tessellation used as the independent check and for distances: 16 x 16 per patch
+// puts the chordal error far below the figures compared (patches ~25 mm: sagitta of
+// a 1.6 mm chord on a 50 mm radius is 0.006 mm).
+constexpr int kTessellation = 16;
+// A mesh vertex this far from the surface is "unseen detail" (between the fingers,
+// inner pockets, ear folds) for the area-gap breakdown.
+constexpr double kUnseenMm = 5.0;
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+std::vector<std::string> split(const std::string& s, char c) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : s) {
+    if (ch == c) out.push_back(cur), cur.clear();
+    else cur += ch;
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path;
+  std::vector<std::uint64_t> seeds = {1, 2, 3};
+  std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female", "mh_body_male"};
+  ScannerOptions scanner;
+  ReconstructOptions opts;
+  opts.units = Units::kMillimetres;
+  opts.up = UpAxis::kZ;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto next = [&]() -> std::string {
+      if (i + 1 >= argc) { std::fprintf(stderr, "error: %s needs a value\n", a.c_str()); std::exit(2); }
+      return argv[++i];
+    };
+    if (a == "--bodies") dir = next();
+    else if (a == "--seeds") { seeds.clear(); for (auto& s : split(next(), ',')) seeds.push_back(std::stoull(s)); }
+    else if (a == "--only") bodies = split(next(), ',');
+    else if (a == "--noise") scanner.noise_mm = std::stod(next());
+    else if (a == "--patch-size") opts.join.patch_size_mm = std::stod(next());
+    else if (a == "--json") json_path = next();
+    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE]\n"); return 2; }
+  }
+
+  nlohmann::json all = nlohmann::json::array();
+  std::printf("%-16s %4s | %8s %7s | %8s %7s | %6s %5s %6s | %8s %8s | %s\n", "body", "seed", "area m2",
+              "err %", "vol m3", "err %", "tight", "g1deg", "patch", "tessA %", "tessV %",
+              "distance mean/p95 mm: torso legs arms head");
+  int failures = 0;
+  for (const auto& name : bodies) {
+    auto mesh = read_mesh(dir + "/" + name + ".obj");
+    if (!mesh.ok()) { std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str()); return 3; }
+    auto ax = normalize_axes(mesh->vertices, Units::kMetres, UpAxis::kY);
+    if (!ax.ok()) { std::fprintf(stderr, "error: %s\n", ax.error().message.c_str()); return 3; }
+    stand_in_scanner(*mesh, {});
+    const double area = mesh_area(*mesh), volume = mesh_volume(*mesh);
+    for (std::uint64_t seed : seeds) {
+      scanner.seed = seed;
+      SimulatedScan scan = simulate_scan(*mesh, scanner);
+      auto r = reconstruct(std::move(scan.cloud), opts);
+      nlohmann::json row = {{"body", name}, {"seed", seed}, {"mesh_area_m2", area / 1e6}, {"mesh_volume_m3", volume / 1e9}};
+      if (!r.ok()) {
+        std::printf("%-16s %4llu | FAILED: %s\n", name.c_str(), static_cast<unsigned long long>(seed), r.error().message.c_str());
+        row["error"] = r.error().message;
+        all.push_back(row);
+        ++failures;
+        continue;
+      }
+      const SurfaceMeasures& m = r->measures;
+      const Tessellation t = tessellate_uniform(r->patches.surface, kTessellation);
+      const double tess_area = mesh_area(t.mesh), tess_volume = mesh_volume(t.mesh);
+      const auto cp = closest_points(t.mesh, mesh->vertices);
+      std::array<std::vector<double>, kSegmentCount> dist;
+      std::array<double, kSegmentCount> unseen_area{};
+      std::vector<double> vertex_area(mesh->vertices.size(), 0);
+      for (const auto& tri : mesh->triangles) {
+        const Eigen::Vector3d& a = mesh->vertices[tri[0]];
+        const double ta = 0.5 * (mesh->vertices[tri[1]] - a).cross(mesh->vertices[tri[2]] - a).norm();
+        for (int k = 0; k < 3; ++k) vertex_area[tri[k]] += ta / 3;
+      }
+      for (std::size_t v = 0; v < cp.size(); ++v) {
+        const Segment s = r->patches.surface.patches[t.triangle_patch[cp[v].triangle]].segment;
+        dist[index_of(s)].push_back(cp[v].distance);
+        if (cp[v].distance > kUnseenMm) unseen_area[index_of(s)] += vertex_area[v];
+      }
+      const auto mean = [](const std::vector<double>& v) {
+        double s = 0;
+        for (double x : v) s += x;
+        return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+      };
+      std::vector<double> legs = dist[index_of(Segment::kLeftLeg)], arms = dist[index_of(Segment::kLeftArm)];
+      legs.insert(legs.end(), dist[index_of(Segment::kRightLeg)].begin(), dist[index_of(Segment::kRightLeg)].end());
+      arms.insert(arms.end(), dist[index_of(Segment::kRightArm)].begin(), dist[index_of(Segment::kRightArm)].end());
+      const auto& torso = dist[index_of(Segment::kTorso)];
+      const auto& headd = dist[index_of(Segment::kHead)];
+      const double area_err = 100 * (m.area_mm2 / area - 1), vol_err = 100 * (m.volume_mm3 / volume - 1);
+      std::printf("%-16s %4llu | %8.4f %+7.2f | %8.5f %+7.2f | %6s %5.2f %6zu | %+8.4f %+8.4f | %.2f/%.2f %.2f/%.2f %.2f/%.2f %.2f/%.2f\n",
+                  name.c_str(), static_cast<unsigned long long>(seed), m.area_mm2 / 1e6, area_err,
+                  m.volume_mm3 / 1e9, vol_err, m.watertight ? "yes" : "NO", m.g1_max_deg,
+                  r->patches.surface.patches.size(), 100 * (tess_area / m.area_mm2 - 1),
+                  100 * (tess_volume / m.volume_mm3 - 1), mean(torso), percentile(torso, 0.95), mean(legs),
+                  percentile(legs, 0.95), mean(arms), percentile(arms, 0.95), mean(headd), percentile(headd, 0.95));
+      row["area_m2"] = m.area_mm2 / 1e6;
+      row["volume_m3"] = m.volume_mm3 / 1e9;
+      row["area_error_pct"] = area_err;
+      row["volume_error_pct"] = vol_err;
+      row["watertight"] = m.watertight;
+      row["g1_max_deg"] = m.g1_max_deg;
+      row["cusp_edges"] = m.cusp_edges;
+      row["patch_count"] = r->patches.surface.patches.size();
+      row["tessellation_area_rel"] = tess_area / m.area_mm2 - 1;
+      row["tessellation_volume_rel"] = tess_volume / m.volume_mm3 - 1;
+      nlohmann::json d = nlohmann::json::object(), u = nlohmann::json::object();
+      for (Segment s : kAllSegments) {
+        d[to_string(s)] = {{"mean_mm", mean(dist[index_of(s)])}, {"p95_mm", percentile(dist[index_of(s)], 0.95)},
+                           {"vertices", dist[index_of(s)].size()}};
+        u[to_string(s)] = unseen_area[index_of(s)] / 1e6;
+      }
+      row["distance"] = d;
+      row["mesh_area_beyond_5mm_m2"] = u;
+      all.push_back(row);
+      if (!m.watertight) ++failures;
+    }
+  }
+  if (!json_path.empty()) {
+    std::ofstream(json_path) << all.dump(2) << "\n";
+  }
+  return failures ? 1 : 0;
+}
