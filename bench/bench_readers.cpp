@@ -176,7 +176,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void print_ratio(const char* reader, const char* baseline, std::uint64_t bytes) const {
     const auto a = seconds_.find(reader), b = seconds_.find(baseline);
     if (a == seconds_.end() || b == seconds_.end()) return;
-    std::printf("%-24s %8.1f MB/s  vs %-28s %8.1f MB/s  -> %.1fx faster\n", reader,
+    std::printf("%-22s %8.1f MB/s   %-27s %8.1f MB/s   reader/baseline speed %.2fx\n", reader,
                 static_cast<double>(bytes) / a->second / 1e6, baseline,
                 static_cast<double>(bytes) / b->second / 1e6, b->second / a->second);
   }

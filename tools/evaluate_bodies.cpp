@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -58,6 +59,7 @@ std::vector<std::string> split(const std::string& s, char c) {
 
 int main(int argc, char** argv) {
   std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path;
+  bool print_bands = false;
   std::vector<std::uint64_t> seeds = {1, 2, 3};
   std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female", "mh_body_male"};
   ScannerOptions scanner;
@@ -76,7 +78,8 @@ int main(int argc, char** argv) {
     else if (a == "--noise") scanner.noise_mm = std::stod(next());
     else if (a == "--patch-size") opts.join.patch_size_mm = std::stod(next());
     else if (a == "--json") json_path = next();
-    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE]\n"); return 2; }
+    else if (a == "--bands") print_bands = true;
+    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE] [--bands]\n"); return 2; }
   }
 
   nlohmann::json all = nlohmann::json::array();
@@ -115,8 +118,18 @@ int main(int argc, char** argv) {
         const double ta = 0.5 * (mesh->vertices[tri[1]] - a).cross(mesh->vertices[tri[2]] - a).norm();
         for (int k = 0; k < 3; ++k) vertex_area[tri[k]] += ta / 3;
       }
+      // Signed distance (surface outside the mesh > 0) by segment and 100 mm band of
+      // height, for --bands.
+      std::map<std::pair<int, int>, std::pair<double, double>> bands;  // sum of d * area, area
       for (std::size_t v = 0; v < cp.size(); ++v) {
         const Segment s = r->patches.surface.patches[t.triangle_patch[cp[v].triangle]].segment;
+        const auto& tri = t.mesh.triangles[cp[v].triangle];
+        const Eigen::Vector3d n = (t.mesh.vertices[tri[1]] - t.mesh.vertices[tri[0]])
+                                      .cross(t.mesh.vertices[tri[2]] - t.mesh.vertices[tri[0]]);
+        const double signed_d = (mesh->vertices[v] - cp[v].point).dot(n) < 0 ? cp[v].distance : -cp[v].distance;
+        auto& band = bands[{index_of(s), static_cast<int>(mesh->vertices[v].z() / 100)}];
+        band.first += signed_d * vertex_area[v];
+        band.second += vertex_area[v];
         dist[index_of(s)].push_back(cp[v].distance);
         if (cp[v].distance > kUnseenMm) unseen_area[index_of(s)] += vertex_area[v];
       }
@@ -154,6 +167,13 @@ int main(int argc, char** argv) {
         u[to_string(s)] = unseen_area[index_of(s)] / 1e6;
       }
       row["distance"] = d;
+      if (print_bands) {
+        for (const auto& [key, sum] : bands) {
+          std::printf("    %-10s z %4d-%4d mm: area-weighted signed distance %+6.2f mm over %7.1f cm2: %+7.1f cm3\n",
+                      to_string(kAllSegments[key.first]), key.second * 100, key.second * 100 + 100,
+                      sum.first / sum.second, sum.second / 100, sum.first / 1000);
+        }
+      }
       row["mesh_area_beyond_5mm_m2"] = u;
       all.push_back(row);
       if (!m.watertight) ++failures;

@@ -25,7 +25,10 @@
 //              part such as a hand all widen it). Neighbours on a line (a single
 //              slice) give the distance to the line instead.
 // Outliers closer to the skin than ~6 mm are kept: they are within 2-3 noise sigmas
-// and harmless to the later stages, which take medians per sector.
+// and harmless to the later stages, which take medians per sector. Two outliers within
+// tau of each other are not suspects, and one within R of a suspect can tilt its plane:
+// such pairs (rare: the simulator's outliers are 0.3 % of the points, placed
+// independently; a few per scan fall on neighbouring slices) may stay.
 //
 // Cost: one hashed grid with cells of side R, so all neighbours within R of a point
 // lie in its 27 cells; body points mostly stop at their own cell. O(n).
@@ -213,11 +216,10 @@ ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, c
   std::vector<Eigen::Vector3d> scratch;
   for (std::size_t k = 0; k < alive.size(); ++k) {
     const std::uint32_t id = alive[k];
-    const std::int32_t cell = grid.cell_of_input(k);
     bool outlier = false;
     if (!has_neighbour_within(grid, positions, id, k, suspect)) {
       ++out.suspects;
-      outlier = off_the_surface(grid, positions, id, cell, radius, params, scratch);
+      outlier = off_the_surface(grid, positions, id, grid.cell_of_input(k), radius, params, scratch);
     }
     if (outlier) {
       ++out.outliers;

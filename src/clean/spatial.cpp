@@ -80,6 +80,14 @@ constexpr std::size_t kMinFloorPoints = 10;
 constexpr double kMinFloorShare = 0.5;
 constexpr double kMaxFloorSigmaMm = 5.0;
 constexpr double kMinFloorSpanMm = 200.0;
+// And it is the bottom of the scan: at most this many points per floor point lie below
+// its band. (Without a floor, the toes of the second slice, which nothing covers,
+// could pass for one, with the first slice below them.)
+constexpr double kMaxBelowFloorShare = 0.25;
+// An uncovered point in the floor's band stays when a point above the band lies within
+// this distance: the 1-2 slices of toe tips inside a 5-13 mm band. What of the floor
+// lies this close to a foot stays with it (~2 % of the floor's points).
+constexpr double kAttachMm = 20.0;
 
 // ---- Walls ----
 // Voxel side: bridges the slice spacing (5-10 mm) and the widest spacing of points in
@@ -189,14 +197,40 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
     lo = lo.cwiseMin(pos[alive[k]].head<2>());
     hi = hi.cwiseMax(pos[alive[k]].head<2>());
   }
+  std::size_t below = 0;
+  for (const double x : z) below += x < floor_z - band;
   if (in_band < kMinFloorPoints || double(in_band) < kMinFloorShare * double(open.size()) ||
-      sigma > kMaxFloorSigmaMm || (hi - lo).norm() < kMinFloorSpanMm) {
+      sigma > kMaxFloorSigmaMm || (hi - lo).norm() < kMinFloorSpanMm ||
+      double(below) > kMaxBelowFloorShare * double(in_band)) {
     return out;
   }
-
   out.fit = {true, floor_z, band};
+
+  // Uncovered points in the band next to something standing on the floor (a toe tip
+  // beside the toes of the slice above the band) stay.
+  Ids standing;
   for (std::size_t k = 0; k < alive.size(); ++k) {
-    out.removed[k] = z[k] < floor_z - band || (is_open[k] && z[k] <= floor_z + band);
+    if (z[k] > floor_z + band && z[k] <= floor_z + band + kAttachMm) standing.push_back(alive[k]);
+  }
+  const CellGrid on_floor(pos, standing, kAttachMm);
+  const auto attached = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3i c = on_floor.coord_of(p);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::int32_t cell = on_floor.find({c.x() + dx, c.y() + dy, c.z() + dz});
+          if (cell < 0) continue;
+          for (const std::uint32_t j : on_floor.points(cell)) {
+            if ((pos[j] - p).squaredNorm() <= kAttachMm * kAttachMm) return true;
+          }
+        }
+      }
+    }
+    return false;
+  };
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    out.removed[k] = z[k] < floor_z - band ||
+                     (is_open[k] && z[k] <= floor_z + band && !attached(pos[alive[k]]));
   }
   return out;
 }

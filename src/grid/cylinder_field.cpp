@@ -293,4 +293,39 @@ double CylinderField::perimeter(double z) const {
   return len;
 }
 
+std::vector<double> CylinderField::row_heights(double z0, double z1, double spacing,
+                                              int min_rows) const {
+  // Profile length between z0 and z1: per slice interval, the longest path any column
+  // of the grid takes: dz, the largest change of radius and the medial axis' shift.
+  const int n = static_cast<int>(frames_.size());
+  const int K = sectors_;
+  constexpr int kSamples = 400;
+  std::vector<double> zs(kSamples + 1), len(kSamples + 1, 0.0);
+  for (int i = 0; i <= kSamples; ++i) zs[i] = z0 + (z1 - z0) * i / kSamples;
+  for (int i = 1; i <= kSamples; ++i) {
+    const double za = zs[i - 1], zb = zs[i];
+    double dr = 0;
+    for (int s = 0; s < K; ++s) {
+      const double sigma = (s + 0.5) / K;
+      dr = std::max(dr, std::abs(radius_at(sigma, zb) - radius_at(sigma, za)));
+    }
+    const double dc = (frame_at(zb).centre - frame_at(za).centre).norm();
+    len[i] = len[i - 1] + std::sqrt((zb - za) * (zb - za) + dr * dr + dc * dc);
+  }
+  (void)n;
+  const int rows = std::max(min_rows, static_cast<int>(std::lround(len.back() / spacing)));
+  std::vector<double> out(rows + 1);
+  int j = 1;
+  for (int r = 0; r <= rows; ++r) {
+    const double target = len.back() * r / rows;
+    while (j < kSamples && len[j] < target) ++j;
+    const double seg = len[j] - len[j - 1];
+    const double t = seg > 0 ? (target - len[j - 1]) / seg : 0.0;
+    out[r] = zs[j - 1] + t * (zs[j] - zs[j - 1]);
+  }
+  out.front() = z0;
+  out.back() = z1;
+  return out;
+}
+
 }  // namespace bodyskin

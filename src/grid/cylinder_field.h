@@ -48,6 +48,13 @@ class CylinderField {
   // Mean circumference at z, mm.
   double perimeter(double z) const;
 
+  // Heights of the rows of a grid from z0 to z1 (both included, z0 < z1), spaced
+  // about `spacing` apart along the surface rather than in z: where the outline
+  // changes fast with height (the top of the foot, under the chin, the top of the
+  // head) rows come closer together, so that patches are about as long as they are
+  // wide and follow the profile. At least min_rows + 1 rows.
+  std::vector<double> row_heights(double z0, double z1, double spacing, int min_rows) const;
+
   double z0() const { return z0_; }
   double z1() const { return z1_; }
   double filled_fraction() const { return filled_fraction_; }  // sectors with data

@@ -130,9 +130,9 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   out.crotch_seam_edges = kc;
   out.armpit_seam_edges = ka;
 
-  const auto rows_between = [&](double z0, double z1) {
-    return std::max(3, static_cast<int>(std::lround((z1 - z0) / ps)));
-  };
+  // Three rows at least between joins and poles keep extraordinary vertices three
+  // edges apart (patch/hermite_patches.h).
+  constexpr int kMinRows = 3;
 
   // --- Legs -----------------------------------------------------------------------
   struct Tube {
@@ -142,9 +142,10 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
                                double sigma0, Segment s) {
     Tube t;
-    const int n = rows_between(z0, z1);
+    const std::vector<double> zs = f.row_heights(z0, z1, ps, kMinRows);
+    const int n = static_cast<int>(zs.size()) - 1;
     for (int r = 0; r <= n; ++r) {
-      const double z = z0 + (z1 - z0) * r / n;
+      const double z = zs[r];
       t.z.push_back(z);
       std::vector<int> row(cols);
       for (int j = 0; j < cols; ++j) row[j] = b.add(f.eval(sigma0 + double(j) / cols, z));
@@ -190,10 +191,11 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   std::vector<Vec3> loop;
   for (int v : trow0) loop.push_back(b.m.vertices[v]);
   const std::vector<double> tsig = loop_sigmas(*torso, loop);
-  const int mt = rows_between(zc, za);
+  const std::vector<double> tz = torso->row_heights(zc, za, ps, kMinRows);
+  const int mt = static_cast<int>(tz.size()) - 1;
   std::vector<std::vector<int>> T{trow0};
   for (int r = 1; r <= mt; ++r) {
-    const double z = zc + (za - zc) * r / mt;
+    const double z = tz[r];
     std::vector<int> row(nt);
     for (int j = 0; j < nt; ++j) row[j] = b.add(torso->eval(tsig[j], z));
     T.push_back(std::move(row));
@@ -280,10 +282,11 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const std::vector<double> hsig = loop_sigmas(*head, loop);
   const double top_gap = 0.4 * ps;
   const double zh1 = ztop - top_gap;
-  const int mh = rows_between(za, zh1);
+  const std::vector<double> hz = head->row_heights(za, zh1, ps, kMinRows);
+  const int mh = static_cast<int>(hz.size()) - 1;
   std::vector<std::vector<int>> H{hrow0};
   for (int r = 1; r <= mh; ++r) {
-    const double z = za + (zh1 - za) * r / mh;
+    const double z = hz[r];
     std::vector<int> row(nh);
     for (int j = 0; j < nh; ++j) row[j] = b.add(head->eval(hsig[j], z));
     H.push_back(std::move(row));

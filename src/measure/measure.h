@@ -31,7 +31,8 @@ namespace bodyskin {
 
 struct MeasureOptions {
   int gauss_points = 8;     // per direction and patch, clamped to 1..32 (volume exact from 4)
-  int g1_samples = 17;      // samples per shared edge for the G1 figure (>= 2: both ends included)
+  int g1_samples = 17;      // samples per shared edge for the G1 figure: t = k / (m - 1),
+                            // both ends included; 1 (or less): the midpoint only
 };
 
 struct SurfaceMeasures {
@@ -39,6 +40,10 @@ struct SurfaceMeasures {
   double volume_mm3 = 0;
   std::array<double, kSegmentCount> segment_area_mm2{};  // indexed by index_of(Segment)
   double g1_max_deg = 0;      // largest angle between the two sides' normals, non-cusp edges
+                              // whose control points match (mismatched edges have no common
+                              // point). Where a normal is undefined (|Su x Sv| ~ 0 at a
+                              // collapsed corner) the sample moves along the edge towards its
+                              // middle by kNormalSteps: same surface point on both patches.
   int shared_edges = 0;       // edges shared by two patches (each counted once)
   int cusp_edges = 0;         // of those, flagged cusp (excluded from g1_max_deg)
   int degenerate_sides = 0;   // collapsed rows

@@ -62,8 +62,8 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <chrono>
 #include <cstdio>
-#include <cstdlib>
 
 #include "core/axes.h"
 
@@ -105,6 +105,10 @@ constexpr int kBridgeRounds = 3;
 // A standing human (core/axes.h: 0.5 .. 2.5 m) is taller than it is wide: in the
 // A-pose the span is ~0.6-0.9 of the height (MakeHuman: 0.63).
 constexpr double kMinHeightOverSpan = 0.8;
+// The span is the largest robust extent over this many horizontal directions, on a
+// sample of at most kSpanSample points.
+constexpr int kSpanDirections = 8;
+constexpr std::size_t kSpanSample = 50000;
 // A branch living less than this share of the body height is a detail (a finger is
 // ~5%, an arm ~30%, a leg ~47%).
 constexpr double kMinBranchFraction = 0.1;
@@ -119,6 +123,10 @@ constexpr double kMinArmpitFraction = 0.55, kMaxArmpitFraction = 0.92;
 // climb; the climb looks at points within kRefineRadius limb radii (at least
 // kRefineMinRadiusGaps * g) of the gap, and goes at most kRefineMaxMm up.
 constexpr double kMidlineFraction = 1.0 / 3.0;
+// ... and so does a closest pair across the line shorter than this times g (the
+// heads' rays straddle the body's midline, so the bridging skin may show as two
+// points a little either side of the line rather than one on it).
+constexpr double kClosedGap = 0.75;
 constexpr double kRefineRadius = 1.5;
 constexpr double kRefineMinRadiusGaps = 2.0;
 constexpr double kRefineMaxMm = 80.0;
@@ -235,17 +243,20 @@ Slicing make_slices(const std::vector<Eigen::Vector3d>& p, double slice_mm) {
 using Key = std::int64_t;
 constexpr std::int64_t kKeyRow = 4294967296LL, kKeyBias = 2147483648LL;
 Key make_key(std::int64_t ix, std::int64_t iy) { return ix * kKeyRow + (iy + kKeyBias); }
-std::int64_t cell_coord(double v, double cell) {
-  return static_cast<std::int64_t>(std::floor(std::clamp(v / cell, -1e9, 1e9)));
+std::int32_t cell_coord(double v, double cell) {
+  return static_cast<std::int32_t>(std::floor(std::clamp(v / cell, -1e9, 1e9)));
 }
 
-// A grid cell of side g in one slice: its points are [first, end) of Tree::pts.
+// A grid cell of side g / sqrt(2) in one slice, so that its points are all closer
+// than g to each other and belong to one cluster; its points are [first, end) of
+// Tree::pts. A pair closer than g lies in cells at most 2 apart.
 struct Cell {
-  std::int64_t ix, iy;
   Key key;
+  std::int32_t ix, iy;
   int first, end;
-  int cluster;  // the cluster of all its points, or -1 when they are in several
+  int cluster;
 };
+constexpr int kCellReach = 2;
 
 struct Cluster {
   int slice = 0;
@@ -265,8 +276,9 @@ struct Branch {
 
 struct Tree {
   double gap = 0;
-  // Points sorted by slice, then cell key: position (2D), input index, cluster.
-  std::vector<Eigen::Vector2d> pts;
+  // Points sorted by slice, then cell key: position (2D; float halves the memory the
+  // sweep touches, and 1e-4 mm is plenty to cluster with), input index, cluster.
+  std::vector<Eigen::Vector2f> pts;
   std::vector<int> pt_index, pt_cluster;
   std::vector<int> slice_first_point;  // CSR into pts, by slice
   std::vector<Cell> cells;             // by slice, then key
@@ -279,6 +291,7 @@ struct Tree {
   std::vector<Branch> branches;
 
   int slices() const { return static_cast<int>(slice_first_cell.size()) - 1; }
+  Eigen::Vector2d pt(int i) const { return pts[static_cast<std::size_t>(i)].cast<double>(); }
   // Positions (2D, indices into pts) of cluster c's points.
   auto points(int c) const {
     return std::pair(cluster_points.begin() + cluster_first_point[c],
@@ -316,13 +329,13 @@ double spacing_p90(const std::vector<Eigen::Vector3d>& p, const std::vector<int>
   return nn[static_cast<std::size_t>(at)];
 }
 
-// Calls f(cell index) for each cell of slice k in the 3 x 3 block around (ix, iy).
+// Calls f(cell index) for each cell of slice k in the 5 x 5 block around (ix, iy).
 template <class F>
 void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& f) {
   const auto first = t.cells.begin() + t.slice_first_cell[k];
   const auto last = t.cells.begin() + t.slice_first_cell[k + 1];
-  for (std::int64_t dx = -1; dx <= 1; ++dx) {
-    const Key lo = make_key(ix + dx, iy - 1), hi = make_key(ix + dx, iy + 1);
+  for (std::int64_t dx = -kCellReach; dx <= kCellReach; ++dx) {
+    const Key lo = make_key(ix + dx, iy - kCellReach), hi = make_key(ix + dx, iy + kCellReach);
     auto it = std::lower_bound(first, last, lo, [](const Cell& c, Key v) { return c.key < v; });
     for (; it != last && it->key <= hi; ++it) f(static_cast<int>(it - t.cells.begin()));
   }
@@ -330,6 +343,8 @@ void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& 
 
 Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap_mm,
                     double height) {
+  auto T0 = std::chrono::steady_clock::now();
+  auto TT = [&](const char* what) { fprintf(stderr, "    %s %.1f\n", what, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - T0).count()); };
   Tree t;
   const int slices = s.count;
   // Points by slice (counting sort).
@@ -346,29 +361,31 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
                                            kGapPerHeight * height),
                                   kMinGapMm, kMaxGapMm);
   const double g = t.gap, g2 = g * g;
+  const double side = g / std::numbers::sqrt2 * (1.0 - 1e-9);
+  TT("gap");
 
   // Each slice's points sorted by cell; the cells.
   t.pts.resize(p.size());
   t.pt_index.resize(p.size());
   t.pt_cluster.assign(p.size(), -1);
   t.slice_first_cell.assign(static_cast<std::size_t>(slices) + 1, 0);
+  t.cells.reserve(p.size());  // at most one per point; only the pages used are touched
   std::vector<std::pair<Key, int>> keyed;
   for (int k = 0; k < slices; ++k) {
     const int f0 = t.slice_first_point[k], f1 = t.slice_first_point[k + 1];
     keyed.clear();
     for (int i = f0; i < f1; ++i) {
       const auto& q = p[by_slice[i]];
-      keyed.emplace_back(make_key(cell_coord(q.x(), g), cell_coord(q.y(), g)), by_slice[i]);
+      keyed.emplace_back(make_key(cell_coord(q.x(), side), cell_coord(q.y(), side)), by_slice[i]);
     }
     std::sort(keyed.begin(), keyed.end());
     for (std::size_t a = 0; a < keyed.size(); ++a) {
       const auto at = static_cast<int>(static_cast<std::size_t>(f0) + a);
-      t.pts[at] = p[keyed[a].second].head<2>();
+      t.pts[at] = p[keyed[a].second].head<2>().cast<float>();
       t.pt_index[at] = keyed[a].second;
       if (a == 0 || keyed[a].first != keyed[a - 1].first) {
         const Key key = keyed[a].first;
-        const std::int64_t ix = cell_coord(t.pts[at].x(), g), iy = cell_coord(t.pts[at].y(), g);
-        t.cells.push_back({ix, iy, key, at, at + 1, -1});
+        t.cells.push_back({key, cell_coord(t.pt(at).x(), side), cell_coord(t.pt(at).y(), side), at, at + 1, -1});
       } else {
         t.cells.back().end = at + 1;
       }
@@ -376,57 +393,57 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     t.slice_first_cell[k + 1] = static_cast<int>(t.cells.size());
   }
 
-  // Clusters: exact single linkage of each slice's points (a pair closer than g lies
-  // in one cell or in two neighbouring ones).
+  TT("cells");
+  // Clusters: exact single linkage of each slice's points, on the cells: two cells
+  // are linked by any pair of their points closer than g.
   t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
-  UnionFind uf(p.size());
+  const auto any_close = [&](const Cell& a, const Cell& b) {
+    for (int i = a.first; i < a.end; ++i) {
+      for (int j = b.first; j < b.end; ++j) {
+        if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
+      }
+    }
+    return false;
+  };
+  UnionFind uf(t.cells.size());
   for (int k = 0; k < slices; ++k) {
     const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
     for (int c = c0; c < c1; ++c) {
       const Cell& a = t.cells[c];
       for_near_cells(t, k, a.ix, a.iy, [&](int d) {
-        if (d < c) return;
-        const Cell& b = t.cells[d];
-        for (int i = a.first; i < a.end; ++i) {
-          for (int j = d == c ? i + 1 : b.first; j < b.end; ++j) {
-            if ((t.pts[i] - t.pts[j]).squaredNorm() < g2) uf.unite_into(i, j);
-          }
-        }
+        if (d > c && uf.find(c) != uf.find(d) && any_close(a, t.cells[d])) uf.unite_into(c, d);
       });
     }
-    const int f0 = t.slice_first_point[k], f1 = t.slice_first_point[k + 1];
     const auto base = static_cast<int>(t.clusters.size());
-    for (int i = f0; i < f1; ++i) {
-      const int r = uf.find(i);
-      if (t.pt_cluster[r] < 0) {
-        t.pt_cluster[r] = static_cast<int>(t.clusters.size());
+    for (int c = c0; c < c1; ++c) {
+      Cell& cell = t.cells[c];
+      const int r = uf.find(c);
+      if (t.cells[r].cluster < 0) {
+        t.cells[r].cluster = static_cast<int>(t.clusters.size());
         t.clusters.emplace_back();
         t.clusters.back().slice = k;
       }
-      t.pt_cluster[i] = t.pt_cluster[r];
-      Cluster& cl = t.clusters[t.pt_cluster[i]];
-      ++cl.count;
-      cl.centroid += t.pts[i];
+      cell.cluster = t.cells[r].cluster;
+      Cluster& cl = t.clusters[cell.cluster];
+      for (int i = cell.first; i < cell.end; ++i) {
+        t.pt_cluster[i] = cell.cluster;
+        ++cl.count;
+        cl.centroid += t.pt(i);
+      }
     }
     for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
       t.clusters[i].centroid /= t.clusters[i].count;
     }
-    for (int i = f0; i < f1; ++i) {
+    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
       Cluster& cl = t.clusters[t.pt_cluster[i]];
-      cl.radius += (t.pts[i] - cl.centroid).norm();
+      cl.radius += (t.pt(i) - cl.centroid).norm();
     }
     for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
       t.clusters[i].radius /= t.clusters[i].count;
     }
-    for (int c = c0; c < c1; ++c) {
-      Cell& cell = t.cells[c];
-      cell.cluster = t.pt_cluster[cell.first];
-      for (int i = cell.first + 1; i < cell.end; ++i) {
-        if (t.pt_cluster[i] != cell.cluster) cell.cluster = -1;
-      }
-    }
     t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
   }
+  TT("linkage");
   // Points of each cluster (CSR over positions in pts).
   const std::size_t nc = t.clusters.size();
   t.cluster_first_point.assign(nc + 1, 0);
@@ -438,6 +455,7 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     for (std::size_t i = 0; i < p.size(); ++i) t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
   }
 
+  TT("csr");
   // 3. Links to the previous non-empty slice.
   std::vector<std::pair<int, int>> here;
   std::vector<char> has_link;
@@ -451,17 +469,12 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
         const Cell& a = t.cells[c];
         for_near_cells(t, below, a.ix, a.iy, [&](int d) {
           const Cell& b = t.cells[d];
-          const bool uniform = a.cluster >= 0 && b.cluster >= 0;
-          for (int i = a.first; i < a.end; ++i) {
-            for (int j = b.first; j < b.end; ++j) {
-              if ((t.pts[i] - t.pts[j]).squaredNorm() < g2) {
-                here.emplace_back(t.pt_cluster[i], t.pt_cluster[j]);
-                if (uniform) return;  // one pair links the two clusters
-              }
-            }
-          }
+          const std::pair<int, int> link(a.cluster, b.cluster);
+          if ((here.empty() || here.back() != link) && any_close(a, b)) here.push_back(link);
         });
       }
+      std::sort(here.begin(), here.end());
+      here.erase(std::unique(here.begin(), here.end()), here.end());
       // Caps: inside the disc of a cluster below.
       const int q0 = t.slice_first_cluster[k], q1 = t.slice_first_cluster[k + 1];
       has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
@@ -480,6 +493,7 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   }
   std::sort(t.links.begin(), t.links.end());
   t.links.erase(std::unique(t.links.begin(), t.links.end()), t.links.end());
+  TT("links");
   return t;
 }
 
@@ -531,14 +545,14 @@ struct Pair {
   int a = -1, b = -1;
 };
 template <class ItA, class ItB>
-Pair closest_pair(const std::vector<Eigen::Vector2d>& pts, ItA a0, ItA a1, ItB b0, ItB b1) {
+Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1) {
   Pair best;
   const auto na = static_cast<std::size_t>(a1 - a0), nb = static_cast<std::size_t>(b1 - b0);
   const auto sa = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, na / kMaxPairPoints));
   const auto sb = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, nb / kMaxPairPoints));
   for (auto i = a0; i < a1; i += std::min(sa, a1 - i)) {
     for (auto j = b0; j < b1; j += std::min(sb, b1 - j)) {
-      const double d2 = (pts[*i] - pts[*j]).squaredNorm();
+      const double d2 = (t.pt(*i) - t.pt(*j)).squaredNorm();
       if (d2 < best.d2) best = {d2, *i, *j};
     }
   }
@@ -562,7 +576,7 @@ bool bridge(Tree& t, int main_branch, double step) {
       for (int kk = k + 1; kk <= std::min(k + reach, t.slices() - 1) && to < 0; ++kk) {
         for (int d = t.slice_first_cluster[kk]; d < t.slice_first_cluster[kk + 1]; ++d) {
           const auto [b0, b1] = t.points(d);
-          const Pair pr = closest_pair(t.pts, a0, a1, b0, b1);
+          const Pair pr = closest_pair(t, a0, a1, b0, b1);
           if (pr.d2 < best.d2 && pr.d2 <= limit2) {
             best = pr;
             to = d;
@@ -593,6 +607,8 @@ struct Split {
 }  // namespace
 
 Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options) {
+  auto T0 = std::chrono::steady_clock::now();
+  auto TT = [&](const char* what) { fprintf(stderr, "  %s %.1f\n", what, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - T0).count()); };
   const auto& p = body.positions;
   if (p.empty()) return fail("the cloud is empty: no body points to find landmarks on");
   if (p.size() < kMinPoints) {
@@ -603,15 +619,17 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     if (!q.allFinite()) return fail("a point is not finite (NaN or infinite coordinate)");
   }
 
-  // Is this a standing human at all? Height and span (robust extents).
+  // Is this a standing human at all? Height and span (robust extents, on a sample).
   const double height = robust_extent(p, 2);
   double span = 0;
   {
-    std::vector<Eigen::Vector3d> proj(p.size());
-    for (int a = 0; a < 8; ++a) {
-      const double th = a * std::numbers::pi / 8;
+    const std::size_t stride = std::max<std::size_t>(1, p.size() / kSpanSample);
+    std::vector<Eigen::Vector3d> proj;
+    for (int a = 0; a < kSpanDirections; ++a) {
+      const double th = a * std::numbers::pi / kSpanDirections;
       const double c = std::cos(th), s = std::sin(th);
-      for (std::size_t i = 0; i < p.size(); ++i) proj[i] = {c * p[i].x() + s * p[i].y(), 0, 0};
+      proj.clear();
+      for (std::size_t i = 0; i < p.size(); i += stride) proj.emplace_back(c * p[i].x() + s * p[i].y(), 0, 0);
       span = std::max(span, robust_extent(proj, 0));
     }
   }
@@ -630,7 +648,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
                 " tall (a standing body in the A-pose is taller than it is wide)");
   }
 
+  TT("checks");
   const Slicing slicing = make_slices(p, options.slice_mm);
+  TT("slices");
   Tree t = build_clusters(p, slicing, options.gap_mm, height);
   const int slices = slicing.count;
   const double step = slicing.step;
@@ -654,7 +674,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     }
     return m;
   };
+  TT("clusters");
   sweep(t);
+  TT("sweep");
   int main_branch = find_main();
   for (int round = 0; round < kBridgeRounds && bridge(t, main_branch, step); ++round) {
     sweep(t);
@@ -746,7 +768,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   };
   const auto centroid2 = [&](const std::vector<int>& v) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
-    for (int i : v) c += t.pts[i];
+    for (int i : v) c += t.pt(i);
     return v.empty() ? c : Eigen::Vector2d(c / static_cast<double>(v.size()));
   };
   const auto mid3 = [&](const Pair& pr) { return Eigen::Vector3d(0.5 * (p[t.pt_index[pr.a]] + p[t.pt_index[pr.b]])); };
@@ -764,7 +786,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       b = slice_points(s.slice, main_branch);
     }
     s.slice0 = s.slice;
-    const Pair pr = closest_pair(t.pts, a.begin(), a.end(), b.begin(), b.end());
+    const Pair pr = closest_pair(t, a.begin(), a.end(), b.begin(), b.end());
     if (pr.a < 0) {
       s.axis = {1, 0};
       s.point = Eigen::Vector3d(0, 0, z_of(s.slice));
@@ -775,8 +797,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     const Eigen::Vector2d along(-s.axis.y(), s.axis.x());
     double depth = 0, radius = 0;
     for (int i : a) {
-      depth = std::max(depth, std::abs((t.pts[i] - ca).dot(along)));
-      radius += (t.pts[i] - ca).norm();
+      depth = std::max(depth, std::abs((t.pt(i) - ca).dot(along)));
+      radius += (t.pt(i) - ca).norm();
     }
     radius /= static_cast<double>(a.size());
     s.along = depth + g;
@@ -788,27 +810,29 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       std::vector<int> pos, neg;
       bool on_line = false;
       for (int i : slice_points(k, main_branch)) {
-        const Eigen::Vector2d d = t.pts[i] - m;
+        const Eigen::Vector2d d = t.pt(i) - m;
         const double side = d.dot(s.axis);
         if (std::abs(d.dot(along)) > s.along || std::abs(side) > s.across) continue;
         if (std::abs(side) < eps) on_line = true;
         (side > 0 ? pos : neg).push_back(i);
       }
       if (on_line || pos.empty() || neg.empty()) break;
-      const Pair q = closest_pair(t.pts, pos.begin(), pos.end(), neg.begin(), neg.end());
-      if (getenv("SEG_DBG")) fprintf(stderr, "climb young=%d k=%d z=%.0f pos %zu neg %zu cross %.1f m %.0f %.0f eps %.1f\n", young, k, z_of(k), pos.size(), neg.size(), std::sqrt(q.d2), m.x(), m.y(), eps);
+      const Pair q = closest_pair(t, pos.begin(), pos.end(), neg.begin(), neg.end());
+      if (q.d2 < kClosedGap * kClosedGap * g * g) break;
       s.line_point.push_back(m);  // the line that split slice k
       // Follow the gap sideways only: along the line it stays where the limbs met.
-      m += (0.5 * (t.pts[q.a] + t.pts[q.b]) - m).dot(s.axis) * s.axis;
+      m += (0.5 * (t.pt(q.a) + t.pt(q.b)) - m).dot(s.axis) * s.axis;
       s.point = Eigen::Vector3d(m.x(), m.y(), z_of(k));
       s.slice = k;
     }
     return s;
   };
+  TT("classify");
   const Split crotch = refine(leg_b);
   const Split split0 = refine(arms[0]);
   const Split split1 = refine(arms[1]);
 
+  TT("refine");
   Segmentation out;
   out.slice_mm = step;
   out.slice = slicing.index;
@@ -856,10 +880,10 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     for (int i : branch_points[leg]) {
       const double dz = p[t.pt_index[i]].z() - zf;
       if (dz <= kFootMm * scale) {
-        foot += t.pts[i];
+        foot += t.pt(i);
         ++nf;
       } else if (dz >= kShinLowMm * scale && dz <= kShinHighMm * scale) {
-        shin += t.pts[i];
+        shin += t.pt(i);
         ++ns;
       }
     }
@@ -881,6 +905,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const Segment main_leg = main_left ? Segment::kLeftLeg : Segment::kRightLeg;
   const Segment other_leg = main_left ? Segment::kRightLeg : Segment::kLeftLeg;
 
+  TT("facing");
   // 7. Labels, by cluster, then the climbed slices point by point.
   const int torso_top = std::min(left_split.slice, right_split.slice);
   out.torso_top_slice = torso_top;
@@ -931,7 +956,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
         if (res(c) != main_branch) continue;
         const auto [a0, a1] = t.points(c);
         for (auto it = a0; it != a1; ++it) {
-          const Eigen::Vector2d d = t.pts[*it] - m;
+          const Eigen::Vector2d d = t.pt(*it) - m;
           if (!whole_slice && d.norm() > kArmSplitReach * std::max(s.along, s.across)) continue;
           if (d.dot(s.axis) > 0) pt_seg[*it] = index_of(young_seg);
         }
@@ -956,6 +981,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     if (r.last < 0) r = {};
   }
 
+  TT("labels");
   // Landmarks.
   ls.crotch = crotch.slice;
   lm.crotch = crotch.point;
@@ -988,8 +1014,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       if (v.empty()) continue;
       double lo = kInf, hi = -kInf;
       for (int i : v) {
-        lo = std::min(lo, t.pts[i].dot(left2));
-        hi = std::max(hi, t.pts[i].dot(left2));
+        lo = std::min(lo, t.pt(i).dot(left2));
+        hi = std::max(hi, t.pt(i).dot(left2));
       }
       width[k] = hi - lo;
       middle[k] = centroid2(v);
@@ -1009,7 +1035,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     lm.c7 = Eigen::Vector3d(mid.x(), mid.y(), z_of(base));
     double best = kInf;
     for (int i : slice_points(base, main_branch)) {
-      const Eigen::Vector2d d = t.pts[i] - mid;
+      const Eigen::Vector2d d = t.pt(i) - mid;
       if (std::abs(d.dot(left2)) > kC7LateralShare * width[base]) continue;
       const double f = d.dot(fwd);
       if (f < best) {
@@ -1019,6 +1045,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     }
     ls.c7 = base;
   }
+  TT("landmarks");
   return out;
 }
 

@@ -1,1 +1,608 @@
-// placeholder
+// Tests of the clean stage (paper section 3.3) against the virtual body-line scanner:
+// every simulated point carries its source (body, secondary reflection, outlier,
+// wall, floor), so the precision and recall of each stage are measured exactly.
+//
+// The figures quoted beside the tolerances were measured on the MakeHuman neutral
+// body with the scanner's seed 1 (and a few other seeds: 7, 11); the tolerances
+// leave room for other seeds and small changes of the simulator, not for a wrong
+// algorithm, which misses by far more.
+#include "clean/clean.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clean/clean_stages.h"
+#include "core/axes.h"
+#include "io/mesh_reader.h"
+#include "simulate/body_line_scanner.h"
+
+namespace bodyskin {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kSources = 5;  // PointSource values
+
+// ---- Tolerances (see the file comment) ----
+// Walls: every wall point is 250 mm or more from the body (a circle of 800 mm around
+// the axis, the hands reach 550 mm); measured: all removed in every case.
+constexpr double kMinWallRecall = 0.995;
+// Floor: measured 97-100 % (what is left lies within ~2 cm of a foot, where it is
+// covered by the foot's outline from above and kept with the soles).
+constexpr double kMinFloorRecall = 0.95;
+// Outliers farther than this from the skin must go...
+constexpr double kFarOutlierMm = 15.0;
+// ...at least this share of them: measured 94-97 % at defaults (the ones missed come
+// in pairs or runs on neighbouring slices, which vouch for each other), 90-100 % in
+// the variants (the 1.0 m body has ~40 such outliers: one miss is 2.5 %).
+constexpr double kMinFarOutlierRecallDefault = 0.85;
+constexpr double kMinFarOutlierRecall = 0.80;
+// Body points lost: measured 0.1 % at defaults (8 toe tips in the lowest slice, which
+// no foot covers from above, and 13 points where the plane test misjudges a sharp
+// part), up to 0.5 % with 3 mm noise (its 3.5 sigma tail is off the local surface).
+constexpr double kMaxBodyLossDefault = 0.005;
+constexpr double kMaxBodyLoss = 0.01;
+// Of the points kept, at most this share may be other than body: measured 0.2 %
+// (outliers within ~6 mm of the skin, which the proximity stage leaves by design).
+constexpr double kMaxImpurityDefault = 0.005;
+constexpr double kMaxImpurity = 0.01;
+
+// ---- The body ----
+
+// The neutral MakeHuman body (metres, Y up) converted to mm, Z up, footprint centred on
+// the scanner's axis, lowest point on the floor. nullopt when no copy can be read.
+const std::optional<TriMesh>& neutral_body() {
+  static const std::optional<TriMesh> body = []() -> std::optional<TriMesh> {
+    for (const std::filesystem::path dir : {BODYSKIN_SHARED_BODIES_DIR, BODYSKIN_SAMPLES_DIR}) {
+      Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
+      if (!read.ok()) continue;
+      TriMesh mesh = std::move(read).value();
+      if (!normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok()) continue;
+      const Bounds b = bounds_of(mesh.vertices);
+      const Eigen::Vector3d shift(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()),
+                                  b.min.z());
+      for (auto& v : mesh.vertices) v -= shift;
+      return mesh;
+    }
+    return std::nullopt;
+  }();
+  return body;
+}
+
+#define REQUIRE_BODY()                                                          \
+  if (!neutral_body()) GTEST_SKIP() << "mh_body_neutral.obj not found in "      \
+                                    << BODYSKIN_SHARED_BODIES_DIR << " or "     \
+                                    << BODYSKIN_SAMPLES_DIR;                    \
+  static_assert(true)
+
+// How to stand the body in the scanner: scaled to `height_mm` (0: as it is), turned by
+// `turn_deg` about the Z axis, then moved `forward_mm` in the direction it faces
+// (MakeHuman faces +Z in Y-up, so -Y here): the arms stay clear of the wall.
+struct Placement {
+  double height_mm = 0;
+  double turn_deg = 0;
+  double forward_mm = 0;
+};
+
+TriMesh placed_body(const Placement& where) {
+  TriMesh mesh = *neutral_body();
+  const double height = bounds_of(mesh.vertices).extent().z();
+  const double scale = where.height_mm > 0 ? where.height_mm / height : 1.0;
+  const double a = where.turn_deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
+  for (auto& v : mesh.vertices) {
+    const Eigen::Vector3d p = scale * v + Eigen::Vector3d(0, -where.forward_mm, 0);
+    v = Eigen::Vector3d(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
+  }
+  return mesh;
+}
+
+// ---- Distances to the mesh (for the outliers' true distance from the skin) ----
+
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Brute force over the triangles whose bounding box comes within `best` of p.
+double mesh_distance(const TriMesh& mesh, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    const double box = (lo - p).cwiseMax(p - hi).cwiseMax(0.0).norm();
+    if (box >= best) continue;
+    best = std::min(best, (p - closest_on_triangle(p, a, b, c)).norm());
+  }
+  return best;
+}
+
+// ---- Scoring a clean against the scan's ground truth ----
+
+std::size_t source_index(PointSource s) { return static_cast<std::size_t>(s); }
+
+struct Score {
+  std::array<std::size_t, kSources> total{}, kept{};
+  std::size_t far_outliers = 0, far_outliers_kept = 0;
+
+  double removed_share(PointSource s) const {
+    const std::size_t i = source_index(s);
+    return total[i] == 0 ? 1.0 : 1.0 - double(kept[i]) / double(total[i]);
+  }
+  double body_loss() const { return removed_share(PointSource::kBody); }
+  double far_outlier_recall() const {
+    return far_outliers == 0 ? 1.0 : 1.0 - double(far_outliers_kept) / double(far_outliers);
+  }
+  double impurity() const {
+    std::size_t all = 0;
+    for (const std::size_t k : kept) all += k;
+    return all == 0 ? 0.0 : 1.0 - double(kept[source_index(PointSource::kBody)]) / double(all);
+  }
+};
+
+Score score(const SimulatedScan& scan, const std::vector<std::uint32_t>& kept, const TriMesh& mesh) {
+  std::vector<bool> is_kept(scan.cloud.size(), false);
+  for (const std::uint32_t i : kept) is_kept[i] = true;
+  Score s;
+  for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+    const std::size_t k = source_index(scan.source[i]);
+    ++s.total[k];
+    s.kept[k] += is_kept[i];
+    if (scan.source[i] == PointSource::kOutlier &&
+        mesh_distance(mesh, scan.cloud.positions[i]) > kFarOutlierMm) {
+      ++s.far_outliers;
+      s.far_outliers_kept += is_kept[i];
+    }
+  }
+  return s;
+}
+
+std::string describe(const Score& s) {
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "body lost %.3f%%, secondaries removed %.2f%%, walls removed %.2f%%, floor removed "
+                "%.1f%%, outliers >15 mm removed %.1f%% (%zu), impurity %.3f%%",
+                100 * s.body_loss(), 100 * s.removed_share(PointSource::kSecondary),
+                100 * s.removed_share(PointSource::kWall), 100 * s.removed_share(PointSource::kFloor),
+                100 * s.far_outlier_recall(), s.far_outliers, 100 * s.impurity());
+  return line;
+}
+
+// The invariants of every successful clean.
+void expect_consistent(const PointCloud& cloud, const CleanResult& r) {
+  const CleanReport& rep = r.report;
+  EXPECT_EQ(rep.input, cloud.size());
+  EXPECT_EQ(rep.input, rep.low_intensity + rep.walls + rep.floor + rep.outliers + rep.kept);
+  ASSERT_EQ(r.kept.size(), rep.kept);
+  ASSERT_EQ(r.body.size(), rep.kept);
+  EXPECT_TRUE(std::is_sorted(r.kept.begin(), r.kept.end()));
+  EXPECT_TRUE(std::adjacent_find(r.kept.begin(), r.kept.end()) == r.kept.end());
+  EXPECT_EQ(r.body.intensity.size(), cloud.has_intensity() ? rep.kept : 0);
+  for (std::size_t k = 0; k < r.kept.size(); ++k) {
+    ASSERT_LT(r.kept[k], cloud.size());
+    ASSERT_EQ(r.body.positions[k], cloud.positions[r.kept[k]]);
+    if (cloud.has_intensity()) {
+      ASSERT_EQ(r.body.intensity[k], cloud.intensity[r.kept[k]]);
+    }
+  }
+  if (!rep.intensity_used) {
+    EXPECT_EQ(rep.low_intensity, 0u);
+  }
+}
+
+CleanOptions stages(bool spatial, bool proximity) {
+  CleanOptions o;
+  o.spatial = spatial;
+  o.proximity = proximity;
+  return o;
+}
+
+CleanOptions with_min_intensity(float v) {
+  CleanOptions o;
+  o.min_intensity = v;
+  return o;
+}
+
+ScannerOptions step_options(double step_mm) {
+  ScannerOptions o;
+  o.step_mm = step_mm;
+  return o;
+}
+
+CleanResult clean_ok(const PointCloud& cloud, const CleanOptions& options = {}) {
+  Result<CleanResult> r = clean_scan(cloud, options);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  if (!r.ok()) return {};
+  expect_consistent(cloud, *r);
+  return std::move(r).value();
+}
+
+// ---- The neutral body at the scanner's defaults (5 mm step), stage by stage ----
+
+TEST(Clean, NeutralBodyAtDefaultsStageByStage) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  const SimulatedScan scan = simulate_scan(mesh, ScannerOptions{});
+  const PointCloud& cloud = scan.cloud;
+
+  // The stages run in sequence, so switching the later ones off isolates each.
+  const CleanResult s1 = clean_ok(cloud, stages(false, false));
+  const CleanResult s12 = clean_ok(cloud, stages(true, false));
+  const CleanResult all = clean_ok(cloud);
+  const Score a1 = score(scan, s1.kept, mesh), a12 = score(scan, s12.kept, mesh),
+              a = score(scan, all.kept, mesh);
+  std::cout << "[ clean    ] neutral body, defaults: " << describe(a) << "\n";
+
+  // Stage 1: the threshold lies in the gap between the secondary reflections and every
+  // real return, so it removes exactly the secondaries.
+  ASSERT_TRUE(s1.report.intensity_used);
+  float brightest_secondary = 0, dimmest_return = 1;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (scan.source[i] == PointSource::kSecondary) {
+      brightest_secondary = std::max(brightest_secondary, cloud.intensity[i]);
+    } else {
+      dimmest_return = std::min(dimmest_return, cloud.intensity[i]);
+    }
+  }
+  EXPECT_GT(s1.report.intensity_threshold, brightest_secondary);
+  EXPECT_LT(s1.report.intensity_threshold, dimmest_return);
+  EXPECT_EQ(a1.removed_share(PointSource::kSecondary), 1.0);
+  EXPECT_EQ(s1.report.low_intensity, a1.total[source_index(PointSource::kSecondary)]);
+  EXPECT_EQ(s1.report.walls + s1.report.floor + s1.report.outliers, 0u);
+
+  // Stage 2: walls and floor; stage 2 alone takes at most 0.1 % of the body (measured:
+  // 8 toe tips in the lowest slice, 0.04 %).
+  EXPECT_GE(a12.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_GE(a12.removed_share(PointSource::kFloor), 0.9);
+  EXPECT_LE(a12.body_loss(), 0.001);
+  EXPECT_EQ(s12.report.outliers, 0u);
+  EXPECT_GT(s12.report.floor, 0u);
+  // The floor is z = 0 plus 1 mm noise; its height is the median of ~130 points.
+  EXPECT_NEAR(s12.report.floor_z_mm, 0.0, 0.5);
+
+  // Stage 3 and the whole.
+  EXPECT_GE(a.far_outlier_recall(), kMinFarOutlierRecallDefault);
+  EXPECT_LE(a.body_loss(), kMaxBodyLossDefault);
+  EXPECT_LE(a.impurity(), kMaxImpurityDefault);
+  EXPECT_GE(a.removed_share(PointSource::kFloor), kMinFloorRecall);
+  EXPECT_GE(a.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_EQ(all.report.low_intensity, s1.report.low_intensity);
+  EXPECT_EQ(all.report.walls, s12.report.walls);
+  EXPECT_EQ(all.report.floor, s12.report.floor);
+  EXPECT_GT(all.report.outliers, 0u);
+}
+
+// The soles: body points in the lowest 20 mm (the four lowest slices) survive the
+// floor, with 1 mm and with 3 mm noise (where the floor's band is 13 mm thick).
+TEST(Clean, KeepsTheSoles) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  for (const double noise : {1.0, 3.0}) {
+    ScannerOptions o;
+    o.noise_mm = noise;
+    const SimulatedScan scan = simulate_scan(mesh, o);
+    const CleanResult r = clean_ok(scan.cloud);
+    std::vector<bool> kept(scan.cloud.size(), false);
+    for (const std::uint32_t i : r.kept) kept[i] = true;
+    std::size_t soles = 0, soles_kept = 0;
+    for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+      if (scan.source[i] != PointSource::kBody || scan.cloud.positions[i].z() > 20.0) continue;
+      ++soles;
+      soles_kept += kept[i];
+    }
+    ASSERT_GT(soles, 100u);
+    // The toe tips of the lowest slice, which no foot covers from above, go with the
+    // floor: measured 8 of ~200 points.
+    EXPECT_GE(double(soles_kept), 0.9 * double(soles)) << "noise " << noise;
+  }
+}
+
+// ---- Variants: placement, size, noise (10 mm step to keep the suite fast) ----
+
+struct Variant {
+  const char* name;
+  Placement where;
+  double noise_mm;
+};
+
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
+
+class CleanVariants : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(CleanVariants, MeetsTheTolerances) {
+  REQUIRE_BODY();
+  const Variant& v = GetParam();
+  const TriMesh mesh = placed_body(v.where);
+  ScannerOptions o = step_options(10.0);
+  o.noise_mm = v.noise_mm;
+  const SimulatedScan scan = simulate_scan(mesh, o);
+  const CleanResult r = clean_ok(scan.cloud);
+  const Score s = score(scan, r.kept, mesh);
+  std::cout << "[ clean    ] " << v.name << ": " << describe(s) << "\n";
+  EXPECT_TRUE(r.report.intensity_used);
+  EXPECT_EQ(s.removed_share(PointSource::kSecondary), 1.0);
+  EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_GE(s.removed_share(PointSource::kFloor), kMinFloorRecall);
+  EXPECT_GE(s.far_outlier_recall(), kMinFarOutlierRecall);
+  EXPECT_LE(s.body_loss(), kMaxBodyLoss);
+  EXPECT_LE(s.impurity(), kMaxImpurity);
+  // Floor at z = 0 with the scan's noise: the median of ~60 points.
+  EXPECT_NEAR(r.report.floor_z_mm, 0.0, 0.5 + 0.3 * v.noise_mm);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    NeutralBody, CleanVariants,
+    ::testing::Values(Variant{"centred", {}, 1.0}, Variant{"noise_0", {}, 0.0},
+                      Variant{"noise_3", {}, 3.0},
+                      Variant{"off_centre_turned_60", {0, 60, 200}, 1.0},
+                      Variant{"off_centre_turned_225", {0, 225, 200}, 1.0},
+                      Variant{"height_1000", {1000, 0, 0}, 1.0},
+                      Variant{"height_1000_noise_3", {1000, 30, 100}, 3.0},
+                      Variant{"height_2000", {2000, 0, 0}, 1.0}),
+    [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+
+// ---- Intensity ----
+
+TEST(Clean, IntensityScaleDoesNotMatter) {
+  REQUIRE_BODY();
+  const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
+  const CleanResult unit = clean_ok(scan.cloud);
+  ASSERT_TRUE(unit.report.intensity_used);
+  for (const float scale : {255.0f, 65535.0f}) {
+    PointCloud scaled = scan.cloud;
+    for (float& v : scaled.intensity) v *= scale;
+    const CleanResult r = clean_ok(scaled);
+    EXPECT_EQ(r.kept, unit.kept) << "x" << scale;
+    EXPECT_EQ(r.report.low_intensity, unit.report.low_intensity);
+    EXPECT_NEAR(r.report.intensity_threshold / scale, unit.report.intensity_threshold, 1e-5);
+  }
+  // And 8-bit integers (rounded, as a scanner writes them).
+  PointCloud bytes = scan.cloud;
+  for (float& v : bytes.intensity) v = std::round(v * 255.0f);
+  const CleanResult r = clean_ok(bytes);
+  EXPECT_EQ(r.kept, unit.kept);
+}
+
+TEST(Clean, MinIntensityOverridesTheHistogram) {
+  REQUIRE_BODY();
+  const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
+  constexpr float kThreshold = 0.6f;  // inside the walls' and the body's range
+  const CleanResult r = clean_ok(scan.cloud, with_min_intensity(kThreshold));
+  EXPECT_TRUE(r.report.intensity_used);
+  EXPECT_EQ(r.report.intensity_threshold, kThreshold);
+  const auto below = static_cast<std::size_t>(std::count_if(
+      scan.cloud.intensity.begin(), scan.cloud.intensity.end(), [](float v) { return v < kThreshold; }));
+  EXPECT_EQ(r.report.low_intensity, below);
+  for (const float v : r.body.intensity) EXPECT_GE(v, kThreshold);
+
+  // A threshold of 0 keeps every point through stage 1.
+  const CleanResult none = clean_ok(scan.cloud, with_min_intensity(0.0f));
+  EXPECT_EQ(none.report.low_intensity, 0u);
+}
+
+// A scanner with no intensity channel (and so no secondary reflections in its output).
+TEST(Clean, WithoutIntensityStillRemovesWallsAndFloor) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  ScannerOptions o = step_options(10.0);
+  o.secondary_fraction = 0.0;
+  SimulatedScan scan = simulate_scan(mesh, o);
+  scan.cloud.intensity.clear();
+  const CleanResult r = clean_ok(scan.cloud, with_min_intensity(0.5f));  // ignored: no intensity
+  const Score s = score(scan, r.kept, mesh);
+  std::cout << "[ clean    ] no intensity: " << describe(s) << "\n";
+  EXPECT_FALSE(r.report.intensity_used);
+  EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_GE(s.removed_share(PointSource::kFloor), kMinFloorRecall);
+  EXPECT_GE(s.far_outlier_recall(), kMinFarOutlierRecall);
+  EXPECT_LE(s.body_loss(), kMaxBodyLoss);
+  EXPECT_LE(s.impurity(), kMaxImpurity);
+}
+
+// A body-line scan whose intensity was dropped: the secondaries (40 %) fill the booth
+// between the heads and the body. The voxels they fill are too sparse to join the body
+// to the walls, so walls and floor still go; the secondaries within a few cm of the
+// skin are only thinned by the proximity stage. Measured: walls 100 %, floor 98 %,
+// secondaries 92-95 %, body loss 0.05 %.
+TEST(Clean, IntensityDroppedFromABodyLineScan) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  SimulatedScan scan = simulate_scan(mesh, step_options(10.0));
+  scan.cloud.intensity.clear();
+  const CleanResult r = clean_ok(scan.cloud);
+  const Score s = score(scan, r.kept, mesh);
+  std::cout << "[ clean    ] intensity dropped: " << describe(s) << "\n";
+  EXPECT_FALSE(r.report.intensity_used);
+  EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_GE(s.removed_share(PointSource::kFloor), 0.9);
+  EXPECT_GE(s.removed_share(PointSource::kSecondary), 0.85);
+  EXPECT_LE(s.body_loss(), kMaxBodyLoss);
+}
+
+// ---- A scan without booth: nothing is taken for floor or walls ----
+
+TEST(Clean, NoBoothNoFloor) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  ScannerOptions o = step_options(10.0);
+  o.walls = false;
+  const SimulatedScan scan = simulate_scan(mesh, o);
+  const CleanResult r = clean_ok(scan.cloud);
+  EXPECT_EQ(r.report.floor, 0u);
+  EXPECT_EQ(r.report.walls, 0u);
+  const Score s = score(scan, r.kept, mesh);
+  EXPECT_LE(s.body_loss(), kMaxBodyLoss);
+  // floor_z_mm falls back to the lowest point kept: the lowest slice, z = step / 2.
+  EXPECT_NEAR(r.report.floor_z_mm, 5.0, 1e-9);
+}
+
+// ---- Failures ----
+
+TEST(Clean, EmptyScanFails) {
+  const Result<CleanResult> r = clean_scan(PointCloud{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_EQ(r.error().message.rfind("clean: ", 0), 0u) << r.error().message;
+  EXPECT_NE(r.error().message.find("empty"), std::string::npos) << r.error().message;
+}
+
+TEST(Clean, TooFewPointsFail) {
+  // 100 points of a small cylinder (10 slices of 10): too few to be a body.
+  PointCloud cloud;
+  for (int i = 0; i < 100; ++i) {
+    const double a = 2 * kPi * (i % 10) / 10.0;
+    cloud.positions.emplace_back(100 * std::cos(a), 100 * std::sin(a), 5.0 * (i / 10));
+  }
+  const Result<CleanResult> r = clean_scan(cloud);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_EQ(r.error().message.rfind("clean: only ", 0), 0u) << r.error().message;
+  EXPECT_NE(r.error().message.find(" of 100 points"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("at least 500"), std::string::npos) << r.error().message;
+}
+
+TEST(Clean, StagesThatRemoveTooMuchFail) {
+  REQUIRE_BODY();
+  const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
+  // A threshold above every intensity removes everything.
+  const Result<CleanResult> r = clean_scan(scan.cloud, with_min_intensity(2.0f));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_NE(r.error().message.find("only 0 of"), std::string::npos) << r.error().message;
+}
+
+TEST(Clean, NonFinitePositionsAreOutliers) {
+  REQUIRE_BODY();
+  SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
+  const CleanResult before = clean_ok(scan.cloud);
+  PointCloud cloud = scan.cloud;
+  cloud.positions.emplace_back(std::numeric_limits<double>::quiet_NaN(), 0.0, 500.0);
+  cloud.intensity.push_back(0.9f);
+  cloud.positions.emplace_back(0.0, std::numeric_limits<double>::infinity(), 500.0);
+  cloud.intensity.push_back(0.9f);
+  const CleanResult after = clean_ok(cloud);
+  EXPECT_EQ(after.report.outliers, before.report.outliers + 2);
+  EXPECT_EQ(after.kept, before.kept);
+}
+
+// ---- Stage 1 on its own: synthetic histograms ----
+
+std::vector<float> mixture(std::initializer_list<std::array<double, 3>> parts, std::uint32_t seed) {
+  // parts: {count, mean, sigma}
+  std::mt19937 rng(seed);
+  std::vector<float> v;
+  for (const auto& [count, mean, sigma] : parts) {
+    std::normal_distribution<double> d(mean, sigma);
+    for (int i = 0; i < int(count); ++i) v.push_back(static_cast<float>(d(rng)));
+  }
+  return v;
+}
+
+TEST(CleanIntensity, ValleyBetweenTwoModes) {
+  const std::vector<float> v = mixture({{4000, 0.1, 0.04}, {6000, 0.8, 0.08}}, 1);
+  const std::optional<double> t = clean_detail::intensity_valley_threshold(v);
+  ASSERT_TRUE(t);
+  // The valley of this mixture (density minimum) is at ~0.32.
+  EXPECT_GT(*t, 0.25);
+  EXPECT_LT(*t, 0.45);
+}
+
+TEST(CleanIntensity, AThirdPopulationBetweenDoesNotMoveIt) {
+  // Secondaries 0.02-0.2 (40 %), a wall plateau 0.3-0.7 (25 %), the body 0.55-0.95:
+  // the simulator's mix, where Otsu would land inside the walls.
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<float> v;
+  for (int i = 0; i < 40000; ++i) v.push_back(static_cast<float>(0.02 + 0.18 * u(rng)));
+  for (int i = 0; i < 25000; ++i) v.push_back(static_cast<float>(0.3 + 0.4 * u(rng)));
+  for (int i = 0; i < 35000; ++i) v.push_back(static_cast<float>(0.55 + 0.4 * std::sqrt(u(rng))));
+  const std::optional<double> t = clean_detail::intensity_valley_threshold(v);
+  ASSERT_TRUE(t);
+  EXPECT_GT(*t, 0.2);
+  EXPECT_LT(*t, 0.3);
+}
+
+TEST(CleanIntensity, UnimodalConstantOrTooFewGiveNone) {
+  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{10000, 0.7, 0.1}}, 3)));
+  EXPECT_FALSE(clean_detail::intensity_valley_threshold(std::vector<float>(5000, 128.0f)));
+  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{30, 0.1, 0.01}, {30, 0.9, 0.01}}, 4)));
+  EXPECT_FALSE(clean_detail::intensity_valley_threshold(std::vector<float>{}));
+  // Two modes with a shallow dip between (at half the lower peak) are one population.
+  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{5000, 0.5, 0.1}, {5000, 0.8, 0.1}}, 5)));
+}
+
+TEST(CleanIntensity, NonFiniteValuesAreIgnored) {
+  std::vector<float> v = mixture({{4000, 0.1, 0.04}, {6000, 0.8, 0.08}}, 6);
+  const std::optional<double> clean = clean_detail::intensity_valley_threshold(v);
+  v.push_back(std::numeric_limits<float>::quiet_NaN());
+  v.push_back(std::numeric_limits<float>::infinity());
+  const std::optional<double> t = clean_detail::intensity_valley_threshold(v);
+  ASSERT_TRUE(clean && t);
+  EXPECT_EQ(*clean, *t);
+}
+
+TEST(CleanIntensity, ABrightMinorityIsNotTheBody) {
+  // 95 % dim, 5 % bright: the split would keep only 5 %. Allowed (kMaxLowFraction 0.9
+  // keeps splits that drop up to 90 %)... but 97 % dim is refused.
+  EXPECT_TRUE(clean_detail::intensity_valley_threshold(mixture({{8500, 0.2, 0.03}, {1500, 0.8, 0.03}}, 7)));
+  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{9700, 0.2, 0.03}, {300, 0.8, 0.03}}, 8)));
+}
+
+// ---- Stage 3 on its own: a plane with points off it ----
+
+TEST(CleanProximity, RemovesPointsOffAPlaneAndKeepsThePlane) {
+  // A vertical plane sampled like a body-line scan (slices 5 mm apart, 4 mm along the
+  // slice, 1 mm noise across), and 50 isolated points 10-40 mm off it, 60 mm or more
+  // apart (two outliers closer than the plane test's radius can vouch for each other;
+  // proximity.cpp).
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3d> pos;
+  for (int s = 0; s < 100; ++s) {
+    for (int i = 0; i < 100; ++i) pos.emplace_back(4.0 * i, noise(rng), 5.0 * s + 2.5);
+  }
+  const std::size_t plane = pos.size();
+  for (int k = 0; k < 50; ++k) {
+    pos.emplace_back(40 + 70 * (k % 5), (k % 2 ? -1 : 1) * (10 + 30 * u(rng)), 25 + 45 * (k / 5));
+  }
+  clean_detail::Ids all(pos.size());
+  for (std::size_t i = 0; i < pos.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  const clean_detail::ProximityResult r = clean_detail::remove_outliers(pos, all);
+  std::size_t plane_kept = 0, off_kept = 0;
+  for (const std::uint32_t i : r.kept) (i < plane ? plane_kept : off_kept) += 1;
+  EXPECT_EQ(off_kept, 0u);
+  // The plane's 4 sigma tail at most (a point 4 mm off with neighbours at 1 mm RMS).
+  EXPECT_GE(plane_kept, plane - 5);
+  EXPECT_EQ(r.outliers + r.kept.size(), pos.size());
+}
+
+}  // namespace
+}  // namespace bodyskin

@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -40,12 +40,12 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Run run(const std::string& args) {
+  CliRun run(const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
     const std::string cmd = std::string(BODYSKIN_CLI) + " " + args + " >" + out.string() + " 2>" +
                             err.string() + " </dev/null";
     const int status = std::system(cmd.c_str());
-    Run r;
+    CliRun r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     r.out = slurp(out);
     r.err = slurp(err);
@@ -64,14 +64,14 @@ class Cli : public ::testing::Test {
 };
 
 // An error is exactly one line on stderr, starting "error: ".
-void expect_one_error_line(const Run& r, const std::string& needle) {
+void expect_one_error_line(const CliRun& r, const std::string& needle) {
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, HelpListsExitCodesAndSubcommands) {
-  Run r = run("--help");
+  CliRun r = run("--help");
   EXPECT_EQ(r.code, 0);
   for (const char* s : {"info", "simulate", "Exit codes", "input error", "output error"}) {
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
@@ -79,19 +79,19 @@ TEST_F(Cli, HelpListsExitCodesAndSubcommands) {
 }
 
 TEST_F(Cli, UnknownOptionIsAUsageError) {
-  Run r = run("info --frobnicate x.ply");
+  CliRun r = run("info --frobnicate x.ply");
   EXPECT_EQ(r.code, 2);
   expect_one_error_line(r, "frobnicate");
 }
 
 TEST_F(Cli, NoSubcommandIsAUsageError) {
-  Run r = run("");
+  CliRun r = run("");
   EXPECT_EQ(r.code, 2);
   expect_one_error_line(r, "subcommand");
 }
 
 TEST_F(Cli, BadOptionValueIsAUsageError) {
-  Run r = run("simulate " + sample_mesh_ + " -o " + (dir_ / "s.ply").string() + " --noise -1");
+  CliRun r = run("simulate " + sample_mesh_ + " -o " + (dir_ / "s.ply").string() + " --noise -1");
   EXPECT_EQ(r.code, 2);
   expect_one_error_line(r, "--noise");
   EXPECT_EQ(files_in_dir(), 0u);
@@ -99,7 +99,7 @@ TEST_F(Cli, BadOptionValueIsAUsageError) {
 
 TEST_F(Cli, MissingScanIsAnInputError) {
   const std::string missing = (dir_ / "nowhere.ply").string();
-  Run r = run("info " + missing);
+  CliRun r = run("info " + missing);
   EXPECT_EQ(r.code, 3);
   expect_one_error_line(r, missing);
 }
@@ -107,7 +107,7 @@ TEST_F(Cli, MissingScanIsAnInputError) {
 TEST_F(Cli, MalformedMeshIsAnInputErrorAndWritesNothing) {
   const fs::path bad = dir_ / "bad.obj";
   std::ofstream(bad) << "v 0 0 0\nv 1 0 zero\n";
-  Run r = run("simulate " + bad.string() + " -o " + (dir_ / "s.ply").string());
+  CliRun r = run("simulate " + bad.string() + " -o " + (dir_ / "s.ply").string());
   EXPECT_EQ(r.code, 3);
   expect_one_error_line(r, "bad.obj");
   EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
@@ -115,7 +115,7 @@ TEST_F(Cli, MalformedMeshIsAnInputErrorAndWritesNothing) {
 }
 
 TEST_F(Cli, OutputInMissingDirectoryIsAnOutputErrorAndLeavesNothing) {
-  Run r = run("simulate " + sample_mesh_ + " --step 40 -o " + (dir_ / "no/such/s.ply").string());
+  CliRun r = run("simulate " + sample_mesh_ + " --step 40 -o " + (dir_ / "no/such/s.ply").string());
   EXPECT_EQ(r.code, 4);
   expect_one_error_line(r, "s.ply");
   EXPECT_FALSE(fs::exists(dir_ / "no"));
@@ -123,7 +123,7 @@ TEST_F(Cli, OutputInMissingDirectoryIsAnOutputErrorAndLeavesNothing) {
 
 TEST_F(Cli, SimulatePrintsAndWritesTheMeshTruth) {
   const fs::path scan = dir_ / "scan.ply", truth = dir_ / "truth.json";
-  Run r = run("simulate " + sample_mesh_ + " --step 20 --seed 3 -o " + scan.string() + " --truth " +
+  CliRun r = run("simulate " + sample_mesh_ + " --step 20 --seed 3 -o " + scan.string() + " --truth " +
               truth.string());
   ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_TRUE(fs::exists(scan));
@@ -147,25 +147,26 @@ TEST_F(Cli, InfoDetectsTheUnitsAndAxesTheScanWasWrittenIn) {
   const std::pair<const char*, const char*> cases[] = {{"mm", "z"}, {"m", "y"}, {"cm", "z"}};
   for (const auto& [units, up] : cases) {
     const fs::path scan = dir_ / (std::string("scan_") + units + up + ".ply");
-    Run s = run("simulate " + sample_mesh_ + " --step 25 --no-walls --out-units " + units + " --out-up " + up +
+    CliRun s = run("simulate " + sample_mesh_ + " --step 25 --no-walls --out-units " + units + " --out-up " + up +
                 " -o " + scan.string());
     ASSERT_EQ(s.code, 0) << s.err;
-    Run r = run("info --json " + scan.string());
+    CliRun r = run("info --json " + scan.string());
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["units_in"], units);
     EXPECT_EQ(j["up_in"], up);
-    // Body height 1.659 m (data/bodies/README.md); without the walls (which reach
-    // the scanner's full working height) the scan's robust extent lies within a
-    // slice step (25 mm) of it.
-    EXPECT_NEAR(j["height_mm"].get<double>(), 1659.0, 25.0) << units << up;
+    // Body height 1.659 m (data/bodies/README.md). Without the walls (which reach the
+    // scanner's full working height) the scan spans from the first slice, half a step
+    // (12.5 mm) above the floor, to the last slice below the crown, up to one step
+    // (25 mm) below it: within two steps of the height.
+    EXPECT_NEAR(j["height_mm"].get<double>(), 1659.0, 2 * 25.0) << units << up;
     EXPECT_GT(j["points"].get<int>(), 1000);
     EXPECT_TRUE(j["intensity"].is_object());
   }
 }
 
 TEST_F(Cli, InfoOnTheBundledSample) {
-  Run r = run(std::string("info ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply");
+  CliRun r = run(std::string("info ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("units mm (auto"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("up z (auto"), std::string::npos) << r.out;
