@@ -79,7 +79,10 @@ int main(int argc, char** argv) {
     else if (a == "--patch-size") opts.join.patch_size_mm = std::stod(next());
     else if (a == "--json") json_path = next();
     else if (a == "--bands") print_bands = true;
-    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE] [--bands]\n"); return 2; }
+    else if (a == "--smooth") opts.join.field.smooth_passes = std::stoi(next());
+    else if (a == "--sectors") opts.join.field.sectors = std::stoi(next());
+    else if (a == "--slice") opts.join.field.slice_mm = std::stod(next());
+    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE] [--bands] [--smooth N] [--sectors N] [--slice MM]\n"); return 2; }
   }
 
   nlohmann::json all = nlohmann::json::array();

@@ -18,8 +18,9 @@
 namespace bodyskin {
 
 // A body is at least this many points after cleaning; fewer, and clean_scan fails.
-// (A body-line scan of an adult at the paper's 5 mm step has ~20 000; 500 is below
-// the coarsest scan a later stage can still segment.)
+// (The simulated scans of the MakeHuman bodies keep ~20 000 at the paper's 5 mm step,
+// ~3 400 for a body scaled to 1.0 m at a 10 mm step: 500 is far below any real body,
+// and well above what a stray cluster or a scan of the empty booth leaves.)
 inline constexpr std::size_t kMinBodyPoints = 500;
 
 struct CleanOptions {

@@ -53,15 +53,16 @@ struct ProximityResult {
   std::size_t suspects = 0; // points tested against their neighbours' plane
 };
 
-// The tolerances of stage 3 (proximity.cpp says why each default).
+// The tolerances of stage 3 (proximity.cpp says why each default). "spacing" is the
+// scan's median nearest-neighbour distance.
 struct ProximityParams {
-  double min_radius_mm = 15.0;
+  double min_radius_mm = 15.0;   // R = max(min_radius_mm, radius_spacings x spacing)
   double radius_spacings = 5.0;
-  double min_suspect_mm = 6.0;
+  double min_suspect_mm = 6.0;   // tau = max(min_suspect_mm, suspect_spacings x spacing)
   double suspect_spacings = 1.5;
-  std::size_t min_neighbours = 5;
-  double min_offset_mm = 6.0;
-  double offset_sigmas = 3.5;
+  std::size_t min_neighbours = 5;  // for a plane
+  double min_offset_mm = 6.0;      // an outlier is farther from the plane than this...
+  double offset_sigmas = 3.5;      // ...and than this many RMS residuals of the plane
 };
 
 // Points off the local surface of their neighbours. Precondition as for stage 2.

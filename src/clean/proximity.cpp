@@ -11,24 +11,33 @@
 // outlier 15 mm off the skin. What tells them apart is the distance to the surface
 // the neighbours describe.
 //
-// So, in two steps:
+// So, in two passes (the defaults are ProximityParams' in clean_stages.h):
 //   suspects   points with no other point within tau = max(6 mm, 1.5 x spacing), where
-//              spacing is the scan's median nearest-neighbour distance. Most body
-//              points have one (the next slice, the next LED): they are kept at the
-//              cost of a look into their own voxel. Everything farther than tau from
-//              the surface is a suspect.
-//   plane test a suspect's neighbours within R = max(25 mm, 3 x spacing) (excluding
-//              itself): fewer than 5 and it is isolated, an outlier. Otherwise fit a
-//              plane to them (PCA); the suspect is an outlier when its distance to
-//              the plane exceeds max(6 mm, 3.5 sigma), sigma the neighbours' RMS
-//              distance to their plane (noise, curvature, or both sides of a thin
-//              part such as a hand all widen it). Neighbours on a line (a single
-//              slice) give the distance to the line instead.
-// Outliers closer to the skin than ~6 mm are kept: they are within 2-3 noise sigmas
-// and harmless to the later stages, which take medians per sector. Two outliers within
-// tau of each other are not suspects, and one within R of a suspect can tilt its plane:
-// such pairs (rare: the simulator's outliers are 0.3 % of the points, placed
-// independently; a few per scan fall on neighbouring slices) may stay.
+//              spacing is the scan's median nearest-neighbour distance (5 mm at the
+//              paper's 5 mm step, 2 mm for a 1M-point scan). Most body points have one
+//              (the next slice, the next LED): they are kept at the cost of a look into
+//              their own cell. Everything farther than tau from the surface is a
+//              suspect; so are 3 % of the body points at a 5 mm step, a third at
+//              10 mm (where slices are farther apart than tau).
+//   plane test a suspect's neighbours within R = max(15 mm, 5 x spacing), excluding
+//              itself; least-squares plane (PCA), refitted without the neighbours more
+//              than 3 robust sigmas off it (another outlier nearby). The suspect is an
+//              outlier when its distance to the plane exceeds max(6 mm, 3.5 sigma),
+//              sigma the RMS distance of the neighbours used to their plane (noise,
+//              curvature, or both sides of a thin part such as a hand all widen it).
+//              Neighbours on a line (a single slice) give the distance to the line.
+//   too few    with fewer than 5 neighbours within R (none: isolated, an outlier) the
+//              suspect is judged by its 8 nearest within 2R that are not suspects
+//              themselves (all points if there are not 5 such): the last points of a
+//              sparse edge, such as the lowest slice of a foot, find the surface they
+//              belong to, and an outlier next to another outlier (common: outliers
+//              are 1 % of the body points and each body point has ~80 others within
+//              R) finds the skin rather than its partner.
+// Why these numbers: R = 5 spacings holds ~20-80 neighbours (a plane well determined;
+// at 3 spacings, 0.2-1 % of the body is lost at a 10 mm step); 3.5 sigma keeps 99.95 %
+// of a Gaussian noise; 6 mm is 2-6 noise sigmas (1-3 mm): outliers closer to the skin
+// than that stay, and are harmless to the later stages, which take medians per sector.
+// Pairs of outliers within tau of each other are not suspects and stay.
 //
 // Cost: one hashed grid with cells of side R, so all neighbours within R of a point
 // lie in its 27 cells; body points mostly stop at their own cell. O(n).
@@ -36,6 +45,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "clean/cell_grid.h"
@@ -52,6 +62,10 @@ constexpr double kCollinearRatio = 0.01;
 // The refit keeps the neighbours within this many robust sigmas of the first plane.
 constexpr double kInlierSigmas = 3.0;
 constexpr double kMadToSigma = 1.4826;
+// A suspect with too few neighbours within R is judged by its nearest this many within
+// 2R: enough for a plane, few enough to keep the patch small (a patch 2R wide on an arm
+// is too curved to judge by).
+constexpr std::size_t kWideNeighbours = 8;
 
 // Nearest-neighbour distance of positions[id] among the points of `grid` in its 27
 // cells (exact up to the cell size; larger distances come back as the cell size).
@@ -139,31 +153,60 @@ PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& d, Use&& use, Eigen::Vect
   return {std::abs(normal.dot(mean)), std::sqrt(lambda(0))};
 }
 
-// The plane test of a suspect (see the top of the file): true when it is an outlier.
-// `d` is scratch space.
-bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::uint32_t id,
-                     std::int32_t cell, double radius, const ProximityParams& params,
-                     std::vector<Eigen::Vector3d>& d) {
+// The offset a suspect may have from its neighbours' plane and still be skin.
+double allowed_offset(const PlaneFit& fit, const ProximityParams& params) {
+  return std::max(params.min_offset_mm, params.offset_sigmas * fit.sigma);
+}
+
+// The points of `grid` other than `id` within `radius` (at most `span` cells away) of
+// positions[id], relative to it (no cancellation in the fit), into d.
+void gather(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::uint32_t id,
+            std::int32_t cell, double radius, int span, std::vector<Eigen::Vector3d>& d,
+            const std::vector<bool>* skip = nullptr) {
   const Eigen::Vector3d& p = pos[id];
   const double r2 = radius * radius;
   d.clear();
   const Eigen::Vector3i& k = grid.coord(cell);
-  for (int dx = -1; dx <= 1; ++dx) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
+  for (int dx = -span; dx <= span; ++dx) {
+    for (int dy = -span; dy <= span; ++dy) {
+      for (int dz = -span; dz <= span; ++dz) {
         const std::int32_t c = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
         if (c < 0) continue;
         for (const std::uint32_t j : grid.points(c)) {
-          const Eigen::Vector3d v = pos[j] - p;  // relative to p: no cancellation
-          if (j != id && v.squaredNorm() <= r2) d.push_back(v);
+          const Eigen::Vector3d v = pos[j] - p;
+          if (j != id && v.squaredNorm() <= r2 && !(skip && (*skip)[j])) d.push_back(v);
         }
       }
     }
   }
-  if (d.size() < params.min_neighbours) return true;  // isolated
+}
+
+// The plane test of a suspect (see the top of the file): true when it is an outlier.
+// The grid's cells are `radius` wide. `d` is scratch space.
+bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::uint32_t id,
+                     std::int32_t cell, double radius, const ProximityParams& params,
+                     const std::vector<bool>& suspect, std::vector<Eigen::Vector3d>& d) {
+  gather(grid, pos, id, cell, radius, 1, d);
+  if (d.size() < params.min_neighbours) {
+    // Too few for a plane: an outlier near the edge of the sphere (or next to another
+    // outlier), or the last points of a sparse edge (the lowest slice of a foot, seen
+    // by one or two LEDs). Twice as far there is surface enough for either: the points
+    // that are not suspects themselves (so that a second outlier cannot vouch for the
+    // first), or all when there are too few of those; none, and it is isolated.
+    if (d.empty()) return true;
+    gather(grid, pos, id, cell, 2.0 * radius, 2, d, &suspect);
+    if (d.size() < params.min_neighbours) gather(grid, pos, id, cell, 2.0 * radius, 2, d);
+    if (d.size() < params.min_neighbours) return true;
+    const std::size_t keep = std::min(d.size(), kWideNeighbours);
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(keep - 1), d.end(),
+                     [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                       return a.squaredNorm() < b.squaredNorm();
+                     });
+    d.resize(keep);
+  }
   Eigen::Vector3d normal, mean;
   PlaneFit fit = fit_plane(d, [](std::size_t) { return true; }, normal, mean);
-  if (normal.isZero()) return fit.offset > std::max(params.min_offset_mm, params.offset_sigmas * fit.sigma);
+  if (normal.isZero()) return fit.offset > allowed_offset(fit, params);
 
   // Refit without the neighbours far off the first plane (other outliers nearby pull
   // the plane and widen sigma, hiding the suspect): at most kInlierSigmas robust sigmas
@@ -180,7 +223,7 @@ bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& p
   if (inliers >= params.min_neighbours && inliers < d.size()) {
     fit = fit_plane(d, [&](std::size_t i) { return residual[i] <= keep_within; }, normal, mean);
   }
-  return fit.offset > std::max(params.min_offset_mm, params.offset_sigmas * fit.sigma);
+  return fit.offset > allowed_offset(fit, params);
 }
 
 }  // namespace
@@ -212,15 +255,21 @@ ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, c
   out.spacing_mm = spacing;
   out.radius_mm = radius;
 
+  // Pass 1: the suspects (by point id too, for the neighbour lookups of pass 2).
+  std::vector<bool> suspect_id(positions.size(), false), suspect_k(alive.size(), false);
+  for (std::size_t k = 0; k < alive.size(); ++k) {
+    if (!has_neighbour_within(grid, positions, alive[k], k, suspect)) {
+      suspect_id[alive[k]] = suspect_k[k] = true;
+      ++out.suspects;
+    }
+  }
+  // Pass 2: the plane test.
   out.kept.reserve(alive.size());
   std::vector<Eigen::Vector3d> scratch;
   for (std::size_t k = 0; k < alive.size(); ++k) {
     const std::uint32_t id = alive[k];
-    bool outlier = false;
-    if (!has_neighbour_within(grid, positions, id, k, suspect)) {
-      ++out.suspects;
-      outlier = off_the_surface(grid, positions, id, grid.cell_of_input(k), radius, params, scratch);
-    }
+    const bool outlier = suspect_k[k] && off_the_surface(grid, positions, id, grid.cell_of_input(k),
+                                                          radius, params, suspect_id, scratch);
     if (outlier) {
       ++out.outliers;
     } else {

@@ -6,14 +6,18 @@
 // in the booth. What we know instead is what the structure looks like next to a body.
 //
 // The floor: a horizontal plane at the bottom, much wider than the feet. Its points
-// have nothing above them, while every point of a foot (the soles included: a
-// body-line scanner sees the foot only in horizontal slices, so the lowest slices are
-// outlines just inside the outlines above them) lies under more foot. So: take the
-// points near the bottom that no point covers from above (within a margin, a few cm
-// higher up); their densest thin layer in z is the floor, its spread in z the noise.
-// Uncovered points within a few sigmas of it are removed, and anything below it. The
-// soles are covered and kept whatever the noise; what the floor leaves next to the
-// feet (within the cover margin, a few per cent of its points) is tested again by the
+// have nothing above them, while a foot's points (a body-line scanner sees the foot
+// only in horizontal slices, so the lowest slices are outlines just inside the outlines
+// above them) mostly lie under more foot. So: take the points near the bottom that no
+// point covers from above (within 15-30 mm horizontally, 25-125 mm higher up); their
+// densest thin layer in z is the floor, its median the height, its MAD the noise. It
+// must be thin (sigma <= 5 mm), hold most of the uncovered low points, be wide, and be
+// the bottom of the scan (few points below it), or there is no floor: a scan without
+// one has only a few uncovered toe tips and heels, spread over several slices.
+// Removed: uncovered points within 4 sigmas of it, unless a point above that band lies
+// within 20 mm (the toe tips of the lowest slices, which nothing covers but the toes
+// next to them), and everything below it. The soles stay, whatever the noise; what the
+// floor leaves next to the feet (a few per cent of its points) is tested again by the
 // later stages.
 //
 // The walls: everything not connected to the body. With the floor gone, the body is
@@ -21,20 +25,25 @@
 // decimetres (the simulator's wall is a circle 0.8 m from the axis; a body must keep
 // inside the 0.5 m working radius to be scanned). Points are binned in 40 mm voxels
 // and the voxels joined into components (26-neighbourhood). Only "core" voxels, with
-// a tenth of the point count of a typical body voxel, join: sparse voxels (stray
-// points; secondary reflections when there is no intensity to remove them by) must
-// not bridge the gap. The body is the component with the most points per unit of
-// horizontal area (N / (r + r0)^2, r the RMS horizontal distance of its points from
-// their centroid): a booth wall encloses the body and has a far larger r, so it loses
-// even when it has more points (it does at the simulator's defaults), and a small
-// cluster loses on N. Components lying mostly within the body's footprint (its
-// columns, 80 mm around) are kept as body too (a hand the voxels cut off), and then
-// the sparse voxels next to the kept ones (two voxels deep): the top of the head, the
-// fingers and the edges of the fan. The rest is removed as walls.
+// 30 % of the point count of a typical body voxel, join: sparse voxels (walls seen by a
+// few rays, stray points, and the secondary reflections when there is no intensity to
+// remove them by) must not bridge the gap. The body is the component with the most
+// points per unit of horizontal area (N / (r + r0)^2, r the RMS horizontal distance of
+// its points from their centroid): a booth wall encloses the body and has a far larger
+// r, so it loses even when it has more points (it does at the simulator's defaults),
+// and a small cluster loses on N. Components lying mostly within the body's footprint
+// (its columns, 80 mm around) are kept as body too (a hand the voxels cut off), and
+// then the sparse voxels next to the kept ones (two voxels deep): the top of the head,
+// the fingers, the edges of the fan. The rest is removed as walls. A body part within
+// ~10 cm of a wall may be joined to it, and then the wall to the body: the body must
+// stand clear of the booth (it must to be scanned at all).
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <cstddef>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <unordered_set>
 #include <vector>
@@ -96,14 +105,34 @@ constexpr double kAttachMm = 20.0;
 constexpr double kVoxelMm = 40.0;
 // Core voxels: at least this share of the count of a typical body voxel (the 90th
 // percentile of the voxel counts seen by the points: body surfaces are the densest
-// part of a scan), and at least 2 points. A secondary reflection fills ~1.2 points per
-// voxel at the simulator's defaults; a body voxel holds 15-60.
+// part of a scan), and at least 2 points. At the simulator's defaults a body voxel
+// holds 10-60 points, a wall voxel 3-6 and, without intensity, a voxel of secondary
+// reflections 2-3 (Poisson): at 30 % of the typical count the secondaries' core voxels
+// are too few to percolate through the booth, and walls fall apart, which is fine; at
+// 10 % the secondaries join the body to the walls.
 constexpr double kTypicalVoxelQuantile = 0.9;
 constexpr double kCoreShareOfTypical = 0.3;
 constexpr std::size_t kMinCoreCount = 2;
 // r0 of the body score N / (r + r0)^2: keeps tight clusters of a few points from
 // winning on density alone.
 constexpr double kCompactnessMm = 100.0;
+// A body standing in a scanner's working volume (1 m across for the paper's) has a
+// horizontal RMS radius of 100-300 mm (the MakeHuman neutral body in A-pose: 205 mm;
+// scaled to 1.0 m, 124 mm; to 2.0 m, 247 mm; a 0.5 m body, the least axes.h accepts,
+// ~60 mm); a component wider is a booth wall, a narrower one a post or a strip of wall.
+constexpr double kMinBodyRadiusMm = 40.0;
+constexpr double kMaxBodyRadiusMm = 450.0;
+// And a body surrounds its vertical axis: seen from its centroid, its points fill at
+// least 10 of 16 sectors of directions with 1 % of them or more each (a standing body
+// scanned from around fills all 16; a scanner seeing only its front, 8). A piece of
+// booth wall (the simulator's wall is seen in 8 separate arcs, each ~600 mm wide and
+// compact enough to pass kMaxBodyRadiusMm) fills two opposite sectors or so.
+constexpr std::size_t kSectors = 16;
+constexpr double kMinSectorShare = 0.01;
+constexpr std::size_t kMinSectorsSeen = 10;
+// The few best-scoring components are tried in turn.
+constexpr std::size_t kMaxCandidates = 8;
+constexpr double kPi = std::numbers::pi;
 // The body's footprint grown by this many voxels (80 mm) takes in other components.
 constexpr int kFootprintDilation = 2;
 constexpr double kTakeInShare = 0.5;
@@ -318,24 +347,46 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
       s.syy += y * y;
     }
   }
-  std::int32_t body = -1;
-  double best = 0;
+  // Candidates by score, best first; the body is the first that surrounds its axis.
+  std::vector<std::pair<double, std::int32_t>> candidates;
   for (std::size_t c = 0; c < cells; ++c) {
     const Stats& s = stats[c];
     if (s.n == 0) continue;
     const double mx = s.sx / s.n, my = s.sy / s.n;
     const double r = std::sqrt(std::max(0.0, s.sxx / s.n - mx * mx + s.syy / s.n - my * my));
-    const double score = s.n / ((r + kCompactnessMm) * (r + kCompactnessMm));
-    if (score > best) {
-      best = score;
-      body = static_cast<std::int32_t>(c);
+    if (r < kMinBodyRadiusMm || r > kMaxBodyRadiusMm) continue;
+    candidates.emplace_back(s.n / ((r + kCompactnessMm) * (r + kCompactnessMm)),
+                            static_cast<std::int32_t>(c));
+  }
+  std::sort(candidates.begin(), candidates.end(), std::greater<>());
+  const auto surrounds_its_axis = [&](std::int32_t root) {
+    const Stats& s = stats[cell_index(root)];
+    const double mx = s.sx / s.n, my = s.sy / s.n;
+    std::array<double, kSectors> in_sector{};
+    for (std::size_t c = 0; c < cells; ++c) {
+      if (!core[c] || uf.root(static_cast<std::int32_t>(c)) != root) continue;
+      for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) {
+        const double a = std::atan2(pos[id].y() - my, pos[id].x() - mx);  // [-pi, pi]
+        const auto k = static_cast<std::size_t>((a + kPi) / (2.0 * kPi) * kSectors);
+        in_sector[std::min(k, kSectors - 1)] += 1.0;
+      }
     }
+    std::size_t filled = 0;
+    for (const double n : in_sector) filled += n >= kMinSectorShare * s.n;
+    return filled >= kMinSectorsSeen;
+  };
+  std::int32_t body = -1;
+  for (std::size_t i = 0; i < std::min(candidates.size(), kMaxCandidates) && body < 0; ++i) {
+    if (surrounds_its_axis(candidates[i].second)) body = candidates[i].second;
   }
 
   std::vector<bool> kept_cell(cells, false);
   if (body < 0) {
-    // No core voxel at all (a handful of points): nothing to tell apart here.
-    std::fill(keep.begin(), keep.end(), true);
+    // No core voxel at all (a handful of points): nothing to tell apart here. Core
+    // voxels but none of them body-like (an empty booth): nothing is kept.
+    if (std::none_of(core.begin(), core.end(), [](bool c) { return c; })) {
+      std::fill(keep.begin(), keep.end(), true);
+    }
     return keep;
   }
 

@@ -14,6 +14,9 @@ constexpr double kPi = std::numbers::pi;
 // frame and radii of its own; sparser slices are interpolated from their neighbours.
 constexpr std::size_t kMinSlicePoints = 8;
 constexpr double kMinFilledShare = 0.25;
+// Sector count from the data: points per sector in a typical slice, and the fewest.
+constexpr double kPointsPerSector = 0.6;
+constexpr int kMinSectors = 16;
 // Frames are smoothed along the medial axis over this many slices either side.
 constexpr int kFrameSmoothing = 3;
 
@@ -22,13 +25,33 @@ double wrap01(double s) {
   return s >= 1.0 ? 0.0 : s;
 }
 
+// The core runs along e when h > 0 and along f when h < 0 (a section longer front to
+// back than side to side: the feet, the hands); both agree with polar coordinates at
+// h = 0, so h may change sign from slice to slice.
 struct Capsule {
-  double h, rho;
-  double perimeter() const { return 4.0 * h + 2.0 * kPi * rho; }
+  double h, rho;  // h signed, see above; rho > 0
+  double perimeter() const { return 4.0 * std::abs(h) + 2.0 * kPi * rho; }
 };
+
+void to_capsule_e(const Capsule& c, double lambda, double mu, double* sigma, double* r);
+void from_capsule_e(const Capsule& c, double sigma, double* lo, double* mo, double* de, double* df);
 
 // (lambda, mu): the point relative to the slice centre along e and f.
 void to_capsule(const Capsule& c, double lambda, double mu, double* sigma, double* r) {
+  if (c.h >= 0) return to_capsule_e(c, lambda, mu, sigma, r);
+  // Frame turned a quarter: e' = f, f' = -e; sigma' = sigma - 1/4.
+  to_capsule_e({-c.h, c.rho}, mu, -lambda, sigma, r);
+  *sigma = wrap01(*sigma + 0.25);
+}
+
+void from_capsule(const Capsule& c, double sigma, double* lo, double* mo, double* de, double* df) {
+  if (c.h >= 0) return from_capsule_e(c, sigma, lo, mo, de, df);
+  double l2, m2, d2, f2;
+  from_capsule_e({-c.h, c.rho}, sigma - 0.25, &l2, &m2, &d2, &f2);
+  *lo = -m2, *mo = l2, *de = -f2, *df = d2;
+}
+
+void to_capsule_e(const Capsule& c, double lambda, double mu, double* sigma, double* r) {
   const double P = c.perimeter();
   double s;
   if (std::abs(lambda) <= c.h) {
@@ -53,7 +76,7 @@ void to_capsule(const Capsule& c, double lambda, double mu, double* sigma, doubl
 }
 
 // The ray of sigma: origin (lambda, mu) on the core and unit direction (de, df).
-void from_capsule(const Capsule& c, double sigma, double* lo, double* mo, double* de, double* df) {
+void from_capsule_e(const Capsule& c, double sigma, double* lo, double* mo, double* de, double* df) {
   const double s = wrap01(sigma) * c.perimeter();
   const double q = kPi * c.rho / 2;
   if (s < q) {
@@ -85,15 +108,42 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
   f.e_ = Eigen::Vector2d(axes.e.x(), axes.e.y()).normalized();
   f.f_ = Eigen::Vector2d(-f.e_.y(), f.e_.x());  // z x e
   const int n = std::max(1, static_cast<int>(std::ceil((z1 - z0) / f.step_)));
-  const int K = f.sectors_;
 
   // Points per slice, in (lambda, mu) of the slice plane (origin at 0 for now).
   std::vector<std::vector<Eigen::Vector2d>> slice(n);
+  std::vector<double> zsum(n, 0.0);
   for (const auto& p : points) {
     if (p.z() < z0 || p.z() > z1) continue;
     const int k = std::min(n - 1, static_cast<int>((p.z() - z0) / f.step_));
     slice[k].push_back(Eigen::Vector2d(p.x(), p.y()));
+    zsum[k] += p.z();
   }
+  // Each slice stands at the mean height of its points (a body-line scanner's slice
+  // is one height; the bin's middle may be half a slice off it), or at the bin's
+  // middle when empty. Bins are disjoint, so the heights increase.
+  f.slice_z_.resize(n);
+  for (int k = 0; k < n; ++k) {
+    f.slice_z_[k] = slice[k].empty() ? z0 + (k + 0.5) * f.step_
+                                     : zsum[k] / static_cast<double>(slice[k].size());
+  }
+
+  // Sectors: as many as the data fill (a typical slice has 0.6 points per sector or
+  // more; gaps are filled), at most options.sectors: a thin arm of a small body gets fewer.
+  {
+    std::vector<std::size_t> counts;
+    for (const auto& sl : slice) {
+      if (!sl.empty()) counts.push_back(sl.size());
+    }
+    std::size_t typical = 0;
+    if (!counts.empty()) {
+      std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2), counts.end());
+      typical = counts[counts.size() / 2];
+    }
+    int k = static_cast<int>(static_cast<double>(typical) / kPointsPerSector);
+    k = std::clamp(k, kMinSectors, std::max(kMinSectors, options.sectors));
+    f.sectors_ = k + (k & 1);
+  }
+  const int K = f.sectors_;
 
   // Frames: centre of the extents along e and f (robust to one-sided sampling),
   // core half-length from the difference of the extents.
@@ -111,8 +161,8 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     const double ce = 0.5 * (emin + emax), cf = 0.5 * (fmin + fmax);
     raw[k].centre = ce * f.e_ + cf * f.f_;
     const double we = 0.5 * (emax - emin), wf = 0.5 * (fmax - fmin);
-    raw[k].half_length = std::max(0.0, we - wf);
-    raw[k].ref_radius = std::max(1.0, wf);
+    raw[k].half_length = we - wf;  // signed: see Capsule
+    raw[k].ref_radius = std::max(1.0, std::min(we, wf));
     has[k] = true;
     ++with_data;
   }
@@ -232,24 +282,34 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
   return f;
 }
 
+void CylinderField::slice_position(double z, int* a, int* b, double* t) const {
+  const int n = static_cast<int>(slice_z_.size());
+  const auto it = std::upper_bound(slice_z_.begin(), slice_z_.end(), z);
+  if (it == slice_z_.begin()) {
+    *a = *b = 0, *t = 0;
+  } else if (it == slice_z_.end()) {
+    *a = *b = n - 1, *t = 0;
+  } else {
+    *b = static_cast<int>(it - slice_z_.begin());
+    *a = *b - 1;
+    *t = (z - slice_z_[*a]) / (slice_z_[*b] - slice_z_[*a]);
+  }
+}
+
 CylinderField::Frame CylinderField::frame_at(double z) const {
-  const int n = static_cast<int>(frames_.size());
-  const double x = std::clamp((z - z0_) / step_ - 0.5, 0.0, static_cast<double>(n - 1));
-  const int a = std::min(n - 1, static_cast<int>(x));
-  const int b = std::min(n - 1, a + 1);
-  const double t = x - a;
+  int a, b;
+  double t;
+  slice_position(z, &a, &b, &t);
   return {(1 - t) * frames_[a].centre + t * frames_[b].centre,
           (1 - t) * frames_[a].half_length + t * frames_[b].half_length,
           (1 - t) * frames_[a].ref_radius + t * frames_[b].ref_radius};
 }
 
 double CylinderField::radius_at(double sigma, double z) const {
-  const int n = static_cast<int>(frames_.size());
   const int K = sectors_;
-  const double x = std::clamp((z - z0_) / step_ - 0.5, 0.0, static_cast<double>(n - 1));
-  const int a = std::min(n - 1, static_cast<int>(x));
-  const int b = std::min(n - 1, a + 1);
-  const double t = x - a;
+  int a, b;
+  double t;
+  slice_position(z, &a, &b, &t);
   const double y = wrap01(sigma) * K - 0.5;
   const double yf = std::floor(y);
   const int s0 = ((static_cast<int>(yf) % K) + K) % K, s1 = (s0 + 1) % K;

@@ -2,7 +2,8 @@
 //
 // The segment's points are cut into horizontal slices. Each slice gets a frame (a
 // centre on the medial axis and a horizontal core segment of half-length h along the
-// body's left-right axis e, h = 0 for round sections) and every point gets capsule
+// body's left-right axis e, or its front-back axis f where the section is longer that
+// way (feet, hands); h = 0 for round sections) and every point gets capsule
 // coordinates (sigma, r): sigma in [0, 1) runs once around the core counter-clockwise
 // seen from above, r is the distance from the core. For h = 0 these are the paper's
 // local cylindrical coordinates (sigma = theta / 2 pi); h > 0 keeps wide sections
@@ -21,7 +22,7 @@ namespace bodyskin {
 
 struct FieldOptions {
   double slice_mm = 5.0;  // slice thickness
-  int sectors = 64;       // sigma bins per slice
+  int sectors = 64;       // sigma bins per slice, at most (fewer where the data are sparse)
   int smooth_passes = 2;  // 3 x 3 mean filter passes over (sigma, z)
 };
 
@@ -62,16 +63,19 @@ class CylinderField {
  private:
   struct Frame {
     Eigen::Vector2d centre;
-    double half_length = 0;  // h
+    double half_length = 0;  // h: > 0 core along e, < 0 along f (see cylinder_field.cpp)
     double ref_radius = 1;   // rho: the caps' share of sigma
   };
   Frame frame_at(double z) const;
+  // The slices a, b = a or a + 1 around z and the weight t of b.
+  void slice_position(double z, int* a, int* b, double* t) const;
   double radius_at(double sigma, double z) const;
 
   double z0_ = 0, z1_ = 0, step_ = 5;
   int sectors_ = 64;
   Eigen::Vector2d e_{1, 0}, f_{0, 1};
   std::vector<Frame> frames_;
+  std::vector<double> slice_z_;  // per slice, increasing
   std::vector<double> radius_;  // slices x sectors, row-major
   double filled_fraction_ = 0;
 };

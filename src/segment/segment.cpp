@@ -59,11 +59,10 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
-#include <chrono>
-#include <cstdio>
 
 #include "core/axes.h"
 
@@ -93,6 +92,8 @@ constexpr double kGapPerSpacing = 1.7;
 constexpr double kGapPerHeight = 0.022;
 constexpr double kMinGapMm = 10.0;  // below this sensor noise (up to 3 mm) splits contours
 constexpr double kMaxGapMm = 60.0;  // above this the arms would join the torso early
+// While the scan falls apart into big parts, the gap grows by this factor.
+constexpr double kGapGrowth = 1.25;
 // Slices sampled for the spacing estimate; neighbours looked at per point there.
 constexpr int kSpacingSampleSlices = 64;
 constexpr int kSpacingMaxScan = 64;
@@ -112,16 +113,26 @@ constexpr std::size_t kSpanSample = 50000;
 // A branch living less than this share of the body height is a detail (a finger is
 // ~5%, an arm ~30%, a leg ~47%).
 constexpr double kMinBranchFraction = 0.1;
+// A branch that never joins the body is a separate part when it also holds this share
+// of the points (each leg ~20%); smaller ones are loose fragments (an inner thigh seen
+// through the gap between the legs only), labelled by their nearest neighbours.
+constexpr double kMinPartShare = 0.05;
 // A leg is born within this share of the height above the lowest slice.
 constexpr double kFloorBandFraction = 0.08;
 // The crotch of a standing adult is at ~0.45-0.5 of the height; outside this band the
 // legs touch somewhere else (knees) or the branch is not a leg.
 constexpr double kMinCrotchFraction = 0.3, kMaxCrotchFraction = 0.65;
-// Armpits sit at ~0.7-0.8 of the height.
-constexpr double kMinArmpitFraction = 0.55, kMaxArmpitFraction = 0.92;
+// Armpits sit at ~0.72-0.78 of the height, the two within a few per cent of each
+// other; an arm joining the torso lower down, or much lower than the other, touches
+// the torso below its armpit.
+constexpr double kMinArmpitFraction = 0.62, kMaxArmpitFraction = 0.83;
+constexpr double kMaxArmpitDifference = 0.08;
 // Refinement (step 5): a point this close to the separating line (times g) ends the
 // climb; the climb looks at points within kRefineRadius limb radii (at least
-// kRefineMinRadiusGaps * g) of the gap, and goes at most kRefineMaxMm up.
+// kRefineMinRadiusGaps * g) of the line, and along it within kRefineAlong times the
+// younger limb's half-depth (plus g) of the gap (the skin that bridges two thighs
+// lies within their depth, the flat bottom of a torso a little beyond), and goes at
+// most kRefineMaxMm up.
 constexpr double kMidlineFraction = 1.0 / 3.0;
 // ... and so does a closest pair across the line shorter than this times g (the
 // heads' rays straddle the body's midline, so the bridging skin may show as two
@@ -129,6 +140,7 @@ constexpr double kMidlineFraction = 1.0 / 3.0;
 constexpr double kClosedGap = 0.75;
 constexpr double kRefineRadius = 1.5;
 constexpr double kRefineMinRadiusGaps = 2.0;
+constexpr double kRefineAlong = 3.0;
 constexpr double kRefineMaxMm = 80.0;
 // In the climbed slices of an armpit, the main branch's points on the arm's side of
 // the line and within this many box half-sizes of the gap are arm.
@@ -300,15 +312,14 @@ struct Tree {
 };
 
 // 90th percentile of in-slice nearest-neighbour distances on a sample of slices.
-// `by_slice` holds the input indices sorted by slice (CSR `first`).
-double spacing_p90(const std::vector<Eigen::Vector3d>& p, const std::vector<int>& by_slice,
-                   const std::vector<int>& first, int slices) {
+double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
+  const int stride = std::max(1, s.count / kSpacingSampleSlices);
+  std::vector<std::vector<Eigen::Vector2d>> sample(static_cast<std::size_t>(s.count / stride + 1));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (s.index[i] % stride == 0) sample[static_cast<std::size_t>(s.index[i] / stride)].push_back(p[i].head<2>());
+  }
   std::vector<double> nn;
-  std::vector<Eigen::Vector2d> q;
-  const int stride = std::max(1, slices / kSpacingSampleSlices);
-  for (int k = 0; k < slices; k += stride) {
-    q.clear();
-    for (int i = first[k]; i < first[k + 1]; ++i) q.push_back(p[by_slice[i]].head<2>());
+  for (auto& q : sample) {
     if (q.size() < 2) continue;
     std::sort(q.begin(), q.end(), [](const auto& a, const auto& b) { return a.x() < b.x(); });
     const auto m = static_cast<int>(q.size());
@@ -341,10 +352,8 @@ void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& 
   }
 }
 
-Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap_mm,
-                    double height) {
-  auto T0 = std::chrono::steady_clock::now();
-  auto TT = [&](const char* what) { fprintf(stderr, "    %s %.1f\n", what, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - T0).count()); };
+// Steps 2 and 3 with gap g (mm).
+Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap) {
   Tree t;
   const int slices = s.count;
   // Points by slice (counting sort).
@@ -356,13 +365,9 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
     for (std::size_t i = 0; i < p.size(); ++i) by_slice[next[s.index[i]]++] = static_cast<int>(i);
   }
-  t.gap = gap_mm > 0 ? gap_mm
-                     : std::clamp(std::min(kGapPerSpacing * spacing_p90(p, by_slice, t.slice_first_point, slices),
-                                           kGapPerHeight * height),
-                                  kMinGapMm, kMaxGapMm);
+  t.gap = gap;
   const double g = t.gap, g2 = g * g;
   const double side = g / std::numbers::sqrt2 * (1.0 - 1e-9);
-  TT("gap");
 
   // Each slice's points sorted by cell; the cells.
   t.pts.resize(p.size());
@@ -393,7 +398,6 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     t.slice_first_cell[k + 1] = static_cast<int>(t.cells.size());
   }
 
-  TT("cells");
   // Clusters: exact single linkage of each slice's points, on the cells: two cells
   // are linked by any pair of their points closer than g.
   t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
@@ -443,7 +447,6 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     }
     t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
   }
-  TT("linkage");
   // Points of each cluster (CSR over positions in pts).
   const std::size_t nc = t.clusters.size();
   t.cluster_first_point.assign(nc + 1, 0);
@@ -455,7 +458,6 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     for (std::size_t i = 0; i < p.size(); ++i) t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
   }
 
-  TT("csr");
   // 3. Links to the previous non-empty slice.
   std::vector<std::pair<int, int>> here;
   std::vector<char> has_link;
@@ -493,29 +495,30 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   }
   std::sort(t.links.begin(), t.links.end());
   t.links.erase(std::unique(t.links.begin(), t.links.end()), t.links.end());
-  TT("links");
   return t;
 }
 
-// 4. The merge tree: sweep the clusters from the floor up along t.links.
+// 4. The merge tree: sweep the clusters from the floor up along t.links. All merges
+// of a slice are made before its clusters are given their branches, so that a
+// branch has no cluster in the slice where it dies.
 void sweep(Tree& t) {
   t.branches.clear();
   UnionFind uf(t.clusters.size());
   std::vector<int> branch_of_root(t.clusters.size(), -1);
   std::vector<int> roots;
   std::size_t li = 0;
-  for (int c = 0; c < static_cast<int>(t.clusters.size()); ++c) {
-    const int k = t.clusters[c].slice;
-    roots.clear();
-    for (; li < t.links.size() && t.links[li].first == c; ++li) roots.push_back(uf.find(t.links[li].second));
-    std::sort(roots.begin(), roots.end());
-    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
-    int branch;
-    if (roots.empty()) {
-      branch = static_cast<int>(t.branches.size());
-      t.branches.push_back({k, -1, -1, k, 0});
-      branch_of_root[c] = branch;
-    } else {
+  for (int k = 0; k < t.slices(); ++k) {
+    const int q0 = t.slice_first_cluster[k], q1 = t.slice_first_cluster[k + 1];
+    for (int c = q0; c < q1; ++c) {
+      roots.clear();
+      for (; li < t.links.size() && t.links[li].first == c; ++li) roots.push_back(uf.find(t.links[li].second));
+      std::sort(roots.begin(), roots.end());
+      roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+      if (roots.empty()) {
+        branch_of_root[c] = static_cast<int>(t.branches.size());
+        t.branches.push_back({k, -1, -1, k, 0});
+        continue;
+      }
       // The elder (born lowest; then the bigger) survives, the others die into it.
       std::sort(roots.begin(), roots.end(), [&](int a, int b) {
         const Branch& ba = t.branches[branch_of_root[a]];
@@ -524,18 +527,22 @@ void sweep(Tree& t) {
         if (ba.points != bb.points) return ba.points > bb.points;
         return a < b;
       });
-      branch = branch_of_root[roots[0]];
+      const int elder = branch_of_root[roots[0]];
       for (std::size_t r = 1; r < roots.size(); ++r) {
         Branch& dying = t.branches[branch_of_root[roots[r]]];
         dying.death = k;
-        dying.parent = branch;
+        dying.parent = elder;
         uf.unite_into(roots[0], roots[r]);
       }
       uf.unite_into(roots[0], c);
+      branch_of_root[uf.find(c)] = elder;
     }
-    t.clusters[c].branch = branch;
-    t.branches[branch].points += t.clusters[c].count;
-    t.branches[branch].top = k;
+    for (int c = q0; c < q1; ++c) {
+      const int branch = branch_of_root[uf.find(c)];
+      t.clusters[c].branch = branch;
+      t.branches[branch].points += t.clusters[c].count;
+      t.branches[branch].top = k;
+    }
   }
 }
 
@@ -607,8 +614,6 @@ struct Split {
 }  // namespace
 
 Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options) {
-  auto T0 = std::chrono::steady_clock::now();
-  auto TT = [&](const char* what) { fprintf(stderr, "  %s %.1f\n", what, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - T0).count()); };
   const auto& p = body.positions;
   if (p.empty()) return fail("the cloud is empty: no body points to find landmarks on");
   if (p.size() < kMinPoints) {
@@ -648,15 +653,10 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
                 " tall (a standing body in the A-pose is taller than it is wide)");
   }
 
-  TT("checks");
   const Slicing slicing = make_slices(p, options.slice_mm);
-  TT("slices");
-  Tree t = build_clusters(p, slicing, options.gap_mm, height);
   const int slices = slicing.count;
   const double step = slicing.step;
-  const double g = t.gap;
-  int bottom = 0;
-  while (bottom < slices && t.slice_first_point[bottom] == t.slice_first_point[bottom + 1]) ++bottom;
+  const int bottom = 0;  // slice 0 holds the lowest point
   const int top = slices - 1;
   const int h_slices = top - bottom + 1;
   const int min_life = std::max(3, static_cast<int>(std::ceil(kMinBranchFraction * h_slices)));
@@ -664,6 +664,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const auto frac = [&](int k) { return static_cast<double>(k - bottom) / h_slices; };
   const auto z_of = [&](int k) { return slicing.z0 + k * step; };
 
+  Tree t;
   auto& br = t.branches;
   const auto life = [&](int b) { return (br[b].death < 0 ? br[b].top + 1 : br[b].death) - br[b].birth; };
   const auto significant = [&](int b) { return life(b) >= min_life; };
@@ -674,79 +675,112 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     }
     return m;
   };
-  TT("clusters");
-  sweep(t);
-  TT("sweep");
-  int main_branch = find_main();
-  for (int round = 0; round < kBridgeRounds && bridge(t, main_branch, step); ++round) {
+  // Steps 2-4; while big parts stay apart, with a wider gap (the points of this scan
+  // are further apart than their nearest-neighbour spacing tells: a flat face seen by
+  // one head at a time).
+  double gap = options.gap_mm > 0
+                   ? options.gap_mm
+                   : std::clamp(std::min(kGapPerSpacing * spacing_p90(p, slicing), kGapPerHeight * height),
+                                kMinGapMm, kMaxGapMm);
+  int main_branch = -1, leg_b = -1;
+  std::vector<int> arms;
+  // Finds the branches of the legs and arms in the tree; a message when it cannot,
+  // and whether a wider gap may mend it (a body whose slices fell apart).
+  struct Failure {
+    std::string message;
+    bool retry = false;
+  };
+  const auto classify = [&]() -> std::optional<Failure> {
+    main_branch = find_main();
+    // Other big alive branches are separate parts that never join the main one
+    // (small ones are loose fragments: an inner thigh seen through the gap).
+    std::vector<int> big_roots;
+    for (int b = 0; b < static_cast<int>(br.size()); ++b) {
+      if (br[b].death < 0 && significant(b) &&
+          static_cast<double>(br[b].points) >= kMinPartShare * static_cast<double>(p.size())) {
+        big_roots.push_back(b);
+      }
+    }
+    if (big_roots.size() > 1) {
+      std::string parts;
+      for (int b : big_roots) {
+        if (!parts.empty()) parts += ", ";
+        parts += "z " + mm(z_of(br[b].birth)) + " to " + mm(z_of(br[b].top));
+      }
+      const bool from_floor = std::all_of(big_roots.begin(), big_roots.end(),
+                                          [&](int b) { return br[b].birth - bottom <= floor_band; });
+      return Failure{"not a standing human: " + std::to_string(big_roots.size()) +
+                         " separate parts that never join (" + parts + ")" +
+                         (from_floor ? ": only the legs scanned?" : ""),
+                     true};
+    }
+    // The crotch: a leg (born at the floor) dying into the main branch.
+    leg_b = -1;
+    for (int b = 0; b < static_cast<int>(br.size()); ++b) {
+      if (b == main_branch || br[b].parent != main_branch || !significant(b)) continue;
+      if (br[b].birth - bottom > floor_band) continue;
+      if (leg_b < 0 || life(b) > life(leg_b)) leg_b = b;
+    }
+    // The arms: other branches dying into the main one above the crotch.
+    arms.clear();
+    for (int b = 0; b < static_cast<int>(br.size()); ++b) {
+      if (b == main_branch || b == leg_b || br[b].parent != main_branch || !significant(b)) continue;
+      if (br[b].birth - bottom <= floor_band) continue;
+      if (leg_b >= 0 && br[b].death <= br[leg_b].death) continue;
+      arms.push_back(b);
+    }
+    std::sort(arms.begin(), arms.end(), [&](int a, int b) { return life(a) > life(b); });
+    if (leg_b < 0 && arms.empty()) {
+      return Failure{"not a standing human: the scan never branches (no legs apart, no arms clear of the "
+                     "torso in any slice): one solid, " + mm(span) + " wide, " + mm(height) + " tall"};
+    }
+    if (leg_b < 0) {
+      return Failure{"crotch not found: the legs are not apart (no two branches rise from the floor and "
+                     "join; paper section 3.2 assumes the legs apart below the crotch)"};
+    }
+    const int kc = br[leg_b].death - 1;
+    if (frac(kc) < kMinCrotchFraction || frac(kc) > kMaxCrotchFraction) {
+      return Failure{"crotch not found: the legs join at z " + mm(z_of(kc)) + ", " + percent(frac(kc)) +
+                         " of the height (a crotch is at " + percent(kMinCrotchFraction) + "-" +
+                         percent(kMaxCrotchFraction) + "): the legs are not apart up to the crotch",
+                     frac(kc) > kMaxCrotchFraction};
+    }
+    if (arms.size() < 2) {
+      return Failure{std::string("armpits not found: ") + (arms.empty() ? "the arms touch" : "one arm touches") +
+                     " the torso (paper section 3.2 assumes the arms clear of the torso below the armpits)"};
+    }
+    arms.resize(2);
+    for (int a : arms) {
+      const int k = br[a].death - 1;
+      if (frac(k) < kMinArmpitFraction || frac(k) > kMaxArmpitFraction) {
+        return Failure{"armpits not found: an arm joins the torso at z " + mm(z_of(k)) + ", " + percent(frac(k)) +
+                           " of the height (armpits are at " + percent(kMinArmpitFraction) + "-" +
+                           percent(kMaxArmpitFraction) + "): the arm touches the torso below the armpit",
+                       frac(k) > kMaxArmpitFraction};
+      }
+    }
+    const int ka = br[arms[0]].death - 1, kb = br[arms[1]].death - 1;
+    if (std::abs(frac(ka) - frac(kb)) > kMaxArmpitDifference) {
+      return Failure{"armpits not found: the arms join the torso at z " + mm(z_of(std::min(ka, kb))) + " and " +
+                     mm(z_of(std::max(ka, kb))) + ", " + percent(std::abs(frac(ka) - frac(kb))) +
+                     " of the height apart: one arm touches the torso below its armpit"};
+    }
+    return std::nullopt;
+  };
+  for (;;) {
+    t = build_clusters(p, slicing, gap);
     sweep(t);
     main_branch = find_main();
-  }
-
-  // Other big alive branches are separate parts that never join the main one.
-  std::vector<int> big_roots;
-  for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-    if (br[b].death < 0 && significant(b)) big_roots.push_back(b);
-  }
-  if (big_roots.size() > 1) {
-    std::string parts;
-    for (int b : big_roots) {
-      if (!parts.empty()) parts += ", ";
-      parts += "z " + mm(z_of(br[b].birth)) + " to " + mm(z_of(br[b].top));
+    for (int round = 0; round < kBridgeRounds && bridge(t, main_branch, step); ++round) {
+      sweep(t);
+      main_branch = find_main();
     }
-    const bool from_floor = std::all_of(big_roots.begin(), big_roots.end(),
-                                        [&](int b) { return br[b].birth - bottom <= floor_band; });
-    return fail("not a standing human: " + std::to_string(big_roots.size()) +
-                " separate parts that never join (" + parts + ")" +
-                (from_floor ? ": only the legs scanned?" : ""));
+    const std::optional<Failure> failure = classify();
+    if (!failure) break;
+    if (!failure->retry || options.gap_mm > 0 || gap >= kMaxGapMm) return fail(failure->message);
+    gap = std::min(kMaxGapMm, kGapGrowth * gap);
   }
-
-  // The crotch: a leg (born at the floor) dying into the main branch.
-  int leg_b = -1;
-  for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-    if (b == main_branch || br[b].parent != main_branch || !significant(b)) continue;
-    if (br[b].birth - bottom > floor_band) continue;
-    if (leg_b < 0 || life(b) > life(leg_b)) leg_b = b;
-  }
-  // The arms: other branches dying into the main one above the crotch.
-  std::vector<int> arms;
-  for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-    if (b == main_branch || b == leg_b || br[b].parent != main_branch || !significant(b)) continue;
-    if (br[b].birth - bottom <= floor_band) continue;
-    if (leg_b >= 0 && br[b].death <= br[leg_b].death) continue;
-    arms.push_back(b);
-  }
-  std::sort(arms.begin(), arms.end(), [&](int a, int b) { return life(a) > life(b); });
-
-  if (leg_b < 0 && arms.empty()) {
-    return fail("not a standing human: the scan never branches (no legs apart, no arms clear of the "
-                "torso in any slice): one solid, " + mm(span) + " wide, " + mm(height) + " tall");
-  }
-  if (leg_b < 0) {
-    return fail("crotch not found: the legs are not apart (no two branches rise from the floor and "
-                "join; paper section 3.2 assumes the legs apart below the crotch)");
-  }
-  {
-    const int k = br[leg_b].death - 1;
-    if (frac(k) < kMinCrotchFraction || frac(k) > kMaxCrotchFraction) {
-      return fail("crotch not found: the legs join at z " + mm(z_of(k)) + ", " + percent(frac(k)) +
-                  " of the height (a crotch is at " + percent(kMinCrotchFraction) + "-" +
-                  percent(kMaxCrotchFraction) + "): the legs are not apart up to the crotch");
-    }
-  }
-  if (arms.size() < 2) {
-    return fail(std::string("armpits not found: ") + (arms.empty() ? "the arms touch" : "one arm touches") +
-                " the torso (paper section 3.2 assumes the arms clear of the torso below the armpits)");
-  }
-  arms.resize(2);
-  for (int a : arms) {
-    const int k = br[a].death - 1;
-    if (frac(k) < kMinArmpitFraction || frac(k) > kMaxArmpitFraction) {
-      return fail("armpits not found: an arm joins the torso at z " + mm(z_of(k)) + ", " + percent(frac(k)) +
-                  " of the height (armpits are at " + percent(kMinArmpitFraction) + "-" +
-                  percent(kMaxArmpitFraction) + "): the arm touches the torso below the armpit");
-    }
-  }
+  const double g = t.gap;
 
   // Resolve every branch to main, leg_b, arms[0], arms[1] or -1 (a loose fragment).
   std::vector<int> resolved(br.size(), -1);
@@ -801,7 +835,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       radius += (t.pt(i) - ca).norm();
     }
     radius /= static_cast<double>(a.size());
-    s.along = depth + g;
+    s.along = kRefineAlong * depth + g;
     s.across = std::max(kRefineRadius * radius, kRefineMinRadiusGaps * g);
     s.point = mid3(pr);
     Eigen::Vector2d m = s.point.head<2>();
@@ -827,12 +861,10 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     }
     return s;
   };
-  TT("classify");
   const Split crotch = refine(leg_b);
   const Split split0 = refine(arms[0]);
   const Split split1 = refine(arms[1]);
 
-  TT("refine");
   Segmentation out;
   out.slice_mm = step;
   out.slice = slicing.index;
@@ -905,7 +937,6 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const Segment main_leg = main_left ? Segment::kLeftLeg : Segment::kRightLeg;
   const Segment other_leg = main_left ? Segment::kRightLeg : Segment::kLeftLeg;
 
-  TT("facing");
   // 7. Labels, by cluster, then the climbed slices point by point.
   const int torso_top = std::min(left_split.slice, right_split.slice);
   out.torso_top_slice = torso_top;
@@ -981,7 +1012,6 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     if (r.last < 0) r = {};
   }
 
-  TT("labels");
   // Landmarks.
   ls.crotch = crotch.slice;
   lm.crotch = crotch.point;
@@ -1045,7 +1075,6 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     }
     ls.c7 = base;
   }
-  TT("landmarks");
   return out;
 }
 

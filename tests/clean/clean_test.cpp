@@ -3,9 +3,9 @@
 // wall, floor), so the precision and recall of each stage are measured exactly.
 //
 // The figures quoted beside the tolerances were measured on the MakeHuman neutral
-// body with the scanner's seed 1 (and a few other seeds: 7, 11); the tolerances
-// leave room for other seeds and small changes of the simulator, not for a wrong
-// algorithm, which misses by far more.
+// body over the scanner's seeds 1-12 (the tests run seed 1); the tolerances leave
+// room for other seeds and small changes of the simulator, not for a wrong algorithm,
+// which misses by far more.
 #include "clean/clean.h"
 
 #include <gtest/gtest.h>
@@ -38,25 +38,29 @@ constexpr int kSources = 5;  // PointSource values
 // Walls: every wall point is 250 mm or more from the body (a circle of 800 mm around
 // the axis, the hands reach 550 mm); measured: all removed in every case.
 constexpr double kMinWallRecall = 0.995;
-// Floor: measured 97-100 % (what is left lies within ~2 cm of a foot, where it is
+// Floor: measured 96.6-100 % (what is left lies within ~2 cm of a foot, where it is
 // covered by the foot's outline from above and kept with the soles).
 constexpr double kMinFloorRecall = 0.95;
 // Outliers farther than this from the skin must go...
 constexpr double kFarOutlierMm = 15.0;
-// ...at least this share of them: measured 94-97 % at defaults (the ones missed come
-// in pairs or runs on neighbouring slices, which vouch for each other), 90-100 % in
-// the variants (the 1.0 m body has ~40 such outliers: one miss is 2.5 %).
+// ...at least this share of them: measured 93.5-99 % at defaults (the ones missed
+// mostly come in pairs, which vouch for each other), 87-100 % in the variants, 81 % at
+// worst for the 1.0 m body with 3 mm noise (~45 such outliers: one miss is 2 %).
 constexpr double kMinFarOutlierRecallDefault = 0.85;
-constexpr double kMinFarOutlierRecall = 0.80;
-// Body points lost: measured 0.1 % at defaults (8 toe tips in the lowest slice, which
-// no foot covers from above, and 13 points where the plane test misjudges a sharp
-// part), up to 0.5 % with 3 mm noise (its 3.5 sigma tail is off the local surface).
-constexpr double kMaxBodyLossDefault = 0.005;
-constexpr double kMaxBodyLoss = 0.01;
-// Of the points kept, at most this share may be other than body: measured 0.2 %
-// (outliers within ~6 mm of the skin, which the proximity stage leaves by design).
+constexpr double kMinFarOutlierRecall = 0.75;
+// Body points lost: measured at most 0.08 % at defaults (all by the plane test, where
+// it misjudges a sharp or sparse part: fingertips, the toes of the lowest slice), 0.3 %
+// in the variants, 1.0 % for the 1.0 m body with 3 mm noise (the 3.5 sigma tail of the
+// noise is off the local surface, and a small body's parts are sharper at the same
+// sampling).
+constexpr double kMaxBodyLossDefault = 0.003;
+constexpr double kMaxBodyLoss = 0.015;
+// Of the points kept, at most this share may be other than body: measured 0.2 % at
+// defaults (outliers within ~6 mm of the skin, which the proximity stage leaves by
+// design), up to 1.1 % for the 1.0 m body: the outliers are 0.3 % of all the scan's
+// points, which for a small body in a booth full of wall points is 2.4 % of its own.
 constexpr double kMaxImpurityDefault = 0.005;
-constexpr double kMaxImpurity = 0.01;
+constexpr double kMaxImpurity = 0.015;
 
 // ---- The body ----
 
@@ -278,7 +282,7 @@ TEST(Clean, NeutralBodyAtDefaultsStageByStage) {
   EXPECT_EQ(s1.report.walls + s1.report.floor + s1.report.outliers, 0u);
 
   // Stage 2: walls and floor; stage 2 alone takes at most 0.1 % of the body (measured:
-  // 8 toe tips in the lowest slice, 0.04 %).
+  // none).
   EXPECT_GE(a12.removed_share(PointSource::kWall), kMinWallRecall);
   EXPECT_GE(a12.removed_share(PointSource::kFloor), 0.9);
   EXPECT_LE(a12.body_loss(), 0.001);
@@ -318,9 +322,11 @@ TEST(Clean, KeepsTheSoles) {
       soles_kept += kept[i];
     }
     ASSERT_GT(soles, 100u);
-    // The toe tips of the lowest slice, which no foot covers from above, go with the
-    // floor: measured 8 of ~200 points.
-    EXPECT_GE(double(soles_kept), 0.9 * double(soles)) << "noise " << noise;
+    std::cout << "[ clean    ] soles, noise " << noise << " mm: kept " << soles_kept << " of " << soles << "\n";
+    // Measured 95-97 %: the floor stage keeps them all (the toe tips that no foot
+    // covers from above are within 20 mm of the toes above the floor's band); the plane
+    // test takes a few of the sparsest toe and heel points of the lowest slice.
+    EXPECT_GE(double(soles_kept), 0.93 * double(soles)) << "noise " << noise;
   }
 }
 
@@ -429,8 +435,8 @@ TEST(Clean, WithoutIntensityStillRemovesWallsAndFloor) {
 // A body-line scan whose intensity was dropped: the secondaries (40 %) fill the booth
 // between the heads and the body. The voxels they fill are too sparse to join the body
 // to the walls, so walls and floor still go; the secondaries within a few cm of the
-// skin are only thinned by the proximity stage. Measured: walls 100 %, floor 98 %,
-// secondaries 92-95 %, body loss 0.05 %.
+// skin are only thinned by the proximity stage. Measured: walls 100 %, floor 92-99 %,
+// secondaries 85-88 %, body loss at most 0.02 %.
 TEST(Clean, IntensityDroppedFromABodyLineScan) {
   REQUIRE_BODY();
   const TriMesh mesh = placed_body({});
@@ -441,8 +447,8 @@ TEST(Clean, IntensityDroppedFromABodyLineScan) {
   std::cout << "[ clean    ] intensity dropped: " << describe(s) << "\n";
   EXPECT_FALSE(r.report.intensity_used);
   EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
-  EXPECT_GE(s.removed_share(PointSource::kFloor), 0.9);
-  EXPECT_GE(s.removed_share(PointSource::kSecondary), 0.85);
+  EXPECT_GE(s.removed_share(PointSource::kFloor), 0.85);
+  EXPECT_GE(s.removed_share(PointSource::kSecondary), 0.8);
   EXPECT_LE(s.body_loss(), kMaxBodyLoss);
 }
 

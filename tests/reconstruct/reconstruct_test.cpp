@@ -1,0 +1,232 @@
+// The whole pipeline on scans of the bundled body: success with default options under
+// the perturbations of the reconstruction issue, invariance of the figures, and a clear
+// error for scans that are not a standing body.
+#include "reconstruct/reconstruct.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/axes.h"
+#include "io/mesh_reader.h"
+#include "simulate/body_line_scanner.h"
+#include "simulate/placement.h"
+
+namespace bodyskin {
+namespace {
+
+// G1 figure the issue asks for, degrees.
+constexpr double kG1LimitDeg = 1.0;
+// The accuracy targets (volume 1.5 %, area 3 %) are measured over all bodies and seeds
+// by tools/evaluate_bodies; here every perturbed scan must stay within these coarser
+// bounds of the mesh, and within kInvariance of the unperturbed reconstruction.
+constexpr double kVolumeSanity = 0.03;
+constexpr double kAreaSanity = 0.05;
+// Turning or moving the body changes which rays hit it, not the body: the figures
+// agree to the scan's own repeatability (seed to seed the volume varies ~0.2 %).
+constexpr double kInvariance = 0.01;
+
+struct Body {
+  TriMesh mesh;
+  double area = 0, volume = 0;
+};
+
+const Body& neutral() {
+  static const Body body = [] {
+    Body b;
+    auto m = read_mesh(std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj");
+    EXPECT_TRUE(m.ok());
+    b.mesh = std::move(*m);
+    auto ax = normalize_axes(b.mesh.vertices, Units::kMetres, UpAxis::kY);
+    EXPECT_TRUE(ax.ok());
+    stand_in_scanner(b.mesh, {});
+    b.area = mesh_area(b.mesh);
+    b.volume = mesh_volume(b.mesh);
+    return b;
+  }();
+  return body;
+}
+
+Result<Reconstruction> scan_and_reconstruct(const Placement& place, const ScannerOptions& scanner,
+                                            PointCloud* keep_scan = nullptr) {
+  TriMesh mesh = neutral().mesh;
+  stand_in_scanner(mesh, place);
+  SimulatedScan scan = simulate_scan(mesh, scanner);
+  if (keep_scan) *keep_scan = scan.cloud;
+  return reconstruct(std::move(scan.cloud), {});
+}
+
+void expect_sound(const Result<Reconstruction>& r, double scale = 1.0) {
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const SurfaceMeasures& m = r->measures;
+  EXPECT_TRUE(m.watertight);
+  EXPECT_EQ(m.open_sides, 0);
+  EXPECT_EQ(m.mismatched_edges, 0);
+  EXPECT_LE(m.g1_max_deg, kG1LimitDeg);
+  EXPECT_GT(m.cusp_edges, 0);  // the crotch
+  const double v = neutral().volume * scale * scale * scale, a = neutral().area * scale * scale;
+  EXPECT_NEAR(m.volume_mm3 / v, 1.0, kVolumeSanity);
+  EXPECT_NEAR(m.area_mm2 / a, 1.0, kAreaSanity);
+}
+
+const Reconstruction& baseline() {
+  static const Reconstruction r = [] {
+    auto x = scan_and_reconstruct({}, {});
+    EXPECT_TRUE(x.ok()) << x.error().message;
+    return std::move(*x);
+  }();
+  return r;
+}
+
+TEST(Reconstruct, DefaultScanOfTheBundledBody) {
+  expect_sound(scan_and_reconstruct({}, {}));
+  const Reconstruction& r = baseline();
+  EXPECT_EQ(r.patches.stats.poles, 5);  // head, two arm tips, two soles
+  EXPECT_EQ(r.patches.stats.extraordinary_vertices, 6);  // crotch 2, armpits 4
+  for (Segment s : kAllSegments) EXPECT_GT(r.measures.segment_area_mm2[index_of(s)], 0) << to_string(s);
+  double sum = 0;
+  for (double a : r.measures.segment_area_mm2) sum += a;
+  EXPECT_NEAR(sum / r.measures.area_mm2, 1.0, 1e-12);
+}
+
+TEST(Reconstruct, NoiseFreeAndThreeMillimetreNoise) {
+  for (double noise : {0.0, 3.0}) {
+    ScannerOptions s;
+    s.noise_mm = noise;
+    SCOPED_TRACE(noise);
+    expect_sound(scan_and_reconstruct({}, s));
+  }
+}
+
+TEST(Reconstruct, TwoPercentOutliers) {
+  ScannerOptions s;
+  s.outlier_fraction = 0.02;
+  auto r = scan_and_reconstruct({}, s);
+  expect_sound(r);
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(r->measures.volume_mm3 / baseline().measures.volume_mm3, 1.0, kInvariance);
+}
+
+TEST(Reconstruct, TurnedAboutTheVertical) {
+  for (double deg : {45.0, 90.0, 170.0}) {
+    SCOPED_TRACE(deg);
+    auto r = scan_and_reconstruct({deg, 0, 0, 0}, {});
+    expect_sound(r);
+    ASSERT_TRUE(r.ok());
+    EXPECT_NEAR(r->measures.volume_mm3 / baseline().measures.volume_mm3, 1.0, kInvariance);
+    // The subject's left turns with the body: MakeHuman's left is +x before turning.
+    const double a = deg * std::numbers::pi / 180;
+    const Eigen::Vector3d left(std::cos(a), std::sin(a), 0);
+    EXPECT_GT(r->segmentation.landmarks.left.dot(left), std::cos(20 * std::numbers::pi / 180));
+  }
+}
+
+TEST(Reconstruct, OffTheScannerAxis) {
+  auto r = scan_and_reconstruct({0, 120, -80, 0}, {});
+  expect_sound(r);
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(r->measures.volume_mm3 / baseline().measures.volume_mm3, 1.0, kInvariance);
+}
+
+TEST(Reconstruct, HundredMillimetreBandMissingOnOneSide) {
+  TriMesh mesh = neutral().mesh;
+  SimulatedScan scan = simulate_scan(mesh, {});
+  const Bounds b = bounds_of(mesh.vertices);
+  const double cy = 0.5 * (b.min.y() + b.max.y());
+  PointCloud cut;
+  for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+    const Eigen::Vector3d& p = scan.cloud.positions[i];
+    // A vertical band 100 mm wide down the front of the body (the subject faces -y).
+    if (p.x() > -50 && p.x() < 50 && p.y() < cy) continue;
+    cut.positions.push_back(p);
+    cut.intensity.push_back(scan.cloud.intensity[i]);
+  }
+  ASSERT_LT(cut.size(), scan.cloud.size());
+  auto r = reconstruct(std::move(cut), {});
+  expect_sound(r);
+}
+
+TEST(Reconstruct, ScaledBodiesInOtherUnits) {
+  // 1.0 m written in metres and 2.0 m written in centimetres, both Y up: the readers'
+  // auto units and axes find them, and the figures scale with the height.
+  for (double height : {1000.0, 2000.0}) {
+    SCOPED_TRACE(height);
+    TriMesh mesh = neutral().mesh;
+    stand_in_scanner(mesh, {0, 0, 0, height});
+    SimulatedScan scan = simulate_scan(mesh, {});
+    const double unit = height < 1500 ? 1000.0 : 10.0;
+    for (auto& p : scan.cloud.positions) p = Eigen::Vector3d(p.x(), p.z(), -p.y()) / unit;
+    auto r = reconstruct(std::move(scan.cloud), {});
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->axes.units, height < 1500 ? Units::kMetres : Units::kCentimetres);
+    EXPECT_EQ(r->axes.up, UpAxis::kY);
+    const double scale = height / bounds_of(neutral().mesh.vertices).extent().z();
+    expect_sound(r, scale);
+  }
+}
+
+TEST(Reconstruct, EmptyScanIsAClearError) {
+  auto r = reconstruct(PointCloud{}, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_NE(r.error().message.find("no points"), std::string::npos) << r.error().message;
+}
+
+TriMesh uv_sphere_mesh(double radius, const Eigen::Vector3d& centre) {
+  TriMesh m;
+  const int rings = 40, seg = 80;
+  for (int r = 0; r <= rings; ++r) {
+    const double phi = std::numbers::pi * r / rings;
+    for (int s = 0; s < seg; ++s) {
+      const double th = 2 * std::numbers::pi * s / seg;
+      m.vertices.push_back(centre + radius * Eigen::Vector3d(std::sin(phi) * std::cos(th),
+                                                             std::sin(phi) * std::sin(th), -std::cos(phi)));
+    }
+  }
+  for (int r = 0; r < rings; ++r) {
+    for (int s = 0; s < seg; ++s) {
+      const int a = r * seg + s, b = r * seg + (s + 1) % seg, c = a + seg, d = b + seg;
+      m.triangles.push_back({a, b, d});
+      m.triangles.push_back({a, d, c});
+    }
+  }
+  return m;
+}
+
+TriMesh box_mesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  TriMesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.push_back(Eigen::Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()));
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+TEST(Reconstruct, SphereIsNotABody) {
+  // A 1.7 m ball stands as tall as a body, so the units are found and segmentation
+  // has to say what is missing.
+  SimulatedScan scan = simulate_scan(uv_sphere_mesh(450, {0, 0, 450}), {});
+  ReconstructOptions o;
+  o.units = Units::kMillimetres;
+  o.up = UpAxis::kZ;
+  auto r = reconstruct(std::move(scan.cloud), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
+  std::printf("sphere: %s\n", r.error().message.c_str());
+}
+
+TEST(Reconstruct, BoxIsNotABody) {
+  SimulatedScan scan = simulate_scan(box_mesh({-200, -150, 0}, {200, 150, 1700}), {});
+  ReconstructOptions o;
+  o.units = Units::kMillimetres;
+  o.up = UpAxis::kZ;
+  auto r = reconstruct(std::move(scan.cloud), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
+  std::printf("box: %s\n", r.error().message.c_str());
+}
+
+}  // namespace
+}  // namespace bodyskin
