@@ -29,10 +29,10 @@ using namespace bodyskin;
 
 namespace {
 
-// Tessellation used as the independent check and for distances: 16 x 16 per patch
+// Tessellation used as the independent check and for distances: 32 x 32 per patch
 // puts the chordal error far below the figures compared (patches ~25 mm: sagitta of
-// a 1.6 mm chord on a 50 mm radius is 0.006 mm).
-constexpr int kTessellation = 16;
+// a 0.8 mm chord on a 50 mm radius is 0.002 mm).
+constexpr int kTessellation = 32;
 // A mesh vertex this far from the surface is "unseen detail" (between the fingers,
 // inner pockets, ear folds) for the area-gap breakdown.
 constexpr double kUnseenMm = 5.0;

@@ -33,8 +33,8 @@ int to_cell(double v, double inv_cell) {
 
 }  // namespace
 
-CellGrid::CellGrid(const std::vector<Eigen::Vector3d>& positions, std::span<const std::uint32_t> ids,
-                   double cell_mm, bool flat)
+CellGrid::CellGrid(const std::vector<Eigen::Vector3d>& positions,
+                   std::span<const std::uint32_t> ids, double cell_mm, bool flat)
     : cell_(cell_mm), inv_cell_(1.0 / cell_mm), flat_(flat) {
   slots_.assign(1024, -1);
   cell_of_input_.resize(ids.size());
@@ -62,7 +62,8 @@ CellGrid::CellGrid(const std::vector<Eigen::Vector3d>& positions, std::span<cons
 }
 
 Eigen::Vector3i CellGrid::coord_of(const Eigen::Vector3d& p) const {
-  return {to_cell(p.x(), inv_cell_), to_cell(p.y(), inv_cell_), flat_ ? 0 : to_cell(p.z(), inv_cell_)};
+  return {to_cell(p.x(), inv_cell_), to_cell(p.y(), inv_cell_),
+          flat_ ? 0 : to_cell(p.z(), inv_cell_)};
 }
 
 std::int32_t CellGrid::find(const Eigen::Vector3i& c) const {

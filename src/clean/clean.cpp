@@ -14,7 +14,9 @@ namespace {
 
 using clean_detail::Ids;
 
-bool finite(const Eigen::Vector3d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+bool finite(const Eigen::Vector3d& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+}
 
 }  // namespace
 
@@ -72,7 +74,8 @@ Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& optio
   // Stage 2: floor and walls.
   bool floor_found = false;
   if (options.spatial) {
-    clean_detail::SpatialResult spatial = clean_detail::remove_walls_and_floor(scan.positions, alive);
+    clean_detail::SpatialResult spatial =
+        clean_detail::remove_walls_and_floor(scan.positions, alive);
     report.floor = spatial.floor;
     report.walls = spatial.walls;
     floor_found = spatial.floor_fit.found;
@@ -89,13 +92,12 @@ Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& optio
 
   report.kept = alive.size();
   if (alive.size() < kMinBodyPoints) {
-    return reconstruct_error("clean: only " + std::to_string(alive.size()) + " of " +
-                             std::to_string(n) + " points are left (" +
-                             std::to_string(report.low_intensity) + " low intensity, " +
-                             std::to_string(report.walls) + " walls, " +
-                             std::to_string(report.floor) + " floor, " +
-                             std::to_string(report.outliers) + " outliers); a body needs at least " +
-                             std::to_string(kMinBodyPoints));
+    return reconstruct_error(
+        "clean: only " + std::to_string(alive.size()) + " of " + std::to_string(n) +
+        " points are left (" + std::to_string(report.low_intensity) + " low intensity, " +
+        std::to_string(report.walls) + " walls, " + std::to_string(report.floor) + " floor, " +
+        std::to_string(report.outliers) + " outliers); a body needs at least " +
+        std::to_string(kMinBodyPoints));
   }
 
   out.kept = std::move(alive);

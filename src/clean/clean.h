@@ -42,8 +42,8 @@ struct CleanReport {
 };
 
 struct CleanResult {
-  PointCloud body;                    // the kept points, mm, Z up
-  std::vector<std::uint32_t> kept;    // index in the input of each kept point
+  PointCloud body;                  // the kept points, mm, Z up
+  std::vector<std::uint32_t> kept;  // index in the input of each kept point
   CleanReport report;
 };
 

@@ -41,24 +41,25 @@ struct SpatialResult {
 
 // Floor, then everything not connected to the body. Precondition: the positions of
 // `alive` are finite (mm, Z up).
-SpatialResult remove_walls_and_floor(const std::vector<Eigen::Vector3d>& positions, const Ids& alive);
+SpatialResult remove_walls_and_floor(const std::vector<Eigen::Vector3d>& positions,
+                                     const Ids& alive);
 
 // ---- Stage 3: proximity (proximity.cpp) ----------------------------------------
 
 struct ProximityResult {
   Ids kept;
   std::size_t outliers = 0;
-  double spacing_mm = 0;    // median distance of a point to its nearest neighbour
-  double radius_mm = 0;     // neighbourhood of the plane test
-  std::size_t suspects = 0; // points tested against their neighbours' plane
+  double spacing_mm = 0;     // median distance of a point to its nearest neighbour
+  double radius_mm = 0;      // neighbourhood of the plane test
+  std::size_t suspects = 0;  // points tested against their neighbours' plane
 };
 
 // The tolerances of stage 3 (proximity.cpp says why each default). "spacing" is the
 // scan's median nearest-neighbour distance.
 struct ProximityParams {
-  double min_radius_mm = 15.0;   // R = max(min_radius_mm, radius_spacings x spacing)
+  double min_radius_mm = 15.0;  // R = max(min_radius_mm, radius_spacings x spacing)
   double radius_spacings = 5.0;
-  double min_suspect_mm = 6.0;   // tau = max(min_suspect_mm, suspect_spacings x spacing)
+  double min_suspect_mm = 6.0;  // tau = max(min_suspect_mm, suspect_spacings x spacing)
   double suspect_spacings = 1.5;
   std::size_t min_neighbours = 5;  // for a plane
   double min_offset_mm = 6.0;      // an outlier is farther from the plane than this...

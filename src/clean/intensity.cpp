@@ -70,7 +70,8 @@ std::vector<double> smooth(const std::vector<double>& h) {
     double sum = 0.0;
     for (int d = -radius; d <= radius; ++d) {
       const int j = i + d;
-      if (j >= 0 && j < n) sum += kernel[static_cast<std::size_t>(d + radius)] * h[static_cast<std::size_t>(j)];
+      if (j >= 0 && j < n)
+        sum += kernel[static_cast<std::size_t>(d + radius)] * h[static_cast<std::size_t>(j)];
     }
     s[static_cast<std::size_t>(i)] = sum;
   }
@@ -111,8 +112,8 @@ std::optional<double> intensity_valley_threshold(std::span<const float> values) 
     i = j;
   }
   if (peaks.size() < 2) return std::nullopt;
-  const int top = *std::max_element(peaks.begin(), peaks.end(),
-                                    [&](int a, int b) { return at(a) < at(b); });
+  const int top =
+      *std::max_element(peaks.begin(), peaks.end(), [&](int a, int b) { return at(a) < at(b); });
 
   // The second mode: the peak with the most prominent valley towards the top one.
   int second = -1, valley = -1;

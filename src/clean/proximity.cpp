@@ -56,6 +56,7 @@ namespace {
 
 // The spacing is the median over about this many points, evenly spread in scan order.
 constexpr std::size_t kSpacingSamples = 1000;
+constexpr std::size_t kMaxSpacingScan = 1024;
 // Neighbours whose plane is a line: the middle eigenvalue below this share of the
 // largest.
 constexpr double kCollinearRatio = 0.01;
@@ -68,7 +69,9 @@ constexpr double kMadToSigma = 1.4826;
 constexpr std::size_t kWideNeighbours = 8;
 
 // Nearest-neighbour distance of positions[id] among the points of `grid` in its 27
-// cells (exact up to the cell size; larger distances come back as the cell size).
+// cells (exact up to the cell size; larger distances come back as the cell size). For
+// the spacing estimate only: at most kMaxSpacingScan points of a cell are looked at,
+// so that a degenerate cloud (everything in a few cells) stays linear.
 double nearest_distance(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
                         std::uint32_t id, std::int32_t cell) {
   const Eigen::Vector3d& p = pos[id];
@@ -79,7 +82,8 @@ double nearest_distance(const CellGrid& grid, const std::vector<Eigen::Vector3d>
       for (int dz = -1; dz <= 1; ++dz) {
         const std::int32_t c = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
         if (c < 0) continue;
-        for (const std::uint32_t j : grid.points(c)) {
+        const std::span<const std::uint32_t> in_cell = grid.points(c);
+        for (const std::uint32_t j : in_cell.first(std::min(in_cell.size(), kMaxSpacingScan))) {
           if (j != id) best = std::min(best, (pos[j] - p).squaredNorm());
         }
       }
@@ -183,9 +187,10 @@ void gather(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::
 
 // The plane test of a suspect (see the top of the file): true when it is an outlier.
 // The grid's cells are `radius` wide. `d` is scratch space.
-bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::uint32_t id,
-                     std::int32_t cell, double radius, const ProximityParams& params,
-                     const std::vector<bool>& suspect, std::vector<Eigen::Vector3d>& d) {
+bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
+                     std::uint32_t id, std::int32_t cell, double radius,
+                     const ProximityParams& params, const std::vector<bool>& suspect,
+                     std::vector<Eigen::Vector3d>& d) {
   gather(grid, pos, id, cell, radius, 1, d);
   if (d.size() < params.min_neighbours) {
     // Too few for a plane: an outlier near the edge of the sphere (or next to another
@@ -205,7 +210,8 @@ bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& p
     d.resize(keep);
   }
   Eigen::Vector3d normal, mean;
-  PlaneFit fit = fit_plane(d, [](std::size_t) { return true; }, normal, mean);
+  PlaneFit fit = fit_plane(
+      d, [](std::size_t) { return true; }, normal, mean);
   if (normal.isZero()) return fit.offset > allowed_offset(fit, params);
 
   // Refit without the neighbours far off the first plane (other outliers nearby pull
@@ -221,7 +227,8 @@ bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& p
   std::size_t inliers = 0;
   for (const double r : residual) inliers += r <= keep_within;
   if (inliers >= params.min_neighbours && inliers < d.size()) {
-    fit = fit_plane(d, [&](std::size_t i) { return residual[i] <= keep_within; }, normal, mean);
+    fit = fit_plane(
+        d, [&](std::size_t i) { return residual[i] <= keep_within; }, normal, mean);
   }
   return fit.offset > allowed_offset(fit, params);
 }
@@ -269,7 +276,7 @@ ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, c
   for (std::size_t k = 0; k < alive.size(); ++k) {
     const std::uint32_t id = alive[k];
     const bool outlier = suspect_k[k] && off_the_surface(grid, positions, id, grid.cell_of_input(k),
-                                                          radius, params, suspect_id, scratch);
+                                                         radius, params, suspect_id, scratch);
     if (outlier) {
       ++out.outliers;
     } else {

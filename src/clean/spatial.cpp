@@ -40,8 +40,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -125,8 +125,8 @@ constexpr double kMaxBodyRadiusMm = 450.0;
 // And a body surrounds its vertical axis: seen from its centroid, its points fill at
 // least 10 of 16 sectors of directions with 1 % of them or more each (a standing body
 // scanned from around fills all 16; a scanner seeing only its front, 8). A piece of
-// booth wall (the simulator's wall is seen in 8 separate arcs, each ~600 mm wide and
-// compact enough to pass kMaxBodyRadiusMm) fills two opposite sectors or so.
+// booth wall (in an empty booth the simulator's wall falls apart into pieces ~200 mm
+// wide, RMS radius ~60 mm: body-sized) fills two opposite sectors or so.
 constexpr std::size_t kSectors = 16;
 constexpr double kMinSectorShare = 0.01;
 constexpr std::size_t kMinSectorsSeen = 10;
@@ -213,7 +213,8 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
   const double centre = median_near(oz[best_i] + kFloorWindowMm, kFloorWindowMm).first;
   auto [floor_z, near] = median_near(centre, kFloorRefineMm);
   for (double& x : near) x = std::abs(x - floor_z);
-  std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2), near.end());
+  std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2),
+                   near.end());
   const double sigma = kMadToSigma * near[near.size() / 2];
   const double band = std::max(kMinFloorBandMm, kFloorSigmas * sigma);
 
@@ -258,8 +259,8 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
     return false;
   };
   for (std::size_t k = 0; k < alive.size(); ++k) {
-    out.removed[k] = z[k] < floor_z - band ||
-                     (is_open[k] && z[k] <= floor_z + band && !attached(pos[alive[k]]));
+    out.removed[k] =
+        z[k] < floor_z - band || (is_open[k] && z[k] <= floor_z + band && !attached(pos[alive[k]]));
   }
   return out;
 }
@@ -433,13 +434,15 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     frontier.swap(next);
   }
 
-  for (std::size_t k = 0; k < ids.size(); ++k) keep[k] = kept_cell[cell_index(grid.cell_of_input(k))];
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    keep[k] = kept_cell[cell_index(grid.cell_of_input(k))];
   return keep;
 }
 
 }  // namespace
 
-SpatialResult remove_walls_and_floor(const std::vector<Eigen::Vector3d>& positions, const Ids& alive) {
+SpatialResult remove_walls_and_floor(const std::vector<Eigen::Vector3d>& positions,
+                                     const Ids& alive) {
   SpatialResult out;
   const Floor floor = find_floor(positions, alive);
   out.floor_fit = floor.fit;

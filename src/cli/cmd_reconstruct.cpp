@@ -47,7 +47,9 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
     seg[to_string(s)] = {{"area_m2", m.segment_area_mm2[index_of(s)] / kMm2PerM2},
                          {"grid_rows", g.rows},
                          {"grid_columns", g.columns},
-                         {"data_coverage", g.filled_fraction}};
+                         {"data_coverage", g.filled_fraction},
+                         {"noise_mm", g.noise_mm},
+                         {"smooth_passes", g.smooth_passes}};
   }
   j["segments"] = seg;
   j["units_in"] = to_string(r.axes.units);
@@ -141,8 +143,8 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->check(CLI::Range(0.5, 50.0))->capture_default_str();
   cmd->add_option("--sectors", o->pipeline.join.field.sectors, "Grid sectors per slice")
       ->check(CLI::Range(8, 1024))->capture_default_str();
-  cmd->add_option("--smooth", o->pipeline.join.field.smooth_passes, "Grid mean-filter passes")
-      ->check(CLI::Range(0, 20))->capture_default_str();
+  cmd->add_option("--smooth", o->pipeline.join.field.smooth_passes, "Grid mean-filter passes (-1: from the measured noise)")
+      ->check(CLI::Range(-1, 20))->capture_default_str();
   cmd->add_option("--debug-dir", o->debug_dir, "Write every stage's output (PLY, OBJ) here");
   cmd->add_flag("-v,--verbose", o->verbose, "Progress per stage even when stderr is not a terminal");
   return [o] { return run(*o); };

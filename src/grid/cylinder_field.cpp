@@ -17,6 +17,14 @@ constexpr double kMinFilledShare = 0.25;
 // Sector count from the data: points per sector in a typical slice, and the fewest.
 constexpr double kPointsPerSector = 0.6;
 constexpr int kMinSectors = 16;
+// Median absolute deviation to the standard deviation of a normal distribution.
+constexpr double kMadToSigma = 1.4826;
+// Range noise (1 sigma, mm) from which the grid is mean-filtered once, and twice: at
+// the paper's scanner accuracy (~1-2 mm) the sector medians are smooth enough, and
+// filtering them flattens real detail (area -2 % on the shared bodies, measured with
+// tools/evaluate_bodies --smooth).
+constexpr double kNoiseForOnePass = 1.5;
+constexpr double kNoiseForTwoPasses = 2.5;
 // Frames are smoothed along the medial axis over this many slices either side.
 constexpr int kFrameSmoothing = 3;
 
@@ -199,9 +207,10 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     f.frames_[k] = {acc.centre / cnt, acc.half_length / cnt, acc.ref_radius / cnt};
   }
 
-  // Median radius per sector.
+  // Median radius per sector; the spread about it estimates the range noise.
   f.radius_.assign(static_cast<std::size_t>(n) * K, -1.0);
   std::vector<std::vector<double>> bins(K);
+  std::vector<double> deviations;
   std::vector<bool> row_ok(n, false);
   std::size_t filled = 0;
   for (int k = 0; k < n; ++k) {
@@ -220,7 +229,11 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
       if (b.empty()) continue;
       auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
       std::nth_element(b.begin(), mid, b.end());
-      f.radius_[static_cast<std::size_t>(k) * K + s] = *mid;
+      const double median = *mid;
+      f.radius_[static_cast<std::size_t>(k) * K + s] = median;
+      if (b.size() >= 3) {
+        for (double r : b) deviations.push_back(std::abs(r - median));
+      }
       ++nf;
     }
     filled += static_cast<std::size_t>(nf);
@@ -264,9 +277,19 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
       f.radius_[static_cast<std::size_t>(k) * K + s] = v;
     }
   }
-  // Mean filter, 3 x 3 over (slice, sector), sectors wrapping, slices clamped.
+  // Mean filter, 3 x 3 over (slice, sector), sectors wrapping, slices clamped; by
+  // default as many passes as the noise asks for (the paper: "window size selected as
+  // appropriate for each segment").
+  if (!deviations.empty()) {
+    auto mid = deviations.begin() + static_cast<std::ptrdiff_t>(deviations.size() / 2);
+    std::nth_element(deviations.begin(), mid, deviations.end());
+    f.noise_mm_ = kMadToSigma * *mid;
+  }
+  f.smooth_passes_ = options.smooth_passes >= 0 ? options.smooth_passes
+                     : f.noise_mm_ < kNoiseForOnePass ? 0
+                     : f.noise_mm_ < kNoiseForTwoPasses ? 1 : 2;
   std::vector<double> tmp(f.radius_.size());
-  for (int pass = 0; pass < options.smooth_passes; ++pass) {
+  for (int pass = 0; pass < f.smooth_passes_; ++pass) {
     for (int k = 0; k < n; ++k) {
       for (int s = 0; s < K; ++s) {
         double acc = 0;

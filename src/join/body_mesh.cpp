@@ -154,6 +154,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     out.grid[index_of(s)].rows = n + 1;
     out.grid[index_of(s)].columns = cols;
     out.grid[index_of(s)].filled_fraction = f.filled_fraction();
+    out.grid[index_of(s)].noise_mm = f.noise_mm();
+    out.grid[index_of(s)].smooth_passes = f.smooth_passes();
     return t;
   };
   // Sole rings a little above the lowest point, so the sole caps are nearly flat.
@@ -200,7 +202,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     for (int j = 0; j < nt; ++j) row[j] = b.add(torso->eval(tsig[j], z));
     T.push_back(std::move(row));
   }
-  out.grid[index_of(Segment::kTorso)] = {mt + 1, nt, torso->filled_fraction()};
+  out.grid[index_of(Segment::kTorso)] = {mt + 1, nt, torso->filled_fraction(), torso->noise_mm(),
+                                         torso->smooth_passes()};
 
   // --- Arms and the armpit seams -------------------------------------------------
   std::vector<int>& ttop = T.back();
@@ -295,7 +298,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const Vec3 ch = head->centre(ztop);
   const int crown = b.add(Vec3(ch.x(), ch.y(), ztop));
   b.pole_above(crown, H.back(), Segment::kHead);
-  out.grid[index_of(Segment::kHead)] = {mh + 1, nh, head->filled_fraction()};
+  out.grid[index_of(Segment::kHead)] = {mh + 1, nh, head->filled_fraction(), head->noise_mm(),
+                                        head->smooth_passes()};
 
   out.mesh = std::move(b.m);
   return out;

@@ -37,6 +37,8 @@ struct BodyMesh {
   struct SegmentGrid {
     int rows = 0, columns = 0;
     double filled_fraction = 0;  // sectors of the dense grid that had data
+    double noise_mm = 0;         // range noise estimated from the data
+    int smooth_passes = 0;       // mean-filter passes applied
   };
   std::array<SegmentGrid, kSegmentCount> grid;  // indexed by index_of(Segment)
   int crotch_seam_edges = 0, armpit_seam_edges = 0;

@@ -157,6 +157,13 @@ constexpr double kHeadFraction = 0.1;
 constexpr double kC7LateralShare = 0.25;
 // Closest-pair searches look at no more than this many points per side.
 constexpr std::size_t kMaxPairPoints = 2000;
+// Limbs apart: somewhere below where it joins, a leg or an arm is further than this
+// many gaps from the rest of the body (MakeHuman: knees ~100 mm apart, hands ~300 mm
+// from the hips; the halves of a skirt ~30 mm, the rays' spacing). Looked at in this
+// many slices of the limb, with at most kApartMaxPoints points a side.
+constexpr double kMinApartGaps = 2.0;
+constexpr int kApartSamples = 24;
+constexpr std::size_t kApartMaxPoints = 300;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -552,11 +559,11 @@ struct Pair {
   int a = -1, b = -1;
 };
 template <class ItA, class ItB>
-Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1) {
+Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1, std::size_t max_points = kMaxPairPoints) {
   Pair best;
   const auto na = static_cast<std::size_t>(a1 - a0), nb = static_cast<std::size_t>(b1 - b0);
-  const auto sa = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, na / kMaxPairPoints));
-  const auto sb = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, nb / kMaxPairPoints));
+  const auto sa = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, na / max_points));
+  const auto sb = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, nb / max_points));
   for (auto i = a0; i < a1; i += std::min(sa, a1 - i)) {
     for (auto j = b0; j < b1; j += std::min(sb, b1 - j)) {
       const double d2 = (t.pt(*i) - t.pt(*j)).squaredNorm();
@@ -730,13 +737,52 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       arms.push_back(b);
     }
     std::sort(arms.begin(), arms.end(), [&](int a, int b) { return life(a) > life(b); });
+    if (arms.size() > 2) arms.resize(2);
+    // Limbs must be seen apart somewhere: two halves of one column (a long skirt, an
+    // arm pressed to the torso) may come apart in the slices only because the heads'
+    // rays miss the fold between them, never by much more than the rays' spacing.
+    const auto resolve = [&](int b) {
+      while (b >= 0 && b != main_branch && b != leg_b && (arms.empty() || b != arms[0]) &&
+             (arms.size() < 2 || b != arms[1])) {
+        b = br[b].parent;
+      }
+      return b;
+    };
+    const auto apart = [&](int young) {
+      double widest = 0;
+      const int stride = std::max(1, (br[young].death - br[young].birth) / kApartSamples);
+      for (int k = br[young].birth; k < br[young].death; k += stride) {
+        std::vector<int> mine, others;
+        for (int c = t.slice_first_cluster[k]; c < t.slice_first_cluster[k + 1]; ++c) {
+          const int r = resolve(t.clusters[c].branch);
+          if (r < 0) continue;
+          const auto [a0, a1] = t.points(c);
+          (r == young ? mine : others).insert((r == young ? mine : others).end(), a0, a1);
+        }
+        if (mine.empty() || others.empty()) continue;
+        widest = std::max(widest, std::sqrt(closest_pair(t, mine.begin(), mine.end(), others.begin(), others.end(),
+                                                         kApartMaxPoints).d2));
+      }
+      return widest;
+    };
+    const double min_apart = kMinApartGaps * t.gap;
+    const bool legs_fused = leg_b >= 0 && apart(leg_b) < min_apart;
+    std::vector<int> clear;
+    for (int a : arms) {
+      if (apart(a) >= min_apart) clear.push_back(a);
+    }
+    const bool arm_against = clear.size() < arms.size();
+    if (legs_fused) leg_b = -1;
+    arms = clear;
     if (leg_b < 0 && arms.empty()) {
       return Failure{"not a standing human: the scan never branches (no legs apart, no arms clear of the "
                      "torso in any slice): one solid, " + mm(span) + " wide, " + mm(height) + " tall"};
     }
     if (leg_b < 0) {
-      return Failure{"crotch not found: the legs are not apart (no two branches rise from the floor and "
-                     "join; paper section 3.2 assumes the legs apart below the crotch)"};
+      return Failure{std::string("crotch not found: the legs are not apart (") +
+                     (legs_fused ? "never more than " + mm(min_apart) + " apart: legs together, or a long skirt"
+                                 : std::string("no two branches rise from the floor and join")) +
+                     "; paper section 3.2 assumes the legs apart below the crotch)"};
     }
     const int kc = br[leg_b].death - 1;
     if (frac(kc) < kMinCrotchFraction || frac(kc) > kMaxCrotchFraction) {
@@ -747,9 +793,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     }
     if (arms.size() < 2) {
       return Failure{std::string("armpits not found: ") + (arms.empty() ? "the arms touch" : "one arm touches") +
-                     " the torso (paper section 3.2 assumes the arms clear of the torso below the armpits)"};
+                     " the torso (" + (arm_against ? "an arm lies against it, never more than " + mm(min_apart) + " from it; " : std::string()) +
+                     "paper section 3.2 assumes the arms clear of the torso below the armpits)"};
     }
-    arms.resize(2);
     for (int a : arms) {
       const int k = br[a].death - 1;
       if (frac(k) < kMinArmpitFraction || frac(k) > kMaxArmpitFraction) {

@@ -3,7 +3,7 @@
 // wall, floor), so the precision and recall of each stage are measured exactly.
 //
 // The figures quoted beside the tolerances were measured on the MakeHuman neutral
-// body over the scanner's seeds 1-12 (the tests run seed 1); the tolerances leave
+// body over the scanner's seeds 1-20 (the tests run seed 1); the tolerances leave
 // room for other seeds and small changes of the simulator, not for a wrong algorithm,
 // which misses by far more.
 #include "clean/clean.h"
@@ -38,18 +38,19 @@ constexpr int kSources = 5;  // PointSource values
 // Walls: every wall point is 250 mm or more from the body (a circle of 800 mm around
 // the axis, the hands reach 550 mm); measured: all removed in every case.
 constexpr double kMinWallRecall = 0.995;
-// Floor: measured 96.6-100 % (what is left lies within ~2 cm of a foot, where it is
-// covered by the foot's outline from above and kept with the soles).
+// Floor: measured 95.6-100 % (what is left lies within ~2 cm of a foot, where it is
+// covered by the foot's outline from above and kept with the soles; at a 10 mm step the
+// floor has ~65 points, so each one kept is 1.5 %).
 constexpr double kMinFloorRecall = 0.95;
 // Outliers farther than this from the skin must go...
 constexpr double kFarOutlierMm = 15.0;
 // ...at least this share of them: measured 93.5-99 % at defaults (the ones missed
-// mostly come in pairs, which vouch for each other), 87-100 % in the variants, 81 % at
-// worst for the 1.0 m body with 3 mm noise (~45 such outliers: one miss is 2 %).
+// mostly come in pairs, which vouch for each other), 89-100 % in the variants of the
+// full-size body, 81 % at worst for the 1.0 m body (~45 such outliers: one miss is 2 %).
 constexpr double kMinFarOutlierRecallDefault = 0.85;
 constexpr double kMinFarOutlierRecall = 0.75;
 // Body points lost: measured at most 0.08 % at defaults (all by the plane test, where
-// it misjudges a sharp or sparse part: fingertips, the toes of the lowest slice), 0.3 %
+// it misjudges a sharp or sparse part: fingertips, the toes of the lowest slice), 0.35 %
 // in the variants, 1.0 % for the 1.0 m body with 3 mm noise (the 3.5 sigma tail of the
 // noise is off the local surface, and a small body's parts are sharper at the same
 // sampling).
@@ -84,10 +85,10 @@ const std::optional<TriMesh>& neutral_body() {
   return body;
 }
 
-#define REQUIRE_BODY()                                                          \
-  if (!neutral_body()) GTEST_SKIP() << "mh_body_neutral.obj not found in "      \
-                                    << BODYSKIN_SHARED_BODIES_DIR << " or "     \
-                                    << BODYSKIN_SAMPLES_DIR;                    \
+#define REQUIRE_BODY()                                                                          \
+  if (!neutral_body())                                                                          \
+    GTEST_SKIP() << "mh_body_neutral.obj not found in " << BODYSKIN_SHARED_BODIES_DIR << " or " \
+                 << BODYSKIN_SAMPLES_DIR;                                                       \
   static_assert(true)
 
 // How to stand the body in the scanner: scaled to `height_mm` (0: as it is), turned by
@@ -130,7 +131,8 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -139,7 +141,8 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
 double mesh_distance(const TriMesh& mesh, const Eigen::Vector3d& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+                          &c = mesh.vertices[t[2]];
     const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
     const double box = (lo - p).cwiseMax(p - hi).cwiseMax(0.0).norm();
     if (box >= best) continue;
@@ -171,7 +174,8 @@ struct Score {
   }
 };
 
-Score score(const SimulatedScan& scan, const std::vector<std::uint32_t>& kept, const TriMesh& mesh) {
+Score score(const SimulatedScan& scan, const std::vector<std::uint32_t>& kept,
+            const TriMesh& mesh) {
   std::vector<bool> is_kept(scan.cloud.size(), false);
   for (const std::uint32_t i : kept) is_kept[i] = true;
   Score s;
@@ -194,8 +198,9 @@ std::string describe(const Score& s) {
                 "body lost %.3f%%, secondaries removed %.2f%%, walls removed %.2f%%, floor removed "
                 "%.1f%%, outliers >15 mm removed %.1f%% (%zu), impurity %.3f%%",
                 100 * s.body_loss(), 100 * s.removed_share(PointSource::kSecondary),
-                100 * s.removed_share(PointSource::kWall), 100 * s.removed_share(PointSource::kFloor),
-                100 * s.far_outlier_recall(), s.far_outliers, 100 * s.impurity());
+                100 * s.removed_share(PointSource::kWall),
+                100 * s.removed_share(PointSource::kFloor), 100 * s.far_outlier_recall(),
+                s.far_outliers, 100 * s.impurity());
   return line;
 }
 
@@ -322,7 +327,8 @@ TEST(Clean, KeepsTheSoles) {
       soles_kept += kept[i];
     }
     ASSERT_GT(soles, 100u);
-    std::cout << "[ clean    ] soles, noise " << noise << " mm: kept " << soles_kept << " of " << soles << "\n";
+    std::cout << "[ clean    ] soles, noise " << noise << " mm: kept " << soles_kept << " of "
+              << soles << "\n";
     // Measured 95-97 %: the floor stage keeps them all (the toe tips that no foot
     // covers from above are within 20 mm of the toes above the floor's band); the plane
     // test takes a few of the sparsest toe and heel points of the lowest slice.
@@ -363,16 +369,17 @@ TEST_P(CleanVariants, MeetsTheTolerances) {
   EXPECT_NEAR(r.report.floor_z_mm, 0.0, 0.5 + 0.3 * v.noise_mm);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    NeutralBody, CleanVariants,
-    ::testing::Values(Variant{"centred", {}, 1.0}, Variant{"noise_0", {}, 0.0},
-                      Variant{"noise_3", {}, 3.0},
-                      Variant{"off_centre_turned_60", {0, 60, 200}, 1.0},
-                      Variant{"off_centre_turned_225", {0, 225, 200}, 1.0},
-                      Variant{"height_1000", {1000, 0, 0}, 1.0},
-                      Variant{"height_1000_noise_3", {1000, 30, 100}, 3.0},
-                      Variant{"height_2000", {2000, 0, 0}, 1.0}),
-    [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(NeutralBody, CleanVariants,
+                         ::testing::Values(Variant{"centred", {}, 1.0}, Variant{"noise_0", {}, 0.0},
+                                           Variant{"noise_3", {}, 3.0},
+                                           Variant{"off_centre_turned_60", {0, 60, 200}, 1.0},
+                                           Variant{"off_centre_turned_225", {0, 225, 200}, 1.0},
+                                           Variant{"height_1000", {1000, 0, 0}, 1.0},
+                                           Variant{"height_1000_noise_3", {1000, 30, 100}, 3.0},
+                                           Variant{"height_2000", {2000, 0, 0}, 1.0}),
+                         [](const ::testing::TestParamInfo<Variant>& p) {
+                           return std::string(p.param.name);
+                         });
 
 // ---- Intensity ----
 
@@ -403,8 +410,9 @@ TEST(Clean, MinIntensityOverridesTheHistogram) {
   const CleanResult r = clean_ok(scan.cloud, with_min_intensity(kThreshold));
   EXPECT_TRUE(r.report.intensity_used);
   EXPECT_EQ(r.report.intensity_threshold, kThreshold);
-  const auto below = static_cast<std::size_t>(std::count_if(
-      scan.cloud.intensity.begin(), scan.cloud.intensity.end(), [](float v) { return v < kThreshold; }));
+  const auto below = static_cast<std::size_t>(
+      std::count_if(scan.cloud.intensity.begin(), scan.cloud.intensity.end(),
+                    [](float v) { return v < kThreshold; }));
   EXPECT_EQ(r.report.low_intensity, below);
   for (const float v : r.body.intensity) EXPECT_GE(v, kThreshold);
 
@@ -494,6 +502,29 @@ TEST(Clean, TooFewPointsFail) {
   EXPECT_NE(r.error().message.find("at least 500"), std::string::npos) << r.error().message;
 }
 
+// A scan of the empty booth: walls and floor only. No component is body-like (the
+// wall is seen in arcs, none of which surrounds its own axis), so nothing is left.
+TEST(Clean, EmptyBoothFails) {
+  const SimulatedScan scan = simulate_scan(TriMesh{}, step_options(10.0));
+  ASSERT_GT(scan.cloud.size(), 10000u);
+  const Result<CleanResult> r = clean_scan(scan.cloud);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_EQ(r.error().message.rfind("clean: only 0 of ", 0), 0u) << r.error().message;
+}
+
+// 100 000 copies of one point: no body, and no quadratic blow-up on the way (every
+// point lands in one cell of every grid).
+TEST(Clean, DegenerateCloudFails) {
+  PointCloud cloud;
+  cloud.positions.assign(100000, Eigen::Vector3d(10, 20, 900));
+  cloud.intensity.assign(100000, 0.8f);
+  const Result<CleanResult> r = clean_scan(cloud);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_EQ(r.error().message.rfind("clean: only 0 of 100000", 0), 0u) << r.error().message;
+}
+
 TEST(Clean, StagesThatRemoveTooMuchFail) {
   REQUIRE_BODY();
   const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
@@ -558,10 +589,12 @@ TEST(CleanIntensity, AThirdPopulationBetweenDoesNotMoveIt) {
 TEST(CleanIntensity, UnimodalConstantOrTooFewGiveNone) {
   EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{10000, 0.7, 0.1}}, 3)));
   EXPECT_FALSE(clean_detail::intensity_valley_threshold(std::vector<float>(5000, 128.0f)));
-  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{30, 0.1, 0.01}, {30, 0.9, 0.01}}, 4)));
+  EXPECT_FALSE(
+      clean_detail::intensity_valley_threshold(mixture({{30, 0.1, 0.01}, {30, 0.9, 0.01}}, 4)));
   EXPECT_FALSE(clean_detail::intensity_valley_threshold(std::vector<float>{}));
   // Two modes with a shallow dip between (at half the lower peak) are one population.
-  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{5000, 0.5, 0.1}, {5000, 0.8, 0.1}}, 5)));
+  EXPECT_FALSE(
+      clean_detail::intensity_valley_threshold(mixture({{5000, 0.5, 0.1}, {5000, 0.8, 0.1}}, 5)));
 }
 
 TEST(CleanIntensity, NonFiniteValuesAreIgnored) {
@@ -577,8 +610,10 @@ TEST(CleanIntensity, NonFiniteValuesAreIgnored) {
 TEST(CleanIntensity, ABrightMinorityIsNotTheBody) {
   // 95 % dim, 5 % bright: the split would keep only 5 %. Allowed (kMaxLowFraction 0.9
   // keeps splits that drop up to 90 %)... but 97 % dim is refused.
-  EXPECT_TRUE(clean_detail::intensity_valley_threshold(mixture({{8500, 0.2, 0.03}, {1500, 0.8, 0.03}}, 7)));
-  EXPECT_FALSE(clean_detail::intensity_valley_threshold(mixture({{9700, 0.2, 0.03}, {300, 0.8, 0.03}}, 8)));
+  EXPECT_TRUE(
+      clean_detail::intensity_valley_threshold(mixture({{8500, 0.2, 0.03}, {1500, 0.8, 0.03}}, 7)));
+  EXPECT_FALSE(
+      clean_detail::intensity_valley_threshold(mixture({{9700, 0.2, 0.03}, {300, 0.8, 0.03}}, 8)));
 }
 
 // ---- Stage 3 on its own: a plane with points off it ----
