@@ -178,6 +178,20 @@ int main(int argc, char** argv) {
         }
       }
       row["mesh_area_beyond_5mm_m2"] = u;
+      {
+        // Where the area gap is: mesh area the surface does not come within 5 mm of
+        // (between the fingers, inner pockets of the face, ear folds, toes), by the
+        // segment of the nearest patch.
+        double legs_u = unseen_area[index_of(Segment::kLeftLeg)] + unseen_area[index_of(Segment::kRightLeg)];
+        double arms_u = unseen_area[index_of(Segment::kLeftArm)] + unseen_area[index_of(Segment::kRightArm)];
+        double total_u = 0;
+        for (double x : unseen_area) total_u += x;
+        const double gap = area - m.area_mm2;
+        std::printf("    area gap (mesh - surface) %+.4f m2; mesh area farther than %.0f mm from the surface, bridged "
+                    "by it: %.4f m2 (head %.4f, arms/hands %.4f, legs/feet %.4f, torso %.4f)\n",
+                    gap / 1e6, kUnseenMm, total_u / 1e6, unseen_area[index_of(Segment::kHead)] / 1e6, arms_u / 1e6,
+                    legs_u / 1e6, unseen_area[index_of(Segment::kTorso)] / 1e6);
+      }
       all.push_back(row);
       if (!m.watertight) ++failures;
     }

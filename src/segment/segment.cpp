@@ -95,7 +95,7 @@ constexpr double kMaxGapMm = 60.0;  // above this the arms would join the torso 
 // While the scan falls apart into big parts, the gap grows by this factor.
 constexpr double kGapGrowth = 1.25;
 // Slices sampled for the spacing estimate; neighbours looked at per point there.
-constexpr int kSpacingSampleSlices = 64;
+constexpr int kSpacingSampleSlices = 32;
 constexpr int kSpacingMaxScan = 64;
 // Linkage across up to this many empty slices (a slice lost to cleaning).
 constexpr int kMaxSliceGap = 3;
@@ -162,8 +162,8 @@ constexpr std::size_t kMaxPairPoints = 2000;
 // from the hips; the halves of a skirt ~30 mm, the rays' spacing). Looked at in this
 // many slices of the limb, with at most kApartMaxPoints points a side.
 constexpr double kMinApartGaps = 2.0;
-constexpr int kApartSamples = 24;
-constexpr std::size_t kApartMaxPoints = 300;
+constexpr int kApartSamples = 12;
+constexpr std::size_t kApartMaxPoints = 150;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -276,6 +276,9 @@ struct Cell {
   int cluster;
 };
 constexpr int kCellReach = 2;
+// Cross-slice links keep a table of the cluster pairs found while it has at most this
+// many entries.
+constexpr std::int64_t kMaxLinkTable = 1 << 16;
 
 struct Cluster {
   int slice = 0;
@@ -353,7 +356,9 @@ void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& 
   const auto first = t.cells.begin() + t.slice_first_cell[k];
   const auto last = t.cells.begin() + t.slice_first_cell[k + 1];
   for (std::int64_t dx = -kCellReach; dx <= kCellReach; ++dx) {
-    const Key lo = make_key(ix + dx, iy - kCellReach), hi = make_key(ix + dx, iy + kCellReach);
+    // The corner cells of the block are at least g away: cells are g / sqrt(2) wide.
+    const std::int64_t reach = std::abs(dx) == kCellReach ? kCellReach - 1 : kCellReach;
+    const Key lo = make_key(ix + dx, iy - reach), hi = make_key(ix + dx, iy + reach);
     auto it = std::lower_bound(first, last, lo, [](const Cell& c, Key v) { return c.key < v; });
     for (; it != last && it->key <= hi; ++it) f(static_cast<int>(it - t.cells.begin()));
   }
@@ -367,10 +372,10 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   t.slice_first_point.assign(static_cast<std::size_t>(slices) + 1, 0);
   for (int k : s.index) ++t.slice_first_point[static_cast<std::size_t>(k) + 1];
   for (int k = 0; k < slices; ++k) t.slice_first_point[k + 1] += t.slice_first_point[k];
-  std::vector<int> by_slice(p.size());
+  t.pt_index.resize(p.size());  // by slice here; by slice, then cell below
   {
     std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
-    for (std::size_t i = 0; i < p.size(); ++i) by_slice[next[s.index[i]]++] = static_cast<int>(i);
+    for (std::size_t i = 0; i < p.size(); ++i) t.pt_index[next[s.index[i]]++] = static_cast<int>(i);
   }
   t.gap = gap;
   const double g = t.gap, g2 = g * g;
@@ -378,7 +383,6 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
 
   // Each slice's points sorted by cell; the cells.
   t.pts.resize(p.size());
-  t.pt_index.resize(p.size());
   t.pt_cluster.assign(p.size(), -1);
   t.slice_first_cell.assign(static_cast<std::size_t>(slices) + 1, 0);
   t.cells.reserve(p.size());  // at most one per point; only the pages used are touched
@@ -387,8 +391,8 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     const int f0 = t.slice_first_point[k], f1 = t.slice_first_point[k + 1];
     keyed.clear();
     for (int i = f0; i < f1; ++i) {
-      const auto& q = p[by_slice[i]];
-      keyed.emplace_back(make_key(cell_coord(q.x(), side), cell_coord(q.y(), side)), by_slice[i]);
+      const auto& q = p[t.pt_index[i]];
+      keyed.emplace_back(make_key(cell_coord(q.x(), side), cell_coord(q.y(), side)), t.pt_index[i]);
     }
     std::sort(keyed.begin(), keyed.end());
     for (std::size_t a = 0; a < keyed.size(); ++a) {
@@ -467,25 +471,38 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
 
   // 3. Links to the previous non-empty slice.
   std::vector<std::pair<int, int>> here;
-  std::vector<char> has_link;
+  std::vector<char> has_link, linked;
   int below = -1;
   for (int k = 0; k < slices; ++k) {
     const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
     if (c0 == c1) continue;
     if (below >= 0 && k - below <= kMaxSliceGap) {
       here.clear();
+      // Each pair of clusters needs one close pair of points: once linked, their
+      // other cells are not compared (a table of the pairs found, or a sorted list
+      // when the slices hold very many clusters).
+      const int q0 = t.slice_first_cluster[k], nq = t.slice_first_cluster[k + 1] - q0;
+      const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
+      const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
+      linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
       for (int c = c0; c < c1; ++c) {
         const Cell& a = t.cells[c];
         for_near_cells(t, below, a.ix, a.iy, [&](int d) {
           const Cell& b = t.cells[d];
           const std::pair<int, int> link(a.cluster, b.cluster);
-          if ((here.empty() || here.back() != link) && any_close(a, b)) here.push_back(link);
+          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) * static_cast<std::size_t>(nb) +
+                                        static_cast<std::size_t>(b.cluster - b0)]
+                              : nullptr;
+          if (known ? *known : (!here.empty() && here.back() == link)) return;
+          if (!any_close(a, b)) return;
+          here.push_back(link);
+          if (known) *known = 1;
         });
       }
       std::sort(here.begin(), here.end());
       here.erase(std::unique(here.begin(), here.end()), here.end());
       // Caps: inside the disc of a cluster below.
-      const int q0 = t.slice_first_cluster[k], q1 = t.slice_first_cluster[k + 1];
+      const int q1 = q0 + nq;
       has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
       for (const auto& l : here) has_link[l.first - q0] = 1;
       for (int c = q0; c < q1; ++c) {
@@ -660,7 +677,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
                 " tall (a standing body in the A-pose is taller than it is wide)");
   }
 
-  const Slicing slicing = make_slices(p, options.slice_mm);
+  Slicing slicing = make_slices(p, options.slice_mm);
   const int slices = slicing.count;
   const double step = slicing.step;
   const int bottom = 0;  // slice 0 holds the lowest point
@@ -913,20 +930,26 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
 
   Segmentation out;
   out.slice_mm = step;
-  out.slice = slicing.index;
+  out.slice = std::move(slicing.index);  // not used below
   out.slices = slices;
   out.slice_z0 = slicing.z0;
   out.gap_mm = g;
   Landmarks& lm = out.landmarks;
   LandmarkSlices& ls = out.landmark_slices;
 
-  // Points of each resolved branch (indices into pts).
-  std::vector<std::vector<int>> branch_points(br.size());
-  for (int c = 0; c < static_cast<int>(t.clusters.size()); ++c) {
-    if (res(c) < 0) continue;
-    const auto [a0, a1] = t.points(c);
-    branch_points[res(c)].insert(branch_points[res(c)].end(), a0, a1);
-  }
+  // Centroid (2D, by cluster centroids weighted by their points) of branch b's
+  // clusters in slices [k0, k1]; the number of points in w.
+  const auto branch_centroid = [&](int b, int k0, int k1, double& w) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    w = 0;
+    for (int c = t.slice_first_cluster[std::clamp(k0, 0, slices)];
+         c < t.slice_first_cluster[std::clamp(k1 + 1, 0, slices)]; ++c) {
+      if (res(c) != b) continue;
+      sum += t.clusters[c].count * t.clusters[c].centroid;
+      w += t.clusters[c].count;
+    }
+    return w > 0 ? Eigen::Vector2d(sum / w) : sum;
+  };
   const auto centroid3 = [&](const std::vector<int>& v) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (int i : v) c += p[t.pt_index[i]];
@@ -935,7 +958,12 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   // The lowest slice of a branch and the centroid of its points there (z: the lowest).
   const auto lowest = [&](int b, int& k) {
     k = top;
-    for (int i : branch_points[b]) k = std::min(k, slicing.index[t.pt_index[i]]);
+    for (int c = 0; c < static_cast<int>(t.clusters.size()); ++c) {
+      if (res(c) == b) {
+        k = t.clusters[c].slice;  // clusters are sorted by slice: the first is the lowest
+        break;
+      }
+    }
     const auto v = slice_points(k, b);
     Eigen::Vector3d c = centroid3(v);
     for (int i : v) c.z() = std::min(c.z(), p[t.pt_index[i]].z());
@@ -943,29 +971,22 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   };
 
   // 6. Facing: lateral axis from the arms, its sign from the feet.
-  const Eigen::Vector3d arm0 = centroid3(branch_points[arms[0]]);
-  const Eigen::Vector3d arm1 = centroid3(branch_points[arms[1]]);
-  const Eigen::Vector2d lateral = unit2((arm0 - arm1).head<2>());
+  double w = 0;
+  const Eigen::Vector2d arm0 = branch_centroid(arms[0], bottom, top, w);
+  const Eigen::Vector2d arm1 = branch_centroid(arms[1], bottom, top, w);
+  const Eigen::Vector2d lateral = unit2(arm0 - arm1);
   const Eigen::Vector2d perp(-lateral.y(), lateral.x());  // up x lateral
   const double scale = height / kReferenceHeightMm;
   Eigen::Vector2d foot_cue = Eigen::Vector2d::Zero();
   int foot_k_main = 0, foot_k_b = 0;
   const Eigen::Vector3d foot_main = lowest(main_branch, foot_k_main);
   const Eigen::Vector3d foot_b = lowest(leg_b, foot_k_b);
-  for (const auto& [leg, zf] : {std::pair(main_branch, foot_main.z()), std::pair(leg_b, foot_b.z())}) {
-    Eigen::Vector2d foot = Eigen::Vector2d::Zero(), shin = Eigen::Vector2d::Zero();
-    int nf = 0, ns = 0;
-    for (int i : branch_points[leg]) {
-      const double dz = p[t.pt_index[i]].z() - zf;
-      if (dz <= kFootMm * scale) {
-        foot += t.pt(i);
-        ++nf;
-      } else if (dz >= kShinLowMm * scale && dz <= kShinHighMm * scale) {
-        shin += t.pt(i);
-        ++ns;
-      }
-    }
-    if (nf > 0 && ns > 0) foot_cue += foot / nf - shin / ns;
+  for (const auto& [leg, kf] : {std::pair(main_branch, foot_k_main), std::pair(leg_b, foot_k_b)}) {
+    const auto up = [&](double mm_up) { return kf + static_cast<int>(std::floor(mm_up * scale / step)); };
+    double nf = 0, ns = 0;
+    const Eigen::Vector2d foot = branch_centroid(leg, kf, up(kFootMm), nf);
+    const Eigen::Vector2d shin = branch_centroid(leg, up(kShinLowMm), up(kShinHighMm), ns);
+    if (nf > 0 && ns > 0) foot_cue += foot - shin;
   }
   const double cue = foot_cue.dot(perp);
   lm.facing_found = std::abs(cue) >= kMinFootOffsetMm * scale;
@@ -974,7 +995,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   lm.forward = Eigen::Vector3d(fwd.x(), fwd.y(), 0.0);
   lm.left = Eigen::Vector3d(-fwd.y(), fwd.x(), 0.0);  // up x forward
 
-  const bool arm0_left = (arm0 - arm1).dot(lm.left) > 0;
+  const bool arm0_left = (arm0 - arm1).dot(lm.left.head<2>()) > 0;
   const int left_arm = arm0_left ? arms[0] : arms[1];
   const int right_arm = arm0_left ? arms[1] : arms[0];
   const Split& left_split = arm0_left ? split0 : split1;
@@ -1023,8 +1044,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     if (seg < 0) seg = index_of(k <= crotch.slice ? main_leg : k <= torso_top ? Segment::kTorso : Segment::kHead);
     cl_seg[c] = seg;
   }
-  std::vector<int> pt_seg(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) pt_seg[i] = cl_seg[t.pt_cluster[i]];
+  std::vector<std::uint8_t> pt_seg(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) pt_seg[i] = static_cast<std::uint8_t>(cl_seg[t.pt_cluster[i]]);
   // The climbed slices: the main branch's points on the young side of the line.
   const auto apply_split = [&](const Split& s, Segment young_seg, bool whole_slice) {
     for (int k = s.slice0 + 1; k <= s.slice; ++k) {
@@ -1035,7 +1056,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
         for (auto it = a0; it != a1; ++it) {
           const Eigen::Vector2d d = t.pt(*it) - m;
           if (!whole_slice && d.norm() > kArmSplitReach * std::max(s.along, s.across)) continue;
-          if (d.dot(s.axis) > 0) pt_seg[*it] = index_of(young_seg);
+          if (d.dot(s.axis) > 0) pt_seg[*it] = static_cast<std::uint8_t>(index_of(young_seg));
         }
       }
     }
@@ -1048,11 +1069,11 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   for (auto& r : out.range) r = {std::numeric_limits<int>::max(), -1};
   for (std::size_t i = 0; i < p.size(); ++i) {
     const int s = pt_seg[i];
-    const std::size_t in = static_cast<std::size_t>(t.pt_index[i]);
-    out.label[in] = static_cast<Segment>(s);
+    out.label[static_cast<std::size_t>(t.pt_index[i])] = static_cast<Segment>(s);
+    const int k = t.clusters[t.pt_cluster[i]].slice;
     SliceRange& r = out.range[s];
-    r.first = std::min(r.first, slicing.index[in]);
-    r.last = std::max(r.last, slicing.index[in]);
+    r.first = std::min(r.first, k);
+    r.last = std::max(r.last, k);
   }
   for (auto& r : out.range) {
     if (r.last < 0) r = {};
