@@ -1,2 +1,5 @@
 add_executable(bench_readers bench_readers.cpp)
 target_link_libraries(bench_readers PRIVATE bodyskin_io benchmark::benchmark bodyskin_warnings)
+add_executable(bench_reconstruct bench_reconstruct.cpp)
+target_link_libraries(bench_reconstruct PRIVATE bodyskin_reconstruct bodyskin_simulate bodyskin_io benchmark::benchmark bodyskin_warnings)
+target_compile_definitions(bench_reconstruct PRIVATE BODYSKIN_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

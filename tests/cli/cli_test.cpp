@@ -172,5 +172,67 @@ TEST_F(Cli, InfoOnTheBundledSample) {
   EXPECT_NE(r.out.find("up z (auto"), std::string::npos) << r.out;
 }
 
+TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
+  const fs::path rep = dir_ / "report.json", dbg = dir_ / "debug";
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply --report " +
+                 rep.string() + " --debug-dir " + dbg.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(rep));
+  // The keys DESIGN.md promises other tools.
+  for (const char* k : {"area_m2", "volume_m3", "patch_count", "watertight", "g1_max_deg", "segments",
+                        "units_in", "up_in", "input_points", "body_points", "timings_ms"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  for (const char* s : {"head", "torso", "left_arm", "right_arm", "left_leg", "right_leg"}) {
+    EXPECT_GT(j["segments"][s]["area_m2"].get<double>(), 0.0) << s;
+  }
+  EXPECT_TRUE(j["watertight"].get<bool>());
+  EXPECT_LE(j["g1_max_deg"].get<double>(), 1.0);
+  EXPECT_EQ(j["units_in"], "mm");
+  EXPECT_EQ(j["up_in"], "z");
+  // Against the sample's own truth, within the coarse bounds of the robustness tests
+  // (tests/reconstruct); the accuracy targets are measured by tools/evaluate_bodies.
+  const auto truth = nlohmann::json::parse(slurp(fs::path(BODYSKIN_SAMPLES_DIR) / "neutral_truth.json"));
+  EXPECT_NEAR(j["volume_m3"].get<double>() / truth["volume_m3"].get<double>(), 1.0, 0.03);
+  EXPECT_NEAR(j["area_m2"].get<double>() / truth["area_m2"].get<double>(), 1.0, 0.05);
+  EXPECT_EQ(j["input_points"].get<int>(), truth["points"].get<int>());
+  for (const char* f : {"clean.ply", "segment_torso.ply", "quadmesh.obj", "control_nets.obj", "surface.obj"}) {
+    EXPECT_TRUE(fs::exists(dbg / f)) << f;
+  }
+}
+
+TEST_F(Cli, ReconstructOfANonBodyIsAReconstructionErrorAndWritesNoReport) {
+  // A tall box: units and axes are found, segmentation says it is no body.
+  const fs::path box = dir_ / "box.stl", scan = dir_ / "box.ply", rep = dir_ / "r.json";
+  {
+    std::ofstream o(box);
+    o << "solid box\n";
+    const double lo[3] = {-200, -150, 0}, hi[3] = {200, 150, 1700};
+    auto v = [&](int i) {
+      return std::to_string(i & 1 ? hi[0] : lo[0]) + " " + std::to_string(i & 2 ? hi[1] : lo[1]) + " " +
+             std::to_string(i & 4 ? hi[2] : lo[2]);
+    };
+    const int tris[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+    for (const auto& t : tris) {
+      o << "facet normal 0 0 0\nouter loop\n";
+      for (int k = 0; k < 3; ++k) o << "vertex " << v(t[k]) << "\n";
+      o << "endloop\nendfacet\n";
+    }
+    o << "endsolid box\n";
+  }
+  ASSERT_EQ(run("simulate " + box.string() + " --units mm --up z -o " + scan.string()).code, 0);
+  CliRun r = run("reconstruct " + scan.string() + " --report " + rep.string());
+  EXPECT_EQ(r.code, 5);
+  expect_one_error_line(r, "segment: ");
+  EXPECT_FALSE(fs::exists(rep));
+}
+
+TEST_F(Cli, ReconstructOfAMissingScanIsAnInputError) {
+  CliRun r = run("reconstruct " + (dir_ / "none.ply").string());
+  EXPECT_EQ(r.code, 3);
+  expect_one_error_line(r, "none.ply");
+}
+
 }  // namespace
 }  // namespace bodyskin
