@@ -124,7 +124,6 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
   Scan& s = scan(index);
   const auto points = static_cast<double>(s.cloud.size());
   std::map<std::string, double> stage_ms;  // summed over iterations
-  std::string error;
   for (auto _ : state) {
     state.PauseTiming();
     PointCloud copy = s.cloud;
@@ -133,8 +132,8 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
     r.emplace(bodyskin::reconstruct(std::move(copy), {}));
     state.PauseTiming();
     if (!r->ok()) {
-      error = r->error().message;
       state.ResumeTiming();
+      state.SkipWithError(r->error().message.c_str());
       break;
     }
     const bodyskin::Reconstruction& rec = **r;
@@ -149,7 +148,7 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
     r.reset();  // free the reconstruction outside the timed region
     state.ResumeTiming();
   }
-  if (!error.empty()) return state.SkipWithError(error.c_str());
+  if (state.error_occurred()) return;
   for (const auto& [stage, ms] : stage_ms) {
     state.counters[counter_name(stage)] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
   }
