@@ -4,8 +4,6 @@
 
 namespace bodyskin {
 
-namespace {
-
 void bernstein(double t, double b[4], double d[4]) {
   const double s = 1.0 - t;
   b[0] = s * s * s;
@@ -17,8 +15,6 @@ void bernstein(double t, double b[4], double d[4]) {
   d[2] = 6.0 * t * s - 3.0 * t * t;
   d[3] = 3.0 * t * t;
 }
-
-}  // namespace
 
 std::array<Eigen::Vector3d, 4> side_points(const Patch& p, int side) {
   assert(side >= 0 && side < 4);

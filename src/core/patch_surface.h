@@ -48,6 +48,9 @@ struct PatchSurface {
 // The four control points of side `side` of `p`, in the side's walking order.
 std::array<Eigen::Vector3d, 4> side_points(const Patch& p, int side);
 
+// The cubic Bernstein polynomials b[0..3] at t and their derivatives d[0..3].
+void bernstein(double t, double b[4], double d[4]);
+
 // Bernstein evaluation. (u, v) in [0, 1]^2.
 Eigen::Vector3d patch_point(const ControlNet& cp, double u, double v);
 // Point and first partial derivatives (mm per parameter unit).

@@ -12,18 +12,6 @@ using Eigen::Vector3d;
 
 constexpr int kMaxGaussPoints = 32;
 
-void bernstein(double t, double b[4], double d[4]) {
-  const double s = 1.0 - t;
-  b[0] = s * s * s;
-  b[1] = 3.0 * t * s * s;
-  b[2] = 3.0 * t * t * s;
-  b[3] = t * t * t;
-  d[0] = -3.0 * s * s;
-  d[1] = 3.0 * s * s - 6.0 * t * s;
-  d[2] = 6.0 * t * s - 3.0 * t * t;
-  d[3] = 3.0 * t * t;
-}
-
 // Su and Sv at parameter t along side `side` (as walked), from the two control rows
 // next to the side only (the other Bernstein terms vanish on the boundary). Exactly
 // the full tensor formula, but on a collapsed row the along-side derivative comes out

@@ -15,18 +15,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-void bernstein(double t, double b[4], double d[4]) {
-  const double s = 1.0 - t;
-  b[0] = s * s * s;
-  b[1] = 3.0 * t * s * s;
-  b[2] = 3.0 * t * t * s;
-  b[3] = t * t * t;
-  d[0] = -3.0 * s * s;
-  d[1] = 3.0 * s * s - 6.0 * t * s;
-  d[2] = 6.0 * t * s - 3.0 * t * t;
-  d[3] = 3.0 * t * t;
-}
-
 // Exact bit pattern of a point, with -0.0 folded onto +0.0 (equal values, one key).
 struct PointKey {
   std::uint64_t x, y, z;
