@@ -36,6 +36,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
   j["patch_count"] = r.patches.surface.patches.size();
   j["watertight"] = m.watertight;
   j["g1_max_deg"] = m.g1_max_deg;
+  j["pole_max_deg"] = m.pole_max_deg;  // largest angle between the limit normals at a pole
   j["shared_edges"] = m.shared_edges;
   j["cusp_edges"] = m.cusp_edges;
   j["degenerate_sides"] = m.degenerate_sides;
