@@ -110,6 +110,9 @@ constexpr double kMinHeightOverSpan = 0.8;
 // sample of at most kSpanSample points.
 constexpr int kSpanDirections = 8;
 constexpr std::size_t kSpanSample = 50000;
+// A solid whose slices' widths stay within this ratio over the middle of its height is
+// described as a block or column, otherwise as a ball or blob (error messages only).
+constexpr double kEvenWidthRatio = 0.85;
 // A branch living less than this share of the body height is a detail (a finger is
 // ~5%, an arm ~30%, a leg ~47%).
 constexpr double kMinBranchFraction = 0.1;
@@ -792,8 +795,24 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     if (legs_fused) leg_b = -1;
     arms = clear;
     if (leg_b < 0 && arms.empty()) {
+      // Say what the solid looks like: a block or column keeps its width over its height,
+      // a ball swells and narrows (widths over the middle 80 % of the height).
+      double wmin = 1e300, wmax = 0;
+      for (int k = bottom + h_slices / 10; k < bottom + h_slices * 9 / 10 && k < t.slices(); ++k) {
+        Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+        for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
+          lo = lo.cwiseMin(t.pt(i));
+          hi = hi.cwiseMax(t.pt(i));
+        }
+        if (hi.x() < lo.x()) continue;
+        const double w = (hi - lo).maxCoeff();
+        wmin = std::min(wmin, w), wmax = std::max(wmax, w);
+      }
+      const bool even = wmax > 0 && wmin / wmax >= kEvenWidthRatio;
       return Failure{"not a standing human: the scan never branches (no legs apart, no arms clear of the "
-                     "torso in any slice): one solid, " + mm(span) + " wide, " + mm(height) + " tall"};
+                     "torso in any slice): one solid, " + mm(span) + " wide, " + mm(height) + " tall, " +
+                     (even ? "of even width from bottom to top (a block or a column)"
+                           : "swelling and narrowing with height (a ball or a blob)")};
     }
     if (leg_b < 0) {
       return Failure{std::string("crotch not found: the legs are not apart (") +

@@ -213,7 +213,7 @@ TEST(Reconstruct, SphereIsNotABody) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
   EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
-  std::printf("sphere: %s\n", r.error().message.c_str());
+  EXPECT_NE(r.error().message.find("a ball"), std::string::npos) << r.error().message;
 }
 
 TEST(Reconstruct, BoxIsNotABody) {
@@ -225,7 +225,7 @@ TEST(Reconstruct, BoxIsNotABody) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
   EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
-  std::printf("box: %s\n", r.error().message.c_str());
+  EXPECT_NE(r.error().message.find("a block"), std::string::npos) << r.error().message;
 }
 
 }  // namespace
