@@ -17,14 +17,14 @@ constexpr double kMinFilledShare = 0.25;
 // Sector count from the data: points per sector in a typical slice, and the fewest.
 constexpr double kPointsPerSector = 0.6;
 constexpr int kMinSectors = 16;
-// Median absolute deviation to the standard deviation of a normal distribution.
-constexpr double kMadToSigma = 1.4826;
+// Median of |a - b| for two independent N(0, sigma^2) samples, in sigma: 0.6745 sqrt(2).
+constexpr double kPairMedianToSigma = 0.9539;
 // Range noise (1 sigma, mm) from which the grid is mean-filtered once, and twice: at
 // the paper's scanner accuracy (~1-2 mm) the sector medians are smooth enough, and
 // filtering them flattens real detail (area -2 % on the shared bodies, measured with
 // tools/evaluate_bodies --smooth).
 constexpr double kNoiseForOnePass = 1.5;
-constexpr double kNoiseForTwoPasses = 2.5;
+constexpr double kNoiseForTwoPasses = 3.5;
 // Frames are smoothed along the medial axis over this many slices either side.
 constexpr int kFrameSmoothing = 3;
 
@@ -227,13 +227,16 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     for (int s = 0; s < K; ++s) {
       auto& b = bins[s];
       if (b.empty()) continue;
+      // Independent pairs of the sector's radii, in the order the points came (before
+      // nth_element reorders them): |r_a - r_b| of two normal samples has median
+      // 0.954 sigma whatever the sector's size, where a deviation from the sector's own
+      // median would be biased low for the few points a sector holds.
+      for (std::size_t i = 0; i + 1 < b.size(); i += 2) deviations.push_back(std::abs(b[i] - b[i + 1]));
       auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
       std::nth_element(b.begin(), mid, b.end());
       const double median = *mid;
       f.radius_[static_cast<std::size_t>(k) * K + s] = median;
-      if (b.size() >= 3) {
-        for (double r : b) deviations.push_back(std::abs(r - median));
-      }
+
       ++nf;
     }
     filled += static_cast<std::size_t>(nf);
@@ -283,7 +286,7 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
   if (!deviations.empty()) {
     auto mid = deviations.begin() + static_cast<std::ptrdiff_t>(deviations.size() / 2);
     std::nth_element(deviations.begin(), mid, deviations.end());
-    f.noise_mm_ = kMadToSigma * *mid;
+    f.noise_mm_ = *mid / kPairMedianToSigma;
   }
   f.smooth_passes_ = options.smooth_passes >= 0 ? options.smooth_passes
                      : f.noise_mm_ < kNoiseForOnePass ? 0
