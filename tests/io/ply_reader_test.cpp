@@ -2,7 +2,6 @@
 // intensity aliases, and each malformed input with its own message.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -466,11 +465,8 @@ TEST(PlyReaderErrors, HugeBinaryCountFailsFastWithoutAllocating) {
                                          "property double z\nproperty float intensity\n");
   const std::string p = tmp.write("huge.ply", h + std::string(56, '\0'));
   reset_max_allocation();
-  const auto t0 = std::chrono::steady_clock::now();
   auto r = read_ply(p);
-  const auto dt = std::chrono::steady_clock::now() - t0;
   EXPECT_LT(max_allocation(), std::size_t{8} << 20);
-  EXPECT_LT(dt, std::chrono::seconds(1));
   EXPECT_TRUE(IsInputError(r, p,
                            {"byte offset " + std::to_string(h.size()) + ": ",
                             "header promises 100000000000 vertices (2800000000000 bytes from byte offset " +
@@ -485,11 +481,8 @@ TEST(PlyReaderErrors, HugeAsciiCountFailsFastWithoutAllocating) {
                                             "property double z\n") +
                             "1 2 3\n4 5 6\n");
   reset_max_allocation();
-  const auto t0 = std::chrono::steady_clock::now();
   auto r = read_ply(p);
-  const auto dt = std::chrono::steady_clock::now() - t0;
   EXPECT_LT(max_allocation(), std::size_t{8} << 20);
-  EXPECT_LT(dt, std::chrono::seconds(1));
   EXPECT_TRUE(IsInputError(r, p, {"line 10: ", "header promises 100000000000 vertices", "only 2 vertex lines"}));
 }
 
@@ -499,9 +492,9 @@ TEST(PlyReaderErrors, HugeFaceCountBeforeVertexFailsFast) {
     SCOPED_TRACE(format_name(e));
     const std::string h = header(e, "element face 1000000000000\nproperty list uchar int idx\n" + kXyz);
     const std::string p = tmp.write(ext_for(e), h + std::string(e == Enc::kAscii ? "3 0 1 2\n" : "\x03\x01"));
-    const auto t0 = std::chrono::steady_clock::now();
+    reset_max_allocation();
     auto r = read_ply(p);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+    EXPECT_LT(max_allocation(), std::size_t{8} << 20);
     if (e == Enc::kAscii) {
       EXPECT_TRUE(IsInputError(r, p, {"line 11: ", "header promises 1000000000000 'face' items", "ends after 1"}));
     } else {

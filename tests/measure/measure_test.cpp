@@ -4,7 +4,6 @@
 
 #include <time.h>
 
-#include <chrono>
 #include <cstdio>
 
 #include "tessellate/tessellate.h"
@@ -558,37 +557,7 @@ TEST(MeasureSegments, PerSegmentAreasMatchTheirPatches) {
   EXPECT_LT(rel(sum, m.area_mm2), kExact);
 }
 
-// ---------------------------------------------------------------- speed
-
-// This thread's CPU time (ms): unlike wall time, not inflated by other processes on a
-// loaded machine.
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
-
-TEST(MeasurePerformance, TenThousandPatchesUnder100ms) {
-  const auto big = test::bspline_surface(test::torus_grid(100, 100, 800.0, 300.0, 0.05, 5), true);
-  ASSERT_EQ(big.surface.patches.size(), 10000u);
-  double best_ms = 1e9, best_wall_ms = 1e9;
-  SurfaceMeasures m;
-  for (int k = 0; k < 5; ++k) {
-    const double c0 = thread_cpu_ms();
-    const auto t0 = std::chrono::steady_clock::now();
-    m = measure_surface(big.surface);
-    const auto t1 = std::chrono::steady_clock::now();
-    best_ms = std::min(best_ms, thread_cpu_ms() - c0);
-    best_wall_ms = std::min(best_wall_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  EXPECT_TRUE(m.watertight);
-  EXPECT_LT(m.g1_max_deg, kSmoothDeg);
-  std::printf("measure_surface, 10000 patches: %.1f ms CPU, %.1f ms wall (best of 5)\n", best_ms,
-              best_wall_ms);
-#ifdef NDEBUG
-  EXPECT_LT(best_ms, 100.0);  // DESIGN budget; only meaningful in an optimised build
-#endif
-}
+// Speed is measured by bench/bench_reconstruct (the measure stage per scan), not here.
 
 }  // namespace
 }  // namespace bodyskin
