@@ -20,6 +20,7 @@
 #include "core/axes.h"
 #include "io/mesh_reader.h"
 #include "simulate/body_line_scanner.h"
+#include "simulate/placement.h"
 
 namespace bodyskin {
 namespace {
@@ -30,10 +31,7 @@ std::optional<TriMesh> load_body() {
     if (!read.ok()) continue;
     TriMesh mesh = std::move(read).value();
     if (!normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok()) continue;
-    const Bounds b = bounds_of(mesh.vertices);
-    const Eigen::Vector3d shift(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()),
-                                b.min.z());
-    for (auto& v : mesh.vertices) v -= shift;
+    stand_in_scanner(mesh, {});
     return mesh;
   }
   return std::nullopt;
