@@ -37,6 +37,31 @@ constexpr int kTessellation = 32;
 // inner pockets, ear folds) for the area-gap breakdown.
 constexpr double kUnseenMm = 5.0;
 
+// Area of the horizontal section of a closed, outward-oriented mesh at height z: each
+// crossing triangle contributes its chord, walked with the outside on its right seen
+// from above (direction z x n), to the shoelace sum.
+double section_area(const TriMesh& m, double z) {
+  double twice = 0;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d* v[3] = {&m.vertices[t[0]], &m.vertices[t[1]], &m.vertices[t[2]]};
+    Eigen::Vector2d pts[2];
+    int k = 0;
+    for (int e = 0; e < 3 && k < 2; ++e) {
+      const Eigen::Vector3d& a = *v[e];
+      const Eigen::Vector3d& b = *v[(e + 1) % 3];
+      if ((a.z() < z) == (b.z() < z)) continue;
+      const double u = (z - a.z()) / (b.z() - a.z());
+      pts[k++] = (a + u * (b - a)).head<2>();
+    }
+    if (k != 2) continue;
+    const Eigen::Vector3d n = (*v[1] - *v[0]).cross(*v[2] - *v[0]);
+    Eigen::Vector2d p = pts[0], q = pts[1];
+    if ((q - p).dot(Eigen::Vector2d(-n.y(), n.x())) < 0) std::swap(p, q);
+    twice += p.x() * q.y() - p.y() * q.x();
+  }
+  return 0.5 * twice;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
@@ -59,7 +84,7 @@ std::vector<std::string> split(const std::string& s, char c) {
 
 int main(int argc, char** argv) {
   std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path;
-  bool print_bands = false;
+  bool print_bands = false, print_sections = false;
   std::vector<std::uint64_t> seeds = {1, 2, 3};
   std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female", "mh_body_male"};
   ScannerOptions scanner;
@@ -79,10 +104,11 @@ int main(int argc, char** argv) {
     else if (a == "--patch-size") opts.join.patch_size_mm = std::stod(next());
     else if (a == "--json") json_path = next();
     else if (a == "--bands") print_bands = true;
+    else if (a == "--sections") print_sections = true;
     else if (a == "--smooth") opts.join.field.smooth_passes = std::stoi(next());
     else if (a == "--sectors") opts.join.field.sectors = std::stoi(next());
     else if (a == "--slice") opts.join.field.slice_mm = std::stod(next());
-    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE] [--bands] [--smooth N] [--sectors N] [--slice MM]\n"); return 2; }
+    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] [--sectors N] [--slice MM]\n"); return 2; }
   }
 
   nlohmann::json all = nlohmann::json::array();
@@ -170,6 +196,23 @@ int main(int argc, char** argv) {
         u[to_string(s)] = unseen_area[index_of(s)] / 1e6;
       }
       row["distance"] = d;
+      if (print_sections) {
+        // Volume by 100 mm bands of height from horizontal sections every 5 mm, mesh
+        // against the surface (tessellated 8 x 8: enough for sections, and fast).
+        constexpr double kSectionStep = 5.0;
+        const Tessellation coarse = tessellate_uniform(r->patches.surface, 8);
+        std::map<int, std::pair<double, double>> vol;
+        const double top = bounds_of(mesh->vertices).max.z();
+        for (double z = kSectionStep / 2; z < top; z += kSectionStep) {
+          auto& v = vol[static_cast<int>(z / 100)];
+          v.first += section_area(*mesh, z) * kSectionStep;
+          v.second += section_area(coarse.mesh, z) * kSectionStep;
+        }
+        for (const auto& [band, v] : vol) {
+          std::printf("    z %4d-%4d mm: mesh %8.1f cm3, surface %8.1f cm3, difference %+7.1f cm3\n", band * 100,
+                      band * 100 + 100, v.first / 1e3, v.second / 1e3, (v.second - v.first) / 1e3);
+        }
+      }
       if (print_bands) {
         for (const auto& [key, sum] : bands) {
           std::printf("    %-10s z %4d-%4d mm: area-weighted signed distance %+6.2f mm over %7.1f cm2: %+7.1f cm3\n",
