@@ -70,6 +70,15 @@ std::vector<double> loop_sigmas(const CylinderField& field, const std::vector<Ve
   return s;
 }
 
+// Halve the first and/or last interval of a row list: the rows next to a join, so
+// that the spokes of the join's extraordinary vertices are short and their tangent
+// plane (patch/hermite_patches.h) moves the spoke ends less.
+std::vector<double> refine_at_joins(std::vector<double> z, bool at_bottom, bool at_top) {
+  if (at_top && z.size() >= 2) z.insert(z.end() - 1, 0.5 * (z[z.size() - 2] + z.back()));
+  if (at_bottom && z.size() >= 2) z.insert(z.begin() + 1, 0.5 * (z[0] + z[1]));
+  return z;
+}
+
 }  // namespace
 
 Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg,
@@ -142,7 +151,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
                                double sigma0, Segment s) {
     Tube t;
-    const std::vector<double> zs = f.row_heights(z0, z1, ps, kMinRows);
+    const std::vector<double> zs = refine_at_joins(f.row_heights(z0, z1, ps, kMinRows), false, true);
     const int n = static_cast<int>(zs.size()) - 1;
     for (int r = 0; r <= n; ++r) {
       const double z = zs[r];
@@ -193,7 +202,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   std::vector<Vec3> loop;
   for (int v : trow0) loop.push_back(b.m.vertices[v]);
   const std::vector<double> tsig = loop_sigmas(*torso, loop);
-  const std::vector<double> tz = torso->row_heights(zc, za, ps, kMinRows);
+  const std::vector<double> tz = refine_at_joins(torso->row_heights(zc, za, ps, kMinRows), true, true);
   const int mt = static_cast<int>(tz.size()) - 1;
   std::vector<std::vector<int>> T{trow0};
   for (int r = 1; r <= mt; ++r) {
@@ -285,7 +294,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const std::vector<double> hsig = loop_sigmas(*head, loop);
   const double top_gap = 0.4 * ps;
   const double zh1 = ztop - top_gap;
-  const std::vector<double> hz = head->row_heights(za, zh1, ps, kMinRows);
+  const std::vector<double> hz = refine_at_joins(head->row_heights(za, zh1, ps, kMinRows), true, false);
   const int mh = static_cast<int>(hz.size()) - 1;
   std::vector<std::vector<int>> H{hrow0};
   for (int r = 1; r <= mh; ++r) {
