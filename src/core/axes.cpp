@@ -53,7 +53,7 @@ double millimetres_per_unit(Units u) {
 
 std::string AxesDecision::describe() const {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "units %s (%s, height %.4g %s), up %s (%s)", to_string(units),
+  std::snprintf(buf, sizeof buf, "units %s (%s, extent along up %.4g %s), up %s (%s)", to_string(units),
                 units_detected ? "auto" : "given", height_in_units, to_string(units),
                 to_string(up), up_detected ? "auto: tallest of y and z" : "given");
   return buf;

@@ -39,7 +39,7 @@ struct AxesDecision {
   bool up_detected = false;
   double height_in_units = 0.0;  // robust extent along the up axis, input units
 
-  // e.g. "units m (auto: height 1.666), up y (auto: tallest axis)"
+  // e.g. "units m (auto, extent along up 1.666 m), up y (auto: tallest of y and z)"
   std::string describe() const;
 };
 
