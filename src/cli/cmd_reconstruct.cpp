@@ -93,6 +93,7 @@ int run(ReconstructCliOptions o) {
   auto cloud = read_scan(o.scan);
   progress.end();
   if (!cloud.ok()) return report(cloud.error());
+  const bool has_intensity = cloud->has_intensity();
   o.pipeline.units = o.axes.parsed_units();
   o.pipeline.up = o.axes.parsed_up();
   if (o.min_intensity >= 0) o.pipeline.clean.min_intensity = o.min_intensity;
@@ -102,6 +103,13 @@ int run(ReconstructCliOptions o) {
   });
   if (!r.ok()) return report(Error{r.error().code, o.scan + ": " + r.error().message});
   std::fprintf(stderr, "axes: %s\n", r->axes.describe().c_str());
+  if (!r->clean.report.intensity_used) {
+    std::fprintf(stderr, "warning: %s: no intensity threshold was applied: %s\n", o.scan.c_str(),
+                 has_intensity ? "the intensity histogram has no clear valley; give --min-intensity "
+                                 "if the scan has secondary reflections"
+                               : "the scan has no intensity, so secondary reflections, if the scanner "
+                                 "makes them, cannot be told from the body");
+  }
 
   if (!o.debug_dir.empty()) {
     progress.begin("debug output");

@@ -11,6 +11,7 @@
 #include "core/axes.h"
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
+#include "io/scan_reader.h"
 
 namespace bodyskin {
 namespace {
@@ -226,6 +227,26 @@ TEST_F(Cli, ReconstructOfANonBodyIsAReconstructionErrorAndWritesNoReport) {
   EXPECT_EQ(r.code, 5);
   expect_one_error_line(r, "segment: ");
   EXPECT_FALSE(fs::exists(rep));
+}
+
+TEST_F(Cli, ReconstructWarnsWhenTheScanHasNoIntensity) {
+  // The bundled scan without its secondary reflections and without intensity, as XYZ.
+  auto cloud = read_scan(std::string(BODYSKIN_SAMPLES_DIR) + "/neutral_scan.ply");
+  ASSERT_TRUE(cloud.ok());
+  const fs::path xyz = dir_ / "plain.xyz";
+  {
+    std::ofstream o(xyz);
+    o.precision(17);
+    for (std::size_t i = 0; i < cloud->size(); ++i) {
+      if (cloud->intensity[i] < 0.25f) continue;  // the simulator's secondaries are below 0.2
+      const auto& p = cloud->positions[i];
+      o << p.x() << " " << p.y() << " " << p.z() << "\n";
+    }
+  }
+  CliRun r = run("reconstruct " + xyz.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + xyz.string() + ": no intensity threshold"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("has no intensity"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, ReconstructOfAMissingScanIsAnInputError) {
