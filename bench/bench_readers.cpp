@@ -64,7 +64,8 @@ Files& files() {
     if (!t) return out;
     for (std::size_t i = 0; i < kPoints; ++i) {
       const Eigen::Vector3d& p = c.positions[i];
-      std::fprintf(t, "%.4f %.4f %.4f %.5f\n", p.x(), p.y(), p.z(), static_cast<double>(c.intensity[i]));
+      std::fprintf(t, "%.4f %.4f %.4f %.5f\n", p.x(), p.y(), p.z(),
+                   static_cast<double>(c.intensity[i]));
     }
     std::fclose(t);
     out.ply_bytes = fs::file_size(out.ply);
@@ -168,7 +169,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (!r.error_occurred && r.iterations > 0) {
-        seconds_[r.run_name.function_name] = r.real_accumulated_time / static_cast<double>(r.iterations);
+        seconds_[r.run_name.function_name] =
+            r.real_accumulated_time / static_cast<double>(r.iterations);
       }
     }
     ConsoleReporter::ReportRuns(runs);

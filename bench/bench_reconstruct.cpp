@@ -68,8 +68,8 @@ const Body& body() {
       return out;
     }
     out.mesh = std::move(*m);
-    auto ax = bodyskin::normalize_axes(out.mesh.vertices, bodyskin::Units::kMetres,
-                                       bodyskin::UpAxis::kY);
+    auto ax =
+        bodyskin::normalize_axes(out.mesh.vertices, bodyskin::Units::kMetres, bodyskin::UpAxis::kY);
     if (!ax.ok()) {
       out.error = path + ": " + ax.error().message;
       return out;
@@ -150,7 +150,8 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
   }
   if (state.error_occurred()) return;
   for (const auto& [stage, ms] : stage_ms) {
-    state.counters[counter_name(stage)] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
+    state.counters[counter_name(stage)] =
+        benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
   }
   state.counters["input_points"] = points;
   state.counters["points/s"] = benchmark::Counter(points * static_cast<double>(state.iterations()),
@@ -260,10 +261,10 @@ void print_summary(const SummaryReporter& reporter) {
   if (largest) {
     const double ms = largest->seconds * 1e3 / largest->iterations;
     const double per_1m = ms * 1e6 / largest->points;
-    std::printf("\ntarget: 1M points in < %.0f ms on one core; largest scan %.0f points: %.1f ms"
-                " (%.1f ms scaled to 1M points) -> %s\n",
-                kTargetMsPer1M, largest->points, ms, per_1m,
-                per_1m < kTargetMsPer1M ? "met" : "NOT met");
+    std::printf(
+        "\ntarget: 1M points in < %.0f ms on one core; largest scan %.0f points: %.1f ms"
+        " (%.1f ms scaled to 1M points) -> %s\n",
+        kTargetMsPer1M, largest->points, ms, per_1m, per_1m < kTargetMsPer1M ? "met" : "NOT met");
   }
 }
 

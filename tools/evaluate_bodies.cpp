@@ -73,8 +73,10 @@ std::vector<std::string> split(const std::string& s, char c) {
   std::vector<std::string> out;
   std::string cur;
   for (char ch : s) {
-    if (ch == c) out.push_back(cur), cur.clear();
-    else cur += ch;
+    if (ch == c)
+      out.push_back(cur), cur.clear();
+    else
+      cur += ch;
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
@@ -86,7 +88,8 @@ int main(int argc, char** argv) {
   std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path;
   bool print_bands = false, print_sections = false;
   std::vector<std::uint64_t> seeds = {1, 2, 3};
-  std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female", "mh_body_male"};
+  std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female",
+                                     "mh_body_male"};
   ScannerOptions scanner;
   ReconstructOptions opts;
   opts.units = Units::kMillimetres;
@@ -94,42 +97,73 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto next = [&]() -> std::string {
-      if (i + 1 >= argc) { std::fprintf(stderr, "error: %s needs a value\n", a.c_str()); std::exit(2); }
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "error: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
       return argv[++i];
     };
-    if (a == "--bodies") dir = next();
-    else if (a == "--seeds") { seeds.clear(); for (auto& s : split(next(), ',')) seeds.push_back(std::stoull(s)); }
-    else if (a == "--only") bodies = split(next(), ',');
-    else if (a == "--noise") scanner.noise_mm = std::stod(next());
-    else if (a == "--patch-size") opts.join.patch_size_mm = std::stod(next());
-    else if (a == "--json") json_path = next();
-    else if (a == "--bands") print_bands = true;
-    else if (a == "--sections") print_sections = true;
-    else if (a == "--smooth") opts.join.field.smooth_passes = std::stoi(next());
-    else if (a == "--sectors") opts.join.field.sectors = std::stoi(next());
-    else if (a == "--slice") opts.join.field.slice_mm = std::stod(next());
-    else { std::fprintf(stderr, "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] [--sectors N] [--slice MM]\n"); return 2; }
+    if (a == "--bodies")
+      dir = next();
+    else if (a == "--seeds") {
+      seeds.clear();
+      for (auto& s : split(next(), ',')) seeds.push_back(std::stoull(s));
+    } else if (a == "--only")
+      bodies = split(next(), ',');
+    else if (a == "--noise")
+      scanner.noise_mm = std::stod(next());
+    else if (a == "--patch-size")
+      opts.join.patch_size_mm = std::stod(next());
+    else if (a == "--json")
+      json_path = next();
+    else if (a == "--bands")
+      print_bands = true;
+    else if (a == "--sections")
+      print_sections = true;
+    else if (a == "--smooth")
+      opts.join.field.smooth_passes = std::stoi(next());
+    else if (a == "--sectors")
+      opts.join.field.sectors = std::stoi(next());
+    else if (a == "--slice")
+      opts.join.field.slice_mm = std::stod(next());
+    else {
+      std::fprintf(stderr,
+                   "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
+                   "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
+                   "[--sectors N] [--slice MM]\n");
+      return 2;
+    }
   }
 
   nlohmann::json all = nlohmann::json::array();
-  std::printf("%-16s %4s | %8s %7s | %8s %7s | %6s %5s %6s | %8s %8s | %s\n", "body", "seed", "area m2",
-              "err %", "vol m3", "err %", "tight", "g1deg", "patch", "tessA %", "tessV %",
-              "distance mean/p95 mm: torso legs arms head");
+  std::printf("%-16s %4s | %8s %7s | %8s %7s | %6s %5s %6s | %8s %8s | %s\n", "body", "seed",
+              "area m2", "err %", "vol m3", "err %", "tight", "g1deg", "patch", "tessA %",
+              "tessV %", "distance mean/p95 mm: torso legs arms head");
   int failures = 0;
   for (const auto& name : bodies) {
     auto mesh = read_mesh(dir + "/" + name + ".obj");
-    if (!mesh.ok()) { std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str()); return 3; }
+    if (!mesh.ok()) {
+      std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
+      return 3;
+    }
     auto ax = normalize_axes(mesh->vertices, Units::kMetres, UpAxis::kY);
-    if (!ax.ok()) { std::fprintf(stderr, "error: %s\n", ax.error().message.c_str()); return 3; }
+    if (!ax.ok()) {
+      std::fprintf(stderr, "error: %s\n", ax.error().message.c_str());
+      return 3;
+    }
     stand_in_scanner(*mesh, {});
     const double area = mesh_area(*mesh), volume = mesh_volume(*mesh);
     for (std::uint64_t seed : seeds) {
       scanner.seed = seed;
       SimulatedScan scan = simulate_scan(*mesh, scanner);
       auto r = reconstruct(std::move(scan.cloud), opts);
-      nlohmann::json row = {{"body", name}, {"seed", seed}, {"mesh_area_m2", area / 1e6}, {"mesh_volume_m3", volume / 1e9}};
+      nlohmann::json row = {{"body", name},
+                            {"seed", seed},
+                            {"mesh_area_m2", area / 1e6},
+                            {"mesh_volume_m3", volume / 1e9}};
       if (!r.ok()) {
-        std::printf("%-16s %4llu | FAILED: %s\n", name.c_str(), static_cast<unsigned long long>(seed), r.error().message.c_str());
+        std::printf("%-16s %4llu | FAILED: %s\n", name.c_str(),
+                    static_cast<unsigned long long>(seed), r.error().message.c_str());
         row["error"] = r.error().message;
         all.push_back(row);
         ++failures;
@@ -144,7 +178,8 @@ int main(int argc, char** argv) {
       std::vector<double> vertex_area(mesh->vertices.size(), 0);
       for (const auto& tri : mesh->triangles) {
         const Eigen::Vector3d& a = mesh->vertices[tri[0]];
-        const double ta = 0.5 * (mesh->vertices[tri[1]] - a).cross(mesh->vertices[tri[2]] - a).norm();
+        const double ta =
+            0.5 * (mesh->vertices[tri[1]] - a).cross(mesh->vertices[tri[2]] - a).norm();
         for (int k = 0; k < 3; ++k) vertex_area[tri[k]] += ta / 3;
       }
       // Signed distance (surface outside the mesh > 0) by segment and 100 mm band of
@@ -155,7 +190,8 @@ int main(int argc, char** argv) {
         const auto& tri = t.mesh.triangles[cp[v].triangle];
         const Eigen::Vector3d n = (t.mesh.vertices[tri[1]] - t.mesh.vertices[tri[0]])
                                       .cross(t.mesh.vertices[tri[2]] - t.mesh.vertices[tri[0]]);
-        const double signed_d = (mesh->vertices[v] - cp[v].point).dot(n) < 0 ? cp[v].distance : -cp[v].distance;
+        const double signed_d =
+            (mesh->vertices[v] - cp[v].point).dot(n) < 0 ? cp[v].distance : -cp[v].distance;
         auto& band = bands[{index_of(s), static_cast<int>(mesh->vertices[v].z() / 100)}];
         band.first += signed_d * vertex_area[v];
         band.second += vertex_area[v];
@@ -167,18 +203,25 @@ int main(int argc, char** argv) {
         for (double x : v) s += x;
         return v.empty() ? 0.0 : s / static_cast<double>(v.size());
       };
-      std::vector<double> legs = dist[index_of(Segment::kLeftLeg)], arms = dist[index_of(Segment::kLeftArm)];
-      legs.insert(legs.end(), dist[index_of(Segment::kRightLeg)].begin(), dist[index_of(Segment::kRightLeg)].end());
-      arms.insert(arms.end(), dist[index_of(Segment::kRightArm)].begin(), dist[index_of(Segment::kRightArm)].end());
+      std::vector<double> legs = dist[index_of(Segment::kLeftLeg)],
+                          arms = dist[index_of(Segment::kLeftArm)];
+      legs.insert(legs.end(), dist[index_of(Segment::kRightLeg)].begin(),
+                  dist[index_of(Segment::kRightLeg)].end());
+      arms.insert(arms.end(), dist[index_of(Segment::kRightArm)].begin(),
+                  dist[index_of(Segment::kRightArm)].end());
       const auto& torso = dist[index_of(Segment::kTorso)];
       const auto& headd = dist[index_of(Segment::kHead)];
-      const double area_err = 100 * (m.area_mm2 / area - 1), vol_err = 100 * (m.volume_mm3 / volume - 1);
-      std::printf("%-16s %4llu | %8.4f %+7.2f | %8.5f %+7.2f | %6s %5.2f %6zu | %+8.4f %+8.4f | %.2f/%.2f %.2f/%.2f %.2f/%.2f %.2f/%.2f\n",
-                  name.c_str(), static_cast<unsigned long long>(seed), m.area_mm2 / 1e6, area_err,
-                  m.volume_mm3 / 1e9, vol_err, m.watertight ? "yes" : "NO", m.g1_max_deg,
-                  r->patches.surface.patches.size(), 100 * (tess_area / m.area_mm2 - 1),
-                  100 * (tess_volume / m.volume_mm3 - 1), mean(torso), percentile(torso, 0.95), mean(legs),
-                  percentile(legs, 0.95), mean(arms), percentile(arms, 0.95), mean(headd), percentile(headd, 0.95));
+      const double area_err = 100 * (m.area_mm2 / area - 1),
+                   vol_err = 100 * (m.volume_mm3 / volume - 1);
+      std::printf(
+          "%-16s %4llu | %8.4f %+7.2f | %8.5f %+7.2f | %6s %5.2f %6zu | %+8.4f %+8.4f | %.2f/%.2f "
+          "%.2f/%.2f %.2f/%.2f %.2f/%.2f\n",
+          name.c_str(), static_cast<unsigned long long>(seed), m.area_mm2 / 1e6, area_err,
+          m.volume_mm3 / 1e9, vol_err, m.watertight ? "yes" : "NO", m.g1_max_deg,
+          r->patches.surface.patches.size(), 100 * (tess_area / m.area_mm2 - 1),
+          100 * (tess_volume / m.volume_mm3 - 1), mean(torso), percentile(torso, 0.95), mean(legs),
+          percentile(legs, 0.95), mean(arms), percentile(arms, 0.95), mean(headd),
+          percentile(headd, 0.95));
       row["area_m2"] = m.area_mm2 / 1e6;
       row["volume_m3"] = m.volume_mm3 / 1e9;
       row["area_error_pct"] = area_err;
@@ -191,7 +234,8 @@ int main(int argc, char** argv) {
       row["tessellation_volume_rel"] = tess_volume / m.volume_mm3 - 1;
       nlohmann::json d = nlohmann::json::object(), u = nlohmann::json::object();
       for (Segment s : kAllSegments) {
-        d[to_string(s)] = {{"mean_mm", mean(dist[index_of(s)])}, {"p95_mm", percentile(dist[index_of(s)], 0.95)},
+        d[to_string(s)] = {{"mean_mm", mean(dist[index_of(s)])},
+                           {"p95_mm", percentile(dist[index_of(s)], 0.95)},
                            {"vertices", dist[index_of(s)].size()}};
         u[to_string(s)] = unseen_area[index_of(s)] / 1e6;
       }
@@ -209,15 +253,19 @@ int main(int argc, char** argv) {
           v.second += section_area(coarse.mesh, z) * kSectionStep;
         }
         for (const auto& [band, v] : vol) {
-          std::printf("    z %4d-%4d mm: mesh %8.1f cm3, surface %8.1f cm3, difference %+7.1f cm3\n", band * 100,
-                      band * 100 + 100, v.first / 1e3, v.second / 1e3, (v.second - v.first) / 1e3);
+          std::printf(
+              "    z %4d-%4d mm: mesh %8.1f cm3, surface %8.1f cm3, difference %+7.1f cm3\n",
+              band * 100, band * 100 + 100, v.first / 1e3, v.second / 1e3,
+              (v.second - v.first) / 1e3);
         }
       }
       if (print_bands) {
         for (const auto& [key, sum] : bands) {
-          std::printf("    %-10s z %4d-%4d mm: area-weighted signed distance %+6.2f mm over %7.1f cm2: %+7.1f cm3\n",
-                      to_string(kAllSegments[key.first]), key.second * 100, key.second * 100 + 100,
-                      sum.first / sum.second, sum.second / 100, sum.first / 1000);
+          std::printf(
+              "    %-10s z %4d-%4d mm: area-weighted signed distance %+6.2f mm over %7.1f cm2: "
+              "%+7.1f cm3\n",
+              to_string(kAllSegments[key.first]), key.second * 100, key.second * 100 + 100,
+              sum.first / sum.second, sum.second / 100, sum.first / 1000);
         }
       }
       row["mesh_area_beyond_5mm_m2"] = u;
@@ -225,15 +273,19 @@ int main(int argc, char** argv) {
         // Where the area gap is: mesh area the surface does not come within 5 mm of
         // (between the fingers, inner pockets of the face, ear folds, toes), by the
         // segment of the nearest patch.
-        double legs_u = unseen_area[index_of(Segment::kLeftLeg)] + unseen_area[index_of(Segment::kRightLeg)];
-        double arms_u = unseen_area[index_of(Segment::kLeftArm)] + unseen_area[index_of(Segment::kRightArm)];
+        double legs_u =
+            unseen_area[index_of(Segment::kLeftLeg)] + unseen_area[index_of(Segment::kRightLeg)];
+        double arms_u =
+            unseen_area[index_of(Segment::kLeftArm)] + unseen_area[index_of(Segment::kRightArm)];
         double total_u = 0;
         for (double x : unseen_area) total_u += x;
         const double gap = area - m.area_mm2;
-        std::printf("    area gap (mesh - surface) %+.4f m2; mesh area farther than %.0f mm from the surface, bridged "
-                    "by it: %.4f m2 (head %.4f, arms/hands %.4f, legs/feet %.4f, torso %.4f)\n",
-                    gap / 1e6, kUnseenMm, total_u / 1e6, unseen_area[index_of(Segment::kHead)] / 1e6, arms_u / 1e6,
-                    legs_u / 1e6, unseen_area[index_of(Segment::kTorso)] / 1e6);
+        std::printf(
+            "    area gap (mesh - surface) %+.4f m2; mesh area farther than %.0f mm from the "
+            "surface, bridged "
+            "by it: %.4f m2 (head %.4f, arms/hands %.4f, legs/feet %.4f, torso %.4f)\n",
+            gap / 1e6, kUnseenMm, total_u / 1e6, unseen_area[index_of(Segment::kHead)] / 1e6,
+            arms_u / 1e6, legs_u / 1e6, unseen_area[index_of(Segment::kTorso)] / 1e6);
       }
       all.push_back(row);
       if (!m.watertight) ++failures;

@@ -40,7 +40,8 @@ IntensityStats intensity_stats(std::vector<float> v) {
   s.histogram.assign(kHistogramBins, 0);
   const double width = std::max<double>(s.max - s.min, 1e-30);
   for (float x : v) {
-    const int b = std::min(kHistogramBins - 1, static_cast<int>((x - s.min) / width * kHistogramBins));
+    const int b =
+        std::min(kHistogramBins - 1, static_cast<int>((x - s.min) / width * kHistogramBins));
     ++s.histogram[b];
   }
   auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -72,8 +73,10 @@ int run(const InfoOptions& o) {
                       {"max", {b.max.x(), b.max.y(), b.max.z()}}};
     j["height_mm"] = axes->height_in_units * millimetres_per_unit(axes->units);
     if (cloud->has_intensity()) {
-      j["intensity"] = {{"min", st.min},       {"max", st.max},
-                        {"mean", st.mean},     {"median", st.median},
+      j["intensity"] = {{"min", st.min},
+                        {"max", st.max},
+                        {"mean", st.mean},
+                        {"median", st.median},
                         {"histogram", st.histogram}};
     } else {
       j["intensity"] = nullptr;
@@ -99,7 +102,8 @@ int run(const InfoOptions& o) {
               st.median);
   const double width = (st.max - st.min) / kHistogramBins;
   for (int i = 0; i < kHistogramBins; ++i) {
-    const double share = 100.0 * static_cast<double>(st.histogram[i]) / static_cast<double>(cloud->size());
+    const double share =
+        100.0 * static_cast<double>(st.histogram[i]) / static_cast<double>(cloud->size());
     std::printf("  [%8.4g, %8.4g)  %9zu  %5.1f%%  %s\n", st.min + i * width,
                 st.min + (i + 1) * width, st.histogram[i], share,
                 std::string(static_cast<std::size_t>(share / 2 + 0.5), '#').c_str());
@@ -111,7 +115,8 @@ int run(const InfoOptions& o) {
 
 Runner add_info_command(CLI::App& app) {
   auto o = std::make_shared<InfoOptions>();
-  CLI::App* cmd = app.add_subcommand("info", "Describe a scan: points, bounds, units, up axis, intensity");
+  CLI::App* cmd =
+      app.add_subcommand("info", "Describe a scan: points, bounds, units, up axis, intensity");
   cmd->add_option("SCAN", o->scan, "Scan file: PLY, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")->required();
   add_axes_options(*cmd, o->axes);
   cmd->add_flag("--json", o->json, "Print one JSON object instead of the table");

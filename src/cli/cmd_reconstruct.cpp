@@ -60,16 +60,25 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
   j["input_points"] = r.input_points;
   j["body_points"] = r.clean.body.size();
   const CleanReport& c = r.clean.report;
-  j["clean"] = {{"low_intensity", c.low_intensity}, {"walls", c.walls},       {"floor", c.floor},
-                {"outliers", c.outliers},           {"kept", c.kept},
+  j["clean"] = {{"low_intensity", c.low_intensity},
+                {"walls", c.walls},
+                {"floor", c.floor},
+                {"outliers", c.outliers},
+                {"kept", c.kept},
                 {"intensity_used", c.intensity_used},
-                {"intensity_threshold", c.intensity_threshold}, {"floor_z_mm", c.floor_z_mm}};
+                {"intensity_threshold", c.intensity_threshold},
+                {"floor_z_mm", c.floor_z_mm}};
   const Landmarks& l = r.segmentation.landmarks;
-  j["landmarks_mm"] = {{"head_top", vec(l.head_top)},       {"c7", vec(l.c7)},
-                       {"left_armpit", vec(l.left_armpit)}, {"right_armpit", vec(l.right_armpit)},
-                       {"crotch", vec(l.crotch)},           {"left_hand", vec(l.left_hand)},
-                       {"right_hand", vec(l.right_hand)},   {"left_foot", vec(l.left_foot)},
-                       {"right_foot", vec(l.right_foot)},   {"forward", vec(l.forward)},
+  j["landmarks_mm"] = {{"head_top", vec(l.head_top)},
+                       {"c7", vec(l.c7)},
+                       {"left_armpit", vec(l.left_armpit)},
+                       {"right_armpit", vec(l.right_armpit)},
+                       {"crotch", vec(l.crotch)},
+                       {"left_hand", vec(l.left_hand)},
+                       {"right_hand", vec(l.right_hand)},
+                       {"left_foot", vec(l.left_foot)},
+                       {"right_foot", vec(l.right_foot)},
+                       {"forward", vec(l.forward)},
                        {"left", vec(l.left)}};
   j["facing_found"] = l.facing_found;
   const PatchStats& ps = r.patches.stats;
@@ -97,18 +106,22 @@ int run(ReconstructCliOptions o) {
   o.pipeline.units = o.axes.parsed_units();
   o.pipeline.up = o.axes.parsed_up();
   if (o.min_intensity >= 0) o.pipeline.clean.min_intensity = o.min_intensity;
-  auto r = reconstruct(std::move(*cloud), o.pipeline, [&](const std::string& stage, bool done, double) {
-    if (done) progress.end();
-    else progress.begin(stage);
-  });
+  auto r =
+      reconstruct(std::move(*cloud), o.pipeline, [&](const std::string& stage, bool done, double) {
+        if (done)
+          progress.end();
+        else
+          progress.begin(stage);
+      });
   if (!r.ok()) return report(Error{r.error().code, o.scan + ": " + r.error().message});
   std::fprintf(stderr, "axes: %s\n", r->axes.describe().c_str());
   if (!r->clean.report.intensity_used) {
     std::fprintf(stderr, "warning: %s: no intensity threshold was applied: %s\n", o.scan.c_str(),
-                 has_intensity ? "the intensity histogram has no clear valley; give --min-intensity "
-                                 "if the scan has secondary reflections"
-                               : "the scan has no intensity, so secondary reflections, if the scanner "
-                                 "makes them, cannot be told from the body");
+                 has_intensity
+                     ? "the intensity histogram has no clear valley; give --min-intensity "
+                       "if the scan has secondary reflections"
+                     : "the scan has no intensity, so secondary reflections, if the scanner "
+                       "makes them, cannot be told from the body");
   }
 
   if (!o.debug_dir.empty()) {
@@ -130,7 +143,8 @@ int run(ReconstructCliOptions o) {
               rep["volume_m3"].get<double>(), r->measures.watertight ? "yes" : "NO",
               r->measures.g1_max_deg);
   for (Segment s : kAllSegments) {
-    std::printf("  %-10s %.4f m2\n", to_string(s), r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2);
+    std::printf("  %-10s %.4f m2\n", to_string(s),
+                r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2);
   }
   return 0;
 }
@@ -145,17 +159,23 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--report", o->report, "Write the figures as one JSON object");
   add_axes_options(*cmd, o->axes);
   cmd->add_option("--patch-size", o->pipeline.join.patch_size_mm, "Target patch edge length, mm")
-      ->check(CLI::Range(5.0, 200.0))->capture_default_str();
+      ->check(CLI::Range(5.0, 200.0))
+      ->capture_default_str();
   cmd->add_option("--min-intensity", o->min_intensity,
                   "Drop points below this intensity (default: from the histogram)");
   cmd->add_option("--slice", o->pipeline.join.field.slice_mm, "Grid slice thickness, mm")
-      ->check(CLI::Range(0.5, 50.0))->capture_default_str();
+      ->check(CLI::Range(0.5, 50.0))
+      ->capture_default_str();
   cmd->add_option("--sectors", o->pipeline.join.field.sectors, "Grid sectors per slice")
-      ->check(CLI::Range(8, 1024))->capture_default_str();
-  cmd->add_option("--smooth", o->pipeline.join.field.smooth_passes, "Grid mean-filter passes (-1: from the measured noise)")
-      ->check(CLI::Range(-1, 20))->capture_default_str();
+      ->check(CLI::Range(8, 1024))
+      ->capture_default_str();
+  cmd->add_option("--smooth", o->pipeline.join.field.smooth_passes,
+                  "Grid mean-filter passes (-1: from the measured noise)")
+      ->check(CLI::Range(-1, 20))
+      ->capture_default_str();
   cmd->add_option("--debug-dir", o->debug_dir, "Write every stage's output (PLY, OBJ) here");
-  cmd->add_flag("-v,--verbose", o->verbose, "Progress per stage even when stderr is not a terminal");
+  cmd->add_flag("-v,--verbose", o->verbose,
+                "Progress per stage even when stderr is not a terminal");
   return [o] { return run(*o); };
 }
 

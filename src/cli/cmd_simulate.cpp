@@ -63,7 +63,8 @@ int run(SimulateOptions o) {
   const double volume_mm3 = mesh_volume(*mesh);
   const double height_mm = bounds_of(mesh->vertices).extent().z();
   if (volume_mm3 < 0) {
-    std::fprintf(stderr, "warning: %s: the triangles face inwards (negative volume); using |volume|\n",
+    std::fprintf(stderr,
+                 "warning: %s: the triangles face inwards (negative volume); using |volume|\n",
                  o.mesh.c_str());
   }
 
@@ -75,8 +76,8 @@ int run(SimulateOptions o) {
 
   to_output_axes(scan.cloud, *parse_units(o.out_units), *parse_up_axis(o.out_up));
   progress.begin("writing scan");
-  Status written =
-      write_ply(o.out, scan.cloud, o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
+  Status written = write_ply(o.out, scan.cloud,
+                             o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
   progress.end();
   if (!written.ok()) return report(written.error());
 
@@ -91,15 +92,22 @@ int run(SimulateOptions o) {
   truth["scan_units"] = o.out_units;
   truth["scan_up"] = o.out_up;
   truth["points"] = scan.cloud.size();
-  truth["points_by_source"] = {{"body", count[0]},  {"secondary", count[1]}, {"outlier", count[2]},
-                               {"wall", count[3]},  {"floor", count[4]}};
+  truth["points_by_source"] = {{"body", count[0]},
+                               {"secondary", count[1]},
+                               {"outlier", count[2]},
+                               {"wall", count[3]},
+                               {"floor", count[4]}};
   truth["slices"] = scan.slices;
-  truth["scanner"] = {{"step_mm", o.scanner.step_mm},       {"cameras", o.scanner.cameras},
-                      {"leds", o.scanner.leds},             {"noise_mm", o.scanner.noise_mm},
+  truth["scanner"] = {{"step_mm", o.scanner.step_mm},
+                      {"cameras", o.scanner.cameras},
+                      {"leds", o.scanner.leds},
+                      {"noise_mm", o.scanner.noise_mm},
                       {"secondary_fraction", o.scanner.secondary_fraction},
                       {"outlier_fraction", o.scanner.outlier_fraction},
-                      {"walls", o.scanner.walls},           {"seed", o.scanner.seed},
-                      {"rotate_deg", o.rotate_deg},         {"offset_mm", o.offset}};
+                      {"walls", o.scanner.walls},
+                      {"seed", o.scanner.seed},
+                      {"rotate_deg", o.rotate_deg},
+                      {"offset_mm", o.offset}};
   if (!o.truth.empty()) {
     auto f = AtomicOutput::create(o.truth);
     if (!f.ok()) return report(f.error());
@@ -108,14 +116,15 @@ int run(SimulateOptions o) {
     if (!s.ok()) return report(s.error());
   }
 
-  std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(), mesh->vertices.size(),
-              mesh->triangles.size(), axes->describe().c_str());
+  std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(),
+              mesh->vertices.size(), mesh->triangles.size(), axes->describe().c_str());
   std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
               std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
-  std::printf("scan    %zu points in %d slices (body %zu, secondary %zu, outliers %zu, walls %zu, "
-              "floor %zu) -> %s (%s, %s up)\n",
-              scan.cloud.size(), scan.slices, count[0], count[1], count[2], count[3], count[4],
-              o.out.c_str(), o.out_units.c_str(), o.out_up.c_str());
+  std::printf(
+      "scan    %zu points in %d slices (body %zu, secondary %zu, outliers %zu, walls %zu, "
+      "floor %zu) -> %s (%s, %s up)\n",
+      scan.cloud.size(), scan.slices, count[0], count[1], count[2], count[3], count[4],
+      o.out.c_str(), o.out_units.c_str(), o.out_up.c_str());
   return 0;
 }
 
@@ -124,39 +133,55 @@ int run(SimulateOptions o) {
 Runner add_simulate_command(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "simulate", "Scan a closed body mesh with the virtual body-line scanner (Hamamatsu BL model)");
+      "simulate",
+      "Scan a closed body mesh with the virtual body-line scanner (Hamamatsu BL model)");
   cmd->add_option("MESH", o->mesh, "Closed body mesh: OBJ or STL")->required();
-  cmd->add_option("-o,--output", o->out, "Scan to write (PLY: x y z intensity, mm, Z up)")->required();
+  cmd->add_option("-o,--output", o->out, "Scan to write (PLY: x y z intensity, mm, Z up)")
+      ->required();
   add_axes_options(*cmd, o->axes);
   ScannerOptions& s = o->scanner;
   cmd->add_option("--seed", s.seed, "Random seed")->capture_default_str();
   cmd->add_option("--noise", s.noise_mm, "Range noise, mm (1 sigma along the ray)")
-      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
-  cmd->add_option("--step", s.step_mm, "Slice spacing, mm")->check(CLI::Range(0.1, 1000.0))
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  cmd->add_option("--cams", s.cameras, "Camera heads on the ring")->check(CLI::Range(1, 64))
+  cmd->add_option("--step", s.step_mm, "Slice spacing, mm")
+      ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
-  cmd->add_option("--leds", s.leds, "LED rays per head and slice")->check(CLI::Range(1, 4096))
+  cmd->add_option("--cams", s.cameras, "Camera heads on the ring")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--leds", s.leds, "LED rays per head and slice")
+      ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   cmd->add_option("--secondary", s.secondary_fraction,
                   "Share of low-intensity points from secondary reflection")
-      ->check(CLI::Range(0.0, 0.95))->capture_default_str();
-  cmd->add_option("--outliers", s.outlier_fraction, "Share of high-intensity outliers near the body")
-      ->check(CLI::Range(0.0, 0.5))->capture_default_str();
+      ->check(CLI::Range(0.0, 0.95))
+      ->capture_default_str();
+  cmd->add_option("--outliers", s.outlier_fraction,
+                  "Share of high-intensity outliers near the body")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   cmd->add_flag("--no-walls", o->no_walls, "Leave out the points of the scanner's walls and floor");
   cmd->add_option("--rotate", o->rotate_deg, "Turn the body about the vertical, degrees")
       ->capture_default_str();
   cmd->add_option("--offset", o->offset, "Move the body on the floor by X,Y mm from the axis")
-      ->expected(2)->delimiter(',')->capture_default_str();
+      ->expected(2)
+      ->delimiter(',')
+      ->capture_default_str();
   cmd->add_option("--height", o->height_mm, "Scale the body to this height, mm (0: as it is)")
-      ->check(CLI::Range(0.0, 10000.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
   cmd->add_option("--out-units", o->out_units, "Units of the written scan: mm, cm or m")
-      ->check(CLI::IsMember({"mm", "cm", "m"}))->capture_default_str();
+      ->check(CLI::IsMember({"mm", "cm", "m"}))
+      ->capture_default_str();
   cmd->add_option("--out-up", o->out_up, "Up axis of the written scan: z or y")
-      ->check(CLI::IsMember({"z", "y"}))->capture_default_str();
+      ->check(CLI::IsMember({"z", "y"}))
+      ->capture_default_str();
   cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
-  cmd->add_option("--truth", o->truth, "Also write the ground truth (area, volume, height) as JSON");
-  cmd->add_flag("-v,--verbose", o->verbose, "Progress per stage even when stderr is not a terminal");
+  cmd->add_option("--truth", o->truth,
+                  "Also write the ground truth (area, volume, height) as JSON");
+  cmd->add_flag("-v,--verbose", o->verbose,
+                "Progress per stage even when stderr is not a terminal");
   return [o] { return run(*o); };
 }
 

@@ -90,7 +90,8 @@ Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
     }
     BODYSKIN_RETURN_IF_ERROR(write_ply(d + "segment_" + to_string(s) + ".ply", part));
   }
-  BODYSKIN_RETURN_IF_ERROR(write_quadmesh(d + "quadmesh.obj", r.body_mesh.mesh, r.patches.vertices));
+  BODYSKIN_RETURN_IF_ERROR(
+      write_quadmesh(d + "quadmesh.obj", r.body_mesh.mesh, r.patches.vertices));
   BODYSKIN_RETURN_IF_ERROR(write_control_nets(d + "control_nets.obj", r.patches.surface));
   BODYSKIN_RETURN_IF_ERROR(write_tessellation(d + "surface.obj", r.patches.surface));
   return ok_status();

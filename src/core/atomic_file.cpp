@@ -15,8 +15,8 @@ std::string describe_errno(int e) { return std::strerror(e); }
 }  // namespace
 
 Result<AtomicOutput> AtomicOutput::create(const std::string& path) {
-  std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" +
-                    std::to_string(g_counter.fetch_add(1));
+  std::string tmp =
+      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter.fetch_add(1));
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) return output_error("cannot create " + path + ": " + describe_errno(errno));
   return AtomicOutput(path, std::move(tmp), f);

@@ -23,29 +23,40 @@ std::optional<UpAxis> parse_up_axis(std::string_view s) {
 
 const char* to_string(Units u) {
   switch (u) {
-    case Units::kMillimetres: return "mm";
-    case Units::kCentimetres: return "cm";
-    case Units::kMetres: return "m";
-    case Units::kAuto: return "auto";
+    case Units::kMillimetres:
+      return "mm";
+    case Units::kCentimetres:
+      return "cm";
+    case Units::kMetres:
+      return "m";
+    case Units::kAuto:
+      return "auto";
   }
   return "?";
 }
 
 const char* to_string(UpAxis u) {
   switch (u) {
-    case UpAxis::kZ: return "z";
-    case UpAxis::kY: return "y";
-    case UpAxis::kAuto: return "auto";
+    case UpAxis::kZ:
+      return "z";
+    case UpAxis::kY:
+      return "y";
+    case UpAxis::kAuto:
+      return "auto";
   }
   return "?";
 }
 
 double millimetres_per_unit(Units u) {
   switch (u) {
-    case Units::kMillimetres: return 1.0;
-    case Units::kCentimetres: return 10.0;
-    case Units::kMetres: return 1000.0;
-    case Units::kAuto: break;
+    case Units::kMillimetres:
+      return 1.0;
+    case Units::kCentimetres:
+      return 10.0;
+    case Units::kMetres:
+      return 1000.0;
+    case Units::kAuto:
+      break;
   }
   assert(false && "millimetres_per_unit(kAuto)");
   return 1.0;
@@ -53,9 +64,10 @@ double millimetres_per_unit(Units u) {
 
 std::string AxesDecision::describe() const {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "units %s (%s, extent along up %.4g %s), up %s (%s)", to_string(units),
-                units_detected ? "auto" : "given", height_in_units, to_string(units),
-                to_string(up), up_detected ? "auto: tallest of y and z" : "given");
+  std::snprintf(buf, sizeof buf, "units %s (%s, extent along up %.4g %s), up %s (%s)",
+                to_string(units), units_detected ? "auto" : "given", height_in_units,
+                to_string(units), to_string(up),
+                up_detected ? "auto: tallest of y and z" : "given");
   return buf;
 }
 

@@ -17,7 +17,7 @@ namespace bodyskin {
 enum class Units { kAuto, kMillimetres, kCentimetres, kMetres };
 enum class UpAxis { kAuto, kZ, kY };
 
-std::optional<Units> parse_units(std::string_view s);   // "mm" "cm" "m" "auto"
+std::optional<Units> parse_units(std::string_view s);     // "mm" "cm" "m" "auto"
 std::optional<UpAxis> parse_up_axis(std::string_view s);  // "z" "y" "auto"
 const char* to_string(Units u);                           // "mm" "cm" "m" "auto"
 const char* to_string(UpAxis u);                          // "z" "y" "auto"

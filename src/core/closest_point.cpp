@@ -23,7 +23,8 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -34,8 +35,12 @@ std::vector<ClosestPoint> closest_points(const TriMesh& mesh, const std::vector<
   double edge = 0;
   for (const auto& t : mesh.triangles) edge += (mesh.vertices[t[1]] - mesh.vertices[t[0]]).norm();
   const double cell = std::max(1e-9, 2.0 * edge / static_cast<double>(mesh.triangles.size()));
-  const auto key = [&](long x, long y, long z) { return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L); };
-  const auto cell_of = [&](double v, double lo) { return static_cast<long>(std::floor((v - lo) / cell)); };
+  const auto key = [&](long x, long y, long z) {
+    return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L);
+  };
+  const auto cell_of = [&](double v, double lo) {
+    return static_cast<long>(std::floor((v - lo) / cell));
+  };
   std::unordered_map<long, std::vector<int>> grid;
   for (int t = 0; t < static_cast<int>(mesh.triangles.size()); ++t) {
     Vec3 lo = mesh.vertices[mesh.triangles[t][0]], hi = lo;
@@ -45,13 +50,15 @@ std::vector<ClosestPoint> closest_points(const TriMesh& mesh, const std::vector<
     }
     for (long x = cell_of(lo.x(), bb.min.x()); x <= cell_of(hi.x(), bb.min.x()); ++x)
       for (long y = cell_of(lo.y(), bb.min.y()); y <= cell_of(hi.y(), bb.min.y()); ++y)
-        for (long z = cell_of(lo.z(), bb.min.z()); z <= cell_of(hi.z(), bb.min.z()); ++z) grid[key(x, y, z)].push_back(t);
+        for (long z = cell_of(lo.z(), bb.min.z()); z <= cell_of(hi.z(), bb.min.z()); ++z)
+          grid[key(x, y, z)].push_back(t);
   }
   std::vector<ClosestPoint> out(queries.size());
   const long max_ring = static_cast<long>(bb.extent().maxCoeff() / cell) + 2;
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const Vec3& p = queries[i];
-    const long cx = cell_of(p.x(), bb.min.x()), cy = cell_of(p.y(), bb.min.y()), cz = cell_of(p.z(), bb.min.z());
+    const long cx = cell_of(p.x(), bb.min.x()), cy = cell_of(p.y(), bb.min.y()),
+               cz = cell_of(p.z(), bb.min.z());
     ClosestPoint best{1e300, -1, p};
     for (long ring = 0; ring <= max_ring; ++ring) {
       // Rings 0..ring-1 hold every triangle with a point within (ring - 2) * cell of p.
@@ -64,7 +71,8 @@ std::vector<ClosestPoint> closest_points(const TriMesh& mesh, const std::vector<
             if (it == grid.end()) continue;
             for (int t : it->second) {
               const auto& tri = mesh.triangles[t];
-              const Vec3 q = closest_point_on_triangle(p, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
+              const Vec3 q = closest_point_on_triangle(
+                  p, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
               const double d = (q - p).norm();
               if (d < best.distance) best = {d, t, q};
             }

@@ -21,10 +21,18 @@ std::array<Eigen::Vector3d, 4> side_points(const Patch& p, int side) {
   std::array<Eigen::Vector3d, 4> r;
   for (int k = 0; k < 4; ++k) {
     switch (side) {
-      case 0: r[k] = p.cp[0][k]; break;
-      case 1: r[k] = p.cp[k][3]; break;
-      case 2: r[k] = p.cp[3][k]; break;
-      default: r[k] = p.cp[k][0]; break;
+      case 0:
+        r[k] = p.cp[0][k];
+        break;
+      case 1:
+        r[k] = p.cp[k][3];
+        break;
+      case 2:
+        r[k] = p.cp[3][k];
+        break;
+      default:
+        r[k] = p.cp[k][0];
+        break;
     }
   }
   return r;
@@ -32,10 +40,14 @@ std::array<Eigen::Vector3d, 4> side_points(const Patch& p, int side) {
 
 Eigen::Vector2d side_uv(int side, double t) {
   switch (side) {
-    case 0: return {t, 0.0};
-    case 1: return {1.0, t};
-    case 2: return {t, 1.0};
-    default: return {0.0, t};
+    case 0:
+      return {t, 0.0};
+    case 1:
+      return {1.0, t};
+    case 2:
+      return {t, 1.0};
+    default:
+      return {0.0, t};
   }
 }
 

@@ -17,8 +17,8 @@ struct QuadMesh {
   // patches, appendix) repeats its pole in its first two corners: {p, p, a, b} is the
   // triangle (p, a, b).
   std::vector<std::array<int, 4>> quads;
-  std::vector<Segment> quad_segment;             // per quad
-  std::vector<std::pair<int, int>> cusp_edges;   // vertex pairs: modelled tangent discontinuities
+  std::vector<Segment> quad_segment;            // per quad
+  std::vector<std::pair<int, int>> cusp_edges;  // vertex pairs: modelled tangent discontinuities
 };
 
 }  // namespace bodyskin

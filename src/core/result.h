@@ -37,7 +37,7 @@ inline Error reconstruct_error(std::string message) {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}      // NOLINT: implicit by design
   Result(Error error) : v_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return v_.index() == 0; }
@@ -77,8 +77,8 @@ inline Status ok_status() { return Ok{}; }
 }  // namespace bodyskin
 
 // Propagate an error from an expression returning Result<...>.
-#define BODYSKIN_RETURN_IF_ERROR(expr)        \
-  do {                                        \
-    auto bodyskin_status_ = (expr);           \
+#define BODYSKIN_RETURN_IF_ERROR(expr)                           \
+  do {                                                           \
+    auto bodyskin_status_ = (expr);                              \
     if (!bodyskin_status_.ok()) return bodyskin_status_.error(); \
   } while (0)

@@ -20,7 +20,8 @@ double mesh_volume(const TriMesh& mesh) {
   const Eigen::Vector3d o = mesh.vertices.front();
   double six_v = 0.0;
   for (const auto& t : mesh.triangles) {
-    six_v += (mesh.vertices[t[0]] - o).dot((mesh.vertices[t[1]] - o).cross(mesh.vertices[t[2]] - o));
+    six_v +=
+        (mesh.vertices[t[0]] - o).dot((mesh.vertices[t[1]] - o).cross(mesh.vertices[t[2]] - o));
   }
   return six_v / 6.0;
 }

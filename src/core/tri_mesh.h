@@ -9,7 +9,7 @@
 namespace bodyskin {
 
 struct TriMesh {
-  std::vector<Eigen::Vector3d> vertices;     // mm once axes are normalised
+  std::vector<Eigen::Vector3d> vertices;      // mm once axes are normalised
   std::vector<std::array<int, 3>> triangles;  // counter-clockwise seen from outside
 };
 

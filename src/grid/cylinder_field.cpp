@@ -84,7 +84,8 @@ void to_capsule_e(const Capsule& c, double lambda, double mu, double* sigma, dou
 }
 
 // The ray of sigma: origin (lambda, mu) on the core and unit direction (de, df).
-void from_capsule_e(const Capsule& c, double sigma, double* lo, double* mo, double* de, double* df) {
+void from_capsule_e(const Capsule& c, double sigma, double* lo, double* mo, double* de,
+                    double* df) {
   const double s = wrap01(sigma) * c.perimeter();
   const double q = kPi * c.rho / 2;
   if (s < q) {
@@ -144,7 +145,9 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     }
     std::size_t typical = 0;
     if (!counts.empty()) {
-      std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2), counts.end());
+      std::nth_element(counts.begin(),
+                       counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2),
+                       counts.end());
       typical = counts[counts.size() / 2];
     }
     int k = static_cast<int>(static_cast<double>(typical) / kPointsPerSector);
@@ -184,8 +187,10 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     int a = k - 1, b = k + 1;
     while (a >= 0 && !has[a]) --a;
     while (b < n && !has[b]) ++b;
-    if (a < 0) raw[k] = raw[b];
-    else if (b >= n) raw[k] = raw[a];
+    if (a < 0)
+      raw[k] = raw[b];
+    else if (b >= n)
+      raw[k] = raw[a];
     else {
       const double t = double(k - a) / double(b - a);
       raw[k].centre = (1 - t) * raw[a].centre + t * raw[b].centre;
@@ -231,7 +236,8 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
       // nth_element reorders them): |r_a - r_b| of two normal samples has median
       // 0.954 sigma whatever the sector's size, where a deviation from the sector's own
       // median would be biased low for the few points a sector holds.
-      for (std::size_t i = 0; i + 1 < b.size(); i += 2) deviations.push_back(std::abs(b[i] - b[i + 1]));
+      for (std::size_t i = 0; i + 1 < b.size(); i += 2)
+        deviations.push_back(std::abs(b[i] - b[i + 1]));
       auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
       std::nth_element(b.begin(), mid, b.end());
       const double median = *mid;
@@ -259,8 +265,9 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
   int ok_rows = 0;
   for (bool b : row_ok) ok_rows += b;
   if (ok_rows < 2) {
-    return reconstruct_error(std::string("grid: the ") + name +
-                             " is too sparse to model (no two slices cover a quarter of its outline)");
+    return reconstruct_error(
+        std::string("grid: the ") + name +
+        " is too sparse to model (no two slices cover a quarter of its outline)");
   }
   // Between slices: rows without enough data from the nearest good rows.
   for (int k = 0; k < n; ++k) {
@@ -270,8 +277,10 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     while (b < n && !row_ok[b]) ++b;
     for (int s = 0; s < K; ++s) {
       double v;
-      if (a < 0) v = f.radius_[static_cast<std::size_t>(b) * K + s];
-      else if (b >= n) v = f.radius_[static_cast<std::size_t>(a) * K + s];
+      if (a < 0)
+        v = f.radius_[static_cast<std::size_t>(b) * K + s];
+      else if (b >= n)
+        v = f.radius_[static_cast<std::size_t>(a) * K + s];
       else {
         const double t = double(k - a) / double(b - a);
         v = (1 - t) * f.radius_[static_cast<std::size_t>(a) * K + s] +
@@ -288,9 +297,10 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     std::nth_element(deviations.begin(), mid, deviations.end());
     f.noise_mm_ = *mid / kPairMedianToSigma;
   }
-  f.smooth_passes_ = options.smooth_passes >= 0 ? options.smooth_passes
-                     : f.noise_mm_ < kNoiseForOnePass ? 0
-                     : f.noise_mm_ < kNoiseForTwoPasses ? 1 : 2;
+  f.smooth_passes_ = options.smooth_passes >= 0         ? options.smooth_passes
+                     : f.noise_mm_ < kNoiseForOnePass   ? 0
+                     : f.noise_mm_ < kNoiseForTwoPasses ? 1
+                                                        : 2;
   std::vector<double> tmp(f.radius_.size());
   for (int pass = 0; pass < f.smooth_passes_; ++pass) {
     for (int k = 0; k < n; ++k) {
@@ -298,7 +308,8 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
         double acc = 0;
         for (int dk = -1; dk <= 1; ++dk) {
           const int kk = std::clamp(k + dk, 0, n - 1);
-          for (int ds = -1; ds <= 1; ++ds) acc += f.radius_[static_cast<std::size_t>(kk) * K + (s + ds + K) % K];
+          for (int ds = -1; ds <= 1; ++ds)
+            acc += f.radius_[static_cast<std::size_t>(kk) * K + (s + ds + K) % K];
         }
         tmp[static_cast<std::size_t>(k) * K + s] = acc / 9.0;
       }
@@ -380,7 +391,7 @@ double CylinderField::perimeter(double z) const {
 }
 
 std::vector<double> CylinderField::row_heights(double z0, double z1, double spacing,
-                                              int min_rows) const {
+                                               int min_rows) const {
   // Profile length between z0 and z1: per slice interval, the longest path any column
   // of the grid takes: dz, the largest change of radius and the medial axis' shift.
   const int n = static_cast<int>(frames_.size());

@@ -21,8 +21,8 @@
 namespace bodyskin {
 
 struct FieldOptions {
-  double slice_mm = 5.0;  // slice thickness
-  int sectors = 64;       // sigma bins per slice, at most (fewer where the data are sparse)
+  double slice_mm = 5.0;   // slice thickness
+  int sectors = 64;        // sigma bins per slice, at most (fewer where the data are sparse)
   int smooth_passes = -1;  // 3 x 3 mean filter passes over (sigma, z); -1: from the noise
 };
 
@@ -59,8 +59,8 @@ class CylinderField {
   double z0() const { return z0_; }
   double z1() const { return z1_; }
   double filled_fraction() const { return filled_fraction_; }  // sectors with data
-  double noise_mm() const { return noise_mm_; }        // estimated range noise, 1 sigma
-  int smooth_passes() const { return smooth_passes_; }  // mean-filter passes applied
+  double noise_mm() const { return noise_mm_; }                // estimated range noise, 1 sigma
+  int smooth_passes() const { return smooth_passes_; }         // mean-filter passes applied
 
  private:
   struct Frame {
@@ -78,7 +78,7 @@ class CylinderField {
   Eigen::Vector2d e_{1, 0}, f_{0, 1};
   std::vector<Frame> frames_;
   std::vector<double> slice_z_;  // per slice, increasing
-  std::vector<double> radius_;  // slices x sectors, row-major
+  std::vector<double> radius_;   // slices x sectors, row-major
   double filled_fraction_ = 0;
   double noise_mm_ = 0;
   int smooth_passes_ = 0;

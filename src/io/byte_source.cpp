@@ -40,7 +40,8 @@ Result<ByteSource> ByteSource::open(const std::string& path) {
 ByteSource::ByteSource(std::string path, int fd, std::uint64_t size)
     : path_(std::move(path)), fd_(fd), size_(size) {
   // A small file gets a small buffer.
-  cap_ = static_cast<std::size_t>(std::min<std::uint64_t>(kChunkSize, std::max<std::uint64_t>(size, 64)));
+  cap_ = static_cast<std::size_t>(
+      std::min<std::uint64_t>(kChunkSize, std::max<std::uint64_t>(size, 64)));
   buf_ = std::make_unique<char[]>(cap_);
 }
 
@@ -82,7 +83,8 @@ void ByteSource::fill() {
       return;
     }
     if (errno == EINTR) continue;
-    error_ = path_ + ": byte offset " + std::to_string(file_pos_) + ": read error: " + std::strerror(errno);
+    error_ = path_ + ": byte offset " + std::to_string(file_pos_) +
+             ": read error: " + std::strerror(errno);
     eof_ = true;
     return;
   }
@@ -163,7 +165,8 @@ bool ByteSource::skip(std::uint64_t n) {
   const std::uint64_t target = offset() + n;
   if (target > size_ || target < n) return false;
   if (::lseek(fd_, static_cast<off_t>(target), SEEK_SET) < 0) {
-    error_ = path_ + ": byte offset " + std::to_string(offset()) + ": seek failed: " + std::strerror(errno);
+    error_ = path_ + ": byte offset " + std::to_string(offset()) +
+             ": seek failed: " + std::strerror(errno);
     eof_ = true;
     return false;
   }

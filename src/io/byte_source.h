@@ -140,7 +140,8 @@ inline NumStatus parse_number(std::string_view tok, T& v) {
   } else {
     r = std::from_chars(b, e, v);
   }
-  if (r.ec == std::errc::result_out_of_range) return r.ptr == e ? NumStatus::kOutOfRange : NumStatus::kNotNumber;
+  if (r.ec == std::errc::result_out_of_range)
+    return r.ptr == e ? NumStatus::kOutOfRange : NumStatus::kNotNumber;
   if (r.ec != std::errc() || r.ptr != e) return NumStatus::kNotNumber;
   return NumStatus::kOk;
 }

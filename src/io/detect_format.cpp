@@ -46,7 +46,8 @@ ScanFormat by_extension(const std::string& ext) {
   if (ext == ".ply") return ScanFormat::kPly;
   if (ext == ".stl") return ScanFormat::kStl;
   if (ext == ".obj") return ScanFormat::kObj;
-  if (ext == ".xyz" || ext == ".asc" || ext == ".pts" || ext == ".csv" || ext == ".txt") return ScanFormat::kText;
+  if (ext == ".xyz" || ext == ".asc" || ext == ".pts" || ext == ".csv" || ext == ".txt")
+    return ScanFormat::kText;
   return ScanFormat::kAuto;
 }
 
@@ -56,7 +57,8 @@ std::string_view first_token(std::string_view head) {
     const std::size_t nl = head.find('\n');
     std::string_view line = io::trim(head.substr(0, nl));
     head = nl == std::string_view::npos ? std::string_view() : head.substr(nl + 1);
-    if (line.empty() || line[0] == '#' || (line.size() >= 2 && line[0] == '/' && line[1] == '/')) continue;
+    if (line.empty() || line[0] == '#' || (line.size() >= 2 && line[0] == '/' && line[1] == '/'))
+      continue;
     io::Tokenizer tk(line);
     std::string_view tok;
     tk.next(tok);
@@ -66,8 +68,8 @@ std::string_view first_token(std::string_view head) {
 }
 
 bool is_obj_keyword(std::string_view t) {
-  return t == "v" || t == "vn" || t == "vt" || t == "vp" || t == "f" || t == "o" || t == "g" || t == "mtllib" ||
-         t == "usemtl";
+  return t == "v" || t == "vn" || t == "vt" || t == "vp" || t == "f" || t == "o" || t == "g" ||
+         t == "mtllib" || t == "usemtl";
 }
 
 }  // namespace
@@ -77,7 +79,8 @@ Result<ScanFormat> detect_scan_format(const std::string& path) {
   if (!opened.ok()) return opened.error();
   io::ByteSource& src = opened.value();
   const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(src.size(), kHead));
-  if (!src.require(want)) return src.failed() ? src.error() : io::offset_error(path, 0, "cannot read the file");
+  if (!src.require(want))
+    return src.failed() ? src.error() : io::offset_error(path, 0, "cannot read the file");
   const char* head = src.data();
   const std::size_t n = src.available() < kHead ? src.available() : kHead;
   std::string_view hv(head, n);

@@ -12,7 +12,8 @@ Result<TriMesh> read_mesh(const std::string& path) {
   auto format = detect_scan_format(path);
   if (!format.ok()) return format.error();
   if (format.value() != ScanFormat::kObj && format.value() != ScanFormat::kStl) {
-    return input_error(path + ": not a mesh: the content reads as " + std::string(to_string(format.value())) +
+    return input_error(path + ": not a mesh: the content reads as " +
+                       std::string(to_string(format.value())) +
                        ", and meshes are read from OBJ or STL");
   }
   auto opened = io::ByteSource::open(path);

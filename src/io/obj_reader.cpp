@@ -20,7 +20,8 @@ std::string corner_index(std::string_view tok, std::size_t nverts, int& out) {
   const std::size_t slash = tok.find('/');
   const std::string_view num = tok.substr(0, slash);
   long long i = 0;
-  if (parse_number(num, i) != NumStatus::kOk) return "face corner " + quoted(tok) + " has no vertex index";
+  if (parse_number(num, i) != NumStatus::kOk)
+    return "face corner " + quoted(tok) + " has no vertex index";
   if (i == 0) return "face corner " + quoted(tok) + ": vertex index 0 (OBJ indices start at 1)";
   const long long n = static_cast<long long>(nverts);
   const long long idx = i > 0 ? i - 1 : n + i;
@@ -52,18 +53,21 @@ Status parse_obj(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
         double d;
         const NumStatus st = parse_number(tok, d);
         if (st != NumStatus::kOk) {
-          return line_error(path, ln, "vertex value " + std::to_string(n + 1) + ": " + number_problem(tok, st));
+          return line_error(
+              path, ln, "vertex value " + std::to_string(n + 1) + ": " + number_problem(tok, st));
         }
         if (n < 3) c[n] = d;
         ++n;
       }
       if (n < 3) {
-        return line_error(path, ln,
-                          "vertex has " + std::to_string(n) + (n == 1 ? " value" : " values") +
-                              ", needs x y z");
+        return line_error(
+            path, ln,
+            "vertex has " + std::to_string(n) + (n == 1 ? " value" : " values") + ", needs x y z");
       }
       if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
-        return line_error(path, ln, "vertex " + std::to_string(vertices.size() + 1) + " has a non-finite coordinate");
+        return line_error(
+            path, ln,
+            "vertex " + std::to_string(vertices.size() + 1) + " has a non-finite coordinate");
       }
       if (vertices.size() >= static_cast<std::size_t>(INT_MAX)) {
         return line_error(path, ln, "more than 2^31 - 1 vertices");
@@ -84,7 +88,8 @@ Status parse_obj(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
       if (corners.size() < 3) {
         return line_error(path, ln,
                           "face has " + std::to_string(corners.size()) +
-                              (corners.size() == 1 ? " corner" : " corners") + ", needs at least 3");
+                              (corners.size() == 1 ? " corner" : " corners") +
+                              ", needs at least 3");
       }
       for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
         triangles->push_back({corners[0], corners[k], corners[k + 1]});

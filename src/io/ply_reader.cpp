@@ -28,7 +28,16 @@ using io::parse_number;
 using io::quoted;
 using io::Tokenizer;
 
-enum class PlyType : std::uint8_t { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+enum class PlyType : std::uint8_t {
+  kInt8,
+  kUint8,
+  kInt16,
+  kUint16,
+  kInt32,
+  kUint32,
+  kFloat32,
+  kFloat64
+};
 
 bool parse_type(std::string_view s, PlyType& t) {
   struct Entry {
@@ -36,11 +45,11 @@ bool parse_type(std::string_view s, PlyType& t) {
     PlyType type;
   };
   static constexpr Entry kTypes[] = {
-      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"char", PlyType::kInt8},       {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},     {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},   {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},     {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},   {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
       {"float64", PlyType::kFloat64},
   };
   for (const Entry& e : kTypes) {
@@ -129,7 +138,8 @@ Result<Header> parse_header(ByteSource& src) {
     return line_error(path, 1, "not a PLY file: the file does not start with 'ply'");
   }
   if (io::trim(line) != "ply") {
-    return line_error(path, 1, "not a PLY file: the first line is " + quoted(line) + ", expected 'ply'");
+    return line_error(path, 1,
+                      "not a PLY file: the first line is " + quoted(line) + ", expected 'ply'");
   }
   Header h;
   bool have_format = false;
@@ -142,9 +152,10 @@ Result<Header> parse_header(ByteSource& src) {
     if (kw == "format") {
       if (have_format) return line_error(path, ln, "a second format line");
       if (!tk.next(a) || !tk.next(b) || tk.next(extra)) {
-        return line_error(path, ln,
-                          "bad format line " + quoted(line) +
-                              " (expected 'format ascii|binary_little_endian|binary_big_endian 1.0')");
+        return line_error(
+            path, ln,
+            "bad format line " + quoted(line) +
+                " (expected 'format ascii|binary_little_endian|binary_big_endian 1.0')");
       }
       if (a == "ascii") {
         h.encoding = Encoding::kAscii;
@@ -157,13 +168,15 @@ Result<Header> parse_header(ByteSource& src) {
                           "unknown PLY format " + quoted(a) +
                               " (expected ascii, binary_little_endian or binary_big_endian)");
       }
-      if (b != "1.0") return line_error(path, ln, "unsupported PLY version " + quoted(b) + " (expected 1.0)");
+      if (b != "1.0")
+        return line_error(path, ln, "unsupported PLY version " + quoted(b) + " (expected 1.0)");
       have_format = true;
       continue;
     }
     if (kw == "element") {
       if (!tk.next(a) || !tk.next(b) || tk.next(extra)) {
-        return line_error(path, ln, "bad element line " + quoted(line) + " (expected 'element NAME COUNT')");
+        return line_error(path, ln,
+                          "bad element line " + quoted(line) + " (expected 'element NAME COUNT')");
       }
       std::uint64_t count = 0;
       if (parse_number(b, count) != NumStatus::kOk) {
@@ -191,18 +204,22 @@ Result<Header> parse_header(ByteSource& src) {
                             "bad list property line " + quoted(line) +
                                 " (expected 'property list COUNT_TYPE ITEM_TYPE NAME')");
         }
-        if (!parse_type(a, p.count_type)) return line_error(path, ln, "unknown property type " + quoted(a));
+        if (!parse_type(a, p.count_type))
+          return line_error(path, ln, "unknown property type " + quoted(a));
         if (!is_integer(p.count_type)) {
           return line_error(path, ln, "list count type " + quoted(a) + " is not an integer type");
         }
-        if (!parse_type(b, p.type)) return line_error(path, ln, "unknown property type " + quoted(b));
+        if (!parse_type(b, p.type))
+          return line_error(path, ln, "unknown property type " + quoted(b));
         p.list = true;
         p.name = std::string(c);
       } else {
         if (!tk.next(b) || tk.next(extra)) {
-          return line_error(path, ln, "bad property line " + quoted(line) + " (expected 'property TYPE NAME')");
+          return line_error(
+              path, ln, "bad property line " + quoted(line) + " (expected 'property TYPE NAME')");
         }
-        if (!parse_type(a, p.type)) return line_error(path, ln, "unknown property type " + quoted(a));
+        if (!parse_type(a, p.type))
+          return line_error(path, ln, "unknown property type " + quoted(a));
         p.name = std::string(b);
       }
       h.elements.back().props.push_back(std::move(p));
@@ -240,9 +257,12 @@ Result<VertexLayout> vertex_layout(const std::string& path, const Element& v) {
   lay.z = find("z");
   for (const char* name : {"x", "y", "z"}) {
     const int i = find(name);
-    if (i < 0) return line_error(path, v.line, std::string("element 'vertex' has no property '") + name + "'");
+    if (i < 0)
+      return line_error(path, v.line,
+                        std::string("element 'vertex' has no property '") + name + "'");
     if (v.props[i].list) {
-      return line_error(path, v.line, std::string("vertex property '") + name + "' is a list, not a number");
+      return line_error(path, v.line,
+                        std::string("vertex property '") + name + "' is a list, not a number");
     }
   }
   for (const char* name : {"intensity", "confidence", "scalar_intensity", "quality"}) {
@@ -336,7 +356,8 @@ Status skip_binary_element(ByteSource& src, const Element& el) {
       return offset_error(path, start,
                           "header promises " + items(el.count, el.name) + " (" +
                               (overflow ? std::string("more than 2^64") : std::to_string(bytes)) +
-                              " bytes from byte offset " + std::to_string(start) + ") but " + ends_at(src));
+                              " bytes from byte offset " + std::to_string(start) + ") but " +
+                              ends_at(src));
     }
     return ok_status();
   }
@@ -347,8 +368,8 @@ Status skip_binary_element(ByteSource& src, const Element& el) {
       if (!src.require(cs)) {
         if (src.failed()) return src.error();
         return offset_error(path, item_start,
-                            "'" + el.name + "' item " + std::to_string(i) + " of " + std::to_string(el.count) +
-                                " is truncated: " + ends_at(src));
+                            "'" + el.name + "' item " + std::to_string(i) + " of " +
+                                std::to_string(el.count) + " is truncated: " + ends_at(src));
       }
       if (!p.list) {
         src.consume(cs);
@@ -357,16 +378,16 @@ Status skip_binary_element(ByteSource& src, const Element& el) {
       std::uint64_t n = 0;
       if (!load_count<kSwap>(src.data(), p.count_type, n)) {
         return offset_error(path, src.offset(),
-                            "'" + el.name + "' item " + std::to_string(i) + ": negative list count for '" +
-                                p.name + "'");
+                            "'" + el.name + "' item " + std::to_string(i) +
+                                ": negative list count for '" + p.name + "'");
       }
       src.consume(cs);
       if (!src.skip(n * type_size(p.type))) {
         if (src.failed()) return src.error();
         return offset_error(path, item_start,
-                            "'" + el.name + "' item " + std::to_string(i) + " of " + std::to_string(el.count) +
-                                " is truncated: its list '" + p.name + "' has " + std::to_string(n) +
-                                " entries but " + ends_at(src));
+                            "'" + el.name + "' item " + std::to_string(i) + " of " +
+                                std::to_string(el.count) + " is truncated: its list '" + p.name +
+                                "' has " + std::to_string(n) + " entries but " + ends_at(src));
       }
     }
   }
@@ -376,7 +397,8 @@ Status skip_binary_element(ByteSource& src, const Element& el) {
 // Where x, y, z (and intensity) sit in a fixed-size vertex record.
 struct Fields {
   std::size_t ox = 0, oy = 0, oz = 0, oi = 0;
-  PlyType tx = PlyType::kFloat32, ty = PlyType::kFloat32, tz = PlyType::kFloat32, ti = PlyType::kFloat32;
+  PlyType tx = PlyType::kFloat32, ty = PlyType::kFloat32, tz = PlyType::kFloat32,
+          ti = PlyType::kFloat32;
 };
 
 enum class CoordKind { kGeneric, kAllFloat, kAllDouble };
@@ -385,8 +407,8 @@ enum class IntensityKind { kNone, kFloat, kGeneric };
 // Decodes n records into pos (and inten); returns the index of the first record
 // with a non-finite coordinate, or n. Specialised for the common layouts.
 template <bool kSwap, CoordKind kC, IntensityKind kI>
-std::size_t decode_records(const char* p, std::size_t n, std::size_t rec, const Fields& f, Eigen::Vector3d* pos,
-                           float* inten) {
+std::size_t decode_records(const char* p, std::size_t n, std::size_t rec, const Fields& f,
+                           Eigen::Vector3d* pos, float* inten) {
   for (std::size_t k = 0; k < n; ++k, p += rec) {
     double x, y, z;
     if constexpr (kC == CoordKind::kAllDouble) {
@@ -415,7 +437,8 @@ std::size_t decode_records(const char* p, std::size_t n, std::size_t rec, const 
 }
 
 template <bool kSwap>
-using DecodeFn = std::size_t (*)(const char*, std::size_t, std::size_t, const Fields&, Eigen::Vector3d*, float*);
+using DecodeFn = std::size_t (*)(const char*, std::size_t, std::size_t, const Fields&,
+                                 Eigen::Vector3d*, float*);
 
 template <bool kSwap, CoordKind kC>
 DecodeFn<kSwap> pick_intensity(const Fields& f, bool want_i) {
@@ -434,7 +457,8 @@ DecodeFn<kSwap> pick_decoder(const Fields& f, bool want_i) {
 }
 
 template <bool kSwap>
-Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayout& lay, PointCloud& cloud) {
+Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayout& lay,
+                            PointCloud& cloud) {
   const std::string& path = src.path();
   const std::uint64_t start = src.offset();
   const std::uint64_t remaining = src.size() - start;
@@ -450,10 +474,12 @@ Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayo
       return offset_error(path, start,
                           "header promises " + items(el.count, el.name) + " (" +
                               (overflow ? std::string("more than 2^64") : std::to_string(bytes)) +
-                              " bytes from byte offset " + std::to_string(start) + ") but " + ends_at(src));
+                              " bytes from byte offset " + std::to_string(start) + ") but " +
+                              ends_at(src));
     }
     if (rec64 > io::kMaxSpan) {
-      return offset_error(path, start, "a vertex record of " + std::to_string(rec64) + " bytes is too large");
+      return offset_error(path, start,
+                          "a vertex record of " + std::to_string(rec64) + " bytes is too large");
     }
     const std::size_t rec = static_cast<std::size_t>(rec64);
     // Field offsets inside a record.
@@ -481,15 +507,17 @@ Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayo
     while (done < n_total) {
       if (!src.require(rec)) {
         if (src.failed()) return src.error();
-        return offset_error(path, src.offset(),
-                            "the file ends in vertex " + std::to_string(done) + " (it shrank while being read)");
+        return offset_error(
+            path, src.offset(),
+            "the file ends in vertex " + std::to_string(done) + " (it shrank while being read)");
       }
       const std::size_t n = std::min(n_total - done, src.available() / rec);
       const std::size_t good = decode(src.data(), n, rec, f, cloud.positions.data() + done,
                                       want_i ? cloud.intensity.data() + done : nullptr);
       if (good != n) [[unlikely]] {
-        return offset_error(path, start + (done + good) * rec64,
-                            "vertex " + std::to_string(done + good) + " has a non-finite coordinate");
+        return offset_error(
+            path, start + (done + good) * rec64,
+            "vertex " + std::to_string(done + good) + " has a non-finite coordinate");
       }
       src.consume(n * rec);
       done += n;
@@ -512,21 +540,24 @@ Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayo
       if (!src.require(cs)) {
         if (src.failed()) return src.error();
         return offset_error(path, item_start,
-                            "header promises " + items(el.count, el.name) + " but the file ends in vertex " +
-                                std::to_string(i) + " at byte offset " + std::to_string(src.size()));
+                            "header promises " + items(el.count, el.name) +
+                                " but the file ends in vertex " + std::to_string(i) +
+                                " at byte offset " + std::to_string(src.size()));
       }
       if (p.list) {
         std::uint64_t n = 0;
         if (!load_count<kSwap>(src.data(), p.count_type, n)) {
-          return offset_error(path, src.offset(),
-                              "vertex " + std::to_string(i) + ": negative list count for '" + p.name + "'");
+          return offset_error(
+              path, src.offset(),
+              "vertex " + std::to_string(i) + ": negative list count for '" + p.name + "'");
         }
         src.consume(cs);
         if (!src.skip(n * type_size(p.type))) {
           if (src.failed()) return src.error();
           return offset_error(path, item_start,
-                              "header promises " + items(el.count, el.name) + " but the file ends in vertex " +
-                                  std::to_string(i) + " at byte offset " + std::to_string(src.size()));
+                              "header promises " + items(el.count, el.name) +
+                                  " but the file ends in vertex " + std::to_string(i) +
+                                  " at byte offset " + std::to_string(src.size()));
         }
         continue;
       }
@@ -538,7 +569,8 @@ Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayo
       src.consume(cs);
     }
     if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) {
-      return offset_error(path, item_start, "vertex " + std::to_string(i) + " has a non-finite coordinate");
+      return offset_error(path, item_start,
+                          "vertex " + std::to_string(i) + " has a non-finite coordinate");
     }
     cloud.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
     if (want_i) cloud.intensity.push_back(inten);
@@ -549,7 +581,8 @@ Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayo
 template <bool kSwap>
 Status read_binary_body(ByteSource& src, const Header& h, std::size_t vi, const VertexLayout& lay,
                         PointCloud& cloud) {
-  for (std::size_t e = 0; e < vi; ++e) BODYSKIN_RETURN_IF_ERROR(skip_binary_element<kSwap>(src, h.elements[e]));
+  for (std::size_t e = 0; e < vi; ++e)
+    BODYSKIN_RETURN_IF_ERROR(skip_binary_element<kSwap>(src, h.elements[e]));
   return read_binary_vertices<kSwap>(src, h.elements[vi], lay, cloud);
 }
 
@@ -573,8 +606,8 @@ Status read_ascii_body(ByteSource& src, const Header& h, std::size_t vi, const V
       if (!next_data_line(src, line)) {
         if (src.failed()) return src.error();
         return line_error(path, src.line_number(),
-                          "header promises " + items(el.count, el.name) + " but the file ends after " +
-                              std::to_string(i));
+                          "header promises " + items(el.count, el.name) +
+                              " but the file ends after " + std::to_string(i));
       }
     }
   }
@@ -599,8 +632,8 @@ Status read_ascii_body(ByteSource& src, const Header& h, std::size_t vi, const V
     float inten = 0.0f;
     int column = 0;
     auto missing = [&](const std::string& what) {
-      return line_error(path, ln,
-                        "vertex " + std::to_string(k) + " has too few values: " + what + " is missing");
+      return line_error(
+          path, ln, "vertex " + std::to_string(k) + " has too few values: " + what + " is missing");
     };
     for (int pi = 0; pi < nprops; ++pi) {
       const Property& p = el.props[pi];
@@ -610,11 +643,12 @@ Status read_ascii_body(ByteSource& src, const Header& h, std::size_t vi, const V
         std::uint64_t n = 0;
         if (parse_number(tok, n) != NumStatus::kOk) {
           return line_error(path, ln,
-                            "column " + std::to_string(column) + " (list count of '" + p.name + "'): " +
-                                quoted(tok) + " is not a whole number");
+                            "column " + std::to_string(column) + " (list count of '" + p.name +
+                                "'): " + quoted(tok) + " is not a whole number");
         }
         for (std::uint64_t j = 0; j < n; ++j) {
-          if (!tk.next(tok)) return missing("entry " + std::to_string(j) + " of list '" + p.name + "'");
+          if (!tk.next(tok))
+            return missing("entry " + std::to_string(j) + " of list '" + p.name + "'");
           ++column;
           double d;
           const NumStatus st = parse_number(tok, d);
@@ -680,11 +714,13 @@ Result<PointCloud> read_ply(const std::string& path) {
       break;
     }
   }
-  if (vi == h.elements.size()) return line_error(path, h.end_line, "the header has no 'vertex' element");
+  if (vi == h.elements.size())
+    return line_error(path, h.end_line, "the header has no 'vertex' element");
   auto layout = vertex_layout(path, h.elements[vi]);
   if (!layout.ok()) return layout.error();
   if (h.elements[vi].count == 0) {
-    return line_error(path, h.elements[vi].line, "element 'vertex' has 0 vertices: the scan has no points");
+    return line_error(path, h.elements[vi].line,
+                      "element 'vertex' has 0 vertices: the scan has no points");
   }
 
   PointCloud cloud;

@@ -39,9 +39,9 @@ void put_text(std::vector<char>& buf, T v) {
 Status write_ply(const std::string& path, const PointCloud& cloud, PlyEncoding encoding) {
   const bool with_i = cloud.has_intensity();
   if (with_i && cloud.intensity.size() != cloud.positions.size()) {
-    return Error{ExitCode::kInternal, "writing " + path + ": the cloud has " + std::to_string(cloud.size()) +
-                                          " points but " + std::to_string(cloud.intensity.size()) +
-                                          " intensities"};
+    return Error{ExitCode::kInternal, "writing " + path + ": the cloud has " +
+                                          std::to_string(cloud.size()) + " points but " +
+                                          std::to_string(cloud.intensity.size()) + " intensities"};
   }
   auto out = AtomicOutput::create(path);
   if (!out.ok()) return out.error();

@@ -16,11 +16,11 @@
 namespace bodyskin {
 
 enum class ScanFormat {
-  kAuto,     // by content, the extension breaking ties
-  kPly,      // ascii, binary_little_endian, binary_big_endian
-  kText,     // XYZ / ASC / PTS / CSV / TXT columns
-  kObj,      // `v` lines; faces ignored
-  kStl,      // ascii or binary; vertices deduplicated
+  kAuto,  // by content, the extension breaking ties
+  kPly,   // ascii, binary_little_endian, binary_big_endian
+  kText,  // XYZ / ASC / PTS / CSV / TXT columns
+  kObj,   // `v` lines; faces ignored
+  kStl,   // ascii or binary; vertices deduplicated
 };
 
 const char* to_string(ScanFormat f);

@@ -29,7 +29,8 @@ std::uint32_t load_le32(const char* p) {
 }
 
 bool starts_with_solid(const char* head, std::size_t n) {
-  std::size_t i = n >= 3 && std::memcmp(head, "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;  // UTF-8 byte-order mark
+  std::size_t i =
+      n >= 3 && std::memcmp(head, "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;  // UTF-8 byte-order mark
   while (i < n && is_space(head[i])) ++i;
   return n - i >= 5 && std::memcmp(head + i, "solid", 5) == 0;
 }
@@ -101,24 +102,26 @@ Status parse_binary_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
   const std::uint64_t size = src.size();
   if (size < kStlHeader) {
     return offset_error(path, size,
-                        "a binary STL needs an 84-byte header but the file has only " + std::to_string(size) +
-                            " bytes");
+                        "a binary STL needs an 84-byte header but the file has only " +
+                            std::to_string(size) + " bytes");
   }
-  if (!src.require(kStlHeader)) return src.failed() ? src.error() : offset_error(path, 0, "cannot read the header");
+  if (!src.require(kStlHeader))
+    return src.failed() ? src.error() : offset_error(path, 0, "cannot read the header");
   const std::uint64_t count = load_le32(src.data() + 80);
   src.consume(kStlHeader);
   const std::uint64_t expected = kStlHeader + kStlRecord * count;
   if (size < expected) {
     return offset_error(path, kStlHeader,
                         "header promises " + std::to_string(count) + " triangles (" +
-                            std::to_string(kStlRecord * count) + " bytes from byte offset 84) but the file ends at byte offset " +
+                            std::to_string(kStlRecord * count) +
+                            " bytes from byte offset 84) but the file ends at byte offset " +
                             std::to_string(size));
   }
   if (size > expected) {
     return offset_error(path, expected,
                         "the file goes on past the " + std::to_string(count) +
-                            " triangles its header promises (file size " + std::to_string(size) + ", expected " +
-                            std::to_string(expected) + ")");
+                            " triangles its header promises (file size " + std::to_string(size) +
+                            ", expected " + std::to_string(expected) + ")");
   }
   if (count == 0) return offset_error(path, 80, "the binary STL has 0 triangles");
 
@@ -144,7 +147,9 @@ Status parse_binary_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
                               "triangle " + std::to_string(t + k) + " has a non-finite coordinate");
         }
         tri[c] = dedup.insert(x, y, z);
-        if (tri[c] < 0) return offset_error(path, kStlHeader + kStlRecord * (t + k), "more than 2^31 - 1 vertices");
+        if (tri[c] < 0)
+          return offset_error(path, kStlHeader + kStlRecord * (t + k),
+                              "more than 2^31 - 1 vertices");
       }
       if (triangles) triangles->push_back(tri);
     }
@@ -157,7 +162,8 @@ Status parse_binary_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
 Status parse_ascii_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
                        std::vector<std::array<int, 3>>* triangles) {
   const std::string& path = src.path();
-  VertexDedup dedup(vertices, static_cast<std::size_t>(std::min<std::uint64_t>(src.size() / 200, 1u << 24)));
+  VertexDedup dedup(vertices,
+                    static_cast<std::size_t>(std::min<std::uint64_t>(src.size() / 200, 1u << 24)));
   std::string_view line;
   bool in_loop = false;
   std::uint64_t loop_line = 0;
@@ -179,11 +185,14 @@ Status parse_ascii_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
         if (n == 3) return line_error(path, ln, "'vertex' with more than 3 coordinates");
         const NumStatus st = parse_number(tok, c[n]);
         if (st != NumStatus::kOk) {
-          return line_error(path, ln, "vertex coordinate " + std::to_string(n + 1) + ": " + number_problem(tok, st));
+          return line_error(
+              path, ln,
+              "vertex coordinate " + std::to_string(n + 1) + ": " + number_problem(tok, st));
         }
         ++n;
       }
-      if (n < 3) return line_error(path, ln, "'vertex' with " + std::to_string(n) + " coordinates, needs 3");
+      if (n < 3)
+        return line_error(path, ln, "'vertex' with " + std::to_string(n) + " coordinates, needs 3");
       if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
         return line_error(path, ln, "vertex has a non-finite coordinate");
       }
@@ -204,7 +213,8 @@ Status parse_ascii_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
       ++ntri;
       if (triangles) triangles->push_back(tri);
     } else if (kw == "solid" || kw == "facet" || kw == "endfacet" || kw == "endsolid") {
-      if (in_loop) return line_error(path, ln, quoted(kw) + " inside a facet's loop (missing 'endloop')");
+      if (in_loop)
+        return line_error(path, ln, quoted(kw) + " inside a facet's loop (missing 'endloop')");
     } else {
       return line_error(path, ln, "unexpected " + quoted(kw) + " in an ascii STL");
     }
@@ -246,8 +256,10 @@ bool stl_is_binary(const char* head, std::size_t n, std::uint64_t size) {
 Status parse_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
                  std::vector<std::array<int, 3>>* triangles) {
   const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(src.size(), kSniff));
-  if (!src.require(want)) return src.failed() ? src.error() : offset_error(src.path(), 0, "cannot read the file");
-  if (stl_is_binary(src.data(), src.available(), src.size())) return parse_binary_stl(src, vertices, triangles);
+  if (!src.require(want))
+    return src.failed() ? src.error() : offset_error(src.path(), 0, "cannot read the file");
+  if (stl_is_binary(src.data(), src.available(), src.size()))
+    return parse_binary_stl(src, vertices, triangles);
   return parse_ascii_stl(src, vertices, triangles);
 }
 

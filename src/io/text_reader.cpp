@@ -49,7 +49,8 @@ std::vector<std::string_view> split_fields(std::string_view line, Sep sep) {
     std::size_t b = 0;
     for (;;) {
       const std::size_t c = line.find(',', b);
-      out.push_back(io::trim(line.substr(b, c == std::string_view::npos ? std::string_view::npos : c - b)));
+      out.push_back(
+          io::trim(line.substr(b, c == std::string_view::npos ? std::string_view::npos : c - b)));
       if (c == std::string_view::npos) break;
       b = c + 1;
     }
@@ -62,7 +63,8 @@ std::vector<std::string_view> split_fields(std::string_view line, Sep sep) {
 }
 
 std::string strip_quotes(std::string_view s) {
-  if (s.size() >= 2 && ((s.front() == '"' && s.back() == '"') || (s.front() == '\'' && s.back() == '\''))) {
+  if (s.size() >= 2 &&
+      ((s.front() == '"' && s.back() == '"') || (s.front() == '\'' && s.back() == '\''))) {
     s = s.substr(1, s.size() - 2);
   }
   return io::lower(io::trim(s));
@@ -72,7 +74,8 @@ std::string sep_name(Sep s) { return s == Sep::kComma ? "','" : "blanks"; }
 
 class ColumnReader {
  public:
-  ColumnReader(io::ByteSource& src, PointCloud& cloud) : src_(src), path_(src.path()), cloud_(cloud) {}
+  ColumnReader(io::ByteSource& src, PointCloud& cloud)
+      : src_(src), path_(src.path()), cloud_(cloud) {}
 
   Status run();
 
@@ -84,8 +87,8 @@ class ColumnReader {
   Error bad_field(std::string_view tok, std::size_t col, std::uint64_t ln, NumStatus st) const;
   Error mixed(std::uint64_t ln) const {
     return line_error(path_, ln,
-                      "mixed separators: expected " + sep_name(sep_) + " between columns as on line " +
-                          std::to_string(first_row_line_));
+                      "mixed separators: expected " + sep_name(sep_) +
+                          " between columns as on line " + std::to_string(first_row_line_));
   }
 
   io::ByteSource& src_;
@@ -154,7 +157,8 @@ Status ColumnReader::start_rows(std::string_view line, std::uint64_t ln) {
     if (ncols_ != names_.size()) {
       return line_error(path_, ln,
                         std::to_string(ncols_) + " columns but the header on line " +
-                            std::to_string(header_line_) + " names " + std::to_string(names_.size()));
+                            std::to_string(header_line_) + " names " +
+                            std::to_string(names_.size()));
     }
   } else {
     roles_.assign(ncols_, kOther);
@@ -175,7 +179,8 @@ Status ColumnReader::start_rows(std::string_view line, std::uint64_t ln) {
   return ok_status();
 }
 
-Error ColumnReader::bad_field(std::string_view tok, std::size_t col, std::uint64_t ln, NumStatus st) const {
+Error ColumnReader::bad_field(std::string_view tok, std::size_t col, std::uint64_t ln,
+                              NumStatus st) const {
   std::string name;
   if (have_header_ && col < names_.size()) {
     name = " (" + names_[col] + ")";
@@ -183,11 +188,14 @@ Error ColumnReader::bad_field(std::string_view tok, std::size_t col, std::uint64
     static const char* kNames[] = {"", "x", "y", "z", "intensity"};
     name = std::string(" (") + kNames[roles_[col]] + ")";
   }
-  if (tok.empty()) return line_error(path_, ln, "column " + std::to_string(col + 1) + name + " is empty");
-  return line_error(path_, ln, "column " + std::to_string(col + 1) + name + ": " + io::number_problem(tok, st));
+  if (tok.empty())
+    return line_error(path_, ln, "column " + std::to_string(col + 1) + name + " is empty");
+  return line_error(
+      path_, ln, "column " + std::to_string(col + 1) + name + ": " + io::number_problem(tok, st));
 }
 
-inline NumStatus ColumnReader::field(std::string_view tok, std::size_t col, double* xyz, float& inten) {
+inline NumStatus ColumnReader::field(std::string_view tok, std::size_t col, double* xyz,
+                                     float& inten) {
   const Role r = roles_[col];
   if (r == kIntensity) return parse_number(tok, inten);
   double d = 0.0;
@@ -203,7 +211,8 @@ Status ColumnReader::row(std::string_view line, std::uint64_t ln) {
   auto count_error = [&](std::size_t got) {
     return line_error(path_, ln,
                       std::to_string(got) + (got == 1 ? " column" : " columns") + ", expected " +
-                          std::to_string(ncols_) + " as on line " + std::to_string(first_row_line_));
+                          std::to_string(ncols_) + " as on line " +
+                          std::to_string(first_row_line_));
   };
   if (sep_ == Sep::kBlank) {
     if (std::memchr(line.data(), ',', line.size()) != nullptr) [[unlikely]] {
@@ -232,7 +241,8 @@ Status ColumnReader::row(std::string_view line, std::uint64_t ln) {
     if (std::memchr(p, ',', line.size()) == nullptr) [[unlikely]]
       return mixed(ln);
     for (;;) {
-      const char* c = static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
+      const char* c =
+          static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
       const char* fe = c ? c : e;
       std::string_view tok = io::trim(std::string_view(p, static_cast<std::size_t>(fe - p)));
       for (char ch : tok) {
@@ -255,8 +265,9 @@ Status ColumnReader::row(std::string_view line, std::uint64_t ln) {
       return count_error(col);
   }
   if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) [[unlikely]] {
-    return line_error(path_, ln,
-                      "point " + std::to_string(cloud_.positions.size()) + " has a non-finite coordinate");
+    return line_error(
+        path_, ln,
+        "point " + std::to_string(cloud_.positions.size()) + " has a non-finite coordinate");
   }
   cloud_.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
   if (want_i_) cloud_.intensity.push_back(inten);
@@ -289,8 +300,8 @@ Status ColumnReader::run() {
         continue;
       }
       return line_error(path_, ln,
-                        "more points than the " + std::to_string(promised_) + " promised by the count on line " +
-                            std::to_string(count_line_));
+                        "more points than the " + std::to_string(promised_) +
+                            " promised by the count on line " + std::to_string(count_line_));
     }
     if (!rows_started_) {
       const Sep sep = line.find(',') != std::string_view::npos ? Sep::kComma : Sep::kBlank;
@@ -302,8 +313,9 @@ Status ColumnReader::run() {
       }
       BODYSKIN_RETURN_IF_ERROR(start_rows(line, ln));
       if (have_count_ && promised_ == 0) {
-        return line_error(path_, ln, "more points than the 0 promised by the count on line " +
-                                         std::to_string(count_line_));
+        return line_error(
+            path_, ln,
+            "more points than the 0 promised by the count on line " + std::to_string(count_line_));
       }
     }
     BODYSKIN_RETURN_IF_ERROR(row(line, ln));
@@ -317,7 +329,8 @@ Status ColumnReader::run() {
                           std::to_string(block_points_));
   }
   if (cloud_.positions.empty()) {
-    return line_error(path_, last, have_header_ ? "a header but no points" : "the file has no points");
+    return line_error(path_, last,
+                      have_header_ ? "a header but no points" : "the file has no points");
   }
   return ok_status();
 }

@@ -89,7 +89,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const double za = std::min(lm.left_armpit.z(), lm.right_armpit.z());
   const double ztop = lm.head_top.z();
   if (!(zc < za && za < ztop)) {
-    return reconstruct_error("join: the crotch, armpits and top of the head are not in that order from the floor up");
+    return reconstruct_error(
+        "join: the crotch, armpits and top of the head are not in that order from the floor up");
   }
   FieldAxes axes{lm.left};
 
@@ -101,8 +102,10 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   for (std::size_t i = 0; i < body.size(); ++i) {
     const Vec3& p = body.positions[i];
     Segment s = seg.label[i];
-    if (p.z() >= za) s = Segment::kHead;
-    else if (s == Segment::kHead) s = Segment::kTorso;
+    if (p.z() >= za)
+      s = Segment::kHead;
+    else if (s == Segment::kHead)
+      s = Segment::kTorso;
     if ((s == Segment::kLeftLeg || s == Segment::kRightLeg) && p.z() > zc) s = Segment::kTorso;
     if (s == Segment::kTorso && p.z() < zc) continue;  // stray: belongs to no tube here
     pts[index_of(s)].push_back(p);
@@ -132,8 +135,10 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
 
   // Columns: legs and arms from their circumference near the join, for patches of
   // about `ps`; the seams take about a quarter of each.
-  const int p_leg = even_at_least(std::max(leg_l->perimeter(zc - ps), leg_r->perimeter(zc - ps)) / ps, 12);
-  const int p_arm = even_at_least(std::max(arm_l->perimeter(za - ps), arm_r->perimeter(za - ps)) / ps, 10);
+  const int p_leg =
+      even_at_least(std::max(leg_l->perimeter(zc - ps), leg_r->perimeter(zc - ps)) / ps, 12);
+  const int p_arm =
+      even_at_least(std::max(arm_l->perimeter(za - ps), arm_r->perimeter(za - ps)) / ps, 10);
   const int kc = std::max(2, p_leg / 4);
   const int ka = std::max(3, p_arm / 4);
   out.crotch_seam_edges = kc;
@@ -151,7 +156,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
                                double sigma0, Segment s) {
     Tube t;
-    const std::vector<double> zs = refine_at_joins(f.row_heights(z0, z1, ps, kMinRows), false, true);
+    const std::vector<double> zs =
+        refine_at_joins(f.row_heights(z0, z1, ps, kMinRows), false, true);
     const int n = static_cast<int>(zs.size()) - 1;
     for (int r = 0; r <= n; ++r) {
       const double z = zs[r];
@@ -185,10 +191,14 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   }
   for (int i = 0; i <= kc; ++i) rtop[kc - i] = crotch_seam[i];
   for (int i = 0; i < kc; ++i) b.m.cusp_edges.push_back({crotch_seam[i], crotch_seam[i + 1]});
-  for (std::size_t r = 0; r + 1 < L.row.size(); ++r) b.band(L.row[r], L.row[r + 1], Segment::kLeftLeg);
-  for (std::size_t r = 0; r + 1 < R.row.size(); ++r) b.band(R.row[r], R.row[r + 1], Segment::kRightLeg);
-  const int sole_l = b.add(Vec3(leg_l->centre(leg_l->z0()).x(), leg_l->centre(leg_l->z0()).y(), leg_l->z0()));
-  const int sole_r = b.add(Vec3(leg_r->centre(leg_r->z0()).x(), leg_r->centre(leg_r->z0()).y(), leg_r->z0()));
+  for (std::size_t r = 0; r + 1 < L.row.size(); ++r)
+    b.band(L.row[r], L.row[r + 1], Segment::kLeftLeg);
+  for (std::size_t r = 0; r + 1 < R.row.size(); ++r)
+    b.band(R.row[r], R.row[r + 1], Segment::kRightLeg);
+  const int sole_l =
+      b.add(Vec3(leg_l->centre(leg_l->z0()).x(), leg_l->centre(leg_l->z0()).y(), leg_l->z0()));
+  const int sole_r =
+      b.add(Vec3(leg_r->centre(leg_r->z0()).x(), leg_r->centre(leg_r->z0()).y(), leg_r->z0()));
   b.pole_below(sole_l, L.row.front(), Segment::kLeftLeg);
   b.pole_below(sole_r, R.row.front(), Segment::kRightLeg);
 
@@ -202,7 +212,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   std::vector<Vec3> loop;
   for (int v : trow0) loop.push_back(b.m.vertices[v]);
   const std::vector<double> tsig = loop_sigmas(*torso, loop);
-  const std::vector<double> tz = refine_at_joins(torso->row_heights(zc, za, ps, kMinRows), true, true);
+  const std::vector<double> tz =
+      refine_at_joins(torso->row_heights(zc, za, ps, kMinRows), true, true);
   const int mt = static_cast<int>(tz.size()) - 1;
   std::vector<std::vector<int>> T{trow0};
   for (int r = 1; r <= mt; ++r) {
@@ -247,7 +258,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
       a.seam[i] = t;
     }
     for (int i = 0; i <= ka; ++i) top[ka - i] = a.seam[i];
-    for (std::size_t r = 0; r + 1 < a.tube.row.size(); ++r) b.band(a.tube.row[r], a.tube.row[r + 1], s);
+    for (std::size_t r = 0; r + 1 < a.tube.row.size(); ++r)
+      b.band(a.tube.row[r], a.tube.row[r + 1], s);
     const Vec3 c0 = arm.centre(arm.z0());
     a.tip = b.add(Vec3(c0.x(), c0.y(), arm.z0()));
     b.pole_below(a.tip, a.tube.row.front(), s);
@@ -264,7 +276,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     return false;
   };
   if (overlaps(AL.start, AR.start)) {
-    return reconstruct_error("join: the armpits are too close together on the torso to join the arms");
+    return reconstruct_error(
+        "join: the armpits are too close together on the torso to join the arms");
   }
   for (std::size_t r = 0; r + 1 < T.size(); ++r) b.band(T[r], T[r + 1], Segment::kTorso);
 
@@ -294,7 +307,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const std::vector<double> hsig = loop_sigmas(*head, loop);
   const double top_gap = 0.4 * ps;
   const double zh1 = ztop - top_gap;
-  const std::vector<double> hz = refine_at_joins(head->row_heights(za, zh1, ps, kMinRows), true, false);
+  const std::vector<double> hz =
+      refine_at_joins(head->row_heights(za, zh1, ps, kMinRows), true, false);
   const int mh = static_cast<int>(hz.size()) - 1;
   std::vector<std::vector<int>> H{hrow0};
   for (int r = 1; r <= mh; ++r) {

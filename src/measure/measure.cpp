@@ -72,20 +72,36 @@ bool collapsed_side_normal(const ControlNet& cp, double diag2, int side, double 
   for (int k = 0; k < 4; ++k) {
     Vector3d diff;
     switch (side) {
-      case 0: diff = cp[1][k] - cp[0][k]; break;
-      case 2: diff = cp[3][k] - cp[2][k]; break;
-      case 3: diff = cp[k][1] - cp[k][0]; break;
-      default: diff = cp[k][3] - cp[k][2]; break;
+      case 0:
+        diff = cp[1][k] - cp[0][k];
+        break;
+      case 2:
+        diff = cp[3][k] - cp[2][k];
+        break;
+      case 3:
+        diff = cp[k][1] - cp[k][0];
+        break;
+      default:
+        diff = cp[k][3] - cp[k][2];
+        break;
     }
     twist += d[k] * diff;
     across += b[k] * diff;
   }
   Vector3d c;
   switch (side) {
-    case 0: c = twist.cross(across); break;   // Suv x Sv
-    case 2: c = -twist.cross(across); break;  // -Suv x Sv
-    case 3: c = across.cross(twist); break;   // Su x Suv
-    default: c = -across.cross(twist); break; // -Su x Suv
+    case 0:
+      c = twist.cross(across);
+      break;  // Suv x Sv
+    case 2:
+      c = -twist.cross(across);
+      break;  // -Suv x Sv
+    case 3:
+      c = across.cross(twist);
+      break;  // Su x Suv
+    default:
+      c = -across.cross(twist);
+      break;  // -Su x Suv
   }
   // twist and across are each ~diagonal / 3: scale the threshold accordingly.
   const double len = c.norm();
@@ -297,8 +313,8 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
           // on both patches, off a collapsed corner.
           const double t = t0 + 2.0 * kNormalSteps[st] * (0.5 - t0);
           ok = side_normal(patch.cp, diag2[static_cast<std::size_t>(p)], s, t, &n1) &&
-               side_normal(cq, diag2[static_cast<std::size_t>(q)], qs,
-                           link.reversed ? 1.0 - t : t, &n2);
+               side_normal(cq, diag2[static_cast<std::size_t>(q)], qs, link.reversed ? 1.0 - t : t,
+                           &n2);
         }
         if (!ok) {
           ++m.g1_skipped_samples;

@@ -30,32 +30,32 @@
 namespace bodyskin {
 
 struct MeasureOptions {
-  int gauss_points = 8;     // per direction and patch, clamped to 1..32 (volume exact from 4)
-  int g1_samples = 17;      // samples per shared edge for the G1 figure: t = k / (m - 1),
-                            // both ends included; 1 (or less): the midpoint only
+  int gauss_points = 8;  // per direction and patch, clamped to 1..32 (volume exact from 4)
+  int g1_samples = 17;   // samples per shared edge for the G1 figure: t = k / (m - 1),
+                         // both ends included; 1 (or less): the midpoint only
 };
 
 struct SurfaceMeasures {
   double area_mm2 = 0;
   double volume_mm3 = 0;
   std::array<double, kSegmentCount> segment_area_mm2{};  // indexed by index_of(Segment)
-  double g1_max_deg = 0;      // largest angle between the two sides' normals, non-cusp edges
-                              // whose control points match (mismatched edges have no common
-                              // point). Where a normal is undefined (|Su x Sv| ~ 0 at a
-                              // collapsed corner) the sample moves along the edge towards its
-                              // middle by kNormalSteps: same surface point on both patches.
-  int shared_edges = 0;       // edges shared by two patches (each counted once)
-  int cusp_edges = 0;         // of those, flagged cusp (excluded from g1_max_deg)
-  int degenerate_sides = 0;   // collapsed rows
-  int open_sides = 0;         // sides with no neighbour that are not degenerate
-  int mismatched_edges = 0;   // shared edges whose control points differ
-  bool watertight = false;    // open_sides == 0 && mismatched_edges == 0 && adjacency symmetric
+  double g1_max_deg = 0;     // largest angle between the two sides' normals, non-cusp edges
+                             // whose control points match (mismatched edges have no common
+                             // point). Where a normal is undefined (|Su x Sv| ~ 0 at a
+                             // collapsed corner) the sample moves along the edge towards its
+                             // middle by kNormalSteps: same surface point on both patches.
+  int shared_edges = 0;      // edges shared by two patches (each counted once)
+  int cusp_edges = 0;        // of those, flagged cusp (excluded from g1_max_deg)
+  int degenerate_sides = 0;  // collapsed rows
+  int open_sides = 0;        // sides with no neighbour that are not degenerate
+  int mismatched_edges = 0;  // shared edges whose control points differ
+  bool watertight = false;   // open_sides == 0 && mismatched_edges == 0 && adjacency symmetric
   // Additions to the original contract:
-  int asymmetric_sides = 0;   // sides whose link is invalid (index out of range, itself) or is
-                              // not returned by the neighbour with the same side, reversed and
-                              // cusp flags. Not counted in shared_edges.
-  int g1_skipped_samples = 0; // G1 samples where a normal stayed undefined (see kNormalSteps)
-  int g1_max_patch = -1;      // where g1_max_deg was found: patch and side (-1: none)
+  int asymmetric_sides = 0;    // sides whose link is invalid (index out of range, itself) or is
+                               // not returned by the neighbour with the same side, reversed and
+                               // cusp flags. Not counted in shared_edges.
+  int g1_skipped_samples = 0;  // G1 samples where a normal stayed undefined (see kNormalSteps)
+  int g1_max_patch = -1;       // where g1_max_deg was found: patch and side (-1: none)
   int g1_max_side = -1;
   // Poles: points where collapsed sides meet (grouped by position, kDegenerateSideRelTol).
   // Per-edge G1 cannot see a pole without a tangent plane (a cone tip: neighbours agree

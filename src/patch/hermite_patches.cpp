@@ -117,7 +117,8 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
   std::vector<Ring> ring(nv);
   for (int v = 0; v < nv; ++v) {
     if (kind[v] == Kind::kPole) {
-      if (!corners[v].empty()) return internal("pole " + std::to_string(v) + " is also a quad corner");
+      if (!corners[v].empty())
+        return internal("pole " + std::to_string(v) + " is also a quad corner");
       continue;
     }
     const auto& cs = corners[v];
@@ -140,7 +141,8 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
       }
       if (step + 1 < cs.size()) {
         if (next == cs.size() || used[next]) {
-          return internal("vertex " + std::to_string(v) + " is not a closed fan (non-manifold mesh)");
+          return internal("vertex " + std::to_string(v) +
+                          " is not a closed fan (non-manifold mesh)");
         }
         cur = next;
       } else if (next != 0) {
@@ -164,8 +166,8 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
   }
   for (const auto& [e, sides] : edge_sides) {
     if (sides.size() != 2) {
-      return internal("edge " + std::to_string(e.first) + "-" + std::to_string(e.second) + " is in " +
-                      std::to_string(sides.size()) + " quads, not 2");
+      return internal("edge " + std::to_string(e.first) + "-" + std::to_string(e.second) +
+                      " is in " + std::to_string(sides.size()) + " quads, not 2");
     }
   }
   std::set<std::pair<int, int>> cusp;
@@ -236,7 +238,8 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
     for (int k = 0; k < n; ++k) {
       normal += (pos[r.neighbour[k]] - pos[v]).cross(pos[r.neighbour[(k + 1) % n]] - pos[v]);
     }
-    if (normal.norm() == 0) return internal("vertex " + std::to_string(v) + " has no tangent plane");
+    if (normal.norm() == 0)
+      return internal("vertex " + std::to_string(v) + " has no tangent plane");
     normal.normalize();
     std::vector<Vec3> w(n);
     for (int k = 0; k < n; ++k) w[k] = project_to_plane(pos[r.neighbour[k]] - pos[v], normal);
@@ -338,7 +341,8 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
         const Ring& r = ring[w];
         const int ju = r.index_of(c[kUTo[k]]), jv = r.index_of(c[kVTo[k]]);
         const int slot = r.slot_of_face(q);
-        if (ju < 0 || jv < 0 || slot < 0) return internal("quad " + std::to_string(q) + " corner lookup");
+        if (ju < 0 || jv < 0 || slot < 0)
+          return internal("quad " + std::to_string(q) + " corner lookup");
         su = kUSign[k] * tangent[w][ju];
         sv = kVSign[k] * tangent[w][jv];
         suv = static_cast<double>(kUSign[k] * kVSign[k]) * twist[w][slot];
@@ -368,20 +372,36 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
     for (int k = 0; k < 4; ++k) {
       const Vec3& x = src[reversed ? 3 - k : k];
       switch (sb) {
-        case 0: pb.cp[0][k] = x; break;
-        case 1: pb.cp[k][3] = x; break;
-        case 2: pb.cp[3][k] = x; break;
-        default: pb.cp[k][0] = x; break;
+        case 0:
+          pb.cp[0][k] = x;
+          break;
+        case 1:
+          pb.cp[k][3] = x;
+          break;
+        case 2:
+          pb.cp[3][k] = x;
+          break;
+        default:
+          pb.cp[k][0] = x;
+          break;
       }
     }
   }
 
   for (int v = 0; v < nv; ++v) {
     switch (kind[v]) {
-      case Kind::kRegular: out.stats.regular_vertices += ring[v].valence() > 0; break;
-      case Kind::kCrease: ++out.stats.crease_vertices; break;
-      case Kind::kExtraordinary: ++out.stats.extraordinary_vertices; break;
-      case Kind::kPole: ++out.stats.poles; break;
+      case Kind::kRegular:
+        out.stats.regular_vertices += ring[v].valence() > 0;
+        break;
+      case Kind::kCrease:
+        ++out.stats.crease_vertices;
+        break;
+      case Kind::kExtraordinary:
+        ++out.stats.extraordinary_vertices;
+        break;
+      case Kind::kPole:
+        ++out.stats.poles;
+        break;
     }
   }
   out.vertices = std::move(pos);

@@ -39,8 +39,8 @@ struct PatchStats {
   int extraordinary_vertices = 0;
   int poles = 0;
   int crease_vertices = 0;
-  int moved_spoke_ends = 0;     // vertices placed on an extraordinary vertex's tangent plane
-  double max_spoke_move_mm = 0; // how far the largest of those moved
+  int moved_spoke_ends = 0;      // vertices placed on an extraordinary vertex's tangent plane
+  double max_spoke_move_mm = 0;  // how far the largest of those moved
 };
 
 struct PatchResult {

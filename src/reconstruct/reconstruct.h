@@ -31,10 +31,10 @@ struct ReconstructOptions {
 struct Reconstruction {
   AxesDecision axes;
   std::size_t input_points = 0;
-  CleanResult clean;           // the body points (mm, Z up) and what was removed
-  Segmentation segmentation;   // per body point
-  BodyMesh body_mesh;          // the joined quad mesh
-  PatchResult patches;         // the surface
+  CleanResult clean;          // the body points (mm, Z up) and what was removed
+  Segmentation segmentation;  // per body point
+  BodyMesh body_mesh;         // the joined quad mesh
+  PatchResult patches;        // the surface
   SurfaceMeasures measures;
   std::vector<std::pair<std::string, double>> timings_ms;  // stage -> ms, in order
 };

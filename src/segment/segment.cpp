@@ -329,7 +329,8 @@ double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
   const int stride = std::max(1, s.count / kSpacingSampleSlices);
   std::vector<std::vector<Eigen::Vector2d>> sample(static_cast<std::size_t>(s.count / stride + 1));
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (s.index[i] % stride == 0) sample[static_cast<std::size_t>(s.index[i] / stride)].push_back(p[i].head<2>());
+    if (s.index[i] % stride == 0)
+      sample[static_cast<std::size_t>(s.index[i] / stride)].push_back(p[i].head<2>());
   }
   std::vector<double> nn;
   for (auto& q : sample) {
@@ -404,7 +405,8 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
       t.pt_index[at] = keyed[a].second;
       if (a == 0 || keyed[a].first != keyed[a - 1].first) {
         const Key key = keyed[a].first;
-        t.cells.push_back({key, cell_coord(t.pt(at).x(), side), cell_coord(t.pt(at).y(), side), at, at + 1, -1});
+        t.cells.push_back(
+            {key, cell_coord(t.pt(at).x(), side), cell_coord(t.pt(at).y(), side), at, at + 1, -1});
       } else {
         t.cells.back().end = at + 1;
       }
@@ -469,7 +471,8 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   t.cluster_points.resize(p.size());
   {
     std::vector<int> next(t.cluster_first_point.begin(), t.cluster_first_point.end() - 1);
-    for (std::size_t i = 0; i < p.size(); ++i) t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
   }
 
   // 3. Links to the previous non-empty slice.
@@ -493,7 +496,8 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
         for_near_cells(t, below, a.ix, a.iy, [&](int d) {
           const Cell& b = t.cells[d];
           const std::pair<int, int> link(a.cluster, b.cluster);
-          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) * static_cast<std::size_t>(nb) +
+          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) *
+                                            static_cast<std::size_t>(nb) +
                                         static_cast<std::size_t>(b.cluster - b0)]
                               : nullptr;
           if (known ? *known : (!here.empty() && here.back() == link)) return;
@@ -538,7 +542,8 @@ void sweep(Tree& t) {
     const int q0 = t.slice_first_cluster[k], q1 = t.slice_first_cluster[k + 1];
     for (int c = q0; c < q1; ++c) {
       roots.clear();
-      for (; li < t.links.size() && t.links[li].first == c; ++li) roots.push_back(uf.find(t.links[li].second));
+      for (; li < t.links.size() && t.links[li].first == c; ++li)
+        roots.push_back(uf.find(t.links[li].second));
       std::sort(roots.begin(), roots.end());
       roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
       if (roots.empty()) {
@@ -579,7 +584,8 @@ struct Pair {
   int a = -1, b = -1;
 };
 template <class ItA, class ItB>
-Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1, std::size_t max_points = kMaxPairPoints) {
+Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1,
+                  std::size_t max_points = kMaxPairPoints) {
   Pair best;
   const auto na = static_cast<std::size_t>(a1 - a0), nb = static_cast<std::size_t>(b1 - b0);
   const auto sa = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, na / max_points));
@@ -630,12 +636,13 @@ bool bridge(Tree& t, int main_branch, double step) {
 // ---- 5. Refinement -----------------------------------------------------------------
 
 struct Split {
-  int slice = 0;                    // highest slice where the two limbs are apart
-  Eigen::Vector3d point;            // midpoint of their closest pair there
-  Eigen::Vector2d axis;             // unit, from the elder's side to the younger's
-  std::vector<Eigen::Vector2d> line_point;  // per climbed slice slice0+1..slice: a point of the line
-  int slice0 = 0;                   // where the tree had them merge, minus one
-  double along = 0, across = 0;     // half-sizes of the box around the gap that is looked at
+  int slice = 0;          // highest slice where the two limbs are apart
+  Eigen::Vector3d point;  // midpoint of their closest pair there
+  Eigen::Vector2d axis;   // unit, from the elder's side to the younger's
+  std::vector<Eigen::Vector2d>
+      line_point;                // per climbed slice slice0+1..slice: a point of the line
+  int slice0 = 0;                // where the tree had them merge, minus one
+  double along = 0, across = 0;  // half-sizes of the box around the gap that is looked at
 };
 
 }  // namespace
@@ -644,8 +651,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const auto& p = body.positions;
   if (p.empty()) return fail("the cloud is empty: no body points to find landmarks on");
   if (p.size() < kMinPoints) {
-    return fail("only " + std::to_string(p.size()) + " points: too few to find a body's landmarks (need " +
-                std::to_string(kMinPoints) + ")");
+    return fail("only " + std::to_string(p.size()) +
+                " points: too few to find a body's landmarks (need " + std::to_string(kMinPoints) +
+                ")");
   }
   for (const auto& q : p) {
     if (!q.allFinite()) return fail("a point is not finite (NaN or infinite coordinate)");
@@ -661,13 +669,15 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       const double th = a * std::numbers::pi / kSpanDirections;
       const double c = std::cos(th), s = std::sin(th);
       proj.clear();
-      for (std::size_t i = 0; i < p.size(); i += stride) proj.emplace_back(c * p[i].x() + s * p[i].y(), 0, 0);
+      for (std::size_t i = 0; i < p.size(); i += stride)
+        proj.emplace_back(c * p[i].x() + s * p[i].y(), 0, 0);
       span = std::max(span, robust_extent(proj, 0));
     }
   }
   if (height < kMinBodyHeightMm) {
-    std::string msg = "not a standing human: the cloud is only " + mm(height) + " tall (a standing body is " +
-                      mm(kMinBodyHeightMm) + " to " + mm(kMaxBodyHeightMm) + ")";
+    std::string msg = "not a standing human: the cloud is only " + mm(height) +
+                      " tall (a standing body is " + mm(kMinBodyHeightMm) + " to " +
+                      mm(kMaxBodyHeightMm) + ")";
     if (span > 2 * height) msg += " but " + mm(span) + " long: a body lying down?";
     return fail(msg);
   }
@@ -693,7 +703,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
 
   Tree t;
   auto& br = t.branches;
-  const auto life = [&](int b) { return (br[b].death < 0 ? br[b].top + 1 : br[b].death) - br[b].birth; };
+  const auto life = [&](int b) {
+    return (br[b].death < 0 ? br[b].top + 1 : br[b].death) - br[b].birth;
+  };
   const auto significant = [&](int b) { return life(b) >= min_life; };
   const auto find_main = [&] {
     int m = -1;
@@ -705,10 +717,11 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   // Steps 2-4; while big parts stay apart, with a wider gap (the points of this scan
   // are further apart than their nearest-neighbour spacing tells: a flat face seen by
   // one head at a time).
-  double gap = options.gap_mm > 0
-                   ? options.gap_mm
-                   : std::clamp(std::min(kGapPerSpacing * spacing_p90(p, slicing), kGapPerHeight * height),
-                                kMinGapMm, kMaxGapMm);
+  double gap =
+      options.gap_mm > 0
+          ? options.gap_mm
+          : std::clamp(std::min(kGapPerSpacing * spacing_p90(p, slicing), kGapPerHeight * height),
+                       kMinGapMm, kMaxGapMm);
   int main_branch = -1, leg_b = -1;
   std::vector<int> arms;
   // Finds the branches of the legs and arms in the tree; a message when it cannot,
@@ -734,8 +747,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
         if (!parts.empty()) parts += ", ";
         parts += "z " + mm(z_of(br[b].birth)) + " to " + mm(z_of(br[b].top));
       }
-      const bool from_floor = std::all_of(big_roots.begin(), big_roots.end(),
-                                          [&](int b) { return br[b].birth - bottom <= floor_band; });
+      const bool from_floor = std::all_of(big_roots.begin(), big_roots.end(), [&](int b) {
+        return br[b].birth - bottom <= floor_band;
+      });
       return Failure{"not a standing human: " + std::to_string(big_roots.size()) +
                          " separate parts that never join (" + parts + ")" +
                          (from_floor ? ": only the legs scanned?" : ""),
@@ -751,7 +765,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     // The arms: other branches dying into the main one above the crotch.
     arms.clear();
     for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-      if (b == main_branch || b == leg_b || br[b].parent != main_branch || !significant(b)) continue;
+      if (b == main_branch || b == leg_b || br[b].parent != main_branch || !significant(b))
+        continue;
       if (br[b].birth - bottom <= floor_band) continue;
       if (leg_b >= 0 && br[b].death <= br[leg_b].death) continue;
       arms.push_back(b);
@@ -780,8 +795,10 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
           (r == young ? mine : others).insert((r == young ? mine : others).end(), a0, a1);
         }
         if (mine.empty() || others.empty()) continue;
-        widest = std::max(widest, std::sqrt(closest_pair(t, mine.begin(), mine.end(), others.begin(), others.end(),
-                                                         kApartMaxPoints).d2));
+        widest =
+            std::max(widest, std::sqrt(closest_pair(t, mine.begin(), mine.end(), others.begin(),
+                                                    others.end(), kApartMaxPoints)
+                                           .d2));
       }
       return widest;
     };
@@ -809,42 +826,51 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
         wmin = std::min(wmin, w), wmax = std::max(wmax, w);
       }
       const bool even = wmax > 0 && wmin / wmax >= kEvenWidthRatio;
-      return Failure{"not a standing human: the scan never branches (no legs apart, no arms clear of the "
-                     "torso in any slice): one solid, " + mm(span) + " wide, " + mm(height) + " tall, " +
-                     (even ? "of even width from bottom to top (a block or a column)"
-                           : "swelling and narrowing with height (a ball or a blob)")};
+      return Failure{
+          "not a standing human: the scan never branches (no legs apart, no arms clear of the "
+          "torso in any slice): one solid, " +
+          mm(span) + " wide, " + mm(height) + " tall, " +
+          (even ? "of even width from bottom to top (a block or a column)"
+                : "swelling and narrowing with height (a ball or a blob)")};
     }
     if (leg_b < 0) {
       return Failure{std::string("crotch not found: the legs are not apart (") +
-                     (legs_fused ? "never more than " + mm(min_apart) + " apart: legs together, or a long skirt"
+                     (legs_fused ? "never more than " + mm(min_apart) +
+                                       " apart: legs together, or a long skirt"
                                  : std::string("no two branches rise from the floor and join")) +
                      "; paper section 3.2 assumes the legs apart below the crotch)"};
     }
     const int kc = br[leg_b].death - 1;
     if (frac(kc) < kMinCrotchFraction || frac(kc) > kMaxCrotchFraction) {
-      return Failure{"crotch not found: the legs join at z " + mm(z_of(kc)) + ", " + percent(frac(kc)) +
-                         " of the height (a crotch is at " + percent(kMinCrotchFraction) + "-" +
-                         percent(kMaxCrotchFraction) + "): the legs are not apart up to the crotch",
+      return Failure{"crotch not found: the legs join at z " + mm(z_of(kc)) + ", " +
+                         percent(frac(kc)) + " of the height (a crotch is at " +
+                         percent(kMinCrotchFraction) + "-" + percent(kMaxCrotchFraction) +
+                         "): the legs are not apart up to the crotch",
                      frac(kc) > kMaxCrotchFraction};
     }
     if (arms.size() < 2) {
-      return Failure{std::string("armpits not found: ") + (arms.empty() ? "the arms touch" : "one arm touches") +
-                     " the torso (" + (arm_against ? "an arm lies against it, never more than " + mm(min_apart) + " from it; " : std::string()) +
-                     "paper section 3.2 assumes the arms clear of the torso below the armpits)"};
+      return Failure{
+          std::string("armpits not found: ") +
+          (arms.empty() ? "the arms touch" : "one arm touches") + " the torso (" +
+          (arm_against ? "an arm lies against it, never more than " + mm(min_apart) + " from it; "
+                       : std::string()) +
+          "paper section 3.2 assumes the arms clear of the torso below the armpits)"};
     }
     for (int a : arms) {
       const int k = br[a].death - 1;
       if (frac(k) < kMinArmpitFraction || frac(k) > kMaxArmpitFraction) {
-        return Failure{"armpits not found: an arm joins the torso at z " + mm(z_of(k)) + ", " + percent(frac(k)) +
-                           " of the height (armpits are at " + percent(kMinArmpitFraction) + "-" +
-                           percent(kMaxArmpitFraction) + "): the arm touches the torso below the armpit",
+        return Failure{"armpits not found: an arm joins the torso at z " + mm(z_of(k)) + ", " +
+                           percent(frac(k)) + " of the height (armpits are at " +
+                           percent(kMinArmpitFraction) + "-" + percent(kMaxArmpitFraction) +
+                           "): the arm touches the torso below the armpit",
                        frac(k) > kMaxArmpitFraction};
       }
     }
     const int ka = br[arms[0]].death - 1, kb = br[arms[1]].death - 1;
     if (std::abs(frac(ka) - frac(kb)) > kMaxArmpitDifference) {
-      return Failure{"armpits not found: the arms join the torso at z " + mm(z_of(std::min(ka, kb))) + " and " +
-                     mm(z_of(std::max(ka, kb))) + ", " + percent(std::abs(frac(ka) - frac(kb))) +
+      return Failure{"armpits not found: the arms join the torso at z " +
+                     mm(z_of(std::min(ka, kb))) + " and " + mm(z_of(std::max(ka, kb))) + ", " +
+                     percent(std::abs(frac(ka) - frac(kb))) +
                      " of the height apart: one arm touches the torso below its armpit"};
     }
     return std::nullopt;
@@ -868,7 +894,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   std::vector<int> resolved(br.size(), -1);
   for (int b = 0; b < static_cast<int>(br.size()); ++b) {
     int r = b;
-    while (r >= 0 && r != main_branch && r != leg_b && r != arms[0] && r != arms[1]) r = br[r].parent;
+    while (r >= 0 && r != main_branch && r != leg_b && r != arms[0] && r != arms[1])
+      r = br[r].parent;
     resolved[b] = r;
   }
   const auto res = [&](int c) { return resolved[t.clusters[c].branch]; };
@@ -887,7 +914,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     for (int i : v) c += t.pt(i);
     return v.empty() ? c : Eigen::Vector2d(c / static_cast<double>(v.size()));
   };
-  const auto mid3 = [&](const Pair& pr) { return Eigen::Vector3d(0.5 * (p[t.pt_index[pr.a]] + p[t.pt_index[pr.b]])); };
+  const auto mid3 = [&](const Pair& pr) {
+    return Eigen::Vector3d(0.5 * (p[t.pt_index[pr.a]] + p[t.pt_index[pr.b]]));
+  };
 
   // 5. Refine the split of `young` from the main branch.
   const int refine_slices = std::max(1, static_cast<int>(std::ceil(kRefineMaxMm / step)));
@@ -1001,7 +1030,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const Eigen::Vector3d foot_main = lowest(main_branch, foot_k_main);
   const Eigen::Vector3d foot_b = lowest(leg_b, foot_k_b);
   for (const auto& [leg, kf] : {std::pair(main_branch, foot_k_main), std::pair(leg_b, foot_k_b)}) {
-    const auto up = [&](double mm_up) { return kf + static_cast<int>(std::floor(mm_up * scale / step)); };
+    const auto up = [&](double mm_up) {
+      return kf + static_cast<int>(std::floor(mm_up * scale / step));
+    };
     double nf = 0, ns = 0;
     const Eigen::Vector2d foot = branch_centroid(leg, kf, up(kFootMm), nf);
     const Eigen::Vector2d shin = branch_centroid(leg, up(kShinLowMm), up(kShinHighMm), ns);
@@ -1010,7 +1041,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const double cue = foot_cue.dot(perp);
   lm.facing_found = std::abs(cue) >= kMinFootOffsetMm * scale;
   Eigen::Vector2d fwd = cue > 0 ? perp : Eigen::Vector2d(-perp);
-  if (!lm.facing_found) fwd = (perp.y() < 0 || (perp.y() == 0 && perp.x() > 0)) ? perp : Eigen::Vector2d(-perp);
+  if (!lm.facing_found)
+    fwd = (perp.y() < 0 || (perp.y() == 0 && perp.x() > 0)) ? perp : Eigen::Vector2d(-perp);
   lm.forward = Eigen::Vector3d(fwd.x(), fwd.y(), 0.0);
   lm.left = Eigen::Vector3d(-fwd.y(), fwd.x(), 0.0);  // up x forward
 
@@ -1033,12 +1065,18 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     const int k = t.clusters[c].slice;
     if (r < 0) continue;
     Segment s;
-    if (r == left_arm) s = Segment::kLeftArm;
-    else if (r == right_arm) s = Segment::kRightArm;
-    else if (r == leg_b) s = other_leg;
-    else if (k <= crotch.slice) s = main_leg;
-    else if (k <= torso_top) s = Segment::kTorso;
-    else s = Segment::kHead;
+    if (r == left_arm)
+      s = Segment::kLeftArm;
+    else if (r == right_arm)
+      s = Segment::kRightArm;
+    else if (r == leg_b)
+      s = other_leg;
+    else if (k <= crotch.slice)
+      s = main_leg;
+    else if (k <= torso_top)
+      s = Segment::kTorso;
+    else
+      s = Segment::kHead;
     cl_seg[c] = index_of(s);
   }
   // Loose fragments: the segment of the nearest labelled cluster, same slice first.
@@ -1060,11 +1098,15 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
         }
       }
     }
-    if (seg < 0) seg = index_of(k <= crotch.slice ? main_leg : k <= torso_top ? Segment::kTorso : Segment::kHead);
+    if (seg < 0)
+      seg = index_of(k <= crotch.slice ? main_leg
+                     : k <= torso_top  ? Segment::kTorso
+                                       : Segment::kHead);
     cl_seg[c] = seg;
   }
   std::vector<std::uint8_t> pt_seg(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) pt_seg[i] = static_cast<std::uint8_t>(cl_seg[t.pt_cluster[i]]);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    pt_seg[i] = static_cast<std::uint8_t>(cl_seg[t.pt_cluster[i]]);
   // The climbed slices: the main branch's points on the young side of the line.
   const auto apply_split = [&](const Split& s, Segment young_seg, bool whole_slice) {
     for (int k = s.slice0 + 1; k <= s.slice; ++k) {
@@ -1136,10 +1178,12 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       width[k] = hi - lo;
       middle[k] = centroid2(v);
     }
-    const int head_low = std::max(torso_top + 1, ls.head_top - static_cast<int>(std::ceil(kHeadFraction * h_slices)));
+    const int head_low = std::max(
+        torso_top + 1, ls.head_top - static_cast<int>(std::ceil(kHeadFraction * h_slices)));
     int widest = ls.head_top;
     for (int k = head_low; k <= ls.head_top; ++k) {
-      if (std::isfinite(width[k]) && (!std::isfinite(width[widest]) || width[k] > width[widest])) widest = k;
+      if (std::isfinite(width[k]) && (!std::isfinite(width[widest]) || width[k] > width[widest]))
+        widest = k;
     }
     int neck = widest;
     for (int k = torso_top + 1; k <= widest; ++k) {

@@ -38,13 +38,13 @@
 namespace bodyskin {
 
 struct Landmarks {
-  Eigen::Vector3d head_top, c7;        // top of the head; seventh cervical vertebra
+  Eigen::Vector3d head_top, c7;  // top of the head; seventh cervical vertebra
   Eigen::Vector3d left_armpit, right_armpit, crotch;
   Eigen::Vector3d left_hand, right_hand;  // ends of the arms
   Eigen::Vector3d left_foot, right_foot;  // ends of the legs (lowest points)
-  Eigen::Vector3d forward;  // unit, horizontal: the way the subject faces
-  Eigen::Vector3d left;     // unit, horizontal: the subject's left (= up x forward)
-  bool facing_found = true;  // false: forward is a convention (see segment.cpp)
+  Eigen::Vector3d forward;                // unit, horizontal: the way the subject faces
+  Eigen::Vector3d left;                   // unit, horizontal: the subject's left (= up x forward)
+  bool facing_found = true;               // false: forward is a convention (see segment.cpp)
 };
 
 // Slice index of each landmark (slice k has its centre at Segmentation::slice_z(k)).
@@ -69,7 +69,7 @@ struct SegmentOptions {
 struct Segmentation {
   std::vector<Segment> label;  // per input point
   Landmarks landmarks;
-  double slice_mm = 0;         // the slice thickness used
+  double slice_mm = 0;  // the slice thickness used
 
   // The slices: point i lies in slice[i], 0 = lowest; slice k is centred at
   // slice_z(k) and covers slice_z(k) -+ slice_mm / 2.
@@ -80,7 +80,7 @@ struct Segmentation {
   double slice_z(int k) const { return slice_z0 + k * slice_mm; }
 
   LandmarkSlices landmark_slices;
-  int torso_top_slice = 0;  // = min(left_armpit, right_armpit) slice
+  int torso_top_slice = 0;                        // = min(left_armpit, right_armpit) slice
   std::array<SliceRange, kSegmentCount> range{};  // by index_of(Segment)
 };
 

@@ -24,17 +24,18 @@
 namespace bodyskin {
 
 struct ScannerOptions {
-  double step_mm = 5.0;            // slice spacing (paper: 5 mm)
-  int cameras = 8;                 // camera heads on the ring (paper: 8)
-  int leds = 32;                   // rays per head and slice (paper: 32)
-  double noise_mm = 1.0;           // range noise, 1 sigma along the ray
-  double secondary_fraction = 0.4; // share of output points from secondary reflection (paper: ~40%)
-  double outlier_fraction = 0.003; // share of high-intensity outliers near the body
-  bool walls = true;               // points of the scanner's walls and floor
-  double ring_radius_mm = 750.0;   // camera heads' distance from the axis
-  double working_radius_mm = 500.0;// the fans cover this radius around the axis (1 m width)
-  double wall_radius_mm = 800.0;   // the booth wall behind the heads
-  double working_height_mm = 2100.0;// slices from the floor up to this height
+  double step_mm = 5.0;   // slice spacing (paper: 5 mm)
+  int cameras = 8;        // camera heads on the ring (paper: 8)
+  int leds = 32;          // rays per head and slice (paper: 32)
+  double noise_mm = 1.0;  // range noise, 1 sigma along the ray
+  double secondary_fraction =
+      0.4;  // share of output points from secondary reflection (paper: ~40%)
+  double outlier_fraction = 0.003;    // share of high-intensity outliers near the body
+  bool walls = true;                  // points of the scanner's walls and floor
+  double ring_radius_mm = 750.0;      // camera heads' distance from the axis
+  double working_radius_mm = 500.0;   // the fans cover this radius around the axis (1 m width)
+  double wall_radius_mm = 800.0;      // the booth wall behind the heads
+  double working_height_mm = 2100.0;  // slices from the floor up to this height
   std::uint64_t seed = 1;
   // With `walls`: chance that a ray missing the body returns a wall point, and that a
   // ray of a slice below 12 mm returns a floor point instead of its first hit.
@@ -52,11 +53,11 @@ Status check_scanner_options(const ScannerOptions& options);
 enum class PointSource : std::uint8_t { kBody, kSecondary, kOutlier, kWall, kFloor };
 
 struct SimulatedScan {
-  PointCloud cloud;                           // mm, Z up, with intensity in [0, 1]
-  std::vector<PointSource> source;            // per point
-  std::vector<Eigen::Vector3d> ray_origin;    // per point: the camera head it came from
-  std::vector<int> slice;                     // per point: slice index (z = (slice + 0.5) * step)
-  int slices = 0;                             // slices measured
+  PointCloud cloud;                         // mm, Z up, with intensity in [0, 1]
+  std::vector<PointSource> source;          // per point
+  std::vector<Eigen::Vector3d> ray_origin;  // per point: the camera head it came from
+  std::vector<int> slice;                   // per point: slice index (z = (slice + 0.5) * step)
+  int slices = 0;                           // slices measured
 };
 
 // Scan `mesh` (mm, Z up, closed; placed as given: the caller centres it) with

@@ -13,8 +13,8 @@ void stand_in_scanner(TriMesh& mesh, const Placement& o) {
   const double ca = std::cos(a), sa = std::sin(a);
   for (auto& v : mesh.vertices) {
     const Eigen::Vector3d p = (v - c) * s;
-    v = Eigen::Vector3d(ca * p.x() - sa * p.y() + o.offset_x_mm, sa * p.x() + ca * p.y() + o.offset_y_mm,
-                        p.z());
+    v = Eigen::Vector3d(ca * p.x() - sa * p.y() + o.offset_x_mm,
+                        sa * p.x() + ca * p.y() + o.offset_y_mm, p.z());
   }
 }
 

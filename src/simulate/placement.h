@@ -6,10 +6,10 @@
 namespace bodyskin {
 
 struct Placement {
-  double rotate_deg = 0;        // about the vertical, after centring
-  double offset_x_mm = 0;       // then moved on the floor
+  double rotate_deg = 0;   // about the vertical, after centring
+  double offset_x_mm = 0;  // then moved on the floor
   double offset_y_mm = 0;
-  double height_mm = 0;         // scale uniformly to this height; 0 keeps the size
+  double height_mm = 0;  // scale uniformly to this height; 0 keeps the size
 };
 
 // Precondition: `mesh` in mm, Z up, not empty. Centres the footprint (bounding box in

@@ -56,10 +56,22 @@ const Vector3d& corner_point(const ControlNet& cp, int c) {
 // Grid coordinates (a along u, b along v) of point k of side `side` (as walked).
 void side_grid(int side, int k, int n, int* a, int* b) {
   switch (side) {
-    case 0: *a = k; *b = 0; break;
-    case 1: *a = n; *b = k; break;
-    case 2: *a = k; *b = n; break;
-    default: *a = 0; *b = k; break;
+    case 0:
+      *a = k;
+      *b = 0;
+      break;
+    case 1:
+      *a = n;
+      *b = k;
+      break;
+    case 2:
+      *a = k;
+      *b = n;
+      break;
+    default:
+      *a = 0;
+      *b = k;
+      break;
   }
 }
 
@@ -135,8 +147,10 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
     for (int b = 0; b <= n; ++b) {
       Vector3d rowp[4], rowd[4];  // contracted over the rows (v direction)
       for (int j = 0; j < 4; ++j) {
-        rowp[j] = tb[b][0] * cp[0][j] + tb[b][1] * cp[1][j] + tb[b][2] * cp[2][j] + tb[b][3] * cp[3][j];
-        rowd[j] = td[b][0] * cp[0][j] + td[b][1] * cp[1][j] + td[b][2] * cp[2][j] + td[b][3] * cp[3][j];
+        rowp[j] =
+            tb[b][0] * cp[0][j] + tb[b][1] * cp[1][j] + tb[b][2] * cp[2][j] + tb[b][3] * cp[3][j];
+        rowd[j] =
+            td[b][0] * cp[0][j] + td[b][1] * cp[1][j] + td[b][2] * cp[2][j] + td[b][3] * cp[3][j];
       }
       for (int a = 0; a <= n; ++a) {
         const auto& bu = tb[a];
@@ -158,8 +172,8 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
             if (len >= min_cross && std::isfinite(len)) break;
           }
         }
-        gn[at(a, b)] = (len >= min_cross && std::isfinite(len)) ? Vector3d(c / len)
-                                                                 : Vector3d::Zero();
+        gn[at(a, b)] =
+            (len >= min_cross && std::isfinite(len)) ? Vector3d(c / len) : Vector3d::Zero();
       }
     }
 
@@ -175,9 +189,11 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
     idx[at(n, n)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 3])];
     // Sides: collapsed, copied from the owner, or owned here.
     for (int s = 0; s < 4; ++s) {
-      int* mine = side_vert.data() + (pc + static_cast<std::size_t>(s)) * static_cast<std::size_t>(inner);
+      int* mine =
+          side_vert.data() + (pc + static_cast<std::size_t>(s)) * static_cast<std::size_t>(inner);
       if (degenerate[pc + static_cast<std::size_t>(s)]) {
-        const int v = corner_vertex[static_cast<std::size_t>(corner_id[pc + static_cast<std::size_t>(kSideStart[s])])];
+        const int v = corner_vertex[static_cast<std::size_t>(
+            corner_id[pc + static_cast<std::size_t>(kSideStart[s])])];
         std::fill(mine, mine + inner, v);
       } else {
         const PatchSide& link = surface.adjacency.size() > static_cast<std::size_t>(p)

@@ -31,9 +31,9 @@
 namespace bodyskin {
 
 struct Tessellation {
-  TriMesh mesh;                       // mm, outward-facing triangles
+  TriMesh mesh;                          // mm, outward-facing triangles
   std::vector<Eigen::Vector3d> normals;  // per vertex, from the exact surface (unit)
-  std::vector<int> triangle_patch;    // per triangle, the patch it samples
+  std::vector<int> triangle_patch;       // per triangle, the patch it samples
 };
 
 // n >= 1 segments per patch side (values below 1 are taken as 1).

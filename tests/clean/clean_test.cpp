@@ -7,7 +7,6 @@
 // room for other seeds and small changes of the simulator, not for a wrong algorithm,
 // which misses by far more.
 #include "clean/clean.h"
-#include "core/closest_point.h"
 
 #include <gtest/gtest.h>
 
@@ -26,6 +25,7 @@
 
 #include "clean/clean_stages.h"
 #include "core/axes.h"
+#include "core/closest_point.h"
 #include "io/mesh_reader.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"

@@ -124,8 +124,8 @@ TEST_F(Cli, OutputInMissingDirectoryIsAnOutputErrorAndLeavesNothing) {
 
 TEST_F(Cli, SimulatePrintsAndWritesTheMeshTruth) {
   const fs::path scan = dir_ / "scan.ply", truth = dir_ / "truth.json";
-  CliRun r = run("simulate " + sample_mesh_ + " --step 20 --seed 3 -o " + scan.string() + " --truth " +
-              truth.string());
+  CliRun r = run("simulate " + sample_mesh_ + " --step 20 --seed 3 -o " + scan.string() +
+                 " --truth " + truth.string());
   ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_TRUE(fs::exists(scan));
   const auto j = nlohmann::json::parse(slurp(truth));
@@ -148,8 +148,8 @@ TEST_F(Cli, InfoDetectsTheUnitsAndAxesTheScanWasWrittenIn) {
   const std::pair<const char*, const char*> cases[] = {{"mm", "z"}, {"m", "y"}, {"cm", "z"}};
   for (const auto& [units, up] : cases) {
     const fs::path scan = dir_ / (std::string("scan_") + units + up + ".ply");
-    CliRun s = run("simulate " + sample_mesh_ + " --step 25 --no-walls --out-units " + units + " --out-up " + up +
-                " -o " + scan.string());
+    CliRun s = run("simulate " + sample_mesh_ + " --step 25 --no-walls --out-units " + units +
+                   " --out-up " + up + " -o " + scan.string());
     ASSERT_EQ(s.code, 0) << s.err;
     CliRun r = run("info --json " + scan.string());
     ASSERT_EQ(r.code, 0) << r.err;
@@ -175,13 +175,14 @@ TEST_F(Cli, InfoOnTheBundledSample) {
 
 TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
   const fs::path rep = dir_ / "report.json", dbg = dir_ / "debug";
-  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply --report " +
-                 rep.string() + " --debug-dir " + dbg.string());
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR +
+                 "/neutral_scan.ply --report " + rep.string() + " --debug-dir " + dbg.string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(rep));
   // The keys DESIGN.md promises other tools.
-  for (const char* k : {"area_m2", "volume_m3", "patch_count", "watertight", "g1_max_deg", "segments",
-                        "units_in", "up_in", "input_points", "body_points", "timings_ms"}) {
+  for (const char* k :
+       {"area_m2", "volume_m3", "patch_count", "watertight", "g1_max_deg", "segments", "units_in",
+        "up_in", "input_points", "body_points", "timings_ms"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   for (const char* s : {"head", "torso", "left_arm", "right_arm", "left_leg", "right_leg"}) {
@@ -193,11 +194,13 @@ TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
   EXPECT_EQ(j["up_in"], "z");
   // Against the sample's own truth, within the coarse bounds of the robustness tests
   // (tests/reconstruct); the accuracy targets are measured by tools/evaluate_bodies.
-  const auto truth = nlohmann::json::parse(slurp(fs::path(BODYSKIN_SAMPLES_DIR) / "neutral_truth.json"));
+  const auto truth =
+      nlohmann::json::parse(slurp(fs::path(BODYSKIN_SAMPLES_DIR) / "neutral_truth.json"));
   EXPECT_NEAR(j["volume_m3"].get<double>() / truth["volume_m3"].get<double>(), 1.0, 0.03);
   EXPECT_NEAR(j["area_m2"].get<double>() / truth["area_m2"].get<double>(), 1.0, 0.05);
   EXPECT_EQ(j["input_points"].get<int>(), truth["points"].get<int>());
-  for (const char* f : {"clean.ply", "segment_torso.ply", "quadmesh.obj", "control_nets.obj", "surface.obj"}) {
+  for (const char* f :
+       {"clean.ply", "segment_torso.ply", "quadmesh.obj", "control_nets.obj", "surface.obj"}) {
     EXPECT_TRUE(fs::exists(dbg / f)) << f;
   }
 }
@@ -210,8 +213,8 @@ TEST_F(Cli, ReconstructOfANonBodyIsAReconstructionErrorAndWritesNoReport) {
     o << "solid box\n";
     const double lo[3] = {-200, -150, 0}, hi[3] = {200, 150, 1700};
     auto v = [&](int i) {
-      return std::to_string(i & 1 ? hi[0] : lo[0]) + " " + std::to_string(i & 2 ? hi[1] : lo[1]) + " " +
-             std::to_string(i & 4 ? hi[2] : lo[2]);
+      return std::to_string(i & 1 ? hi[0] : lo[0]) + " " + std::to_string(i & 2 ? hi[1] : lo[1]) +
+             " " + std::to_string(i & 4 ? hi[2] : lo[2]);
     };
     const int tris[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                              {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
@@ -245,7 +248,8 @@ TEST_F(Cli, ReconstructWarnsWhenTheScanHasNoIntensity) {
   }
   CliRun r = run("reconstruct " + xyz.string());
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("warning: " + xyz.string() + ": no intensity threshold"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: " + xyz.string() + ": no intensity threshold"), std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("has no intensity"), std::string::npos) << r.err;
 }
 

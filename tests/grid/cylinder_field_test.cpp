@@ -15,9 +15,9 @@ constexpr double kPi = std::numbers::pi;
 
 // Points on an elliptic cylinder x = a cos t, y = b sin t (about `c`), one ring every
 // `step` mm, `per_ring` points, with Gaussian noise along the normal.
-std::vector<Eigen::Vector3d> elliptic_cylinder(double a, double b, double z0, double z1, double step,
-                                               int per_ring, double noise, const Eigen::Vector2d& c,
-                                               std::mt19937& rng) {
+std::vector<Eigen::Vector3d> elliptic_cylinder(double a, double b, double z0, double z1,
+                                               double step, int per_ring, double noise,
+                                               const Eigen::Vector2d& c, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, noise);
   std::vector<Eigen::Vector3d> pts;
   for (double z = z0 + step / 2; z < z1; z += step) {
@@ -102,7 +102,8 @@ TEST(CylinderField, OcclusionGapIsFilledSmoothly) {
   auto pts = elliptic_cylinder(80, 80, 0, 300, 5, 200, 0.0, {0, 0}, rng);
   std::vector<Eigen::Vector3d> seen;
   for (const auto& p : pts) {
-    if (std::atan2(p.y(), p.x()) > 0.3 && std::atan2(p.y(), p.x()) < 1.1) continue;  // a 46 degree gap
+    if (std::atan2(p.y(), p.x()) > 0.3 && std::atan2(p.y(), p.x()) < 1.1)
+      continue;  // a 46 degree gap
     seen.push_back(p);
   }
   auto f = CylinderField::build(seen, 0, 300, {}, noiseless(), "test");
@@ -145,8 +146,8 @@ TEST(CylinderField, RowsCrowdWhereTheOutlineChangesFast) {
   EXPECT_GE(near_step, 2);
   // A plain cylinder gets evenly spaced rows.
   std::mt19937 rng2(42);
-  auto g = CylinderField::build(elliptic_cylinder(80, 80, 0, 300, 5, 200, 0.0, {0, 0}, rng2), 0, 300, {},
-                                noiseless(), "test");
+  auto g = CylinderField::build(elliptic_cylinder(80, 80, 0, 300, 5, 200, 0.0, {0, 0}, rng2), 0,
+                                300, {}, noiseless(), "test");
   ASSERT_TRUE(g.ok());
   const std::vector<double> even = g->row_heights(0, 300, 25, 3);
   EXPECT_EQ(even.size(), 13u);

@@ -16,7 +16,8 @@ namespace bodyskin::iotest {
 namespace {
 
 const std::string kPly =
-    "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+    "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float "
+    "z\n"
     "end_header\n1 2 3\n";
 
 ScanFormat detect(const TempDir& tmp, const std::string& name, const std::string& content) {
@@ -53,15 +54,19 @@ TEST(DetectFormat, ExtensionBreaksTies) {
 
 TEST(DetectFormat, UnknownBinaryIsAnError) {
   TempDir tmp;
-  const std::string p = tmp.write("blob.bin", std::string("\x01\x02\x00\x00\xff", 5) + std::string(200, '\0'));
-  EXPECT_TRUE(IsInputError(detect_scan_format(p), p, {"byte offset 0: ", "unrecognised scan format"}));
+  const std::string p =
+      tmp.write("blob.bin", std::string("\x01\x02\x00\x00\xff", 5) + std::string(200, '\0'));
+  EXPECT_TRUE(
+      IsInputError(detect_scan_format(p), p, {"byte offset 0: ", "unrecognised scan format"}));
 }
 
 TEST(DetectFormat, MissingDirectoryEmpty) {
   TempDir tmp;
   const std::string missing = tmp.path("missing.ply");
-  EXPECT_TRUE(IsInputError(detect_scan_format(missing), missing, {"cannot open", "No such file or directory"}));
-  EXPECT_TRUE(IsInputError(read_scan(missing), missing, {"cannot open", "No such file or directory"}));
+  EXPECT_TRUE(IsInputError(detect_scan_format(missing), missing,
+                           {"cannot open", "No such file or directory"}));
+  EXPECT_TRUE(
+      IsInputError(read_scan(missing), missing, {"cannot open", "No such file or directory"}));
   const std::string dir = tmp.path("folder.ply");
   ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
   EXPECT_TRUE(IsInputError(read_scan(dir), dir, {"is a directory"}));
@@ -98,7 +103,8 @@ TEST(ReadScan, DispatchesToEachReader) {
   auto forced = read_scan(tmp.write("s.dat", "1 2 3\n"), ScanFormat::kText);
   ASSERT_TRUE(forced.ok()) << forced.error().message;
   const std::string wrong = tmp.write("s2.dat", "1 2 3\n");
-  EXPECT_TRUE(IsInputError(read_scan(wrong, ScanFormat::kPly), wrong, {"line 1: ", "not a PLY file"}));
+  EXPECT_TRUE(
+      IsInputError(read_scan(wrong, ScanFormat::kPly), wrong, {"line 1: ", "not a PLY file"}));
 }
 
 TEST(ReadScan, FormatNames) {
@@ -120,15 +126,19 @@ namespace {
 TEST(ReadScanRobustness, TruncatedAndCorruptedFilesNeverCrash) {
   TempDir tmp;
   Bytes ply;
-  ply.raw("ply\nformat binary_little_endian 1.0\nelement face 2\nproperty list uchar int idx\n"
-          "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar quality\n"
-          "end_header\n");
+  ply.raw(
+      "ply\nformat binary_little_endian 1.0\nelement face 2\nproperty list uchar int idx\n"
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar "
+      "quality\n"
+      "end_header\n");
   ply.put(std::uint8_t{3}).put(0).put(1).put(2).put(std::uint8_t{1}).put(7);
-  for (int i = 0; i < 3; ++i) ply.put(static_cast<float>(i)).put(2.0f).put(3.0f).put(std::uint8_t{9});
+  for (int i = 0; i < 3; ++i)
+    ply.put(static_cast<float>(i)).put(2.0f).put(3.0f).put(std::uint8_t{9});
   const std::vector<std::pair<std::string, std::string>> samples = {
       {"s.ply", ply.str()},
-      {"a.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
-                "property double z\nproperty list uchar int l\nend_header\n1 2 3 2 5 6\n4 5 6 0\n"},
+      {"a.ply",
+       "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+       "property double z\nproperty list uchar int l\nend_header\n1 2 3 2 5 6\n4 5 6 0\n"},
       {"s.csv", "x,y,z,intensity\n1,2,3,0.5\n4,5,6,0.25\n"},
       {"s.pts", "2\n1 2 3 4 5 6 7\n1 2 3 4 5 6 7\n"},
       {"s.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\nf -1 -2 -3\n"},

@@ -42,8 +42,8 @@ class TempDir {
     for (char& c : name) {
       if (c == '/') c = '_';
     }
-    dir_ = fs::path(::testing::TempDir()) /
-           ("bodyskin_io_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + "_" + name);
+    dir_ = fs::path(::testing::TempDir()) / ("bodyskin_io_" + std::to_string(::getpid()) + "_" +
+                                             std::to_string(counter++) + "_" + name);
     fs::create_directories(dir_);
   }
   ~TempDir() {
@@ -125,8 +125,8 @@ template <class T>
   if (r.ok()) return ::testing::AssertionFailure() << "expected an error, got success";
   const Error& e = r.error();
   if (e.code != ExitCode::kInput) {
-    return ::testing::AssertionFailure() << "exit code " << static_cast<int>(e.code) << ", expected kInput (3): "
-                                         << e.message;
+    return ::testing::AssertionFailure()
+           << "exit code " << static_cast<int>(e.code) << ", expected kInput (3): " << e.message;
   }
   const std::string file = fs::path(path).filename().string();
   if (e.message.find(file) == std::string::npos) {
@@ -179,13 +179,17 @@ inline std::vector<Triangle> cube_triangles() {
 }
 
 // Binary STL: 80-byte header (padded with NULs), uint32 LE count, 50 bytes per triangle.
-inline std::string binary_stl(const std::vector<Triangle>& tris, std::string header80 = "binary stl") {
+inline std::string binary_stl(const std::vector<Triangle>& tris,
+                              std::string header80 = "binary stl") {
   header80.resize(80, '\0');
   Bytes b;
   b.raw(header80).put(static_cast<std::uint32_t>(tris.size()));
   for (const Triangle& t : tris) {
     b.put(0.0f).put(0.0f).put(1.0f);
-    for (const auto& p : t) b.put(static_cast<float>(p.x())).put(static_cast<float>(p.y())).put(static_cast<float>(p.z()));
+    for (const auto& p : t)
+      b.put(static_cast<float>(p.x()))
+          .put(static_cast<float>(p.y()))
+          .put(static_cast<float>(p.z()));
     b.put(std::uint16_t{0});
   }
   return b.str();
@@ -196,7 +200,8 @@ inline std::string ascii_stl(const std::vector<Triangle>& tris) {
   std::string s = "solid test\n";
   for (const Triangle& t : tris) {
     s += "  facet normal 0 0 1\n    outer loop\n";
-    for (const auto& p : t) s += "      vertex " + g17(p.x()) + " " + g17(p.y()) + " " + g17(p.z()) + "\n";
+    for (const auto& p : t)
+      s += "      vertex " + g17(p.x()) + " " + g17(p.y()) + " " + g17(p.z()) + "\n";
     s += "    endloop\n  endfacet\n";
   }
   return s + "endsolid test\n";

@@ -1,12 +1,13 @@
 // read_mesh: OBJ (every face-index form) and STL (merged corners), checked by
 // area and volume; the shared MakeHuman body when present.
+#include "io/mesh_reader.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
 #include "core/tri_mesh.h"
-#include "io/mesh_reader.h"
 #include "io_test_util.h"
 
 namespace bodyskin::iotest {
@@ -14,19 +15,23 @@ namespace {
 
 std::string cube_obj() {
   std::string s = "# unit cube\nmtllib cube.mtl\no cube\n";
-  for (const auto& v : cube_vertices()) s += "v " + g17(v.x()) + " " + g17(v.y()) + " " + g17(v.z()) + "\n";
+  for (const auto& v : cube_vertices())
+    s += "v " + g17(v.x()) + " " + g17(v.y()) + " " + g17(v.z()) + "\n";
   s += "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\nusemtl skin\ns 1\n";
   const auto q = cube_quads();
   auto i = [](int k) { return std::to_string(k + 1); };
   auto neg = [](int k) { return std::to_string(k - 8); };  // relative to the 8 vertices so far
   s += "f " + i(q[0][0]) + " " + i(q[0][1]) + " " + i(q[0][2]) + " " + i(q[0][3]) + "\n";
   s += "f " + i(q[1][0]) + "/1 " + i(q[1][1]) + "/2 " + i(q[1][2]) + "/3 " + i(q[1][3]) + "/4\n";
-  s += "f " + i(q[2][0]) + "//1 " + i(q[2][1]) + "//1 " + i(q[2][2]) + "//1 " + i(q[2][3]) + "//1\n";
-  s += "f " + i(q[3][0]) + "/1/1 " + i(q[3][1]) + "/2/1 " + i(q[3][2]) + "/3/1 " + i(q[3][3]) + "/4/1\n";
-  s += "f " + neg(q[4][0]) + " " + neg(q[4][1]) + "/2 " + neg(q[4][2]) + "//1 " + neg(q[4][3]) + "/4/1\n";
+  s +=
+      "f " + i(q[2][0]) + "//1 " + i(q[2][1]) + "//1 " + i(q[2][2]) + "//1 " + i(q[2][3]) + "//1\n";
+  s += "f " + i(q[3][0]) + "/1/1 " + i(q[3][1]) + "/2/1 " + i(q[3][2]) + "/3/1 " + i(q[3][3]) +
+       "/4/1\n";
+  s += "f " + neg(q[4][0]) + " " + neg(q[4][1]) + "/2 " + neg(q[4][2]) + "//1 " + neg(q[4][3]) +
+       "/4/1\n";
   // The last quad as two triangles.
-  s += "f " + i(q[5][0]) + " " + i(q[5][1]) + " " + i(q[5][2]) + "\nf " + i(q[5][0]) + " " + i(q[5][2]) + " " +
-       i(q[5][3]) + "\n";
+  s += "f " + i(q[5][0]) + " " + i(q[5][1]) + " " + i(q[5][2]) + "\nf " + i(q[5][0]) + " " +
+       i(q[5][2]) + " " + i(q[5][3]) + "\n";
   return s;
 }
 
@@ -42,7 +47,8 @@ TEST(ReadMesh, ObjCubeAreaAndVolume) {
 
 TEST(ReadMesh, ObjPolygonIsFanTriangulated) {
   TempDir tmp;
-  auto r = read_mesh(tmp.write("pent.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n"));
+  auto r = read_mesh(
+      tmp.write("pent.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n"));
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->triangles.size(), 3u);
   EXPECT_EQ(r->triangles[0], (std::array<int, 3>{0, 1, 2}));
@@ -54,7 +60,8 @@ TEST(ReadMesh, ObjPolygonIsFanTriangulated) {
 TEST(ReadMesh, StlCubeBinaryAndAscii) {
   TempDir tmp;
   for (const std::string& content :
-       {binary_stl(cube_triangles()), binary_stl(cube_triangles(), "solid cube"), ascii_stl(cube_triangles())}) {
+       {binary_stl(cube_triangles()), binary_stl(cube_triangles(), "solid cube"),
+        ascii_stl(cube_triangles())}) {
     auto r = read_mesh(tmp.write("cube.stl", content));
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_EQ(r->vertices.size(), 8u);
@@ -67,7 +74,8 @@ TEST(ReadMesh, StlCubeBinaryAndAscii) {
 TEST(ReadMeshErrors, ObjFaceIndexOutOfRange) {
   TempDir tmp;
   const std::string p = tmp.write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n");
-  EXPECT_TRUE(IsInputError(read_mesh(p), p, {"line 5: ", "refers to vertex 4 but 3 vertices are defined so far"}));
+  EXPECT_TRUE(IsInputError(read_mesh(p), p,
+                           {"line 5: ", "refers to vertex 4 but 3 vertices are defined so far"}));
   const std::string q = tmp.write("neg.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n");
   EXPECT_TRUE(IsInputError(read_mesh(q), q, {"line 4: ", "refers to vertex -4"}));
 }
@@ -75,7 +83,8 @@ TEST(ReadMeshErrors, ObjFaceIndexOutOfRange) {
 TEST(ReadMeshErrors, ObjFaceIndexZeroAndGarbage) {
   TempDir tmp;
   const std::string p = tmp.write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
-  EXPECT_TRUE(IsInputError(read_mesh(p), p, {"line 4: ", "vertex index 0 (OBJ indices start at 1)"}));
+  EXPECT_TRUE(
+      IsInputError(read_mesh(p), p, {"line 4: ", "vertex index 0 (OBJ indices start at 1)"}));
   const std::string q = tmp.write("word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 b 3\n");
   EXPECT_TRUE(IsInputError(read_mesh(q), q, {"line 4: ", "face corner 'b' has no vertex index"}));
   const std::string t = tmp.write("slash.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 /2 3\n");

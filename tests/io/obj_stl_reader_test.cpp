@@ -21,8 +21,8 @@ TEST(ObjPoints, VertexLinesRoundTripExactlyOtherLinesIgnored) {
   for (std::size_t i = 0; i < want.size(); ++i) {
     const auto& p = want.positions[i];
     s += "v " + g17(p.x()) + " " + g17(p.y()) + " " + g17(p.z());
-    if (i % 3 == 1) s += " 1.0";               // w
-    if (i % 3 == 2) s += " 0.5 0.25 0.125";    // vertex colour
+    if (i % 3 == 1) s += " 1.0";             // w
+    if (i % 3 == 2) s += " 0.5 0.25 0.125";  // vertex colour
     s += "\n";
     if (i % 50 == 0) s += "vn 0 0 1\nvt 0.5 0.5\n";
   }
@@ -55,19 +55,22 @@ TEST(ObjPoints, Utf8ByteOrderMarkDoesNotHideTheFirstVertex) {
 TEST(ObjPointsErrors, TooFewCoordinates) {
   TempDir tmp;
   const std::string p = tmp.write("few.obj", "v 1 2 3\n# c\nv 1 2\n");
-  EXPECT_TRUE(IsInputError(read_obj_points(p), p, {"line 3: ", "vertex has 2 values, needs x y z"}));
+  EXPECT_TRUE(
+      IsInputError(read_obj_points(p), p, {"line 3: ", "vertex has 2 values, needs x y z"}));
 }
 
 TEST(ObjPointsErrors, NotANumber) {
   TempDir tmp;
   const std::string p = tmp.write("word.obj", "v 1 2 3\nv 1 two 3\n");
-  EXPECT_TRUE(IsInputError(read_obj_points(p), p, {"line 2: ", "vertex value 2", "'two' is not a number"}));
+  EXPECT_TRUE(
+      IsInputError(read_obj_points(p), p, {"line 2: ", "vertex value 2", "'two' is not a number"}));
 }
 
 TEST(ObjPointsErrors, NonFinite) {
   TempDir tmp;
   const std::string p = tmp.write("nan.obj", "v 1 2 3\nv 1 nan 3\n");
-  EXPECT_TRUE(IsInputError(read_obj_points(p), p, {"line 2: ", "vertex 2 has a non-finite coordinate"}));
+  EXPECT_TRUE(
+      IsInputError(read_obj_points(p), p, {"line 2: ", "vertex 2 has a non-finite coordinate"}));
 }
 
 TEST(ObjPointsErrors, NoVertices) {
@@ -132,7 +135,8 @@ TEST(StlPoints, BinaryWhoseHeaderStartsWithSolid) {
   TempDir tmp;
   const Soup s = random_soup(500, true);
   // Even with the word "facet" in the header: the size decides.
-  auto r = read_stl_points(tmp.write("solid.stl", binary_stl(s.tris, "solid exported by CAD facet normal")));
+  auto r = read_stl_points(
+      tmp.write("solid.stl", binary_stl(s.tris, "solid exported by CAD facet normal")));
   ASSERT_TRUE(r.ok()) << r.error().message;
   expect_points(r.value(), s.unique_in_order);
 }
@@ -156,8 +160,9 @@ TEST(StlPoints, CubeHasEightCorners) {
 
 TEST(StlPoints, BitwiseDedupKeepsMinusZeroApart) {
   TempDir tmp;
-  const std::vector<Triangle> tris = {{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-0.0, 0, 0), Eigen::Vector3d(1, 0, 0)},
-                                      {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 1, 0)}};
+  const std::vector<Triangle> tris = {
+      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-0.0, 0, 0), Eigen::Vector3d(1, 0, 0)},
+      {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 1, 0)}};
   auto r = read_stl_points(tmp.write("zero.stl", binary_stl(tris)));
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->size(), 4u);
@@ -189,9 +194,10 @@ TEST(StlPointsErrors, BinaryTruncated) {
   std::string b = binary_stl(random_soup(10, true).tris);
   b.resize(84 + 50 * 7 + 20);
   const std::string p = tmp.write("cut.stl", b);
-  EXPECT_TRUE(IsInputError(read_stl_points(p), p,
-                           {"byte offset 84: ", "header promises 10 triangles (500 bytes from byte offset 84)",
-                            "the file ends at byte offset 454"}));
+  EXPECT_TRUE(IsInputError(
+      read_stl_points(p), p,
+      {"byte offset 84: ", "header promises 10 triangles (500 bytes from byte offset 84)",
+       "the file ends at byte offset 454"}));
 }
 
 TEST(StlPointsErrors, BinaryTruncatedWithSolidHeader) {
@@ -199,14 +205,16 @@ TEST(StlPointsErrors, BinaryTruncatedWithSolidHeader) {
   std::string b = binary_stl(random_soup(10, true).tris, "solid but binary");
   b.resize(84 + 50 * 3);
   const std::string p = tmp.write("cut_solid.stl", b);
-  EXPECT_TRUE(IsInputError(read_stl_points(p), p, {"byte offset 84: ", "header promises 10 triangles"}));
+  EXPECT_TRUE(
+      IsInputError(read_stl_points(p), p, {"byte offset 84: ", "header promises 10 triangles"}));
 }
 
 TEST(StlPointsErrors, BinaryExtraBytes) {
   TempDir tmp;
   const std::string b = binary_stl(random_soup(4, true).tris) + "junk";
   const std::string p = tmp.write("long.stl", b);
-  EXPECT_TRUE(IsInputError(read_stl_points(p), p, {"byte offset 284: ", "goes on past the 4 triangles"}));
+  EXPECT_TRUE(
+      IsInputError(read_stl_points(p), p, {"byte offset 284: ", "goes on past the 4 triangles"}));
 }
 
 TEST(StlPointsErrors, BinaryShorterThanHeader) {
@@ -226,7 +234,8 @@ TEST(StlPointsErrors, BinaryNonFinite) {
   std::vector<Triangle> t = cube_triangles();
   t[5][1].y() = std::numeric_limits<double>::infinity();
   const std::string p = tmp.write("inf.stl", binary_stl(t));
-  EXPECT_TRUE(IsInputError(read_stl_points(p), p, {"byte offset 334: ", "triangle 5 has a non-finite coordinate"}));
+  EXPECT_TRUE(IsInputError(read_stl_points(p), p,
+                           {"byte offset 334: ", "triangle 5 has a non-finite coordinate"}));
 }
 
 TEST(StlPointsErrors, AsciiStructure) {
@@ -235,17 +244,20 @@ TEST(StlPointsErrors, AsciiStructure) {
     std::string body, where, what;
   };
   const Case cases[] = {
-      {"solid s\nfacet normal 0 0 1\nvertex 1 2 3\n", "line 3: ", "'vertex' outside an 'outer loop'"},
-      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 2 4\nendloop\n", "line 6: ",
-       "a facet with 2 vertices, expected 3"},
-      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 2 4\nvertex 1 2 5\nvertex 1 2 6\n",
+      {"solid s\nfacet normal 0 0 1\nvertex 1 2 3\n",
+       "line 3: ", "'vertex' outside an 'outer loop'"},
+      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 2 4\nendloop\n",
+       "line 6: ", "a facet with 2 vertices, expected 3"},
+      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 2 4\nvertex 1 2 5\nvertex "
+       "1 2 6\n",
        "line 7: ", "more than 3 vertices"},
-      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 x 4\n", "line 5: ",
-       "vertex coordinate 2: 'x' is not a number"},
-      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 2\n", "line 5: ",
-       "'vertex' with 2 coordinates, needs 3"},
+      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 x 4\n",
+       "line 5: ", "vertex coordinate 2: 'x' is not a number"},
+      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 1 2\n",
+       "line 5: ", "'vertex' with 2 coordinates, needs 3"},
       {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 nan\n", "line 4: ", "non-finite"},
-      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\n", "line 4: ", "ends inside the facet begun on line 3"},
+      {"solid s\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\n",
+       "line 4: ", "ends inside the facet begun on line 3"},
       {"solid s\nhello world\n", "line 2: ", "unexpected 'hello' in an ascii STL"},
       {"solid s\nendsolid s\n", "line 2: ", "has no facets"},
   };

@@ -29,8 +29,8 @@ const char* format_name(Enc e) {
 }
 
 std::string header(Enc e, const std::string& elements) {
-  return std::string("ply\nformat ") + format_name(e) + " 1.0\ncomment made by a test\n" + elements +
-         "end_header\n";
+  return std::string("ply\nformat ") + format_name(e) + " 1.0\ncomment made by a test\n" +
+         elements + "end_header\n";
 }
 
 // The value a property of PLY type `type` holds when written from v.
@@ -62,14 +62,22 @@ class Body {
       }
       return *this;
     }
-    if (type == "char" || type == "int8") bytes_.put(static_cast<std::int8_t>(v));
-    else if (type == "uchar" || type == "uint8") bytes_.put(static_cast<std::uint8_t>(v));
-    else if (type == "short" || type == "int16") bytes_.put(static_cast<std::int16_t>(v));
-    else if (type == "ushort" || type == "uint16") bytes_.put(static_cast<std::uint16_t>(v));
-    else if (type == "int" || type == "int32") bytes_.put(static_cast<std::int32_t>(v));
-    else if (type == "uint" || type == "uint32") bytes_.put(static_cast<std::uint32_t>(v));
-    else if (type == "float" || type == "float32") bytes_.put(static_cast<float>(v));
-    else bytes_.put(v);
+    if (type == "char" || type == "int8")
+      bytes_.put(static_cast<std::int8_t>(v));
+    else if (type == "uchar" || type == "uint8")
+      bytes_.put(static_cast<std::uint8_t>(v));
+    else if (type == "short" || type == "int16")
+      bytes_.put(static_cast<std::int16_t>(v));
+    else if (type == "ushort" || type == "uint16")
+      bytes_.put(static_cast<std::uint16_t>(v));
+    else if (type == "int" || type == "int32")
+      bytes_.put(static_cast<std::int32_t>(v));
+    else if (type == "uint" || type == "uint32")
+      bytes_.put(static_cast<std::uint32_t>(v));
+    else if (type == "float" || type == "float32")
+      bytes_.put(static_cast<float>(v));
+    else
+      bytes_.put(v);
     return *this;
   }
   Body& end_record() {
@@ -99,8 +107,11 @@ TEST(PlyReader, DoubleXyzFloatIntensityRoundTripsExactly) {
       b.value("double", want.positions[i].z()).value("float", want.intensity[i]).end_record();
     }
     const std::string p = tmp.write(
-        ext_for(e), header(e, "element vertex 500\nproperty double x\nproperty double y\nproperty double z\n"
-                              "property float intensity\n") + b.str());
+        ext_for(e),
+        header(e,
+               "element vertex 500\nproperty double x\nproperty double y\nproperty double z\n"
+               "property float intensity\n") +
+            b.str());
     auto r = read_ply(p);
     ASSERT_TRUE(r.ok()) << r.error().message;
     expect_same_cloud(r.value(), want);
@@ -111,7 +122,8 @@ TEST(PlyReader, MixedScalarTypesAndExtraProperties) {
   TempDir tmp;
   const PointCloud src = random_cloud(200, true);
   const std::string props =
-      "property uchar red\nproperty float x\nproperty short y\nproperty double z\nproperty int8 flags\n"
+      "property uchar red\nproperty float x\nproperty short y\nproperty double z\nproperty int8 "
+      "flags\n"
       "property ushort intensity\nproperty float nx\nproperty uint32 id\n";
   for (Enc e : kAllEncodings) {
     SCOPED_TRACE(format_name(e));
@@ -120,13 +132,16 @@ TEST(PlyReader, MixedScalarTypesAndExtraProperties) {
     for (std::size_t i = 0; i < src.size(); ++i) {
       const Eigen::Vector3d& p = src.positions[i];
       const double inten = std::floor(src.intensity[i] * 60000.0);
-      b.value("uchar", static_cast<double>(i % 256)).value("float", p.x()).value("short", std::round(p.y()));
+      b.value("uchar", static_cast<double>(i % 256))
+          .value("float", p.x())
+          .value("short", std::round(p.y()));
       b.value("double", p.z()).value("int8", -3).value("ushort", inten).value("float", 0.5);
       b.value("uint32", static_cast<double>(i)).end_record();
       want.positions.emplace_back(as_stored("float", p.x()), std::round(p.y()), p.z());
       want.intensity.push_back(static_cast<float>(inten));
     }
-    const std::string p = tmp.write(ext_for(e), header(e, "element vertex 200\n" + props) + b.str());
+    const std::string p =
+        tmp.write(ext_for(e), header(e, "element vertex 200\n" + props) + b.str());
     auto r = read_ply(p);
     ASSERT_TRUE(r.ok()) << r.error().message;
     expect_same_cloud(r.value(), want);
@@ -135,8 +150,9 @@ TEST(PlyReader, MixedScalarTypesAndExtraProperties) {
 
 TEST(PlyReader, EveryScalarTypeNameWorksForCoordinates) {
   TempDir tmp;
-  const char* types[] = {"char",  "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
-                         "int8",  "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  const char* types[] = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                         "float", "double", "int8",    "uint8",  "int16", "uint16",
+                         "int32", "uint32", "float32", "float64"};
   for (Enc e : kAllEncodings) {
     for (const char* t : types) {
       SCOPED_TRACE(std::string(format_name(e)) + " " + t);
@@ -144,9 +160,10 @@ TEST(PlyReader, EveryScalarTypeNameWorksForCoordinates) {
       b.value(t, 1).value(t, 2).value(t, 100).end_record();
       b.value(t, 7).value(t, 0).value(t, 3).end_record();
       const std::string ty = t;
-      const std::string p = tmp.write(ext_for(e), header(e, "element vertex 2\nproperty " + ty + " x\nproperty " +
-                                                                 ty + " y\nproperty " + ty + " z\n") +
-                                                      b.str());
+      const std::string p =
+          tmp.write(ext_for(e), header(e, "element vertex 2\nproperty " + ty + " x\nproperty " +
+                                              ty + " y\nproperty " + ty + " z\n") +
+                                    b.str());
       auto r = read_ply(p);
       ASSERT_TRUE(r.ok()) << r.error().message;
       ASSERT_EQ(r->size(), 2u);
@@ -163,9 +180,10 @@ TEST(PlyReader, NegativeIntegersAndSignedTypes) {
     SCOPED_TRACE(format_name(e));
     Body b(e);
     b.value("char", -128).value("short", -32768).value("int", -2147483648.0).end_record();
-    const std::string p =
-        tmp.write(ext_for(e), header(e, "element vertex 1\nproperty char x\nproperty short y\nproperty int z\n") +
-                                  b.str());
+    const std::string p = tmp.write(
+        ext_for(e),
+        header(e, "element vertex 1\nproperty char x\nproperty short y\nproperty int z\n") +
+            b.str());
     auto r = read_ply(p);
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_EQ(r->positions[0], Eigen::Vector3d(-128, -32768, -2147483648.0));
@@ -184,8 +202,19 @@ TEST(PlyReader, SkipsElementsBeforeAndAfterAndListProperties) {
     b.value("float", 1.5).value("float", 2.5).end_record();
     b.value("float", 3.5).value("float", 4.5).end_record();
     // element face 3: list uchar int vertex_indices, uchar flag
-    b.value("uchar", 3).value("int", 0).value("int", 1).value("int", 2).value("uchar", 9).end_record();
-    b.value("uchar", 4).value("int", 0).value("int", 1).value("int", 2).value("int", 3).value("uchar", 9).end_record();
+    b.value("uchar", 3)
+        .value("int", 0)
+        .value("int", 1)
+        .value("int", 2)
+        .value("uchar", 9)
+        .end_record();
+    b.value("uchar", 4)
+        .value("int", 0)
+        .value("int", 1)
+        .value("int", 2)
+        .value("int", 3)
+        .value("uchar", 9)
+        .end_record();
     b.value("uchar", 0).value("uchar", 9).end_record();
     // vertex: x y z, list ushort float tags, quality (alias), double extra
     for (std::size_t i = 0; i < want.size(); ++i) {
@@ -238,10 +267,11 @@ TEST(PlyReader, IntensityAliasPrecedenceFollowsTheAliasOrder) {
   TempDir tmp;
   // quality comes first in the file, confidence earlier in the alias list: confidence wins.
   const std::string p = tmp.write(
-      "alias.ply", header(Enc::kAscii,
-                          "element vertex 1\nproperty float quality\nproperty float x\nproperty float y\n"
-                          "property float z\nproperty float confidence\nproperty float scalar_intensity\n") +
-                       "9 1 2 3 0.5 7\n");
+      "alias.ply",
+      header(Enc::kAscii,
+             "element vertex 1\nproperty float quality\nproperty float x\nproperty float y\n"
+             "property float z\nproperty float confidence\nproperty float scalar_intensity\n") +
+          "9 1 2 3 0.5 7\n");
   auto r = read_ply(p);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->intensity[0], 0.5f);
@@ -251,8 +281,9 @@ TEST(PlyReader, IntensityAliasPrecedenceFollowsTheAliasOrder) {
 TEST(PlyReader, NoIntensityWhenNoAliasIsPresent) {
   TempDir tmp;
   const std::string p = tmp.write(
-      "noint.ply", header(Enc::kAscii, "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-                                       "property uchar red\nproperty float value\n") +
+      "noint.ply", header(Enc::kAscii,
+                          "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                          "property uchar red\nproperty float value\n") +
                        "1 2 3 255 0.5\n");
   auto r = read_ply(p);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -275,8 +306,9 @@ TEST(PlyReader, CrLfHeaderAndAsciiBody) {
 TEST(PlyReader, BinaryCrLfEndHeader) {
   TempDir tmp;
   Bytes b;
-  b.raw("ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\nproperty double x\r\n"
-        "property double y\r\nproperty double z\r\nend_header\r\n");
+  b.raw(
+      "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\nproperty double x\r\n"
+      "property double y\r\nproperty double z\r\nend_header\r\n");
   b.put(1.25).put(-2.5).put(1e300);
   auto r = read_ply(tmp.write("crlf_bin.ply", b.str()));
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -288,10 +320,14 @@ TEST(PlyReader, LargeBinaryFileSpanningManyChunks) {
   const PointCloud want = random_cloud(120000, true, 7);  // ~3.4 MB: several 1 MiB chunks
   for (Enc e : {Enc::kLE, Enc::kBE}) {
     Bytes b(e == Enc::kBE);
-    b.raw(header(e, "element vertex 120000\nproperty double x\nproperty double y\nproperty double z\n"
-                    "property float intensity\n"));
+    b.raw(header(e,
+                 "element vertex 120000\nproperty double x\nproperty double y\nproperty double z\n"
+                 "property float intensity\n"));
     for (std::size_t i = 0; i < want.size(); ++i) {
-      b.put(want.positions[i].x()).put(want.positions[i].y()).put(want.positions[i].z()).put(want.intensity[i]);
+      b.put(want.positions[i].x())
+          .put(want.positions[i].y())
+          .put(want.positions[i].z())
+          .put(want.intensity[i]);
     }
     auto r = read_ply(tmp.write(ext_for(e), b.str()));
     ASSERT_TRUE(r.ok()) << r.error().message;
@@ -317,8 +353,10 @@ TEST(PlyReaderErrors, WrongMagic) {
 
 TEST(PlyReaderErrors, UnknownFormat) {
   TempDir tmp;
-  const std::string p = tmp.write("fmt.ply", "ply\nformat binary_middle_endian 1.0\n" + kXyz + "end_header\n");
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 2: ", "unknown PLY format", "binary_middle_endian"}));
+  const std::string p =
+      tmp.write("fmt.ply", "ply\nformat binary_middle_endian 1.0\n" + kXyz + "end_header\n");
+  EXPECT_TRUE(
+      IsInputError(read_ply(p), p, {"line 2: ", "unknown PLY format", "binary_middle_endian"}));
 }
 
 TEST(PlyReaderErrors, BadFormatLine) {
@@ -342,34 +380,39 @@ TEST(PlyReaderErrors, NoFormatLine) {
 TEST(PlyReaderErrors, UnknownPropertyType) {
   TempDir tmp;
   const std::string p = tmp.write(
-      "type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty real y\nend_header\n");
+      "type.ply",
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty real y\nend_header\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 5: ", "unknown property type", "'real'"}));
 }
 
 TEST(PlyReaderErrors, UnknownListItemType) {
   TempDir tmp;
   const std::string p = tmp.write(
-      "ltype.ply", "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar integer idx\n" + kXyz +
-                       "end_header\n");
+      "ltype.ply", "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar integer idx\n" +
+                       kXyz + "end_header\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 4: ", "unknown property type", "'integer'"}));
 }
 
 TEST(PlyReaderErrors, FloatListCount) {
   TempDir tmp;
   const std::string p = tmp.write(
-      "lcount.ply", "ply\nformat ascii 1.0\nelement face 1\nproperty list float int idx\n" + kXyz + "end_header\n");
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 4: ", "list count type 'float' is not an integer type"}));
+      "lcount.ply", "ply\nformat ascii 1.0\nelement face 1\nproperty list float int idx\n" + kXyz +
+                        "end_header\n");
+  EXPECT_TRUE(
+      IsInputError(read_ply(p), p, {"line 4: ", "list count type 'float' is not an integer type"}));
 }
 
 TEST(PlyReaderErrors, PropertyBeforeElement) {
   TempDir tmp;
-  const std::string p = tmp.write("prop.ply", "ply\nformat ascii 1.0\nproperty float x\n" + kXyz + "end_header\n");
+  const std::string p =
+      tmp.write("prop.ply", "ply\nformat ascii 1.0\nproperty float x\n" + kXyz + "end_header\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 3: ", "property line before any element"}));
 }
 
 TEST(PlyReaderErrors, UnknownHeaderKeyword) {
   TempDir tmp;
-  const std::string p = tmp.write("kw.ply", "ply\nformat ascii 1.0\n" + kXyz + "elephant vertex 3\nend_header\n");
+  const std::string p =
+      tmp.write("kw.ply", "ply\nformat ascii 1.0\n" + kXyz + "elephant vertex 3\nend_header\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 7: ", "unknown header keyword", "'elephant'"}));
 }
 
@@ -382,13 +425,15 @@ TEST(PlyReaderErrors, MissingEndHeaderBeforeData) {
 TEST(PlyReaderErrors, MissingEndHeaderAtEndOfFile) {
   TempDir tmp;
   const std::string p = tmp.write("noend2.ply", "ply\nformat binary_little_endian 1.0\n" + kXyz);
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 6: ", "missing end_header", "ends inside the header"}));
+  EXPECT_TRUE(
+      IsInputError(read_ply(p), p, {"line 6: ", "missing end_header", "ends inside the header"}));
 }
 
 TEST(PlyReaderErrors, NoVertexElement) {
   TempDir tmp;
-  const std::string p = tmp.write(
-      "novert.ply", "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int idx\nend_header\n");
+  const std::string p =
+      tmp.write("novert.ply",
+                "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int idx\nend_header\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 5: ", "no 'vertex' element"}));
 }
 
@@ -399,107 +444,124 @@ TEST(PlyReaderErrors, MissingCoordinate) {
     for (const char* c : {"x", "y", "z"}) {
       if (std::string(c) != missing) props += std::string("property float ") + c + "\n";
     }
-    const std::string p = tmp.write(std::string("no") + missing + ".ply",
-                                    "ply\nformat ascii 1.0\ncomment c\nelement vertex 1\n" + props +
-                                        "end_header\n1 2\n");
-    EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 4: ", std::string("no property '") + missing + "'"}));
+    const std::string p = tmp.write(
+        std::string("no") + missing + ".ply",
+        "ply\nformat ascii 1.0\ncomment c\nelement vertex 1\n" + props + "end_header\n1 2\n");
+    EXPECT_TRUE(
+        IsInputError(read_ply(p), p, {"line 4: ", std::string("no property '") + missing + "'"}));
   }
 }
 
 TEST(PlyReaderErrors, ListCoordinate) {
   TempDir tmp;
   const std::string p = tmp.write(
-      "listx.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar float x\nproperty float y\n"
-                   "property float z\nend_header\n1 1 2 3\n");
+      "listx.ply",
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar float x\nproperty float y\n"
+      "property float z\nend_header\n1 1 2 3\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 3: ", "'x' is a list"}));
 }
 
 TEST(PlyReaderErrors, ZeroVertices) {
   TempDir tmp;
-  const std::string p = tmp.write("zero.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
-                                              "property float y\nproperty float z\nend_header\n");
+  const std::string p = tmp.write("zero.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
+                                  "property float y\nproperty float z\nend_header\n");
   EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 3: ", "0 vertices"}));
 }
 
 TEST(PlyReaderErrors, CountDoesNotParse) {
   TempDir tmp;
   for (const char* count : {"abc", "-5", "1.5", "12x"}) {
-    const std::string p = tmp.write("count.ply", std::string("ply\nformat ascii 1.0\nelement vertex ") + count +
-                                                     "\nproperty float x\nend_header\n");
-    EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 3: ", "bad count", std::string("'") + count + "'"}));
+    const std::string p =
+        tmp.write("count.ply", std::string("ply\nformat ascii 1.0\nelement vertex ") + count +
+                                   "\nproperty float x\nend_header\n");
+    EXPECT_TRUE(
+        IsInputError(read_ply(p), p, {"line 3: ", "bad count", std::string("'") + count + "'"}));
   }
 }
 
 TEST(PlyReaderErrors, CountAboveTwoToTheForty) {
   TempDir tmp;
-  const std::string p = tmp.write("count40.ply",
-                                  "ply\nformat binary_little_endian 1.0\nelement vertex 1099511627777\n"
-                                  "property float x\nproperty float y\nproperty float z\nend_header\n");
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 3: ", "1099511627777", "exceeds the limit of 2^40"}));
-  const std::string q = tmp.write("count64.ply",
-                                  "ply\nformat binary_little_endian 1.0\nelement vertex 99999999999999999999999\n"
-                                  "property float x\nproperty float y\nproperty float z\nend_header\n");
+  const std::string p =
+      tmp.write("count40.ply",
+                "ply\nformat binary_little_endian 1.0\nelement vertex 1099511627777\n"
+                "property float x\nproperty float y\nproperty float z\nend_header\n");
+  EXPECT_TRUE(
+      IsInputError(read_ply(p), p, {"line 3: ", "1099511627777", "exceeds the limit of 2^40"}));
+  const std::string q =
+      tmp.write("count64.ply",
+                "ply\nformat binary_little_endian 1.0\nelement vertex 99999999999999999999999\n"
+                "property float x\nproperty float y\nproperty float z\nend_header\n");
   EXPECT_TRUE(IsInputError(read_ply(q), q, {"line 3: ", "bad count"}));
 }
 
 TEST(PlyReaderErrors, TruncatedBinaryBody) {
   TempDir tmp;
   for (Enc e : {Enc::kLE, Enc::kBE}) {
-    const std::string h = header(e, "element vertex 10\nproperty float x\nproperty float y\nproperty float z\n");
+    const std::string h =
+        header(e, "element vertex 10\nproperty float x\nproperty float y\nproperty float z\n");
     Bytes b(e == Enc::kBE);
     b.raw(h);
     for (int i = 0; i < 13; ++i) b.put(1.0f);  // 52 of the 120 bytes
     const std::string p = tmp.write(ext_for(e), b.str());
     const std::string o = std::to_string(h.size());
     const std::string end = std::to_string(h.size() + 52);
-    EXPECT_TRUE(IsInputError(read_ply(p), p,
-                             {"byte offset " + o + ": ",
-                              "header promises 10 vertices (120 bytes from byte offset " + o +
-                                  ") but the file ends at byte offset " + end}));
+    EXPECT_TRUE(IsInputError(
+        read_ply(p), p,
+        {"byte offset " + o + ": ", "header promises 10 vertices (120 bytes from byte offset " + o +
+                                        ") but the file ends at byte offset " + end}));
   }
 }
 
 TEST(PlyReaderErrors, HugeBinaryCountFailsFastWithoutAllocating) {
   TempDir tmp;
-  const std::string h = header(Enc::kLE, "element vertex 100000000000\nproperty double x\nproperty double y\n"
-                                         "property double z\nproperty float intensity\n");
+  const std::string h = header(Enc::kLE,
+                               "element vertex 100000000000\nproperty double x\nproperty double y\n"
+                               "property double z\nproperty float intensity\n");
   const std::string p = tmp.write("huge.ply", h + std::string(56, '\0'));
   reset_max_allocation();
   auto r = read_ply(p);
   EXPECT_LT(max_allocation(), std::size_t{8} << 20);
-  EXPECT_TRUE(IsInputError(r, p,
-                           {"byte offset " + std::to_string(h.size()) + ": ",
-                            "header promises 100000000000 vertices (2800000000000 bytes from byte offset " +
-                                std::to_string(h.size()) + ") but the file ends at byte offset " +
-                                std::to_string(h.size() + 56)}));
+  EXPECT_TRUE(
+      IsInputError(r, p,
+                   {"byte offset " + std::to_string(h.size()) + ": ",
+                    "header promises 100000000000 vertices (2800000000000 bytes from byte offset " +
+                        std::to_string(h.size()) + ") but the file ends at byte offset " +
+                        std::to_string(h.size() + 56)}));
 }
 
 TEST(PlyReaderErrors, HugeAsciiCountFailsFastWithoutAllocating) {
   TempDir tmp;
   const std::string p = tmp.write(
-      "huge_ascii.ply", header(Enc::kAscii, "element vertex 100000000000\nproperty double x\nproperty double y\n"
-                                            "property double z\n") +
+      "huge_ascii.ply", header(Enc::kAscii,
+                               "element vertex 100000000000\nproperty double x\nproperty double y\n"
+                               "property double z\n") +
                             "1 2 3\n4 5 6\n");
   reset_max_allocation();
   auto r = read_ply(p);
   EXPECT_LT(max_allocation(), std::size_t{8} << 20);
-  EXPECT_TRUE(IsInputError(r, p, {"line 10: ", "header promises 100000000000 vertices", "only 2 vertex lines"}));
+  EXPECT_TRUE(IsInputError(
+      r, p, {"line 10: ", "header promises 100000000000 vertices", "only 2 vertex lines"}));
 }
 
 TEST(PlyReaderErrors, HugeFaceCountBeforeVertexFailsFast) {
   TempDir tmp;
   for (Enc e : {Enc::kLE, Enc::kAscii}) {
     SCOPED_TRACE(format_name(e));
-    const std::string h = header(e, "element face 1000000000000\nproperty list uchar int idx\n" + kXyz);
-    const std::string p = tmp.write(ext_for(e), h + std::string(e == Enc::kAscii ? "3 0 1 2\n" : "\x03\x01"));
+    const std::string h =
+        header(e, "element face 1000000000000\nproperty list uchar int idx\n" + kXyz);
+    const std::string p =
+        tmp.write(ext_for(e), h + std::string(e == Enc::kAscii ? "3 0 1 2\n" : "\x03\x01"));
     reset_max_allocation();
     auto r = read_ply(p);
     EXPECT_LT(max_allocation(), std::size_t{8} << 20);
     if (e == Enc::kAscii) {
-      EXPECT_TRUE(IsInputError(r, p, {"line 11: ", "header promises 1000000000000 'face' items", "ends after 1"}));
+      EXPECT_TRUE(IsInputError(
+          r, p, {"line 11: ", "header promises 1000000000000 'face' items", "ends after 1"}));
     } else {
-      EXPECT_TRUE(IsInputError(r, p, {"byte offset " + std::to_string(h.size()) + ": ", "'face' item 0",
-                                      "is truncated"}));
+      EXPECT_TRUE(IsInputError(
+          r, p,
+          {"byte offset " + std::to_string(h.size()) + ": ", "'face' item 0", "is truncated"}));
     }
   }
 }
@@ -516,30 +578,35 @@ TEST(PlyReaderErrors, TruncatedFixedElementBeforeVertex) {
 
 TEST(PlyReaderErrors, TruncatedVertexWithListProperty) {
   TempDir tmp;
-  const std::string h = header(Enc::kLE, "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                                         "property list uchar float tags\n");
+  const std::string h =
+      header(Enc::kLE,
+             "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+             "property list uchar float tags\n");
   Bytes b;
   b.raw(h);
   b.put(1.0f).put(2.0f).put(3.0f).put(std::uint8_t{0});
   b.put(1.0f).put(2.0f).put(3.0f).put(std::uint8_t{200}).put(1.0f);  // list cut short
   const std::string p = tmp.write("vlist.ply", b.str());
   EXPECT_TRUE(IsInputError(read_ply(p), p,
-                           {"byte offset " + std::to_string(h.size() + 13) + ": ", "ends in vertex 1",
-                            "header promises 3 vertices"}));
+                           {"byte offset " + std::to_string(h.size() + 13) + ": ",
+                            "ends in vertex 1", "header promises 3 vertices"}));
 }
 
 TEST(PlyReaderErrors, AsciiFewerVertexLinesThanPromised) {
   TempDir tmp;
-  const std::string p = tmp.write("few.ply", header(Enc::kAscii, "element vertex 5\nproperty float x\n"
-                                                                 "property float y\nproperty float z\n") +
+  const std::string p = tmp.write("few.ply", header(Enc::kAscii,
+                                                    "element vertex 5\nproperty float x\n"
+                                                    "property float y\nproperty float z\n") +
                                                  "1 2 3\n4 5 6\n7 8 9\n");
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 11: ", "header promises 5 vertices", "only 3 vertex lines"}));
+  EXPECT_TRUE(IsInputError(read_ply(p), p,
+                           {"line 11: ", "header promises 5 vertices", "only 3 vertex lines"}));
 }
 
 TEST(PlyReaderErrors, AsciiNonNumberToken) {
   TempDir tmp;
   const std::string p = tmp.write("nan_tok.ply", header(Enc::kAscii, kXyz) + "1 2 3\n4 five 6\n");
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 10: ", "column 2", "property 'y'", "'five' is not a number"}));
+  EXPECT_TRUE(IsInputError(read_ply(p), p,
+                           {"line 10: ", "column 2", "property 'y'", "'five' is not a number"}));
 }
 
 TEST(PlyReaderErrors, AsciiTooFewAndTooManyValues) {
@@ -553,9 +620,10 @@ TEST(PlyReaderErrors, AsciiTooFewAndTooManyValues) {
 TEST(PlyReaderErrors, AsciiNonFiniteCoordinate) {
   TempDir tmp;
   for (const char* bad : {"nan", "inf", "-inf", "NaN"}) {
-    const std::string p =
-        tmp.write("nonfinite.ply", header(Enc::kAscii, kXyz) + "1 2 3\n4 " + std::string(bad) + " 6\n");
-    EXPECT_TRUE(IsInputError(read_ply(p), p, {"line 10: ", "vertex 1 has a non-finite coordinate"}));
+    const std::string p = tmp.write(
+        "nonfinite.ply", header(Enc::kAscii, kXyz) + "1 2 3\n4 " + std::string(bad) + " 6\n");
+    EXPECT_TRUE(
+        IsInputError(read_ply(p), p, {"line 10: ", "vertex 1 has a non-finite coordinate"}));
   }
 }
 
@@ -568,7 +636,8 @@ TEST(PlyReaderErrors, AsciiOutOfRangeNumber) {
 TEST(PlyReaderErrors, BinaryNonFiniteCoordinate) {
   TempDir tmp;
   for (Enc e : {Enc::kLE, Enc::kBE}) {
-    const std::string h = header(e, "element vertex 3\nproperty double x\nproperty double y\nproperty double z\n");
+    const std::string h =
+        header(e, "element vertex 3\nproperty double x\nproperty double y\nproperty double z\n");
     Bytes b(e == Enc::kBE);
     b.raw(h);
     b.put(1.0).put(2.0).put(3.0);
@@ -583,8 +652,9 @@ TEST(PlyReaderErrors, BinaryNonFiniteCoordinate) {
     c.put(1.0).put(std::numeric_limits<double>::infinity()).put(3.0);
     c.put(1.0).put(2.0).put(3.0).put(1.0).put(2.0).put(3.0);
     const std::string q = tmp.write("inf_" + ext_for(e), c.str());
-    EXPECT_TRUE(IsInputError(read_ply(q), q,
-                             {"byte offset " + std::to_string(h.size()) + ": ", "vertex 0 has a non-finite"}));
+    EXPECT_TRUE(IsInputError(
+        read_ply(q), q,
+        {"byte offset " + std::to_string(h.size()) + ": ", "vertex 0 has a non-finite"}));
   }
 }
 
@@ -594,7 +664,8 @@ TEST(PlyReaderErrors, NegativeListCount) {
   Bytes b;
   b.raw(h).put(std::int8_t{-1});
   const std::string p = tmp.write("neg.ply", b.str() + std::string(40, '\0'));
-  EXPECT_TRUE(IsInputError(read_ply(p), p, {"byte offset " + std::to_string(h.size()) + ": ", "negative list count"}));
+  EXPECT_TRUE(IsInputError(
+      read_ply(p), p, {"byte offset " + std::to_string(h.size()) + ": ", "negative list count"}));
 }
 
 TEST(PlyReaderErrors, MissingFile) {

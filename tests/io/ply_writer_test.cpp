@@ -1,4 +1,6 @@
 // write_ply -> read_ply round trips in all three encodings, exactly.
+#include "io/ply_writer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <sstream>
 #include <string>
 
-#include "io/ply_writer.h"
 #include "io/scan_reader.h"
 #include "io_test_util.h"
 
@@ -30,9 +31,13 @@ PointCloud awkward_cloud() {
   PointCloud c;
   const double lo = std::numeric_limits<double>::denorm_min();
   const double hi = std::numeric_limits<double>::max();
-  c.positions = {{0.1, 0.2, 0.30000000000000004}, {-0.0, 1e-300, -1e300}, {lo, hi, -hi},
-                 {1.0 / 3.0, 2.0 / 3.0, 123456789.123456789}, {5e-324, 1.7976931348623157e308, -2.2250738585072014e-308}};
-  c.intensity = {0.1f, std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::max(), -0.0f, 1.0f / 3.0f};
+  c.positions = {{0.1, 0.2, 0.30000000000000004},
+                 {-0.0, 1e-300, -1e300},
+                 {lo, hi, -hi},
+                 {1.0 / 3.0, 2.0 / 3.0, 123456789.123456789},
+                 {5e-324, 1.7976931348623157e308, -2.2250738585072014e-308}};
+  c.intensity = {0.1f, std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::max(),
+                 -0.0f, 1.0f / 3.0f};
   return c;
 }
 
@@ -79,7 +84,8 @@ TEST(PlyWriter, HeaderAndSize) {
   const std::string text = slurp(p);
   const std::string header =
       "ply\nformat binary_little_endian 1.0\ncomment written by bodyskin\nelement vertex 10\n"
-      "property double x\nproperty double y\nproperty double z\nproperty float intensity\nend_header\n";
+      "property double x\nproperty double y\nproperty double z\nproperty float "
+      "intensity\nend_header\n";
   ASSERT_GE(text.size(), header.size());
   EXPECT_EQ(text.substr(0, header.size()), header);
   EXPECT_EQ(text.size(), header.size() + 10 * 28);

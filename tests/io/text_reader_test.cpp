@@ -33,7 +33,8 @@ TEST(TextReader, WhitespaceXyzRoundTripsExactly) {
 TEST(TextReader, FourColumnsGiveIntensityWithTabsAndRuns) {
   TempDir tmp;
   const PointCloud want = random_cloud(300, true);
-  const std::string p = tmp.write("scan.asc", "# exported by a scanner\n// second comment\n\n" + rows(want, " \t  "));
+  const std::string p =
+      tmp.write("scan.asc", "# exported by a scanner\n// second comment\n\n" + rows(want, " \t  "));
   auto r = read_text_columns(p);
   ASSERT_TRUE(r.ok()) << r.error().message;
   expect_same_cloud(r.value(), want);
@@ -63,8 +64,8 @@ TEST(TextReader, CsvWithHeaderMapsColumnsByName) {
   const PointCloud want = random_cloud(100, true);
   std::string s = "\"Intensity\",red,Z,Y,X\n";
   for (std::size_t i = 0; i < want.size(); ++i) {
-    s += g9(want.intensity[i]) + ",255," + g17(want.positions[i].z()) + "," + g17(want.positions[i].y()) + "," +
-         g17(want.positions[i].x()) + "\n";
+    s += g9(want.intensity[i]) + ",255," + g17(want.positions[i].z()) + "," +
+         g17(want.positions[i].y()) + "," + g17(want.positions[i].x()) + "\n";
   }
   auto r = read_text_columns(tmp.write("hdr.csv", s));
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -75,7 +76,8 @@ TEST(TextReader, WhitespaceHeaderAndEachIntensityAlias) {
   TempDir tmp;
   for (const char* alias : {"Intensity", "CONFIDENCE", "scalar_intensity", "quality"}) {
     SCOPED_TRACE(alias);
-    const std::string p = tmp.write("hdr.txt", std::string("X Y Z ") + alias + "\n1 2 3 0.5\n4 5 6 0.25\n");
+    const std::string p =
+        tmp.write("hdr.txt", std::string("X Y Z ") + alias + "\n1 2 3 0.5\n4 5 6 0.25\n");
     auto r = read_text_columns(p);
     ASSERT_TRUE(r.ok()) << r.error().message;
     ASSERT_EQ(r->size(), 2u);
@@ -99,8 +101,8 @@ TEST(TextReader, PtsWithCountLineAndColours) {
   const PointCloud want = random_cloud(250, true);
   std::string s = "250\n";
   for (std::size_t i = 0; i < want.size(); ++i) {
-    s += g17(want.positions[i].x()) + " " + g17(want.positions[i].y()) + " " + g17(want.positions[i].z()) + " " +
-         g9(want.intensity[i]) + " 12 34 56\n";
+    s += g17(want.positions[i].x()) + " " + g17(want.positions[i].y()) + " " +
+         g17(want.positions[i].z()) + " " + g9(want.intensity[i]) + " 12 34 56\n";
     if (i == 100) s += "\n# a comment in the middle\n";
   }
   auto r = read_text_columns(tmp.write("scan.pts", s));
@@ -138,7 +140,9 @@ TEST(TextReader, Utf8ByteOrderMarkIsIgnored) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->positions[0], Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(r->intensity[0], 0.5f);
-  auto q = read_scan(tmp.write("bom2.xyz", "\xEF\xBB\xBF" "1 2 3\n"));
+  auto q = read_scan(tmp.write("bom2.xyz",
+                               "\xEF\xBB\xBF"
+                               "1 2 3\n"));
   ASSERT_TRUE(q.ok()) << q.error().message;
   EXPECT_EQ(q->positions[0], Eigen::Vector3d(1, 2, 3));
 }
@@ -148,8 +152,9 @@ TEST(TextReader, Utf8ByteOrderMarkIsIgnored) {
 TEST(TextReaderErrors, PtsFewerPointsThanPromised) {
   TempDir tmp;
   const std::string p = tmp.write("few.pts", "10\n1 2 3\n4 5 6\n7 8 9\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p,
-                           {"line 4: ", "the count on line 1 promises 10 points but the file ends after 3"}));
+  EXPECT_TRUE(IsInputError(
+      read_text_columns(p), p,
+      {"line 4: ", "the count on line 1 promises 10 points but the file ends after 3"}));
 }
 
 TEST(TextReaderErrors, PtsMorePointsThanPromised) {
@@ -162,7 +167,8 @@ TEST(TextReaderErrors, PtsMorePointsThanPromised) {
 TEST(TextReaderErrors, MixedSeparatorsCommaThenBlanks) {
   TempDir tmp;
   const std::string p = tmp.write("mixed.csv", "1,2,3\n4,5,6\n7 8 9\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 3: ", "mixed separators: expected ','", "line 1"}));
+  EXPECT_TRUE(IsInputError(read_text_columns(p), p,
+                           {"line 3: ", "mixed separators: expected ','", "line 1"}));
   const std::string q = tmp.write("mixed2.csv", "1,2,3\n4,5 6\n");
   EXPECT_TRUE(IsInputError(read_text_columns(q), q, {"line 2: ", "mixed separators"}));
 }
@@ -170,33 +176,40 @@ TEST(TextReaderErrors, MixedSeparatorsCommaThenBlanks) {
 TEST(TextReaderErrors, MixedSeparatorsBlanksThenComma) {
   TempDir tmp;
   const std::string p = tmp.write("mixed.xyz", "# c\n1 2 3\n4 5 6\n7,8,9\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 4: ", "mixed separators: expected blanks", "line 2"}));
+  EXPECT_TRUE(IsInputError(read_text_columns(p), p,
+                           {"line 4: ", "mixed separators: expected blanks", "line 2"}));
 }
 
 TEST(TextReaderErrors, ColumnCountChanges) {
   TempDir tmp;
   const std::string p = tmp.write("cols.xyz", "1 2 3 4\n5 6 7 8\n9 10 11\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 3: ", "3 columns, expected 4 as on line 1"}));
+  EXPECT_TRUE(
+      IsInputError(read_text_columns(p), p, {"line 3: ", "3 columns, expected 4 as on line 1"}));
   const std::string q = tmp.write("cols.csv", "1,2,3\n5,6,7,8\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(q), q, {"line 2: ", "4 columns, expected 3 as on line 1"}));
+  EXPECT_TRUE(
+      IsInputError(read_text_columns(q), q, {"line 2: ", "4 columns, expected 3 as on line 1"}));
 }
 
 TEST(TextReaderErrors, FewerThanThreeColumns) {
   TempDir tmp;
   const std::string p = tmp.write("two.xyz", "\n1 2\n3 4\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 2: ", "2 columns: a point needs at least 3"}));
+  EXPECT_TRUE(
+      IsInputError(read_text_columns(p), p, {"line 2: ", "2 columns: a point needs at least 3"}));
 }
 
 TEST(TextReaderErrors, FieldNotANumber) {
   TempDir tmp;
   const std::string p = tmp.write("word.xyz", "1 2 3\n4 5 six\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 2: ", "column 3 (z)", "'six' is not a number"}));
+  EXPECT_TRUE(
+      IsInputError(read_text_columns(p), p, {"line 2: ", "column 3 (z)", "'six' is not a number"}));
   const std::string q = tmp.write("word.csv", "x,y,z,label\n1,2,3,4\n1,2,3,head\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(q), q, {"line 3: ", "column 4 (label)", "'head' is not a number"}));
+  EXPECT_TRUE(IsInputError(read_text_columns(q), q,
+                           {"line 3: ", "column 4 (label)", "'head' is not a number"}));
   const std::string e = tmp.write("empty_field.csv", "1,2,3\n1,,3\n");
   EXPECT_TRUE(IsInputError(read_text_columns(e), e, {"line 2: ", "column 2 (y) is empty"}));
   const std::string pm = tmp.write("plusminus.xyz", "1 +-2 3\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(pm), pm, {"line 1: ", "column 2", "'+-2' is not a number"}));
+  EXPECT_TRUE(
+      IsInputError(read_text_columns(pm), pm, {"line 1: ", "column 2", "'+-2' is not a number"}));
 }
 
 TEST(TextReaderErrors, OutOfRange) {
@@ -209,7 +222,8 @@ TEST(TextReaderErrors, NonFiniteCoordinate) {
   TempDir tmp;
   for (const char* bad : {"nan", "inf", "-Infinity"}) {
     const std::string p = tmp.write("nan.xyz", std::string("1 2 3\n4 ") + bad + " 6\n");
-    EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 2: ", "point 1 has a non-finite coordinate"}));
+    EXPECT_TRUE(
+        IsInputError(read_text_columns(p), p, {"line 2: ", "point 1 has a non-finite coordinate"}));
   }
 }
 
@@ -222,7 +236,8 @@ TEST(TextReaderErrors, HeaderWithoutZ) {
 TEST(TextReaderErrors, HeaderColumnCountDiffersFromRows) {
   TempDir tmp;
   const std::string p = tmp.write("hdrcols.csv", "x,y,z,intensity\n1,2,3\n");
-  EXPECT_TRUE(IsInputError(read_text_columns(p), p, {"line 2: ", "3 columns but the header on line 1 names 4"}));
+  EXPECT_TRUE(IsInputError(read_text_columns(p), p,
+                           {"line 2: ", "3 columns but the header on line 1 names 4"}));
 }
 
 TEST(TextReaderErrors, NoPoints) {
@@ -247,7 +262,8 @@ TEST(TextReaderErrors, HugeCountLineDoesNotAllocate) {
   reset_max_allocation();
   auto r = read_text_columns(p);
   EXPECT_LT(max_allocation(), std::size_t{8} << 20);
-  EXPECT_TRUE(IsInputError(r, p, {"line 2: ", "promises 100000000000000 points but the file ends after 1"}));
+  EXPECT_TRUE(IsInputError(
+      r, p, {"line 2: ", "promises 100000000000000 points but the file ends after 1"}));
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include "measure/measure.h"
 
 #include <gtest/gtest.h>
-
 #include <time.h>
 
 #include <cstdio>
@@ -69,7 +68,7 @@ TEST(GaussLegendre, KnownTwoAndThreePointRules) {
   EXPECT_NEAR(r3.nodes[0], 0.5 - 0.5 * std::sqrt(0.6), 1e-16);
   EXPECT_DOUBLE_EQ(r3.nodes[1], 0.5);
   EXPECT_NEAR(r3.weights[1], 4.0 / 9.0, 2e-16);
-  EXPECT_EQ(gauss_legendre(0).nodes.size(), 1u);   // clamped
+  EXPECT_EQ(gauss_legendre(0).nodes.size(), 1u);  // clamped
   EXPECT_EQ(gauss_legendre(99).nodes.size(), 32u);
 }
 
@@ -84,7 +83,8 @@ double basis(const std::vector<double>& U, int i, int p, double t) {
   }
   double r = 0.0;
   if (U[i + p] > U[i]) r += (t - U[i]) / (U[i + p] - U[i]) * basis(U, i, p - 1, t);
-  if (U[i + p + 1] > U[i + 1]) r += (U[i + p + 1] - t) / (U[i + p + 1] - U[i + 1]) * basis(U, i + 1, p - 1, t);
+  if (U[i + p + 1] > U[i + 1])
+    r += (U[i + p + 1] - t) / (U[i + p + 1] - U[i + 1]) * basis(U, i + 1, p - 1, t);
   return r;
 }
 
@@ -127,7 +127,8 @@ TEST(TestSurfaces, BezierPatchesReproduceTheBSpline) {
           want += bvv * buu * ctrl[row][((j - 1) % cols + cols) % cols];
         }
       }
-      ASSERT_LT((got - want).norm(), 1e-10) << "periodic_v " << periodic_v << " patch " << a << "," << b;
+      ASSERT_LT((got - want).norm(), 1e-10)
+          << "periodic_v " << periodic_v << " patch " << a << "," << b;
     }
   }
 }
@@ -299,9 +300,10 @@ TEST(MeasureSphere, CollapsedRowsAtThePoles) {
   const Tessellation tess = tessellate_uniform(sp.surface, 64);
   EXPECT_LT(rel(m.volume_mm3, mesh_volume(tess.mesh)), kTessellated);
   EXPECT_LT(rel(m.area_mm2, mesh_area(tess.mesh)), kTessellated);
-  std::printf("polar sphere: area %.6f mm2, volume %.6f mm3, g1 %.3g deg (patch %d side %d), "
-              "pole %.3g deg\n",
-              m.area_mm2, m.volume_mm3, m.g1_max_deg, m.g1_max_patch, m.g1_max_side, m.pole_max_deg);
+  std::printf(
+      "polar sphere: area %.6f mm2, volume %.6f mm3, g1 %.3g deg (patch %d side %d), "
+      "pole %.3g deg\n",
+      m.area_mm2, m.volume_mm3, m.g1_max_deg, m.g1_max_patch, m.g1_max_side, m.pole_max_deg);
 }
 
 // A pole without a tangent plane (the ring of control points next to the south pole
@@ -420,7 +422,11 @@ TEST(MeasureBroken, AsymmetricFlagsAndIndicesAreDetected) {
       {"wrong neighbour side", [](PatchSurface& s) { s.adjacency[4][1].side = 2; }, 1},
       {"neighbour out of range", [](PatchSurface& s) { s.adjacency[4][1].patch = 999; }, 1},
       {"side out of range", [](PatchSurface& s) { s.adjacency[4][1].side = 7; }, 1},
-      {"link to itself", [](PatchSurface& s) { s.adjacency[4][1] = {4, 1, false, false}; }, 1},
+      {"link to itself",
+       [](PatchSurface& s) {
+         s.adjacency[4][1] = {4, 1, false, false};
+       },
+       1},
   };
   for (const Case& c : cases) {
     PatchSurface s = good;
@@ -466,7 +472,8 @@ TEST(MeasureInvariance, RigidMotionKeepsAreaAndVolume) {
   for (const PatchSurface& s : {torus().surface, sphere().surface}) {
     const SurfaceMeasures m0 = measure_surface(s);
     for (int k = 0; k < 5; ++k) {
-      const SurfaceMeasures m = measure_surface(test::transformed(s, test::random_motion(rng, 2000.0)));
+      const SurfaceMeasures m =
+          measure_surface(test::transformed(s, test::random_motion(rng, 2000.0)));
       EXPECT_LT(rel(m.area_mm2, m0.area_mm2), 1e-11);
       EXPECT_LT(rel(m.volume_mm3, m0.volume_mm3), 1e-11);
       EXPECT_TRUE(m.watertight);

@@ -27,16 +27,20 @@ std::vector<Named> closed_surfaces() {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> j(-0.5, 0.5);
     v.push_back({"warped cube",
-                 test::make_cube(10.0, Vector3d::Zero(), [](double x) { return x + 0.02 * x * (10 - x); },
-                                 [&](int, ControlNet& cp) {
-                                   for (int a = 1; a <= 2; ++a) cp[a][a] += Vector3d(j(rng), j(rng), j(rng));
-                                 }),
+                 test::make_cube(
+                     10.0, Vector3d::Zero(), [](double x) { return x + 0.02 * x * (10 - x); },
+                     [&](int, ControlNet& cp) {
+                       for (int a = 1; a <= 2; ++a) cp[a][a] += Vector3d(j(rng), j(rng), j(rng));
+                     }),
                  2});
   }
-  v.push_back({"torus", test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface, 0});
-  v.push_back({"polar sphere",
-               test::bspline_surface(test::sphere_grid(8, 4, 120, Vector3d(0, 0, 900), 0.1, 2), false).surface,
-               2});
+  v.push_back(
+      {"torus", test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface, 0});
+  v.push_back(
+      {"polar sphere",
+       test::bspline_surface(test::sphere_grid(8, 4, 120, Vector3d(0, 0, 900), 0.1, 2), false)
+           .surface,
+       2});
   v.push_back({"poles within rounding",
                test::bspline_surface(test::sphere_grid(7, 3, 50, Vector3d::Zero(), 0.1, 4), false,
                                      [](test::Grid& g) {
@@ -90,7 +94,8 @@ TEST(Tessellate, VertexAndTriangleCounts) {
     EXPECT_EQ(t.mesh.triangles.size(), static_cast<std::size_t>(12 * n * n));
   }
   // Polar sphere, 8 x 4 patches: each pole patch loses n triangles at its collapsed row.
-  const auto sp = test::bspline_surface(test::sphere_grid(8, 4, 100, Vector3d::Zero(), 0.1, 2), false);
+  const auto sp =
+      test::bspline_surface(test::sphere_grid(8, 4, 100, Vector3d::Zero(), 0.1, 2), false);
   const int n = 6;
   const Tessellation t = tessellate_uniform(sp.surface, n);
   std::vector<int> per_patch(sp.surface.patches.size(), 0);
@@ -102,7 +107,8 @@ TEST(Tessellate, VertexAndTriangleCounts) {
   for (int b = 0; b < sp.spans_v; ++b) {
     for (int a = 0; a < sp.spans_u; ++a) {
       const bool pole = b == 0 || b == sp.spans_v - 1;
-      EXPECT_EQ(per_patch[static_cast<std::size_t>(b * sp.spans_u + a)], 2 * n * n - (pole ? n : 0));
+      EXPECT_EQ(per_patch[static_cast<std::size_t>(b * sp.spans_u + a)],
+                2 * n * n - (pole ? n : 0));
     }
   }
   // Two pole vertices, no duplicates: V = 8n (4n + 1) grid points, the two pole rows one each.
@@ -125,7 +131,8 @@ TEST(Tessellate, TrianglesAndNormalsFaceOutwards) {
       const Vector3d f = (x[tri[1]] - x[tri[0]]).cross(x[tri[2]] - x[tri[0]]);
       for (int k = 0; k < 3; ++k) disagree += f.dot(t.normals[tri[k]]) <= 0.0;
     }
-    for (const Vector3d& nrm : t.normals) worst_unit = std::max(worst_unit, std::abs(nrm.norm() - 1.0));
+    for (const Vector3d& nrm : t.normals)
+      worst_unit = std::max(worst_unit, std::abs(nrm.norm() - 1.0));
     EXPECT_EQ(disagree, 0) << s.name;
     EXPECT_LT(worst_unit, 1e-14) << s.name;
   }
@@ -134,7 +141,8 @@ TEST(Tessellate, TrianglesAndNormalsFaceOutwards) {
 // Normals come from the exact surface: inside a patch they are Su x Sv normalised; at the
 // poles (collapsed rows, built with a horizontal tangent plane) the limit, +-Z.
 TEST(Tessellate, NormalsAreTheExactSurfaceNormals) {
-  const auto sp = test::bspline_surface(test::sphere_grid(8, 4, 100, Vector3d(1, 2, 3), 0.1, 2), false);
+  const auto sp =
+      test::bspline_surface(test::sphere_grid(8, 4, 100, Vector3d(1, 2, 3), 0.1, 2), false);
   const int n = 5;
   const Tessellation t = tessellate_uniform(sp.surface, n);
   double pole_deg = 0.0;
@@ -144,8 +152,9 @@ TEST(Tessellate, NormalsAreTheExactSurfaceNormals) {
     if (std::abs(d.x()) < 1e-9 && std::abs(d.y()) < 1e-9) {
       ++poles;
       const Vector3d want = d.z() > 0 ? Vector3d(Vector3d::UnitZ()) : Vector3d(-Vector3d::UnitZ());
-      pole_deg = std::max(pole_deg, std::atan2(t.normals[v].cross(want).norm(), t.normals[v].dot(want)) *
-                                        180 / std::numbers::pi);
+      pole_deg =
+          std::max(pole_deg, std::atan2(t.normals[v].cross(want).norm(), t.normals[v].dot(want)) *
+                                 180 / std::numbers::pi);
     }
   }
   EXPECT_EQ(poles, 2);
@@ -161,7 +170,8 @@ TEST(Tessellate, NormalsAreTheExactSurfaceNormals) {
       for (int b = 1; b < n; ++b) {
         for (int a = 1; a < n; ++a) {
           Vector3d s, su, sv;
-          patch_derivatives(cp, static_cast<double>(a) / n, static_cast<double>(b) / n, &s, &su, &sv);
+          patch_derivatives(cp, static_cast<double>(a) / n, static_cast<double>(b) / n, &s, &su,
+                            &sv);
           if ((s - t.mesh.vertices[v]).norm() < 1e-9) {
             EXPECT_LT((su.cross(sv).normalized() - t.normals[v]).norm(), 1e-12);
           }
@@ -175,17 +185,20 @@ TEST(Tessellate, NormalsAreTheExactSurfaceNormals) {
 TEST(Tessellate, ConvergesQuadratically) {
   const PatchSurface surfaces[] = {
       test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface,
-      test::bspline_surface(test::sphere_grid(8, 4, 120, Vector3d(0, 0, 900), 0.1, 2), false).surface};
+      test::bspline_surface(test::sphere_grid(8, 4, 120, Vector3d(0, 0, 900), 0.1, 2), false)
+          .surface};
   for (const PatchSurface& s : surfaces) {
     const SurfaceMeasures m = measure_surface(s);
     const Tessellation t8 = tessellate_uniform(s, 8), t16 = tessellate_uniform(s, 16),
                        t64 = tessellate_uniform(s, 64);
-    const double ea8 = std::abs(mesh_area(t8.mesh) - m.area_mm2), ea16 = std::abs(mesh_area(t16.mesh) - m.area_mm2);
+    const double ea8 = std::abs(mesh_area(t8.mesh) - m.area_mm2),
+                 ea16 = std::abs(mesh_area(t16.mesh) - m.area_mm2);
     const double ev8 = std::abs(mesh_volume(t8.mesh) - m.volume_mm3),
                  ev16 = std::abs(mesh_volume(t16.mesh) - m.volume_mm3);
-    std::printf("area error ratio n=8/n=16: %.3f, volume: %.3f; n=64 rel errors: area %.2g, volume %.2g\n",
-                ea8 / ea16, ev8 / ev16, rel(mesh_area(t64.mesh), m.area_mm2),
-                rel(mesh_volume(t64.mesh), m.volume_mm3));
+    std::printf(
+        "area error ratio n=8/n=16: %.3f, volume: %.3f; n=64 rel errors: area %.2g, volume %.2g\n",
+        ea8 / ea16, ev8 / ev16, rel(mesh_area(t64.mesh), m.area_mm2),
+        rel(mesh_volume(t64.mesh), m.volume_mm3));
     EXPECT_GT(ea8 / ea16, 3.6);
     EXPECT_LT(ea8 / ea16, 4.4);
     EXPECT_GT(ev8 / ev16, 3.6);

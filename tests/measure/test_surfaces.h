@@ -71,8 +71,10 @@ inline void link_by_points(PatchSurface& s) {
   for (const auto& [key, v] : sides) {
     if (v.size() != 2) throw std::runtime_error("link_by_points: a side without exactly one match");
     const bool rev = v[0].forward != v[1].forward;
-    s.adjacency[v[0].patch][v[0].side] = {v[1].patch, static_cast<std::int8_t>(v[1].side), rev, false};
-    s.adjacency[v[1].patch][v[1].side] = {v[0].patch, static_cast<std::int8_t>(v[0].side), rev, false};
+    s.adjacency[v[0].patch][v[0].side] = {v[1].patch, static_cast<std::int8_t>(v[1].side), rev,
+                                          false};
+    s.adjacency[v[1].patch][v[1].side] = {v[0].patch, static_cast<std::int8_t>(v[0].side), rev,
+                                          false};
   }
 }
 
@@ -106,7 +108,8 @@ inline PatchSurface make_cube(double s, const Vector3d& origin,
         Vector3d local;
         for (int c = 0; c < 3; ++c) {
           // Every term is 0, s or s * (k / 3): bit-identical on both faces of an edge.
-          local[c] = s * faces[f].o[c] + s * (j / 3.0) * faces[f].eu[c] + s * (i / 3.0) * faces[f].ev[c];
+          local[c] =
+              s * faces[f].o[c] + s * (j / 3.0) * faces[f].eu[c] + s * (i / 3.0) * faces[f].ev[c];
           if (warp) local[c] = warp(local[c]);
         }
         p.cp[i][j] = local;
@@ -206,7 +209,8 @@ inline BSplineSurface bspline_surface(const Grid& ctrl, bool v_periodic,
   r.spans_v = v_periodic ? rows : rows - 3;
   const int brows = v_periodic ? 3 * rows : 3 * r.spans_v + 1;
   // v first (columns), then u (rows): the pole rows stay exact through both.
-  Grid colwise(static_cast<std::size_t>(brows), std::vector<Vector3d>(static_cast<std::size_t>(cols)));
+  Grid colwise(static_cast<std::size_t>(brows),
+               std::vector<Vector3d>(static_cast<std::size_t>(cols)));
   for (int j = 0; j < cols; ++j) {
     std::vector<Vector3d> col;
     for (int i = 0; i < rows; ++i) col.push_back(ctrl[i][j]);
@@ -254,8 +258,8 @@ inline Grid torus_grid(int nu, int nv, double R, double r, double jitter, unsign
     for (int j = 0; j < nu; ++j) {
       const double phi = 2 * std::numbers::pi * i / nv, th = 2 * std::numbers::pi * j / nu;
       const double rr = r * (1 + d(rng));
-      g[i][j] = Vector3d((R + rr * std::cos(phi)) * std::cos(th), (R + rr * std::cos(phi)) * std::sin(th),
-                         rr * std::sin(phi));
+      g[i][j] = Vector3d((R + rr * std::cos(phi)) * std::cos(th),
+                         (R + rr * std::cos(phi)) * std::sin(th), rr * std::sin(phi));
     }
   }
   return g;
@@ -265,7 +269,8 @@ inline Grid torus_grid(int nu, int nv, double R, double r, double jitter, unsign
 // with `m` spans (m + 3 rows): row 0 the south pole, row 1 a ring at the pole's height
 // (so the pole has a horizontal tangent plane), rows 2 .. m latitudes, row m + 1 a ring
 // at the north pole's height, row m + 2 the north pole. u around the Z axis; outward.
-inline Grid sphere_grid(int nu, int m, double rad, const Vector3d& c, double jitter, unsigned seed) {
+inline Grid sphere_grid(int nu, int m, double rad, const Vector3d& c, double jitter,
+                        unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> d(-jitter, jitter);
   const int rows = m + 3;
@@ -282,7 +287,7 @@ inline Grid sphere_grid(int nu, int m, double rad, const Vector3d& c, double jit
         ring = 0.45 * rad * (1 + d(rng));
         z = i == 1 ? -rad : rad;
       } else {
-        const double lat = std::numbers::pi * (static_cast<double>(i - 1) / (m) - 0.5);
+        const double lat = std::numbers::pi * (static_cast<double>(i - 1) / (m)-0.5);
         ring = 1.15 * rad * std::cos(lat) * (1 + d(rng));
         z = 1.1 * rad * std::sin(lat) * (1 + d(rng));
       }
@@ -335,12 +340,12 @@ inline void flip_u(Patch& p) {
 // ---------------------------------------------------------------- mesh checks
 
 struct MeshTopology {
-  int boundary_edges = 0;      // directed edges whose reverse is missing
-  int nonmanifold_edges = 0;   // directed edges used more than once (or misoriented pairs)
+  int boundary_edges = 0;     // directed edges whose reverse is missing
+  int nonmanifold_edges = 0;  // directed edges used more than once (or misoriented pairs)
   int degenerate_triangles = 0;
   int bad_indices = 0;
   int unused_vertices = 0;
-  long long euler = 0;         // V - E + F
+  long long euler = 0;  // V - E + F
 };
 
 inline MeshTopology topology(const TriMesh& m) {

@@ -63,7 +63,8 @@ void project_to_ellipsoid(QuadMesh& m, const Vec3& axes) {
 // A cube [-1,1]^3 as 6 outward quads: a quad sphere has 8 vertices of valence 3.
 QuadMesh cube() {
   QuadMesh m;
-  for (int i = 0; i < 8; ++i) m.vertices.push_back(Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  for (int i = 0; i < 8; ++i)
+    m.vertices.push_back(Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
   m.quads = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   m.quad_segment.assign(6, Segment::kTorso);
   return m;
@@ -84,14 +85,14 @@ QuadMesh capped_pentagon_prism() {
   }
   m.vertices.push_back(Vec3(0, 0, -1.2));  // 20: bottom centre
   m.vertices.push_back(Vec3(0, 0, 1.2));   // 21: top centre
-  for (int i = 0; i < n; ++i) {  // band, outward
+  for (int i = 0; i < n; ++i) {            // band, outward
     const int a = i, b = (i + 1) % n;
     m.quads.push_back({a, b, n + b, n + a});
   }
   for (int i = 0; i < k; ++i) {
     const int r0 = 2 * i, r1 = 2 * i + 1, r2 = (2 * i + 2) % n;
-    m.quads.push_back({20, r2, r1, r0});               // bottom: seen from below
-    m.quads.push_back({21, n + r0, n + r1, n + r2});   // top: seen from above
+    m.quads.push_back({20, r2, r1, r0});              // bottom: seen from below
+    m.quads.push_back({21, n + r0, n + r1, n + r2});  // top: seen from above
   }
   m.quad_segment.assign(m.quads.size(), Segment::kTorso);
   return m;
@@ -104,7 +105,9 @@ QuadMesh uv_sphere(int p, int rings, const Vec3& axes) {
     const double phi = kPi * (r + 1) / (rings + 1);
     for (int i = 0; i < p; ++i) {
       const double th = 2 * kPi * i / p;
-      m.vertices.push_back(Vec3(std::sin(phi) * std::cos(th), std::sin(phi) * std::sin(th), -std::cos(phi)).cwiseProduct(axes));
+      m.vertices.push_back(
+          Vec3(std::sin(phi) * std::cos(th), std::sin(phi) * std::sin(th), -std::cos(phi))
+              .cwiseProduct(axes));
     }
   }
   const int south = static_cast<int>(m.vertices.size());
@@ -113,7 +116,8 @@ QuadMesh uv_sphere(int p, int rings, const Vec3& axes) {
   m.vertices.push_back(Vec3(0, 0, axes.z()));
   auto at = [p](int r, int i) { return r * p + (i % p + p) % p; };
   for (int r = 0; r + 1 < rings; ++r) {
-    for (int i = 0; i < p; ++i) m.quads.push_back({at(r, i), at(r, i + 1), at(r + 1, i + 1), at(r + 1, i)});
+    for (int i = 0; i < p; ++i)
+      m.quads.push_back({at(r, i), at(r, i + 1), at(r + 1, i + 1), at(r + 1, i)});
   }
   for (int i = 0; i < p; ++i) {
     // Triangles (pole, a, b) counter-clockwise seen from outside.
@@ -167,7 +171,8 @@ TEST(HermitePatches, Valence5And3AreExactlyG1) {
   const SurfaceMeasures s = measure_surface(r->surface);
   EXPECT_TRUE(s.watertight);
   EXPECT_LT(s.g1_max_deg, kExactG1Deg);
-  EXPECT_NEAR(s.volume_mm3, ellipsoid_volume(axes), 0.03 * ellipsoid_volume(axes));  // coarse: 160 patches, 12 flattened spoke rings
+  EXPECT_NEAR(s.volume_mm3, ellipsoid_volume(axes),
+              0.03 * ellipsoid_volume(axes));  // coarse: 160 patches, 12 flattened spoke rings
 }
 
 TEST(HermitePatches, PolesAreCollapsedRowsAndG1) {

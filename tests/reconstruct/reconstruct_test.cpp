@@ -82,9 +82,10 @@ const Reconstruction& baseline() {
 TEST(Reconstruct, DefaultScanOfTheBundledBody) {
   expect_sound(scan_and_reconstruct({}, {}));
   const Reconstruction& r = baseline();
-  EXPECT_EQ(r.patches.stats.poles, 5);  // head, two arm tips, two soles
+  EXPECT_EQ(r.patches.stats.poles, 5);                   // head, two arm tips, two soles
   EXPECT_EQ(r.patches.stats.extraordinary_vertices, 6);  // crotch 2, armpits 4
-  for (Segment s : kAllSegments) EXPECT_GT(r.measures.segment_area_mm2[index_of(s)], 0) << to_string(s);
+  for (Segment s : kAllSegments)
+    EXPECT_GT(r.measures.segment_area_mm2[index_of(s)], 0) << to_string(s);
   double sum = 0;
   for (double a : r.measures.segment_area_mm2) sum += a;
   EXPECT_NEAR(sum / r.measures.area_mm2, 1.0, 1e-12);
@@ -181,7 +182,8 @@ TriMesh uv_sphere_mesh(double radius, const Eigen::Vector3d& centre) {
     for (int s = 0; s < seg; ++s) {
       const double th = 2 * std::numbers::pi * s / seg;
       m.vertices.push_back(centre + radius * Eigen::Vector3d(std::sin(phi) * std::cos(th),
-                                                             std::sin(phi) * std::sin(th), -std::cos(phi)));
+                                                             std::sin(phi) * std::sin(th),
+                                                             -std::cos(phi)));
     }
   }
   for (int r = 0; r < rings; ++r) {
@@ -196,7 +198,9 @@ TriMesh uv_sphere_mesh(double radius, const Eigen::Vector3d& centre) {
 
 TriMesh box_mesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   TriMesh m;
-  for (int i = 0; i < 8; ++i) m.vertices.push_back(Eigen::Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()));
+  for (int i = 0; i < 8; ++i)
+    m.vertices.push_back(
+        Eigen::Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()));
   m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                  {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
   return m;

@@ -7,6 +7,8 @@
 // subject's left is +X. Each body is centred on the footprint with its lowest point at
 // z = 0 before any rotation, offset or scaling; checks on the labels are made in this
 // unrotated frame.
+#include "segment/segment.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -27,7 +29,6 @@
 #include "core/axes.h"
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
-#include "segment/segment.h"
 #include "simulate/body_line_scanner.h"
 
 namespace bodyskin {
@@ -71,7 +72,9 @@ std::vector<Loop> loops_at(const TriMesh& mesh, double h) {
     const double s = (h - u.z()) / (v.z() - u.z());
     return Eigen::Vector2d(u.head<2>() + s * (v - u).head<2>());
   };
-  const auto edge = [](int a, int b) { return static_cast<long long>(std::min(a, b)) * 100000000LL + std::max(a, b); };
+  const auto edge = [](int a, int b) {
+    return static_cast<long long>(std::min(a, b)) * 100000000LL + std::max(a, b);
+  };
   for (const auto& t : mesh.triangles) {
     bool above[3];
     for (int i = 0; i < 3; ++i) above[i] = mesh.vertices[t[i]].z() >= h;
@@ -83,7 +86,9 @@ std::vector<Loop> loops_at(const TriMesh& mesh, double h) {
   }
   std::vector<int> parent(segs.size());
   std::iota(parent.begin(), parent.end(), 0);
-  std::function<int(int)> find = [&](int a) { return parent[a] == a ? a : parent[a] = find(parent[a]); };
+  std::function<int(int)> find = [&](int a) {
+    return parent[a] == a ? a : parent[a] = find(parent[a]);
+  };
   std::map<long long, int> first;
   for (std::size_t i = 0; i < segs.size(); ++i) {
     for (long long e : edges[i]) {
@@ -124,7 +129,8 @@ Truth mesh_truth(const TriMesh& mesh) {
   for (double z = 1; z < 0.65 * t.top; z += 0.5) {
     int legs = 0;
     for (const Loop& l : loops_at(mesh, z)) {
-      if (l.length > kLimbLoopMm && l.xmin * l.xmax > 0 && std::abs(l.centroid.x()) < 0.15 * t.top) ++legs;
+      if (l.length > kLimbLoopMm && l.xmin * l.xmax > 0 && std::abs(l.centroid.x()) < 0.15 * t.top)
+        ++legs;
     }
     if (legs >= 2) t.crotch = z;
   }
@@ -135,7 +141,8 @@ Truth mesh_truth(const TriMesh& mesh) {
     if (v.x() < -0.15 * t.top) t.right_hand = std::min(t.right_hand, v.z());
   }
   bool left = true, right = true;
-  for (double z = std::max(t.left_hand, t.right_hand) + 0.09 * t.top; z < t.top && (left || right); z += 0.5) {
+  for (double z = std::max(t.left_hand, t.right_hand) + 0.09 * t.top; z < t.top && (left || right);
+       z += 0.5) {
     bool l_apart = false, r_apart = false;
     for (const Loop& l : loops_at(mesh, z)) {
       if (l.length < kLimbLoopMm) continue;
@@ -167,7 +174,8 @@ const Body* shared_body(const std::string& name) {
       auto mesh = read_mesh(path);
       if (mesh.ok() && normalize_axes(mesh->vertices, Units::kMetres, UpAxis::kY).ok()) {
         const Bounds b = bounds_of(mesh->vertices);
-        const Eigen::Vector3d shift(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()), b.min.z());
+        const Eigen::Vector3d shift(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()),
+                                    b.min.z());
         for (auto& v : mesh->vertices) v -= shift;
         body = Body{*mesh, mesh_truth(*mesh)};
       }
@@ -177,21 +185,21 @@ const Body* shared_body(const std::string& name) {
   return it->second ? &*it->second : nullptr;
 }
 
-#define REQUIRE_BODY(var, name)                                                  \
-  const Body* var = shared_body(name);                                           \
-  if (!var) GTEST_SKIP() << "shared body " << name << " not found under " \
-                         << BODYSKIN_SHARED_BODIES_DIR
+#define REQUIRE_BODY(var, name)        \
+  const Body* var = shared_body(name); \
+  if (!var)                            \
+  GTEST_SKIP() << "shared body " << name << " not found under " << BODYSKIN_SHARED_BODIES_DIR
 
 // How a body is placed and scanned.
 struct Placement {
-  double rotate_deg = 0;               // about the vertical, before the offset
-  Eigen::Vector2d offset = {0, 0};     // mm, from the scanner's axis
-  double height_mm = 0;                // 0: as modelled
+  double rotate_deg = 0;            // about the vertical, before the offset
+  Eigen::Vector2d offset = {0, 0};  // mm, from the scanner's axis
+  double height_mm = 0;             // 0: as modelled
   double noise_mm = 0;
   double step_mm = 5;
-  double band_mm = 0;                  // drop a vertical band this wide at the front
+  double band_mm = 0;  // drop a vertical band this wide at the front
   std::uint64_t seed = 1;
-  bool wide_booth = false;             // a booth that holds a body well off the axis
+  bool wide_booth = false;  // a booth that holds a body well off the axis
 };
 
 struct Scan {
@@ -220,7 +228,8 @@ ScannerOptions clean_options(const Placement& pl) {
 Scan scan_body(const Body& body, const Placement& pl) {
   Scan s;
   s.scale = pl.height_mm > 0 ? pl.height_mm / body.truth.top : 1.0;
-  s.rotation = Eigen::AngleAxisd(pl.rotate_deg * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.rotation =
+      Eigen::AngleAxisd(pl.rotate_deg * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d offset(pl.offset.x(), pl.offset.y(), 0);
   TriMesh mesh = body.mesh;
   for (auto& v : mesh.vertices) v = s.rotation * (s.scale * v) + offset;
@@ -239,13 +248,14 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 // Every check of a successful segmentation of `scan` of `body` placed as `pl`.
-void expect_body_segmented(const Body& body, const Placement& pl, const Scan& scan, const Segmentation& seg) {
+void expect_body_segmented(const Body& body, const Placement& pl, const Scan& scan,
+                           const Segmentation& seg) {
   const Landmarks& lm = seg.landmarks;
   const Truth& tr = body.truth;
   const double s = scan.scale;
-  SCOPED_TRACE("rotate " + std::to_string(pl.rotate_deg) + " height " + std::to_string(s * tr.top) + " noise " +
-               std::to_string(pl.noise_mm) + " step " + std::to_string(pl.step_mm) + " band " +
-               std::to_string(pl.band_mm));
+  SCOPED_TRACE("rotate " + std::to_string(pl.rotate_deg) + " height " + std::to_string(s * tr.top) +
+               " noise " + std::to_string(pl.noise_mm) + " step " + std::to_string(pl.step_mm) +
+               " band " + std::to_string(pl.band_mm));
   // Heights.
   EXPECT_LE(s * tr.top - lm.head_top.z(), pl.step_mm + 1e-9);
   EXPECT_GE(s * tr.top - lm.head_top.z(), 0.0);
@@ -264,7 +274,9 @@ void expect_body_segmented(const Body& body, const Placement& pl, const Scan& sc
   EXPECT_NEAR(lm.forward.z(), 0.0, 1e-12);
   EXPECT_LT((lm.left - Eigen::Vector3d::UnitZ().cross(lm.forward)).norm(), 1e-9);
   const Eigen::Vector3d offset(pl.offset.x(), pl.offset.y(), 0);
-  const auto body_x = [&](const Eigen::Vector3d& q) { return (scan.rotation.transpose() * (q - offset)).x(); };
+  const auto body_x = [&](const Eigen::Vector3d& q) {
+    return (scan.rotation.transpose() * (q - offset)).x();
+  };
   EXPECT_GT(body_x(lm.left_hand), 0.0);
   EXPECT_LT(body_x(lm.right_hand), 0.0);
   EXPECT_GT(body_x(lm.left_armpit), 0.0);
@@ -297,20 +309,32 @@ void expect_body_segmented(const Body& body, const Placement& pl, const Scan& sc
     bool in_cut = true;
     switch (g) {
       case Segment::kLeftLeg:
-      case Segment::kRightLeg: in_cut = k <= ls.crotch; break;
-      case Segment::kTorso: in_cut = k > ls.crotch && k <= seg.torso_top_slice; break;
-      case Segment::kLeftArm: in_cut = k <= ls.left_armpit; break;
-      case Segment::kRightArm: in_cut = k <= ls.right_armpit; break;
-      case Segment::kHead: in_cut = k > seg.torso_top_slice; break;
+      case Segment::kRightLeg:
+        in_cut = k <= ls.crotch;
+        break;
+      case Segment::kTorso:
+        in_cut = k > ls.crotch && k <= seg.torso_top_slice;
+        break;
+      case Segment::kLeftArm:
+        in_cut = k <= ls.left_armpit;
+        break;
+      case Segment::kRightArm:
+        in_cut = k <= ls.right_armpit;
+        break;
+      case Segment::kHead:
+        in_cut = k > seg.torso_top_slice;
+        break;
     }
     if (!in_cut) ++off_cut;
   }
   EXPECT_EQ(off_slice, 0u) << "points outside their slice";
   EXPECT_EQ(off_range, 0u) << "points outside their segment's slice range";
   EXPECT_EQ(off_cut, 0u) << "points outside their segment's cuts";
-  EXPECT_LE(static_cast<double>(wrong_side), kWrongSideShare * static_cast<double>(scan.cloud.size()));
+  EXPECT_LE(static_cast<double>(wrong_side),
+            kWrongSideShare * static_cast<double>(scan.cloud.size()));
   for (Segment g : kAllSegments) EXPECT_GT(count[index_of(g)], 100u) << to_string(g);
-  EXPECT_EQ(seg.torso_top_slice, std::min(seg.landmark_slices.left_armpit, seg.landmark_slices.right_armpit));
+  EXPECT_EQ(seg.torso_top_slice,
+            std::min(seg.landmark_slices.left_armpit, seg.landmark_slices.right_armpit));
   EXPECT_NEAR(seg.slice_mm, pl.step_mm, 1e-9);
 }
 
@@ -427,11 +451,13 @@ TEST(Segment, ThroughTheCleanStage) {
 
 // A closed cylinder from a to b, elliptic when rw > 0 (radius r along the first
 // normal, axis x Z or axis x X, and rw along the second).
-void add_cylinder(TriMesh& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, double rw = 0,
-                  int sides = 32) {
+void add_cylinder(TriMesh& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
+                  double rw = 0, int sides = 32) {
   if (rw <= 0) rw = r;
   const Eigen::Vector3d axis = (b - a).normalized();
-  const Eigen::Vector3d u = (std::abs(axis.z()) < 0.9 ? axis.cross(Eigen::Vector3d::UnitZ()) : axis.cross(Eigen::Vector3d::UnitX())).normalized();
+  const Eigen::Vector3d u = (std::abs(axis.z()) < 0.9 ? axis.cross(Eigen::Vector3d::UnitZ())
+                                                      : axis.cross(Eigen::Vector3d::UnitX()))
+                                .normalized();
   const Eigen::Vector3d w = axis.cross(u);
   const int base = static_cast<int>(m.vertices.size());
   for (int i = 0; i < sides; ++i) {
@@ -459,7 +485,8 @@ void add_sphere(TriMesh& m, const Eigen::Vector3d& c, double r, int rings = 24, 
     const double phi = kPi * i / rings;
     for (int j = 0; j < sides; ++j) {
       const double th = 2 * kPi * j / sides;
-      m.vertices.push_back(c + r * Eigen::Vector3d(std::sin(phi) * std::cos(th), std::sin(phi) * std::sin(th), std::cos(phi)));
+      m.vertices.push_back(c + r * Eigen::Vector3d(std::sin(phi) * std::cos(th),
+                                                   std::sin(phi) * std::sin(th), std::cos(phi)));
     }
   }
   for (int i = 0; i < rings; ++i) {
@@ -476,7 +503,8 @@ void add_sphere(TriMesh& m, const Eigen::Vector3d& c, double r, int rings = 24, 
 void add_box(TriMesh& m, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   const int base = static_cast<int>(m.vertices.size());
   for (int i = 0; i < 8; ++i) {
-    m.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
+    m.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+                            i & 4 ? hi.z() : lo.z());
   }
   const int f[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
                         {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
@@ -494,7 +522,7 @@ struct Mannequin {
   bool right_arm_down = false;  // the right arm (-X) down along the torso
   bool skirt = false;           // one column (a long skirt) instead of two legs
 };
-constexpr double kMannequinCrotchMm = 750;   // the torso's bottom
+constexpr double kMannequinCrotchMm = 750;  // the torso's bottom
 constexpr double kMannequinShoulderMm = 1350;
 
 TriMesh mannequin(const Mannequin& q) {
@@ -505,10 +533,12 @@ TriMesh mannequin(const Mannequin& q) {
     const bool down = sx < 0 && q.right_arm_down;
     const double a = (down ? 0.0 : q.arm_deg) * kPi / 180;
     const Eigen::Vector3d shoulder(sx * (down ? 185.0 : q.shoulder_x), 0, kMannequinShoulderMm);
-    add_cylinder(m, shoulder, shoulder + q.arm_length * Eigen::Vector3d(sx * std::sin(a), 0, -std::cos(a)), 40);
+    add_cylinder(m, shoulder,
+                 shoulder + q.arm_length * Eigen::Vector3d(sx * std::sin(a), 0, -std::cos(a)), 40);
   }
   if (q.skirt) add_cylinder(m, {0, 0, 0}, {0, 0, 800}, 110, 170);
-  add_cylinder(m, {0, 0, kMannequinCrotchMm}, {0, 0, 1420}, 110, 150);  // 110 front-back, 150 across
+  add_cylinder(m, {0, 0, kMannequinCrotchMm}, {0, 0, 1420}, 110,
+               150);                 // 110 front-back, 150 across
   add_sphere(m, {0, 0, 1400}, 190);  // shoulders
   add_cylinder(m, {0, 0, 1400}, {0, 0, 1520}, 55);
   add_sphere(m, {0, 0, 1600}, 100);
@@ -517,7 +547,8 @@ TriMesh mannequin(const Mannequin& q) {
 
 PointCloud scan_mesh(const TriMesh& mesh, double step = 5, double rotate_deg = 0) {
   TriMesh m = mesh;
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(rotate_deg * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(rotate_deg * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (auto& v : m.vertices) v = r * v;
   ScannerOptions o = clean_options({.step_mm = step});
   o.noise_mm = 1;
@@ -540,7 +571,8 @@ TEST(Segment, HandsBelowTheCrotchAreArmsNotLegs) {
   EXPECT_NEAR(lm.right_hand.z(), tip, 5 + kTipSlackMm);
   // A cylinder meets the torso at its top: the armpit is at the shoulder joint.
   EXPECT_NEAR(lm.left_armpit.z(), kMannequinShoulderMm - 40, 60);
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(35 * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(35 * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_TRUE(lm.facing_found);
   EXPECT_LT(angle_deg(r.transpose() * lm.forward, Eigen::Vector3d(0, -1, 0)), kForwardTolDeg);
   // Every point below the crotch and far out to the side is a hand, not a leg.
@@ -573,9 +605,7 @@ std::string error_of(const PointCloud& cloud) {
 // Message `msg` contains `part`.
 #define EXPECT_HAS(msg, part) EXPECT_NE(std::string(msg).find(part), std::string::npos) << (msg)
 
-TEST(SegmentFails, EmptyCloud) {
-  EXPECT_HAS(error_of(PointCloud{}), "the cloud is empty");
-}
+TEST(SegmentFails, EmptyCloud) { EXPECT_HAS(error_of(PointCloud{}), "the cloud is empty"); }
 
 TEST(SegmentFails, TinyCloud) {
   PointCloud c;
@@ -630,16 +660,19 @@ TEST(SegmentFails, OnlyTheLegs) {
 
 TEST(SegmentFails, LegsTogether) {
   // A long skirt: one column from the floor to the hips.
-  EXPECT_HAS(error_of(scan_mesh(mannequin({.skirt = true}), 10)), "crotch not found: the legs are not apart");
+  EXPECT_HAS(error_of(scan_mesh(mannequin({.skirt = true}), 10)),
+             "crotch not found: the legs are not apart");
 }
 
 TEST(SegmentFails, KneesTogether) {
   // Legs apart at the feet, touching from ~0.3 m up: the "crotch" is far too low.
-  EXPECT_HAS(error_of(scan_mesh(mannequin({.leg_x = 45}), 10)), "crotch not found: the legs join at z");
+  EXPECT_HAS(error_of(scan_mesh(mannequin({.leg_x = 45}), 10)),
+             "crotch not found: the legs join at z");
 }
 
 TEST(SegmentFails, ArmsDownAgainstTheTorso) {
-  EXPECT_HAS(error_of(scan_mesh(mannequin({.arm_deg = 0, .shoulder_x = 185}), 10)), "armpits not found: the arms touch the torso");
+  EXPECT_HAS(error_of(scan_mesh(mannequin({.arm_deg = 0, .shoulder_x = 185}), 10)),
+             "armpits not found: the arms touch the torso");
 }
 
 TEST(SegmentFails, OneArmAgainstTheTorso) {
@@ -649,7 +682,8 @@ TEST(SegmentFails, OneArmAgainstTheTorso) {
 }
 
 TEST(SegmentFails, ArmsDownAndLegsTogether) {
-  EXPECT_HAS(error_of(scan_mesh(mannequin({.arm_deg = 0, .shoulder_x = 185, .skirt = true}), 10)), "never branches");
+  EXPECT_HAS(error_of(scan_mesh(mannequin({.arm_deg = 0, .shoulder_x = 185, .skirt = true}), 10)),
+             "never branches");
 }
 
 TEST(Segment, MannequinAsABody) {

@@ -94,7 +94,6 @@ inline TriMesh merge(const TriMesh& a, const TriMesh& b) {
   return m;
 }
 
-
 inline double point_triangle_distance(const Eigen::Vector3d& p, const TriMesh& m, int t) {
   const auto& tri = m.triangles[static_cast<std::size_t>(t)];
   return (p -
