@@ -9,8 +9,8 @@ packages=(
   cmake g++ make
   # core and CLI
   libeigen3-dev libcli11-dev nlohmann-json3-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks, and the format check
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format
 )
 
 missing=()
