@@ -240,7 +240,10 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
         deviations.push_back(std::abs(b[i] - b[i + 1]));
       auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
       std::nth_element(b.begin(), mid, b.end());
-      const double median = *mid;
+      // For an even count the mean of the two middle radii: taking the upper one alone
+      // biased every sector of 2 or 4 points outwards.
+      double median = *mid;
+      if (b.size() % 2 == 0) median = 0.5 * (median + *std::max_element(b.begin(), mid));
       f.radius_[static_cast<std::size_t>(k) * K + s] = median;
 
       ++nf;
