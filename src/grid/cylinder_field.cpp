@@ -397,7 +397,6 @@ std::vector<double> CylinderField::row_heights(double z0, double z1, double spac
                                                int min_rows) const {
   // Profile length between z0 and z1: per slice interval, the longest path any column
   // of the grid takes: dz, the largest change of radius and the medial axis' shift.
-  const int n = static_cast<int>(frames_.size());
   const int K = sectors_;
   constexpr int kSamples = 400;
   std::vector<double> zs(kSamples + 1), len(kSamples + 1, 0.0);
@@ -412,7 +411,6 @@ std::vector<double> CylinderField::row_heights(double z0, double z1, double spac
     const double dc = (frame_at(zb).centre - frame_at(za).centre).norm();
     len[i] = len[i - 1] + std::sqrt((zb - za) * (zb - za) + dr * dr + dc * dc);
   }
-  (void)n;
   const int rows = std::max(min_rows, static_cast<int>(std::lround(len.back() / spacing)));
   std::vector<double> out(rows + 1);
   int j = 1;

@@ -151,7 +151,6 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   // --- Legs -----------------------------------------------------------------------
   struct Tube {
     std::vector<std::vector<int>> row;  // row[r][j]
-    std::vector<double> z;
   };
   const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
                                double sigma0, Segment s) {
@@ -161,7 +160,6 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     const int n = static_cast<int>(zs.size()) - 1;
     for (int r = 0; r <= n; ++r) {
       const double z = zs[r];
-      t.z.push_back(z);
       std::vector<int> row(cols);
       for (int j = 0; j < cols; ++j) row[j] = b.add(f.eval(sigma0 + double(j) / cols, z));
       t.row.push_back(std::move(row));

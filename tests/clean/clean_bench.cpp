@@ -19,27 +19,16 @@
 #include "clean/clean.h"
 #include "core/axes.h"
 #include "io/mesh_reader.h"
+#include "neutral_body.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
 
 namespace bodyskin {
 namespace {
 
-std::optional<TriMesh> load_body() {
-  for (const std::filesystem::path dir : {BODYSKIN_SHARED_BODIES_DIR, BODYSKIN_SAMPLES_DIR}) {
-    Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
-    if (!read.ok()) continue;
-    TriMesh mesh = std::move(read).value();
-    if (!normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok()) continue;
-    stand_in_scanner(mesh, {});
-    return mesh;
-  }
-  return std::nullopt;
-}
-
 const SimulatedScan* scan_for(int leds, double step_mm) {
   static std::map<std::pair<int, double>, SimulatedScan> scans;
-  static const std::optional<TriMesh> body = load_body();
+  static const std::optional<TriMesh> body = load_neutral_body();
   if (!body) return nullptr;
   auto it = scans.find({leds, step_mm});
   if (it == scans.end()) {

@@ -27,6 +27,7 @@
 #include "core/axes.h"
 #include "core/closest_point.h"
 #include "io/mesh_reader.h"
+#include "neutral_body.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
 
@@ -67,20 +68,9 @@ constexpr double kMaxImpurity = 0.015;
 
 // ---- The body ----
 
-// The neutral MakeHuman body (metres, Y up) converted to mm, Z up, footprint centred on
-// the scanner's axis, lowest point on the floor. nullopt when no copy can be read.
+// The neutral body, read once (neutral_body.h).
 const std::optional<TriMesh>& neutral_body() {
-  static const std::optional<TriMesh> body = []() -> std::optional<TriMesh> {
-    for (const std::filesystem::path dir : {BODYSKIN_SHARED_BODIES_DIR, BODYSKIN_SAMPLES_DIR}) {
-      Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
-      if (!read.ok()) continue;
-      TriMesh mesh = std::move(read).value();
-      if (!normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok()) continue;
-      stand_in_scanner(mesh, {});
-      return mesh;
-    }
-    return std::nullopt;
-  }();
+  static const std::optional<TriMesh> body = load_neutral_body();
   return body;
 }
 

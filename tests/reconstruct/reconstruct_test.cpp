@@ -206,14 +206,19 @@ TriMesh box_mesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return m;
 }
 
-TEST(Reconstruct, SphereIsNotABody) {
-  // A 1.7 m ball stands as tall as a body, so the units are found and segmentation
-  // has to say what is missing.
-  SimulatedScan scan = simulate_scan(uv_sphere_mesh(450, {0, 0, 450}), {});
+// Scan `mesh` (mm, Z up) with the default scanner and reconstruct it, units and axes given.
+Result<Reconstruction> reconstruct_scan_of(const TriMesh& mesh) {
+  SimulatedScan scan = simulate_scan(mesh, {});
   ReconstructOptions o;
   o.units = Units::kMillimetres;
   o.up = UpAxis::kZ;
-  auto r = reconstruct(std::move(scan.cloud), o);
+  return reconstruct(std::move(scan.cloud), o);
+}
+
+TEST(Reconstruct, SphereIsNotABody) {
+  // A 1.7 m ball stands as tall as a body, so the units are found and segmentation
+  // has to say what is missing.
+  auto r = reconstruct_scan_of(uv_sphere_mesh(450, {0, 0, 450}));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
   EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
@@ -221,11 +226,7 @@ TEST(Reconstruct, SphereIsNotABody) {
 }
 
 TEST(Reconstruct, BoxIsNotABody) {
-  SimulatedScan scan = simulate_scan(box_mesh({-200, -150, 0}, {200, 150, 1700}), {});
-  ReconstructOptions o;
-  o.units = Units::kMillimetres;
-  o.up = UpAxis::kZ;
-  auto r = reconstruct(std::move(scan.cloud), o);
+  auto r = reconstruct_scan_of(box_mesh({-200, -150, 0}, {200, 150, 1700}));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
   EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
