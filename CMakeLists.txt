@@ -25,6 +25,7 @@ target_compile_options(bodyskin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
                        -Wno-sign-conversion $<$<BOOL:${BODYSKIN_WARNINGS_AS_ERRORS}>:-Werror>)
 
 add_subdirectory(src)
+add_subdirectory(exporters)
 add_subdirectory(tools)
 
 if(BODYSKIN_BUILD_TESTS)

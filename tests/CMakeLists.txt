@@ -27,11 +27,13 @@ add_subdirectory(patch)
 add_subdirectory(measure)
 add_subdirectory(reconstruct)
 add_subdirectory(cli)
+add_subdirectory(exporters)
 
 # The sources follow the project's .clang-format (STYLE.md).
 find_program(BODYSKIN_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)
 file(GLOB_RECURSE BODYSKIN_FORMATTED_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.h
+     ${PROJECT_SOURCE_DIR}/exporters/*.cpp ${PROJECT_SOURCE_DIR}/exporters/*.h
      ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
      ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/bench/*.cpp)
 add_test(NAME clang_format COMMAND ${BODYSKIN_CLANG_FORMAT} --dry-run --Werror ${BODYSKIN_FORMATTED_SOURCES})

@@ -11,7 +11,18 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev
   # tests and benchmarks, and the format check
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
+  # exporters: OpenCASCADE 7.6 (its CMake targets also link libtbb), tinygltf, Draco
+  libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
+  libocct-data-exchange-dev libtbb-dev libtinygltf-dev libdraco-dev
+  # readers of the written files in the tests: FreeCAD (freecadcmd), Node.js for the
+  # Khronos glTF validator and Google's Draco decoder (npm ci, tests/exporters/js)
+  freecad xvfb xauth
 )
+# Node.js and npm: Debian's packages unless a Node.js with npm is already installed
+# (e.g. from NodeSource, whose nodejs package conflicts with Debian's npm).
+if ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

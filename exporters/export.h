@@ -1,0 +1,50 @@
+// Export (DESIGN.md, "export"): the measured patch surface written where people need
+// it. One entry point picks the writer by the output's extension:
+//   .step .stp -> STEP (exact B-spline faces, OpenCASCADE)     exporters/step_iges
+//   .iges .igs -> IGES 5.3 (exact B-spline faces, OpenCASCADE) exporters/step_iges
+//   .glb .gltf -> glTF 2.0, Draco-compressed by default        exporters/gltf
+//   .stl .obj  -> triangle meshes for printing                 exporters/mesh
+// The three glTF/STL/OBJ writers share one adaptive tessellation (src/tessellate).
+// Every writer writes under a temporary name beside the output and renames it into
+// place only when complete: a failed write leaves no file behind (kOutput errors).
+#pragma once
+
+#include <string>
+
+#include "core/patch_surface.h"
+#include "core/result.h"
+#include "measure/measure.h"
+
+namespace bodyskin {
+
+// What every exporter receives: the surface and its figures (mm, mm2, mm3).
+struct ExportInput {
+  const PatchSurface* surface = nullptr;
+  const SurfaceMeasures* measures = nullptr;
+  std::string product_name = "body";  // the scan's stem: STEP product, glTF asset name
+};
+
+enum class ExportFormat { kStep, kIges, kGlb, kGltf, kStl, kObj };
+const char* to_string(ExportFormat f);
+
+// The format of `path` from its extension (case-insensitive); kUsage error otherwise.
+Result<ExportFormat> export_format_of(const std::string& path);
+
+enum class StepSchema { kAP214, kAP242, kAP203 };
+enum class StepFaces { kPatch, kSegment };           // one face per patch / per segment
+enum class IgesForm { kTrimmedFaces, kBrepSolid };   // type 128 faces / MSBO solid
+
+struct ExportOptions {
+  StepSchema step_schema = StepSchema::kAP214;
+  StepFaces step_faces = StepFaces::kPatch;
+  IgesForm iges_form = IgesForm::kTrimmedFaces;
+  double tolerance_mm = 0.1;  // chordal tolerance of the tessellation (glTF, STL, OBJ)
+  bool draco = true;          // glTF: KHR_draco_mesh_compression
+  int draco_bits = 14;        // glTF: Draco position quantization bits
+};
+
+// Writes `input` to `path` in the format of its extension.
+Status write_export(const std::string& path, const ExportInput& input,
+                    const ExportOptions& options);
+
+}  // namespace bodyskin

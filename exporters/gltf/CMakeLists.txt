@@ -1,0 +1,1 @@
+# exporters/gltf (being written)

@@ -1,0 +1,1 @@
+# exporters/mesh (being written)

@@ -1,0 +1,1 @@
+# exporters/step_iges (being written)

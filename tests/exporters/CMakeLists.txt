@@ -1,0 +1,3 @@
+add_subdirectory(mesh)
+add_subdirectory(step_iges)
+add_subdirectory(gltf)

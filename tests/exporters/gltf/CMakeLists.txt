@@ -1,0 +1,1 @@
+# tests of exporters/gltf (being written)

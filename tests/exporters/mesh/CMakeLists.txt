@@ -1,0 +1,1 @@
+# tests of exporters/mesh (being written)

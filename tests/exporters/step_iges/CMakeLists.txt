@@ -1,0 +1,1 @@
+# tests of exporters/step_iges (being written)
