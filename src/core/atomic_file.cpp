@@ -1,5 +1,6 @@
 #include "core/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -12,11 +13,13 @@ namespace bodyskin {
 namespace {
 std::atomic<unsigned> g_counter{0};
 std::string describe_errno(int e) { return std::strerror(e); }
+std::string temp_name(const std::string& path) {
+  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter.fetch_add(1));
+}
 }  // namespace
 
 Result<AtomicOutput> AtomicOutput::create(const std::string& path) {
-  std::string tmp =
-      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter.fetch_add(1));
+  std::string tmp = temp_name(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) return output_error("cannot create " + path + ": " + describe_errno(errno));
   return AtomicOutput(path, std::move(tmp), f);
@@ -57,6 +60,36 @@ Status AtomicOutput::commit() {
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int e = errno;
     discard();
+    return output_error("cannot move the finished file into place at " + path_ + ": " +
+                        describe_errno(e));
+  }
+  tmp_.clear();
+  return ok_status();
+}
+
+Result<AtomicPath> AtomicPath::create(const std::string& path) {
+  std::string tmp = temp_name(path);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) return output_error("cannot create " + path + ": " + describe_errno(errno));
+  ::close(fd);
+  return AtomicPath(path, std::move(tmp));
+}
+
+AtomicPath::AtomicPath(AtomicPath&& o) noexcept
+    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)) {
+  o.tmp_.clear();
+}
+
+AtomicPath::~AtomicPath() {
+  if (!tmp_.empty()) std::remove(tmp_.c_str());
+}
+
+Status AtomicPath::commit() {
+  if (tmp_.empty()) return output_error("writing " + path_ + ": output already closed");
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp_.c_str());
+    tmp_.clear();
     return output_error("cannot move the finished file into place at " + path_ + ": " +
                         describe_errno(e));
   }

@@ -43,4 +43,31 @@ class AtomicOutput {
   int errno_ = 0;  // first write error
 };
 
+// AtomicPath: the same guarantee for writers that open the output by name themselves
+// (OpenCASCADE's STEP writer): they write to temp_path(), commit() renames it over
+// `path`. The temporary file is created (empty) at once, so a missing or read-only
+// directory fails in create(), before any work.
+class AtomicPath {
+ public:
+  // Creates "<path>.tmp-<pid>-<n>" in the same directory; kOutput error when it cannot.
+  static Result<AtomicPath> create(const std::string& path);
+
+  AtomicPath(AtomicPath&& other) noexcept;
+  AtomicPath& operator=(AtomicPath&&) = delete;
+  AtomicPath(const AtomicPath&) = delete;
+  ~AtomicPath();  // removes the temporary file unless commit() succeeded
+
+  const std::string& path() const { return path_; }
+  const std::string& temp_path() const { return tmp_; }
+
+  // Renames the temporary file over `path` (kOutput error, temporary removed, on failure).
+  // The caller has checked that its writer succeeded; otherwise let the AtomicPath go.
+  Status commit();
+
+ private:
+  AtomicPath(std::string path, std::string tmp) : path_(std::move(path)), tmp_(std::move(tmp)) {}
+
+  std::string path_, tmp_;
+};
+
 }  // namespace bodyskin

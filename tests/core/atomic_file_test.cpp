@@ -108,5 +108,42 @@ TEST(AtomicOutput, FailedWriteIsReportedAtCommitAndNothingIsLeft) {
   EXPECT_EQ(files_in(d), 0u);
 }
 
+TEST(AtomicPath, CommitRenamesTheTemporaryFileIntoPlace) {
+  fs::path d = scratch_dir("path_commit");
+  const std::string path = (d / "out.step").string();
+  {
+    auto p = AtomicPath::create(path);
+    ASSERT_TRUE(p.ok());
+    EXPECT_TRUE(fs::exists(p->temp_path()));  // reserved at once, in the same directory
+    EXPECT_EQ(fs::path(p->temp_path()).parent_path(), d);
+    std::ofstream(p->temp_path()) << "ISO-10303-21;";
+    EXPECT_FALSE(fs::exists(path));
+    ASSERT_TRUE(p->commit().ok());
+  }
+  std::ifstream in(path);
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(s, "ISO-10303-21;");
+  EXPECT_EQ(files_in(d), 1u);
+}
+
+TEST(AtomicPath, AbandonedWriteLeavesNothing) {
+  fs::path d = scratch_dir("path_abandon");
+  {
+    auto p = AtomicPath::create((d / "out.igs").string());
+    ASSERT_TRUE(p.ok());
+    std::ofstream(p->temp_path()) << "partial";
+  }
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+TEST(AtomicPath, MissingDirectoryIsAnOutputError) {
+  fs::path d = scratch_dir("path_missing");
+  auto p = AtomicPath::create((d / "no" / "out.step").string());
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ExitCode::kOutput);
+  EXPECT_NE(p.error().message.find("out.step"), std::string::npos);
+  EXPECT_NE(p.error().message.find("No such file"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bodyskin
