@@ -53,20 +53,23 @@ const Vector3d& corner_point(const ControlNet& cp, int c) {
   return cp[c >= 2 ? 3 : 0][(c & 1) ? 3 : 0];
 }
 
+// Segments along side `side`: n_u on sides 0 and 2, n_v on sides 1 and 3.
+int side_count(const std::array<int, 2>& grid, int side) { return grid[side & 1]; }
+
 // Grid coordinates (a along u, b along v) of point k of side `side` (as walked).
-void side_grid(int side, int k, int n, int* a, int* b) {
+void side_grid(int side, int k, const std::array<int, 2>& grid, int* a, int* b) {
   switch (side) {
     case 0:
       *a = k;
       *b = 0;
       break;
     case 1:
-      *a = n;
+      *a = grid[0];
       *b = k;
       break;
     case 2:
       *a = k;
-      *b = n;
+      *b = grid[1];
       break;
     default:
       *a = 0;
@@ -75,23 +78,33 @@ void side_grid(int side, int k, int n, int* a, int* b) {
   }
 }
 
-}  // namespace
+// Bernstein values and derivatives at k / n, k = 0..n, one table per count in use.
+struct BernsteinTable {
+  std::vector<std::array<double, 4>> b, d;
+};
+// Precondition: tables.size() > n (sized once, so earlier references stay valid).
+const BernsteinTable& table_for(std::vector<BernsteinTable>& tables, int n) {
+  BernsteinTable& t = tables[static_cast<std::size_t>(n)];
+  if (t.b.empty()) {
+    t.b.resize(static_cast<std::size_t>(n) + 1);
+    t.d.resize(t.b.size());
+    for (int k = 0; k <= n; ++k)
+      bernstein(static_cast<double>(k) / n, t.b[k].data(), t.d[k].data());
+  }
+  return t;
+}
 
-Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
-  n = std::max(n, 1);
+// The welded tessellation with grid[p] = {n_u, n_v} segments on patch p (each >= 1).
+Tessellation tessellate_grid(const PatchSurface& surface, std::vector<std::array<int, 2>> grid) {
   Tessellation out;
   const int np = static_cast<int>(surface.patches.size());
   if (np == 0) return out;
-  const int g = n + 1;  // grid points per direction
-  const int inner = n - 1;
-
-  std::vector<std::array<double, 4>> tb(static_cast<std::size_t>(g)), td(tb.size());
-  for (int k = 0; k <= n; ++k) {
-    bernstein(static_cast<double>(k) / n, tb[k].data(), td[k].data());
-  }
+  out.patch_grid = std::move(grid);
+  const auto& counts = out.patch_grid;
 
   std::vector<Vector3d>& verts = out.mesh.vertices;
-  const std::size_t estimate = static_cast<std::size_t>(np) * static_cast<std::size_t>(n * n) + 2;
+  std::size_t estimate = 2;
+  for (const auto& c : counts) estimate += static_cast<std::size_t>(c[0]) * c[1];
   verts.reserve(estimate);
 
   // ---- Corners: one id per exact position, degenerate sides merge their two ends ----
@@ -131,30 +144,49 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
   }
 
   // ---- Per patch: evaluate the grid, index it, emit triangles and normals ----
-  std::vector<int> side_vert(static_cast<std::size_t>(np) * 4 * static_cast<std::size_t>(inner));
+  // side_vert[side_start[4p + s] + k - 1]: vertex of inner point k of side s of patch p.
+  std::vector<std::size_t> side_start(static_cast<std::size_t>(np) * 4 + 1, 0);
+  for (int p = 0; p < np; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      const std::size_t i = static_cast<std::size_t>(p) * 4 + s;
+      side_start[i + 1] = side_start[i] + static_cast<std::size_t>(side_count(counts[p], s) - 1);
+    }
+  }
+  std::vector<int> side_vert(side_start.back());
   std::vector<Vector3d> acc;  // per vertex, sum of unit normals
   acc.reserve(estimate);
-  std::vector<Vector3d> gs(static_cast<std::size_t>(g * g)), gn(gs.size());
-  std::vector<int> idx(gs.size());
-  out.mesh.triangles.reserve(static_cast<std::size_t>(np) * 2 * static_cast<std::size_t>(n * n));
+  int max_count = 1;
+  for (const auto& c : counts) max_count = std::max({max_count, c[0], c[1]});
+  std::vector<BernsteinTable> tables(static_cast<std::size_t>(max_count) + 1);
+  std::vector<Vector3d> gs, gn;
+  std::vector<int> idx;
+  out.mesh.triangles.reserve(2 * estimate);
   out.triangle_patch.reserve(out.mesh.triangles.capacity());
-  auto at = [g](int a, int b) { return static_cast<std::size_t>(b * g + a); };
+  out.triangle_cell.reserve(out.mesh.triangles.capacity());
 
   for (int p = 0; p < np; ++p) {
     const ControlNet& cp = surface.patches[p].cp;
+    const int nu = counts[p][0], nv = counts[p][1];
+    const int g = nu + 1;
+    auto at = [g](int a, int b) { return static_cast<std::size_t>(b * g + a); };
+    const BernsteinTable& tu = table_for(tables, nu);
+    const BernsteinTable& tv = table_for(tables, nv);
+    gs.resize(static_cast<std::size_t>(g * (nv + 1)));
+    gn.resize(gs.size());
+    idx.resize(gs.size());
     const double diag = control_net_diagonal(cp);
     const double min_cross = kUndefinedNormalRelTol * diag * diag;
-    for (int b = 0; b <= n; ++b) {
+    for (int b = 0; b <= nv; ++b) {
+      const auto& bv = tv.b[b];
+      const auto& dv = tv.d[b];
       Vector3d rowp[4], rowd[4];  // contracted over the rows (v direction)
       for (int j = 0; j < 4; ++j) {
-        rowp[j] =
-            tb[b][0] * cp[0][j] + tb[b][1] * cp[1][j] + tb[b][2] * cp[2][j] + tb[b][3] * cp[3][j];
-        rowd[j] =
-            td[b][0] * cp[0][j] + td[b][1] * cp[1][j] + td[b][2] * cp[2][j] + td[b][3] * cp[3][j];
+        rowp[j] = bv[0] * cp[0][j] + bv[1] * cp[1][j] + bv[2] * cp[2][j] + bv[3] * cp[3][j];
+        rowd[j] = dv[0] * cp[0][j] + dv[1] * cp[1][j] + dv[2] * cp[2][j] + dv[3] * cp[3][j];
       }
-      for (int a = 0; a <= n; ++a) {
-        const auto& bu = tb[a];
-        const auto& du = td[a];
+      for (int a = 0; a <= nu; ++a) {
+        const auto& bu = tu.b[a];
+        const auto& du = tu.d[a];
         gs[at(a, b)] = bu[0] * rowp[0] + bu[1] * rowp[1] + bu[2] * rowp[2] + bu[3] * rowp[3];
         const Vector3d su = du[0] * rowp[0] + du[1] * rowp[1] + du[2] * rowp[2] + du[3] * rowp[3];
         const Vector3d sv = bu[0] * rowd[0] + bu[1] * rowd[1] + bu[2] * rowd[2] + bu[3] * rowd[3];
@@ -162,7 +194,7 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
         double len = c.norm();
         if (!(len >= min_cross && std::isfinite(len))) {
           // Collapsed corner or row: the limit normal, a little towards the patch centre.
-          const double u0 = static_cast<double>(a) / n, v0 = static_cast<double>(b) / n;
+          const double u0 = static_cast<double>(a) / nu, v0 = static_cast<double>(b) / nv;
           for (double step : kNormalSteps) {
             Vector3d su2, sv2;
             patch_derivatives(cp, u0 + 2.0 * step * (0.5 - u0), v0 + 2.0 * step * (0.5 - v0),
@@ -184,61 +216,63 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
     // Corners.
     const std::size_t pc = static_cast<std::size_t>(p) * 4;
     idx[at(0, 0)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 0])];
-    idx[at(n, 0)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 1])];
-    idx[at(0, n)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 2])];
-    idx[at(n, n)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 3])];
+    idx[at(nu, 0)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 1])];
+    idx[at(0, nv)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 2])];
+    idx[at(nu, nv)] = corner_vertex[static_cast<std::size_t>(corner_id[pc + 3])];
     // Sides: collapsed, copied from the owner, or owned here.
     for (int s = 0; s < 4; ++s) {
-      int* mine =
-          side_vert.data() + (pc + static_cast<std::size_t>(s)) * static_cast<std::size_t>(inner);
+      const int n = side_count(counts[p], s);
+      int* mine = side_vert.data() + side_start[pc + static_cast<std::size_t>(s)];
       if (degenerate[pc + static_cast<std::size_t>(s)]) {
         const int v = corner_vertex[static_cast<std::size_t>(
             corner_id[pc + static_cast<std::size_t>(kSideStart[s])])];
-        std::fill(mine, mine + inner, v);
+        std::fill(mine, mine + (n - 1), v);
       } else {
         const PatchSide& link = surface.adjacency.size() > static_cast<std::size_t>(p)
                                     ? surface.adjacency[p][s]
                                     : PatchSide{};
-        const bool from_owner = inner > 0 && check_link(surface, p, s) == LinkState::kShared &&
-                                (link.patch < p || (link.patch == p && link.side < s));
+        const bool from_owner = n > 1 && check_link(surface, p, s) == LinkState::kShared &&
+                                (link.patch < p || (link.patch == p && link.side < s)) &&
+                                side_count(counts[link.patch], link.side) == n;
         if (from_owner) {
-          const int* src = side_vert.data() + (static_cast<std::size_t>(link.patch) * 4 +
-                                               static_cast<std::size_t>(link.side)) *
-                                                  static_cast<std::size_t>(inner);
+          const int* src = side_vert.data() + side_start[static_cast<std::size_t>(link.patch) * 4 +
+                                                         static_cast<std::size_t>(link.side)];
           for (int k = 1; k < n; ++k) mine[k - 1] = src[(link.reversed ? n - k : k) - 1];
         } else {
           for (int k = 1; k < n; ++k) {
             int a, b;
-            side_grid(s, k, n, &a, &b);
+            side_grid(s, k, counts[p], &a, &b);
             mine[k - 1] = new_vertex(gs[at(a, b)]);
           }
         }
       }
       for (int k = 1; k < n; ++k) {
         int a, b;
-        side_grid(s, k, n, &a, &b);
+        side_grid(s, k, counts[p], &a, &b);
         idx[at(a, b)] = mine[k - 1];
       }
     }
     // Interior.
-    for (int b = 1; b < n; ++b) {
-      for (int a = 1; a < n; ++a) idx[at(a, b)] = new_vertex(gs[at(a, b)]);
+    for (int b = 1; b < nv; ++b) {
+      for (int a = 1; a < nu; ++a) idx[at(a, b)] = new_vertex(gs[at(a, b)]);
     }
     // Normals.
     acc.resize(verts.size(), Vector3d::Zero());
     for (std::size_t i = 0; i < idx.size(); ++i) acc[static_cast<std::size_t>(idx[i])] += gn[i];
     // Triangles, counter-clockwise in (u, v); drop those with a repeated vertex.
-    auto emit = [&](int x, int y, int z) {
+    auto emit = [&](int x, int y, int z, std::uint32_t cell) {
       if (x == y || y == z || z == x) return;
       out.mesh.triangles.push_back({x, y, z});
       out.triangle_patch.push_back(p);
+      out.triangle_cell.push_back(cell);
     };
-    for (int b = 0; b < n; ++b) {
-      for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < nv; ++b) {
+      for (int a = 0; a < nu; ++a) {
         const int v00 = idx[at(a, b)], v10 = idx[at(a + 1, b)];
         const int v01 = idx[at(a, b + 1)], v11 = idx[at(a + 1, b + 1)];
-        emit(v00, v10, v11);
-        emit(v00, v11, v01);
+        const auto cell = static_cast<std::uint32_t>(2 * (b * nu + a));
+        emit(v00, v10, v11, cell);
+        emit(v00, v11, v01, cell + 1);
       }
     }
   }
@@ -264,6 +298,80 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
     out.normals[v] = len > 0.0 && std::isfinite(len) ? Vector3d(acc[v] / len) : Vector3d::UnitZ();
   }
   return out;
+}
+
+// Segments {n_u, n_v} a patch needs for the tolerance on its own (tessellate.h, "Bound").
+std::array<int, 2> needed_segments(const ControlNet& cp, double tol) {
+  double duu = 0, dvv = 0, duv = 0;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      duu = std::max(duu, (cp[i][j] - 2.0 * cp[i][j + 1] + cp[i][j + 2]).norm());
+      dvv = std::max(dvv, (cp[j][i] - 2.0 * cp[j + 1][i] + cp[j + 2][i]).norm());
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      duv = std::max(duv, (cp[i + 1][j + 1] - cp[i + 1][j] - cp[i][j + 1] + cp[i][j]).norm());
+    }
+  }
+  auto count = [tol](double need) {
+    const double n = std::ceil(std::sqrt(need / tol));
+    if (!(n < kMaxSideSegments)) return kMaxSideSegments;  // beyond the cap, or NaN
+    return std::max(1, static_cast<int>(n));
+  };
+  return {count(1.5 * duu + 2.25 * duv), count(1.5 * dvv + 2.25 * duv)};
+}
+
+}  // namespace
+
+std::array<Eigen::Vector2d, 3> triangle_uv(const Tessellation& tess, std::size_t t) {
+  const std::array<int, 2>& grid =
+      tess.patch_grid[static_cast<std::size_t>(tess.triangle_patch[t])];
+  const std::uint32_t cell = tess.triangle_cell[t];
+  const int half = static_cast<int>(cell & 1u);
+  const int a = static_cast<int>((cell >> 1) % static_cast<std::uint32_t>(grid[0]));
+  const int b = static_cast<int>((cell >> 1) / static_cast<std::uint32_t>(grid[0]));
+  auto uv = [&](int i, int j) {
+    return Eigen::Vector2d(static_cast<double>(i) / grid[0], static_cast<double>(j) / grid[1]);
+  };
+  if (half == 0) return {uv(a, b), uv(a + 1, b), uv(a + 1, b + 1)};
+  return {uv(a, b), uv(a + 1, b + 1), uv(a, b + 1)};
+}
+
+Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
+  n = std::max(n, 1);
+  return tessellate_grid(surface, std::vector<std::array<int, 2>>(surface.patches.size(), {n, n}));
+}
+
+Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm) {
+  const int np = static_cast<int>(surface.patches.size());
+  // Node 2p: the u count of patch p (sides 0, 2); node 2p + 1: its v count (sides 1, 3).
+  std::vector<int> parent(static_cast<std::size_t>(np) * 2);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int p = 0; p < np; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      if (check_link(surface, p, s) != LinkState::kShared) continue;
+      const PatchSide& link = surface.adjacency[p][s];
+      const int a = find_root(parent, 2 * p + (s & 1));
+      const int b = find_root(parent, 2 * link.patch + (link.side & 1));
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  }
+  std::vector<int> class_count(parent.size(), 1);
+  std::vector<std::array<int, 2>> grid(static_cast<std::size_t>(np));
+  for (int p = 0; p < np; ++p) {
+    grid[p] = needed_segments(surface.patches[p].cp, chordal_tolerance_mm);
+    for (int d = 0; d < 2; ++d) {
+      int& c = class_count[static_cast<std::size_t>(find_root(parent, 2 * p + d))];
+      c = std::max(c, grid[p][d]);
+    }
+  }
+  for (int p = 0; p < np; ++p) {
+    for (int d = 0; d < 2; ++d) {
+      grid[p][d] = class_count[static_cast<std::size_t>(find_root(parent, 2 * p + d))];
+    }
+  }
+  return tessellate_grid(surface, std::move(grid));
 }
 
 }  // namespace bodyskin

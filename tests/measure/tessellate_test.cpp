@@ -7,6 +7,8 @@
 
 #include "measure/measure.h"
 #include "test_surfaces.h"
+// The chordal sampler is shared with the mesh export tests (the sample body).
+#include "../exporters/mesh/chordal_sampler.h"
 
 namespace bodyskin {
 namespace {
@@ -221,6 +223,120 @@ TEST(Tessellate, BrokenSurfaceGivesAnOpenMesh) {
   open.adjacency[3][2] = {};
   open.adjacency[l.patch][l.side] = {};
   EXPECT_EQ(test::topology(tessellate_uniform(open, n).mesh).boundary_edges, 2 * n);
+}
+
+// ---------------------------------------------------------------- adaptive
+
+TEST(TessellateAdaptive, UniformGridsAreTheEqualCountCase) {
+  const PatchSurface s = closed_surfaces()[3].surface;  // polar sphere
+  const Tessellation t = tessellate_uniform(s, 5);
+  ASSERT_EQ(t.patch_grid.size(), s.patches.size());
+  for (const auto& g : t.patch_grid) EXPECT_EQ(g, (std::array<int, 2>{5, 5}));
+  EXPECT_EQ(t.triangle_cell.size(), t.mesh.triangles.size());
+}
+
+// Every sampled point of the exact surface lies within the tolerance of its triangle, and
+// the vertices are the surface at the (u, v) triangle_uv gives (else the samples would be
+// taken elsewhere and prove nothing).
+TEST(TessellateAdaptive, MeetsTheChordalTolerance) {
+  for (const Named& s : closed_surfaces()) {
+    for (double tol : {1.0, 0.1, 0.01}) {
+      const Tessellation t = tessellate_adaptive(s.surface, tol);
+      const test::ChordalSample e = test::sample_chordal_error(s.surface, t);
+      EXPECT_LE(e.max_distance, tol) << s.name << " tol " << tol;
+      EXPECT_LT(e.max_vertex_error, 1e-9) << s.name << " tol " << tol;
+      std::printf("%-22s tol %5.2f: %7zu triangles, sampled error %.3g of the tolerance\n", s.name,
+                  tol, t.mesh.triangles.size(), e.max_distance / tol);
+    }
+  }
+  // The sampler sees real errors: one segment per side misses a curved surface by far.
+  const PatchSurface torus = closed_surfaces()[2].surface;
+  EXPECT_GT(test::sample_chordal_error(torus, tessellate_uniform(torus, 1)).max_distance, 1.0);
+}
+
+TEST(TessellateAdaptive, WatertightSurfacesGiveClosedManifoldMeshes) {
+  for (const Named& s : closed_surfaces()) {
+    for (double tol : {1.0, 0.05}) {
+      const Tessellation t = tessellate_adaptive(s.surface, tol);
+      const test::MeshTopology top = test::topology(t.mesh);
+      EXPECT_EQ(top.boundary_edges, 0) << s.name << " tol " << tol;
+      EXPECT_EQ(top.nonmanifold_edges, 0) << s.name << " tol " << tol;
+      EXPECT_EQ(top.degenerate_triangles, 0) << s.name << " tol " << tol;
+      EXPECT_EQ(top.unused_vertices, 0) << s.name << " tol " << tol;
+      EXPECT_EQ(top.euler, s.euler) << s.name << " tol " << tol;
+      EXPECT_EQ(t.normals.size(), t.mesh.vertices.size());
+    }
+  }
+}
+
+// Counts follow the curvature: flat faces need one segment whatever the tolerance, and
+// a curved surface's counts grow as 1 / sqrt(tolerance).
+TEST(TessellateAdaptive, CountsFollowTheCurvature) {
+  const PatchSurface cube = test::make_cube(10.0, Vector3d(5, 6, 7));
+  EXPECT_EQ(tessellate_adaptive(cube, 1e-6).mesh.triangles.size(), 12u);
+  const PatchSurface torus = closed_surfaces()[2].surface;
+  const double coarse = static_cast<double>(tessellate_adaptive(torus, 1.0).mesh.triangles.size());
+  const double fine = static_cast<double>(tessellate_adaptive(torus, 0.01).mesh.triangles.size());
+  EXPECT_GT(fine / coarse, 60.0);  // 100 but for the rounding up of small counts
+  EXPECT_LT(fine / coarse, 110.0);
+  // A cube with one bulged face (+z): its two directions are refined, and with them the
+  // two rings of faces through it (conformity); the ring around z (+-x, +-y along their
+  // horizontal sides) stays flat and keeps one segment.
+  const PatchSurface bulged =
+      test::make_cube(10.0, Vector3d::Zero(), {}, [](int f, ControlNet& cp) {
+        if (f != 4) return;
+        for (int i = 1; i <= 2; ++i) {
+          for (int j = 1; j <= 2; ++j) cp[i][j].z() += 2.0;
+        }
+      });
+  const Tessellation b = tessellate_adaptive(bulged, 0.01);
+  int ones = 0, more = 0;
+  for (const auto& g : b.patch_grid) {
+    for (int n : g) (n == 1 ? ones : more)++;
+  }
+  EXPECT_EQ(ones, 4);
+  EXPECT_EQ(more, 8);
+  EXPECT_EQ(test::topology(b.mesh).boundary_edges, 0);
+  EXPECT_LE(test::sample_chordal_error(bulged, b).max_distance, 0.01);
+  // A tolerance that is not positive gives the cap (one patch: the cap is 131,072 triangles).
+  PatchSurface one;
+  one.patches = {torus.patches[0]};
+  EXPECT_EQ(tessellate_adaptive(one, 0.0).patch_grid[0],
+            (std::array<int, 2>{kMaxSideSegments, kMaxSideSegments}));
+}
+
+// Area and volume approach the quadrature's as the tolerance falls; the volume error is
+// bounded by tolerance x area (every surface point is within the tolerance of the mesh).
+TEST(TessellateAdaptive, AreaAndVolumeConverge) {
+  for (const Named& s : closed_surfaces()) {
+    const SurfaceMeasures m = measure_surface(s.surface);
+    double last_area = 1e300, last_volume = 1e300;
+    for (double tol : {1.0, 0.1, 0.01}) {
+      const Tessellation t = tessellate_adaptive(s.surface, tol);
+      const double ea = std::abs(mesh_area(t.mesh) - m.area_mm2);
+      const double ev = std::abs(mesh_volume(t.mesh) - m.volume_mm3);
+      EXPECT_LE(ev, tol * m.area_mm2) << s.name << " tol " << tol;
+      if (ea > 1e-9 * m.area_mm2) {
+        EXPECT_LT(ea, last_area) << s.name << " tol " << tol;
+      }
+      if (ev > 1e-9 * std::abs(m.volume_mm3)) {
+        EXPECT_LT(ev, last_volume) << s.name << " tol " << tol;
+      }
+      last_area = ea;
+      last_volume = ev;
+    }
+    std::printf("%-22s tol 0.01: area rel error %.2g, volume %.2g\n", s.name,
+                last_area / m.area_mm2, last_volume / std::abs(m.volume_mm3));
+  }
+}
+
+TEST(TessellateAdaptive, BrokenSurfaceGivesAnOpenMesh) {
+  PatchSurface s = test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface;
+  s.patches[5].cp[0][1].x() += 0.01;  // one shared side mismatched (corners still shared)
+  const Tessellation t = tessellate_adaptive(s, 0.1);
+  const int n = t.patch_grid[5][0];  // side 0 runs along u
+  EXPECT_GT(n, 1);
+  EXPECT_EQ(test::topology(t.mesh).boundary_edges, 2 * n);
 }
 
 }  // namespace
