@@ -184,7 +184,11 @@ int main(int argc, char** argv) {
       }
       // Signed distance (surface outside the mesh > 0) by segment and 100 mm band of
       // height, for --bands.
-      std::map<std::pair<int, int>, std::pair<double, double>> bands;  // sum of d * area, area
+      struct Band {
+        double signed_d_area = 0, area = 0, abs_d = 0;  // sums of d * area, area, |d|
+        int vertices = 0;
+      };
+      std::map<std::pair<int, int>, Band> bands;
       for (std::size_t v = 0; v < cp.size(); ++v) {
         const Segment s = r->patches.surface.patches[t.triangle_patch[cp[v].triangle]].segment;
         const auto& tri = t.mesh.triangles[cp[v].triangle];
@@ -193,8 +197,10 @@ int main(int argc, char** argv) {
         const double signed_d =
             (mesh->vertices[v] - cp[v].point).dot(n) < 0 ? cp[v].distance : -cp[v].distance;
         auto& band = bands[{index_of(s), static_cast<int>(mesh->vertices[v].z() / 100)}];
-        band.first += signed_d * vertex_area[v];
-        band.second += vertex_area[v];
+        band.signed_d_area += signed_d * vertex_area[v];
+        band.area += vertex_area[v];
+        band.abs_d += cp[v].distance;
+        ++band.vertices;
         dist[index_of(s)].push_back(cp[v].distance);
         if (cp[v].distance > kUnseenMm) unseen_area[index_of(s)] += vertex_area[v];
       }
@@ -260,12 +266,13 @@ int main(int argc, char** argv) {
         }
       }
       if (print_bands) {
-        for (const auto& [key, sum] : bands) {
+        for (const auto& [key, b] : bands) {
           std::printf(
               "    %-10s z %4d-%4d mm: area-weighted signed distance %+6.2f mm over %7.1f cm2: "
-              "%+7.1f cm3\n",
+              "%+7.1f cm3; %6d vertices, mean distance %5.2f mm\n",
               to_string(kAllSegments[key.first]), key.second * 100, key.second * 100 + 100,
-              sum.first / sum.second, sum.second / 100, sum.first / 1000);
+              b.signed_d_area / b.area, b.area / 100, b.signed_d_area / 1000, b.vertices,
+              b.abs_d / b.vertices);
         }
       }
       row["mesh_area_beyond_5mm_m2"] = u;
