@@ -115,6 +115,61 @@ double angle_deg(const Vector3d& a, const Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * (180.0 / std::numbers::pi);
 }
 
+// The patch walks sides 0 and 1 with increasing parameter and sides 2 and 3 against it
+// when its boundary runs counter-clockwise in (u, v), i.e. positively about Su x Sv.
+constexpr std::array<double, 4> kCounterClockwise = {1.0, 1.0, -1.0, -1.0};
+
+// Adds to each segment's 3 V (about `ref`) the flux of x through the cones that close
+// its region across the joins (SurfaceMeasures::segment_volume_mm3). For the cone
+// x(s, t) = c + s (g(t) - c) over a side curve g, x . (x_s x x_t) = s c . (g x g'), so
+// its flux is 1/2 of the integral of c . (g x g') dt; the cap is oriented against the
+// patch's own walk of the curve, hence the minus sign. g x g' has degree 5: the 4-point
+// rule is exact.
+void add_join_cones(const PatchSurface& surface, const Vector3d& ref,
+                    std::array<double, kSegmentCount>* three_vol) {
+  const int np = static_cast<int>(surface.patches.size());
+  const auto pair_key = [](int a, int b) {
+    return std::min(a, b) * kSegmentCount + std::max(a, b);
+  };
+  std::array<Vector3d, kSegmentCount * kSegmentCount> apex_sum;
+  apex_sum.fill(Vector3d::Zero());
+  std::array<int, kSegmentCount * kSegmentCount> apex_count{};
+  const auto crossing = [&](int p, int s) {
+    const PatchSide& link = surface.adjacency[p][s];
+    return link.patch >= 0 && surface.patches[link.patch].segment != surface.patches[p].segment;
+  };
+  for (int p = 0; p < np; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      if (!crossing(p, s)) continue;
+      const int k = pair_key(index_of(surface.patches[p].segment),
+                             index_of(surface.patches[surface.adjacency[p][s].patch].segment));
+      const auto pts = side_points(surface.patches[p], s);
+      apex_sum[k] += pts[0] + pts[3] - 2.0 * ref;
+      apex_count[k] += 2;
+    }
+  }
+  const GaussRule rule = gauss_legendre(4);
+  for (int p = 0; p < np; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      if (!crossing(p, s)) continue;
+      const int seg = index_of(surface.patches[p].segment);
+      const int k = pair_key(seg, index_of(surface.patches[surface.adjacency[p][s].patch].segment));
+      const Vector3d c = apex_sum[k] / apex_count[k];
+      auto g = side_points(surface.patches[p], s);
+      for (Vector3d& q : g) q -= ref;
+      double integral = 0.0;
+      for (std::size_t n = 0; n < rule.nodes.size(); ++n) {
+        double b[4], d[4];
+        bernstein(rule.nodes[n], b, d);
+        const Vector3d x = b[0] * g[0] + b[1] * g[1] + b[2] * g[2] + b[3] * g[3];
+        const Vector3d dx = d[0] * g[0] + d[1] * g[1] + d[2] * g[2] + d[3] * g[3];
+        integral += rule.weights[n] * c.dot(x.cross(dx));
+      }
+      (*three_vol)[static_cast<std::size_t>(seg)] -= 0.5 * kCounterClockwise[s] * integral;
+    }
+  }
+}
+
 }  // namespace
 
 double control_net_diagonal(const ControlNet& cp) {
@@ -236,6 +291,7 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
   const Vector3d ref = 0.5 * (lo + hi);
 
   double area = 0.0, three_vol = 0.0;
+  std::array<double, kSegmentCount> segment_three_vol{};
   for (const Patch& p : surface.patches) {
     ControlNet c;
     for (int i = 0; i < 4; ++i) {
@@ -265,7 +321,10 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
     area += pa;
     three_vol += pv;
     const int seg = index_of(p.segment);
-    if (seg >= 0 && seg < kSegmentCount) m.segment_area_mm2[static_cast<std::size_t>(seg)] += pa;
+    if (seg >= 0 && seg < kSegmentCount) {
+      m.segment_area_mm2[static_cast<std::size_t>(seg)] += pa;
+      segment_three_vol[static_cast<std::size_t>(seg)] += pv;
+    }
   }
   m.area_mm2 = area;
   m.volume_mm3 = three_vol / 3.0;
@@ -329,6 +388,13 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
       }
     }
   }
+  m.watertight = m.open_sides == 0 && m.mismatched_edges == 0 && m.asymmetric_sides == 0;
+  if (m.watertight) add_join_cones(surface, ref, &segment_three_vol);
+  for (int g = 0; g < kSegmentCount; ++g) {
+    m.segment_volume_mm3[static_cast<std::size_t>(g)] =
+        m.watertight ? segment_three_vol[static_cast<std::size_t>(g)] / 3.0 : 0.0;
+  }
+
   // ---- Poles: limit normals of every collapsed side meeting at one point ----
   struct Collapsed {
     Vector3d at;
@@ -373,7 +439,6 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
     }
   }
 
-  m.watertight = m.open_sides == 0 && m.mismatched_edges == 0 && m.asymmetric_sides == 0;
   return m;
 }
 

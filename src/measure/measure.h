@@ -39,6 +39,13 @@ struct SurfaceMeasures {
   double area_mm2 = 0;
   double volume_mm3 = 0;
   std::array<double, kSegmentCount> segment_area_mm2{};  // indexed by index_of(Segment)
+  // Volume of each segment region closed across its joins: the region's patches plus, over
+  // every shared edge whose two patches belong to different segments, the cone from one
+  // apex per pair of segments (the mean of the corners of their shared edges: the middle
+  // of the join loop) to the edge's curve. Both regions of a join use the same cone with
+  // opposite orientation, so the segment volumes add up to volume_mm3 exactly (rounding
+  // aside); a flat join loop gives the volume cut off by its plane. 0 unless watertight.
+  std::array<double, kSegmentCount> segment_volume_mm3{};
   double g1_max_deg = 0;     // largest angle between the two sides' normals, non-cusp edges
                              // whose control points match (mismatched edges have no common
                              // point). Where a normal is undefined (|Su x Sv| ~ 0 at a

@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <cstdio>
+#include <map>
 
 #include "tessellate/tessellate.h"
 #include "test_surfaces.h"
@@ -562,6 +563,86 @@ TEST(MeasureSegments, PerSegmentAreasMatchTheirPatches) {
     sum += m.segment_area_mm2[index_of(g)];
   }
   EXPECT_LT(rel(sum, m.area_mm2), kExact);
+}
+
+// The lower and upper halves of the lumpy sphere as two segments: their volumes add up to
+// the whole, and each equals an independent figure, the fine tessellation of its patches
+// closed by a fan of triangles from the same apex (the mean of the corners of the join
+// sides, the definition in measure.h) to the tessellated join curve.
+TEST(MeasureSegments, SegmentVolumesCloseAtTheJoinsAndAddUp) {
+  PatchSurface s = sphere().surface;
+  const Vector3d centre(10, -20, 900);
+  for (Patch& p : s.patches) {
+    Vector3d mean = Vector3d::Zero();
+    for (const auto& row : p.cp) {
+      for (const auto& q : row) mean += q / 16.0;
+    }
+    p.segment = mean.z() < centre.z() ? Segment::kLeftLeg : Segment::kTorso;
+  }
+  const SurfaceMeasures m = measure_surface(s);
+  ASSERT_TRUE(m.watertight);
+  const double lower = m.segment_volume_mm3[index_of(Segment::kLeftLeg)];
+  const double upper = m.segment_volume_mm3[index_of(Segment::kTorso)];
+  EXPECT_GT(lower, 0.3 * m.volume_mm3);
+  EXPECT_GT(upper, 0.3 * m.volume_mm3);
+  EXPECT_LT(rel(lower + upper, m.volume_mm3), kExact);
+  for (Segment g : kAllSegments) {
+    if (g != Segment::kLeftLeg && g != Segment::kTorso) {
+      EXPECT_EQ(m.segment_volume_mm3[index_of(g)], 0.0);
+    }
+  }
+
+  Vector3d apex = Vector3d::Zero();
+  int corners = 0;
+  for (std::size_t p = 0; p < s.patches.size(); ++p) {
+    for (int side = 0; side < 4; ++side) {
+      const int q = s.adjacency[p][side].patch;
+      if (q < 0 || s.patches[q].segment == s.patches[p].segment) continue;
+      const auto pts = side_points(s.patches[p], side);
+      apex += pts[0] + pts[3];
+      corners += 2;
+    }
+  }
+  apex /= corners;
+  for (Segment g : {Segment::kLeftLeg, Segment::kTorso}) {
+    // The part keeps its inner links; its join sides become open.
+    PatchSurface part;
+    std::vector<int> index(s.patches.size(), -1);
+    for (std::size_t p = 0; p < s.patches.size(); ++p) {
+      if (s.patches[p].segment != g) continue;
+      index[p] = static_cast<int>(part.patches.size());
+      part.patches.push_back(s.patches[p]);
+    }
+    for (std::size_t p = 0; p < s.patches.size(); ++p) {
+      if (index[p] < 0) continue;
+      auto sides = s.adjacency[p];
+      for (PatchSide& l : sides) {
+        if (l.patch >= 0 && index[l.patch] < 0) l = PatchSide{};
+        if (l.patch >= 0) l.patch = index[l.patch];
+      }
+      part.adjacency.push_back(sides);
+    }
+    const Tessellation t = tessellate_uniform(part, 64);
+    // Close every boundary edge (used by one triangle) with a triangle to the apex,
+    // walked against the part's own triangle.
+    std::map<std::pair<int, int>, int> edges;
+    for (const auto& tri : t.mesh.triangles) {
+      for (int e = 0; e < 3; ++e) ++edges[{tri[e], tri[(e + 1) % 3]}];
+    }
+    double six_vol = 0.0;
+    const auto tet = [&](const Vector3d& a, const Vector3d& b, const Vector3d& c) {
+      six_vol += (a - apex).dot((b - apex).cross(c - apex));
+    };
+    for (const auto& tri : t.mesh.triangles) {
+      tet(t.mesh.vertices[tri[0]], t.mesh.vertices[tri[1]], t.mesh.vertices[tri[2]]);
+    }
+    int boundary = 0;
+    for (const auto& [e, n] : edges) {
+      if (edges.count({e.second, e.first}) == 0) ++boundary;  // tets with the apex vanish
+    }
+    EXPECT_GT(boundary, 0) << to_string(g);
+    EXPECT_LT(rel(m.segment_volume_mm3[index_of(g)], six_vol / 6.0), kTessellated) << to_string(g);
+  }
 }
 
 // Speed is measured by bench/bench_reconstruct (the measure stage per scan), not here.
