@@ -1,0 +1,168 @@
+#include "exporters/step_iges/step_iges.h"
+
+#include <APIHeaderSection_MakeHeader.hxx>
+#include <IFSelect_ReturnStatus.hxx>
+#include <IGESControl_Controller.hxx>
+#include <IGESControl_Writer.hxx>
+#include <IGESData_GlobalSection.hxx>
+#include <IGESData_IGESModel.hxx>
+#include <Interface_HArray1OfHAsciiString.hxx>
+#include <Interface_Static.hxx>
+#include <STEPCAFControl_Controller.hxx>
+#include <STEPCAFControl_Writer.hxx>
+#include <STEPControl_Writer.hxx>
+#include <Standard_Failure.hxx>
+#include <TCollection_HAsciiString.hxx>
+#include <TDataStd_Name.hxx>
+#include <TDocStd_Document.hxx>
+#include <XCAFApp_Application.hxx>
+#include <XCAFDoc_Area.hxx>
+#include <XCAFDoc_DocumentTool.hxx>
+#include <XCAFDoc_ShapeTool.hxx>
+#include <XCAFDoc_Volume.hxx>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "exporters/step_iges/brep.h"
+
+namespace bodyskin {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* schema_name(StepSchema s) {  // values of "write.step.schema" in OCCT 7.6
+  switch (s) {
+    case StepSchema::kAP242:
+      return "AP242DIS";
+    case StepSchema::kAP203:
+      return "AP203";
+    case StepSchema::kAP214:
+      break;
+  }
+  return "AP214IS";
+}
+
+Status check_input(const std::string& path, const ExportInput& in) {
+  if (!in.surface || !in.measures) {
+    return Error{ExitCode::kInternal, path + ": export input without a surface or measures"};
+  }
+  return ok_status();
+}
+
+std::string figures(const ExportInput& in) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "bodyskin patch surface; area_mm2=" << in.measures->area_mm2
+    << "; volume_mm3=" << in.measures->volume_mm3;
+  return s.str();
+}
+
+// OCCT's writers report some stream failures only through the stream, and a STEP file
+// cut short by a full disk can still come back IFSelect_RetDone from a buffered writer:
+// a complete file ends with `tail` (a few trailing blanks allowed).
+Status check_complete(const std::string& path, const std::string& written,
+                      const std::string& tail) {
+  std::ifstream in(written, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (!in || size < static_cast<std::streamoff>(tail.size())) {
+    return output_error(path + ": the writer left an empty or unreadable file");
+  }
+  const std::streamoff keep = std::min<std::streamoff>(size, 256);
+  std::string end(static_cast<std::size_t>(keep), '\0');
+  in.seekg(size - keep);
+  in.read(end.data(), keep);
+  const auto last = end.find_last_not_of(" \r\n");
+  if (in && last != std::string::npos) end.resize(last + 1);
+  if (!in || last == std::string::npos || end.size() < tail.size() ||
+      end.compare(end.size() - tail.size(), tail.size(), tail) != 0) {
+    return output_error(path + ": the file is incomplete (disk full?)");
+  }
+  return ok_status();
+}
+
+}  // namespace
+
+Status write_step(const std::string& path, const ExportInput& in, StepSchema schema,
+                  StepFaces faces) {
+  BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
+  Result<TopoDS_Solid> solid = brep::build_solid(*in.surface, faces);
+  if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
+  Result<AtomicPath> out = AtomicPath::create(path);
+  if (!out.ok()) return out.error();
+  Handle(TDocStd_Document) doc;
+  const Handle(XCAFApp_Application) app = XCAFApp_Application::GetApplication();
+  try {
+    // The writer's model takes the schema when it is made: statics first.
+    STEPCAFControl_Controller::Init();
+    Interface_Static::SetCVal("write.step.schema", schema_name(schema));
+    Interface_Static::SetCVal("write.step.unit", "MM");
+    Interface_Static::SetCVal("xstep.cascade.unit", "MM");
+    STEPCAFControl_Writer writer;
+    app->NewDocument("MDTV-XCAF", doc);
+    XCAFDoc_DocumentTool::SetLengthUnit(doc, 1.0, UnitsMethods_LengthUnit_Millimeter);
+    const Handle(XCAFDoc_ShapeTool) shapes = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+    const TDF_Label label = shapes->AddShape(*solid, Standard_False);
+    TDataStd_Name::Set(label, TCollection_ExtendedString(in.product_name.c_str(), true));
+    XCAFDoc_Area::Set(label, in.measures->area_mm2);
+    XCAFDoc_Volume::Set(label, in.measures->volume_mm3);
+    writer.SetNameMode(Standard_True);
+    writer.SetPropsMode(Standard_True);
+    if (!writer.Transfer(doc, STEPControl_AsIs)) {
+      app->Close(doc);
+      return output_error(path + ": the STEP translation of the solid failed");
+    }
+    APIHeaderSection_MakeHeader header(writer.ChangeWriter().Model());
+    header.SetName(new TCollection_HAsciiString(fs::path(path).filename().string().c_str()));
+    header.SetOriginatingSystem(new TCollection_HAsciiString("bodyskin"));
+    Handle(Interface_HArray1OfHAsciiString) description = new Interface_HArray1OfHAsciiString(1, 1);
+    description->SetValue(1, new TCollection_HAsciiString(figures(in).c_str()));
+    header.SetDescription(description);
+    const IFSelect_ReturnStatus status = writer.ChangeWriter().Write(out->temp_path().c_str());
+    app->Close(doc);
+    if (status != IFSelect_RetDone) {
+      return output_error(path + ": the STEP writer failed (status " + std::to_string(status) +
+                          ")");
+    }
+  } catch (const Standard_Failure& e) {
+    if (!doc.IsNull()) app->Close(doc);
+    return output_error(path + ": OpenCASCADE: " + e.GetMessageString());
+  }
+  BODYSKIN_RETURN_IF_ERROR(check_complete(path, out->temp_path(), "END-ISO-10303-21;"));
+  return out->commit();
+}
+
+Status write_iges(const std::string& path, const ExportInput& in, IgesForm form) {
+  BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
+  Result<TopoDS_Solid> solid = brep::build_solid(*in.surface, StepFaces::kPatch);
+  if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
+  Result<AtomicPath> out = AtomicPath::create(path);
+  if (!out.ok()) return out.error();
+  try {
+    IGESControl_Controller::Init();
+    const int brep_mode = form == IgesForm::kBrepSolid ? 1 : 0;
+    Interface_Static::SetCVal("write.iges.unit", "MM");
+    Interface_Static::SetIVal("write.iges.brep.mode", brep_mode);
+    IGESControl_Writer writer("MM", brep_mode);
+    if (!writer.AddShape(*solid)) return output_error(path + ": the IGES translation failed");
+    writer.ComputeModel();
+    IGESData_GlobalSection global = writer.Model()->GlobalSection();
+    global.SetFileName(new TCollection_HAsciiString(fs::path(path).filename().string().c_str()));
+    global.SetSendName(new TCollection_HAsciiString(in.product_name.c_str()));
+    global.SetSystemId(new TCollection_HAsciiString("bodyskin"));
+    global.SetIGESVersion(11);  // IGES 5.3
+    writer.Model()->SetGlobalSection(global);
+    std::ofstream os(out->temp_path(), std::ios::binary | std::ios::trunc);
+    const bool written = os && writer.Write(os);
+    os.close();
+    if (!written || os.fail()) return output_error(path + ": the IGES writer failed");
+  } catch (const Standard_Failure& e) {
+    return output_error(path + ": OpenCASCADE: " + e.GetMessageString());
+  }
+  return out->commit();
+}
+
+}  // namespace bodyskin

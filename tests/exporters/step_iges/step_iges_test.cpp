@@ -1,0 +1,468 @@
+// STEP and IGES exporters: the direct B-rep build, round trips through OpenCASCADE's
+// own readers (validity, one closed shell, area and volume against measure_surface,
+// face counts), and the failures that must leave no file.
+#include "exporters/step_iges/step_iges.h"
+
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <BRepBuilderAPI_Sewing.hxx>
+#include <BRepGProp.hxx>
+#include <BRep_Tool.hxx>
+#include <GProp_GProps.hxx>
+#include <IFSelect_ReturnStatus.hxx>
+#include <IGESControl_Reader.hxx>
+#include <STEPCAFControl_Reader.hxx>
+#include <STEPControl_Reader.hxx>
+#include <TDocStd_Document.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS_Shape.hxx>
+#include <XCAFApp_Application.hxx>
+#include <XCAFDoc_Area.hxx>
+#include <XCAFDoc_DocumentTool.hxx>
+#include <XCAFDoc_ShapeTool.hxx>
+#include <XCAFDoc_Volume.hxx>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "exporters/step_iges/brep.h"
+#include "io/scan_reader.h"
+#include "measure/measure.h"
+#include "measure/test_surfaces.h"
+#include "reconstruct/reconstruct.h"
+
+namespace bodyskin {
+namespace {
+
+namespace fs = std::filesystem;
+using test::rel;
+
+// The figures must agree to this relative error: OCCT's BRepGProp and measure_surface
+// integrate the same polynomial patches by different quadratures.
+constexpr double kFigureRelTol = 1e-6;
+
+constexpr std::array<StepSchema, 3> kSchemas = {StepSchema::kAP214, StepSchema::kAP242,
+                                                StepSchema::kAP203};
+
+fs::path scratch_dir(const std::string& name) {
+  fs::path d =
+      fs::temp_directory_path() / ("bodyskin_step_iges_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::size_t files_in(const fs::path& d) {
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(d), fs::directory_iterator()));
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int count(const TopoDS_Shape& s, TopAbs_ShapeEnum type) {
+  int n = 0;
+  for (TopExp_Explorer x(s, type); x.More(); x.Next()) ++n;
+  return n;
+}
+
+// BRepGProp's default rule, as receivers (FreeCAD's Shape.Area, Shape.Volume) use it.
+struct Props {
+  double area = 0, volume = 0;
+};
+Props props_of(const TopoDS_Shape& s) {
+  GProp_GProps a, v;
+  BRepGProp::SurfaceProperties(s, a);
+  BRepGProp::VolumeProperties(s, v);
+  return {a.Mass(), v.Mass()};
+}
+
+TopoDS_Shape read_step(const std::string& path) {
+  STEPControl_Reader reader;
+  if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) return {};
+  reader.TransferRoots();
+  return reader.OneShape();
+}
+
+TopoDS_Shape read_iges(const std::string& path) {
+  IGESControl_Reader reader;
+  if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) return {};
+  reader.TransferRoots();
+  return reader.OneShape();
+}
+
+// One valid solid bounded by one closed shell of `faces` faces, with the surface's area
+// and volume.
+void expect_solid(const TopoDS_Shape& shape, const SurfaceMeasures& m, int faces) {
+  ASSERT_FALSE(shape.IsNull());
+  EXPECT_EQ(count(shape, TopAbs_SOLID), 1);
+  const Status checked = brep::check_solid(shape);  // valid, closed, no free edges
+  EXPECT_TRUE(checked.ok()) << checked.error().message;
+  EXPECT_EQ(count(shape, TopAbs_FACE), faces);
+  const Props p = props_of(shape);
+  EXPECT_LT(rel(p.area, m.area_mm2), kFigureRelTol) << p.area << " vs " << m.area_mm2;
+  EXPECT_LT(rel(p.volume, m.volume_mm3), kFigureRelTol) << p.volume << " vs " << m.volume_mm3;
+}
+
+PatchSurface test_sphere() {
+  return test::bspline_surface(test::sphere_grid(8, 4, 100.0, {10, -20, 900}, 0.1, 7), false)
+      .surface;
+}
+PatchSurface test_torus() {
+  return test::bspline_surface(test::torus_grid(12, 8, 300.0, 80.0, 0.1, 3), true).surface;
+}
+
+// ---------------------------------------------------------------- direct B-rep
+
+TEST(BuildSolid, CubeSphereAndTorusAreValidClosedSolids) {
+  for (const PatchSurface& s : {test::make_cube(50.0, {1, 2, 3}), test_sphere(), test_torus()}) {
+    const SurfaceMeasures m = measure_surface(s);
+    ASSERT_TRUE(m.watertight);
+    Result<TopoDS_Solid> solid = brep::build_solid(s, StepFaces::kPatch);
+    ASSERT_TRUE(solid.ok()) << solid.error().message;
+    expect_solid(*solid, m, static_cast<int>(s.patches.size()));
+  }
+}
+
+TEST(BuildSolid, TurnedPatchDomainsGiveTheSameSolid) {
+  // Neighbours whose parameters meet at any of the four turns (rotate_domain keeps the
+  // normals) and walk shared sides the other way: adjacency found from the points.
+  PatchSurface s = test_sphere();
+  std::mt19937 rng(11);
+  for (Patch& p : s.patches) {
+    for (int k = std::uniform_int_distribution<int>(0, 3)(rng); k > 0; --k) test::rotate_domain(p);
+  }
+  test::link_by_points(s);
+  const SurfaceMeasures m = measure_surface(s);
+  Result<TopoDS_Solid> solid = brep::build_solid(s, StepFaces::kPatch);
+  ASSERT_TRUE(solid.ok()) << solid.error().message;
+  expect_solid(*solid, m, static_cast<int>(s.patches.size()));
+  Result<TopoDS_Solid> merged = brep::build_solid(s, StepFaces::kSegment);
+  ASSERT_TRUE(merged.ok()) << merged.error().message;
+  expect_solid(*merged, m, static_cast<int>(brep::face_blocks(s, StepFaces::kSegment).size()));
+}
+
+TEST(BuildSolid, InsideOutSurfaceIsRejected) {
+  PatchSurface s = test_sphere();
+  for (Patch& p : s.patches) test::flip_u(p);
+  test::link_by_points(s);
+  Result<TopoDS_Solid> solid = brep::build_solid(s, StepFaces::kPatch);
+  ASSERT_FALSE(solid.ok());
+  EXPECT_EQ(solid.error().code, ExitCode::kInternal);
+  EXPECT_NE(solid.error().message.find("inwards"), std::string::npos) << solid.error().message;
+}
+
+TEST(BuildSolid, OpenSurfaceIsRejected) {
+  PatchSurface s = test_sphere();
+  s.adjacency[3][1] = {};  // and its neighbour still links back: asymmetric
+  Result<TopoDS_Solid> solid = brep::build_solid(s, StepFaces::kPatch);
+  ASSERT_FALSE(solid.ok());
+  EXPECT_EQ(solid.error().code, ExitCode::kInternal);
+  EXPECT_NE(solid.error().message.find("patch 3 side 1"), std::string::npos)
+      << solid.error().message;
+}
+
+// ---------------------------------------------------------------- face blocks
+
+// Every patch in exactly one strip, strips within one segment, consecutive cells
+// neighbours.
+void expect_partition(const PatchSurface& s, const std::vector<brep::FaceBlock>& blocks) {
+  std::vector<int> seen(s.patches.size(), 0);
+  for (const brep::FaceBlock& b : blocks) {
+    ASSERT_EQ(b.patches.size(), b.rotation.size());
+    ASSERT_FALSE(b.patches.empty());
+    for (std::size_t k = 0; k < b.patches.size(); ++k) {
+      const int p = b.patches[k];
+      ++seen[static_cast<std::size_t>(p)];
+      EXPECT_EQ(s.patches[static_cast<std::size_t>(p)].segment,
+                s.patches[static_cast<std::size_t>(b.patches[0])].segment);
+      if (k + 1 == b.patches.size()) continue;
+      bool linked = false;
+      for (const PatchSide& l : s.adjacency[static_cast<std::size_t>(p)]) {
+        linked = linked || l.patch == b.patches[k + 1];
+      }
+      EXPECT_TRUE(linked) << "cells " << k << ", " << k + 1;
+    }
+  }
+  for (int n : seen) EXPECT_EQ(n, 1);
+}
+
+TEST(FaceBlocks, TorusStripsNeverCloseARing) {
+  const PatchSurface s = test_torus();  // 12 x 8 patches, periodic both ways
+  const auto blocks = brep::face_blocks(s, StepFaces::kSegment);
+  expect_partition(s, blocks);
+  // The longest strips run around the 12-patch rings but stop one short of closing them
+  // (the face would meet itself along an edge); the patches left over make shorter ones.
+  std::size_t longest = 0;
+  for (const auto& b : blocks) longest = std::max(longest, b.patches.size());
+  EXPECT_EQ(longest, 11u);
+  EXPECT_LE(blocks.size(), 16u);
+}
+
+TEST(FaceBlocks, SegmentsAreNotMerged) {
+  PatchSurface s = test_torus();
+  for (std::size_t p = 0; p < s.patches.size(); ++p) {
+    s.patches[p].segment = (p % 12) < 6 ? Segment::kLeftArm : Segment::kRightArm;
+  }
+  const auto blocks = brep::face_blocks(s, StepFaces::kSegment);
+  expect_partition(s, blocks);
+  for (const auto& b : blocks) EXPECT_LE(b.patches.size(), 8u);
+}
+
+TEST(FaceBlocks, PatchModeIsOneFacePerPatchInOrder) {
+  const PatchSurface s = test_sphere();
+  const auto blocks = brep::face_blocks(s, StepFaces::kPatch);
+  ASSERT_EQ(blocks.size(), s.patches.size());
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    EXPECT_EQ(blocks[i].patches, std::vector<int>{static_cast<int>(i)});
+  }
+}
+
+// ---------------------------------------------------------------- STEP and IGES files
+
+struct Sample {
+  PatchSurface surface;
+  SurfaceMeasures measures;
+  ExportInput input() const { return {&surface, &measures, "test_body"}; }
+};
+
+Sample sample_of(PatchSurface s) {
+  Sample x{std::move(s), {}};
+  x.measures = measure_surface(x.surface);
+  return x;
+}
+
+TEST(WriteStep, SphereEverySchemaReadsBackAsTheSameSolid) {
+  const fs::path d = scratch_dir("sphere_step");
+  const Sample x = sample_of(test_sphere());
+  const std::array<const char*, 3> identifiers = {"AUTOMOTIVE_DESIGN", "AP242_MANAGED_MODEL",
+                                                  "CONFIG_CONTROL_DESIGN"};
+  for (std::size_t k = 0; k < kSchemas.size(); ++k) {
+    const std::string path = (d / ("sphere" + std::to_string(k) + ".step")).string();
+    const Status st = write_step(path, x.input(), kSchemas[k], StepFaces::kPatch);
+    ASSERT_TRUE(st.ok()) << st.error().message;
+    expect_solid(read_step(path), x.measures, static_cast<int>(x.surface.patches.size()));
+    const std::string text = slurp(path);
+    EXPECT_NE(text.find(identifiers[k]), std::string::npos) << identifiers[k];
+    EXPECT_NE(text.find("MANIFOLD_SOLID_BREP"), std::string::npos);
+    EXPECT_NE(text.find("CLOSED_SHELL"), std::string::npos);
+    EXPECT_NE(text.find("B_SPLINE_SURFACE_WITH_KNOTS"), std::string::npos);
+    EXPECT_EQ(text.find("RATIONAL_B_SPLINE_SURFACE"), std::string::npos);
+    EXPECT_NE(text.find("SI_UNIT(.MILLI.,.METRE.)"), std::string::npos);
+    EXPECT_NE(text.find("'test_body'"), std::string::npos);
+    EXPECT_NE(text.find("volume_mm3="), std::string::npos);
+  }
+  EXPECT_EQ(files_in(d), kSchemas.size());  // no temporary left
+}
+
+TEST(WriteStep, AreaAndVolumeAreValidationPropertiesOfTheProduct) {
+  const fs::path d = scratch_dir("props");
+  const Sample x = sample_of(test_sphere());
+  for (StepSchema schema : kSchemas) {
+    const std::string path = (d / "props.step").string();
+    ASSERT_TRUE(write_step(path, x.input(), schema, StepFaces::kPatch).ok());
+    STEPCAFControl_Reader reader;
+    reader.SetPropsMode(Standard_True);
+    reader.SetNameMode(Standard_True);
+    ASSERT_EQ(reader.ReadFile(path.c_str()), IFSelect_RetDone);
+    Handle(TDocStd_Document) doc;
+    XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
+    ASSERT_TRUE(reader.Transfer(doc));
+    TDF_LabelSequence labels;
+    XCAFDoc_DocumentTool::ShapeTool(doc->Main())->GetFreeShapes(labels);
+    ASSERT_EQ(labels.Length(), 1);
+    double area = 0, volume = 0;
+    EXPECT_TRUE(XCAFDoc_Area::Get(labels.Value(1), area)) << static_cast<int>(schema);
+    EXPECT_TRUE(XCAFDoc_Volume::Get(labels.Value(1), volume)) << static_cast<int>(schema);
+    EXPECT_LT(rel(area, x.measures.area_mm2), 1e-12);
+    EXPECT_LT(rel(volume, x.measures.volume_mm3), 1e-12);
+    XCAFApp_Application::GetApplication()->Close(doc);
+  }
+}
+
+TEST(WriteStep, SegmentFacesAreFewerAndTheSameSolid) {
+  const fs::path d = scratch_dir("torus_step");
+  const Sample x = sample_of(test_torus());
+  const std::string path = (d / "torus.stp").string();
+  ASSERT_TRUE(write_step(path, x.input(), StepSchema::kAP214, StepFaces::kSegment).ok());
+  expect_solid(read_step(path), x.measures,
+               static_cast<int>(brep::face_blocks(x.surface, StepFaces::kSegment).size()));
+}
+
+TEST(WriteIges, SphereTrimmedFacesAndBrepSolid) {
+  const fs::path d = scratch_dir("sphere_iges");
+  const Sample x = sample_of(test_sphere());
+  const int n = static_cast<int>(x.surface.patches.size());
+
+  const std::string faces = (d / "faces.igs").string();
+  ASSERT_TRUE(write_iges(faces, x.input(), IgesForm::kTrimmedFaces).ok());
+  const TopoDS_Shape loose = read_iges(faces);
+  ASSERT_FALSE(loose.IsNull());
+  EXPECT_EQ(count(loose, TopAbs_SOLID), 0);
+  EXPECT_EQ(count(loose, TopAbs_FACE), n);
+  EXPECT_LT(rel(props_of(loose).area, x.measures.area_mm2), kFigureRelTol);
+  BRepBuilderAPI_Sewing sewing(1e-6);  // what a receiver does with trimmed faces
+  sewing.Add(loose);
+  sewing.Perform();
+  EXPECT_EQ(count(sewing.SewedShape(), TopAbs_SHELL), 1);
+  EXPECT_EQ(sewing.NbFreeEdges(), 0);
+  const std::string text = slurp(faces);
+  EXPECT_NE(text.find("test_body"), std::string::npos);
+  EXPECT_NE(text.find("faces.igs"), std::string::npos);  // file name, not the temporary's
+  EXPECT_EQ(text.find(".tmp-"), std::string::npos);
+
+  const std::string solid = (d / "solid.iges").string();
+  ASSERT_TRUE(write_iges(solid, x.input(), IgesForm::kBrepSolid).ok());
+  expect_solid(read_iges(solid), x.measures, n);
+  EXPECT_EQ(files_in(d), 2u);
+}
+
+// ---------------------------------------------------------------- the sample body
+
+class SampleBody : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
+    ASSERT_TRUE(scan.ok()) << scan.error().message;
+    auto rec = reconstruct(std::move(scan).value(), {});
+    ASSERT_TRUE(rec.ok()) << rec.error().message;
+    body_ = new Sample{std::move(rec->patches.surface), rec->measures};
+    dir_ = new fs::path(scratch_dir("body"));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete body_;
+    delete dir_;
+  }
+  static Sample* body_;
+  static fs::path* dir_;
+};
+Sample* SampleBody::body_ = nullptr;
+fs::path* SampleBody::dir_ = nullptr;
+
+TEST_F(SampleBody, StepPerPatchEverySchema) {
+  ASSERT_TRUE(body_);
+  for (std::size_t k = 0; k < kSchemas.size(); ++k) {
+    const std::string path = (*dir_ / ("body" + std::to_string(k) + ".step")).string();
+    const Status st = write_step(path, body_->input(), kSchemas[k], StepFaces::kPatch);
+    ASSERT_TRUE(st.ok()) << st.error().message;
+    expect_solid(read_step(path), body_->measures, static_cast<int>(body_->surface.patches.size()));
+  }
+}
+
+TEST_F(SampleBody, StepSegmentFaces) {
+  ASSERT_TRUE(body_);
+  const auto blocks = brep::face_blocks(body_->surface, StepFaces::kSegment);
+  expect_partition(body_->surface, blocks);
+  EXPECT_LT(blocks.size(), body_->surface.patches.size() / 4);
+  const std::string path = (*dir_ / "body_segments.step").string();
+  ASSERT_TRUE(write_step(path, body_->input(), StepSchema::kAP242, StepFaces::kSegment).ok());
+  expect_solid(read_step(path), body_->measures, static_cast<int>(blocks.size()));
+}
+
+TEST_F(SampleBody, IgesBothForms) {
+  ASSERT_TRUE(body_);
+  const int n = static_cast<int>(body_->surface.patches.size());
+  const std::string faces = (*dir_ / "body_faces.igs").string();
+  ASSERT_TRUE(write_iges(faces, body_->input(), IgesForm::kTrimmedFaces).ok());
+  const TopoDS_Shape loose = read_iges(faces);
+  EXPECT_EQ(count(loose, TopAbs_FACE), n);
+  EXPECT_LT(rel(props_of(loose).area, body_->measures.area_mm2), kFigureRelTol);
+  const std::string solid = (*dir_ / "body_solid.igs").string();
+  ASSERT_TRUE(write_iges(solid, body_->input(), IgesForm::kBrepSolid).ok());
+  expect_solid(read_iges(solid), body_->measures, n);
+}
+
+// ---------------------------------------------------------------- failures
+
+using Writer = std::function<Status(const std::string&, const ExportInput&)>;
+const std::array<std::pair<const char*, Writer>, 3> kWriters = {{
+    {"step",
+     [](const std::string& p, const ExportInput& in) {
+       return write_step(p, in, StepSchema::kAP214, StepFaces::kPatch);
+     }},
+    {"igs", [](const std::string& p,
+               const ExportInput& in) { return write_iges(p, in, IgesForm::kTrimmedFaces); }},
+    {"iges", [](const std::string& p,
+                const ExportInput& in) { return write_iges(p, in, IgesForm::kBrepSolid); }},
+}};
+
+void expect_output_error(const Status& s, const std::string& path) {
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ExitCode::kOutput);
+  EXPECT_NE(s.error().message.find(path), std::string::npos) << s.error().message;
+}
+
+TEST(WriteFailures, MissingDirectory) {
+  const fs::path d = scratch_dir("missing");
+  const Sample x = sample_of(test_sphere());
+  for (const auto& [ext, write] : kWriters) {
+    const std::string path = (d / "no" / (std::string("out.") + ext)).string();
+    expect_output_error(write(path, x.input()), path);
+    EXPECT_FALSE(fs::exists(path));
+  }
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+TEST(WriteFailures, ReadOnlyDirectory) {
+  // Root writes through permission bits: sysfs refuses new files to everyone (as in
+  // tests/core/atomic_file_test.cpp); otherwise a directory made read-only here.
+  const fs::path d = scratch_dir("readonly");
+  const Sample x = sample_of(test_sphere());
+  const fs::path dir = ::geteuid() == 0 ? fs::path("/sys") : d;
+  if (::geteuid() != 0) fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
+  for (const auto& [ext, write] : kWriters) {
+    const std::string path = (dir / (std::string("bodyskin_out.") + ext)).string();
+    expect_output_error(write(path, x.input()), path);
+    EXPECT_FALSE(fs::exists(path));
+  }
+  fs::permissions(d, fs::perms::owner_all);
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+TEST(WriteFailures, DiskFull) {
+  // A file-size limit fails writes past 16 KiB (EFBIG) as a full disk fails them
+  // (ENOSPC): the writer must report it and nothing may be left. Every file here is
+  // larger than the limit.
+  const fs::path d = scratch_dir("full");
+  const Sample x = sample_of(test_sphere());
+  struct rlimit old {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old;
+  small.rlim_cur = 16 << 10;
+  std::vector<std::pair<std::string, Status>> results;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  for (const auto& [ext, write] : kWriters) {
+    const std::string path = (d / (std::string("full.") + ext)).string();
+    results.emplace_back(path, write(path, x.input()));
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  for (const auto& [path, status] : results) expect_output_error(status, path);
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+TEST(WriteFailures, SurfaceThatIsNotClosedLeavesNoFile) {
+  const fs::path d = scratch_dir("open");
+  Sample x = sample_of(test_sphere());
+  x.surface.adjacency[0][1] = {};
+  for (const auto& [ext, write] : kWriters) {
+    const Status s = write((d / (std::string("open.") + ext)).string(), x.input());
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.error().code, ExitCode::kInternal);
+  }
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+}  // namespace
+}  // namespace bodyskin
