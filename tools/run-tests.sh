@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
+npm ci --prefix tests/exporters/gltf/js --no-audit --no-fund  # gltf_node_check's validator and draco3d
 bash tools/build.sh
 BUILD_DIR=${BUILD_DIR:-build}
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)"
