@@ -299,6 +299,25 @@ class RunnerTest(unittest.TestCase):
             cli.reconstruct(fake.path, os.path.join(self.tmp, "none.ply"), cli.Options())
 
 
+class ScanFileTest(unittest.TestCase):
+    def test_points_round_trip_exactly_with_intensity(self):
+        from bodyskin_wb import scanfile
+        path = os.path.join(tempfile.mkdtemp(prefix="bodyskin-test-"), "p.xyz")
+        pts = [(0.1, -2.5e-7, 1657.123456789), (1e6, 3.0, -4.0)]
+        self.assertEqual(scanfile.write_xyz(pts, path, [0.25, 0.75]), 2)
+        with open(path) as f:
+            rows = [tuple(float(v) for v in line.split()) for line in f]
+        self.assertEqual(rows, [p + (i,) for p, i in zip(pts, [0.25, 0.75])])
+
+    def test_no_points_and_mismatched_intensity(self):
+        from bodyskin_wb import scanfile
+        path = os.path.join(tempfile.mkdtemp(prefix="bodyskin-test-"), "p.xyz")
+        with self.assertRaisesRegex(ValueError, "no points"):
+            scanfile.write_xyz([], path)
+        with self.assertRaisesRegex(ValueError, "1 intensities for 2 points"):
+            scanfile.write_xyz([(0, 0, 0), (1, 1, 1)], path, [0.5])
+
+
 @unittest.skipUnless(os.environ.get("BODYSKIN_CLI"), "BODYSKIN_CLI names the built CLI")
 class RealCliTest(unittest.TestCase):
     def setUp(self):

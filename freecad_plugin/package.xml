@@ -1,0 +1,29 @@
+<?xml version="1.0" encoding="UTF-8" standalone="no" ?>
+<package format="1" xmlns="https://wiki.freecad.org/Package_Metadata">
+  <name>BodySkin</name>
+  <description>Turns a whole-body 3D scan into a watertight solid of bicubic B-spline
+    patches with the bodyskin converter, grouped by body segment and measured (area,
+    volume, per segment and for selected faces), and exports it for manufacturing.</description>
+  <version>0.1.0</version>
+  <date>2024-12-14</date>
+  <!-- The project has not chosen a licence or a public address yet: fill these in then. -->
+  <maintainer email="">bodyskin project</maintainer>
+  <license>UNDECIDED</license>
+  <icon>icons/BodySkin.svg</icon>
+  <content>
+    <workbench>
+      <classname>BodySkinWorkbench</classname>
+      <subdirectory>./</subdirectory>
+      <icon>icons/BodySkin.svg</icon>
+      <freecadmin>0.20.0</freecadmin>
+      <pythonmin>3.8</pythonmin>
+      <tag>scan</tag>
+      <tag>reverse engineering</tag>
+      <tag>medical</tag>
+      <tag>B-spline</tag>
+      <depend>Part</depend>
+      <depend>Points</depend>
+      <depend>Mesh</depend>
+    </workbench>
+  </content>
+</package>
