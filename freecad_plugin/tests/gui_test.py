@@ -26,7 +26,9 @@ PATCH = os.environ.get("BODYSKIN_GUI_PATCH_SIZE", "")
 
 # A shaded curved body shows hundreds of grey levels; a blank or flat image a handful.
 MIN_DISTINCT_COLOURS = 200
-MIN_BODY_PIXEL_SHARE = 0.2  # of the body's projected bounding box not background
+# Share of the body's projected bounding box that is not background: a standing body
+# with its arms out covers about a fifth of it (0.21 seen at 50 mm patches); blank is 0.
+MIN_BODY_PIXEL_SHARE = 0.05
 
 
 class Check:
@@ -111,6 +113,16 @@ def run():
         page.loadSettings()
         check.facts["prefs_page"] = page.found.text()
         check.that(page.found.text().startswith("Uses "), "preferences page finds no binary")
+
+        # The options dialog round-trips what it is given.
+        from bodyskin_wb.gui.options_dialog import OptionsDialog
+        dlg = OptionsDialog("options test")
+        want = cli.Options(units="cm", up="y", patch_size_mm=40.0, segments=["head", "torso"])
+        dlg.form.set_options(want)
+        check.that(dlg.form.options() == want, f"options dialog gives {dlg.form.options()}")
+        dlg.form.set_options(cli.Options())
+        check.that(dlg.form.options() == cli.Options(), "options dialog: defaults differ")
+        dlg.deleteLater()
 
         errors = []
         job.show_error = errors.append  # no modal message box in the test

@@ -1,0 +1,46 @@
+# The FreeCAD workbench's three test levels (freecad_plugin/tests). Each gets the built
+# CLI in BODYSKIN_CLI and a scratch HOME (FreeCAD writes its config there).
+set(BODYSKIN_PLUGIN_DIR ${PROJECT_SOURCE_DIR}/freecad_plugin)
+set(BODYSKIN_FC_HOME ${CMAKE_CURRENT_BINARY_DIR}/home)
+file(MAKE_DIRECTORY ${BODYSKIN_FC_HOME})
+
+# Debian's python (FreeCAD's own is the same 3.11): the plugin code runs on it.
+find_program(BODYSKIN_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(BODYSKIN_FREECADCMD freecadcmd)
+find_program(BODYSKIN_FREECAD freecad)
+find_program(BODYSKIN_XVFB_RUN xvfb-run)
+
+set(env "BODYSKIN_CLI=$<TARGET_FILE:bodyskin>" "HOME=${BODYSKIN_FC_HOME}")
+
+if(BODYSKIN_SYSTEM_PYTHON)
+  # Plain Python: CLI runner and report parser, no FreeCAD.
+  add_test(NAME freecad_plugin_unit
+           COMMAND ${BODYSKIN_SYSTEM_PYTHON} -m unittest discover -v
+                   -s ${BODYSKIN_PLUGIN_DIR}/tests -p "test_*.py")
+  set_tests_properties(freecad_plugin_unit PROPERTIES ENVIRONMENT "${env}" TIMEOUT 120)
+else()
+  message(WARNING "python3 not found in /usr/bin: freecad_plugin_unit not registered")
+endif()
+
+if(BODYSKIN_FREECADCMD)
+  # Headless: the import on the sample (50 mm and default patches), bad scans.
+  # `-t` must come first (FREECAD.md).
+  add_test(NAME freecad_plugin_headless
+           COMMAND ${BODYSKIN_FREECADCMD} -t TestBodySkin -M ${BODYSKIN_PLUGIN_DIR})
+  set_tests_properties(freecad_plugin_headless PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600)
+else()
+  message(WARNING "freecadcmd not found (tools/install-deps.sh): freecad_plugin_headless "
+                  "not registered")
+endif()
+
+if(BODYSKIN_FREECAD AND BODYSKIN_XVFB_RUN AND BODYSKIN_SYSTEM_PYTHON)
+  # GUI under Xvfb: workbench, commands, import with progress, Measure, screenshot.
+  add_test(NAME freecad_plugin_gui
+           COMMAND ${BODYSKIN_SYSTEM_PYTHON} ${BODYSKIN_PLUGIN_DIR}/tests/run_gui_test.py
+                   --patch-size 50
+                   --screenshot ${CMAKE_CURRENT_BINARY_DIR}/freecad_body.png)
+  set_tests_properties(freecad_plugin_gui PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600)
+else()
+  message(WARNING "freecad, xvfb-run or /usr/bin/python3 not found (tools/install-deps.sh): "
+                  "freecad_plugin_gui not registered")
+endif()
