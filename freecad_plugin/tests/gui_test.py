@@ -168,16 +168,51 @@ def run():
             check.that(stats["body_share"] >= MIN_BODY_PIXEL_SHARE,
                        f"body covers only {stats['body_share']:.0%} of its box")
 
-        # A bad scan: the CLI's error line in the message box, document unchanged.
+        # The commands themselves, their dialogs answered by stand-ins.
+        from bodyskin_wb import body as bodymod
+        from bodyskin_wb.gui import options_dialog
+        tmp = tempfile.mkdtemp(prefix="bodyskin-gui-")
+        fast = cli.Options(patch_size_mm=50.0)
+        if body is not None:
+            save_as = []
+            QtGui.QFileDialog.getSaveFileName = staticmethod(
+                lambda *a, **k: (save_as[-1], ""))
+            save_as.append(os.path.join(tmp, "body.step"))
+            Gui.Selection.clearSelection()
+            Gui.Selection.addSelection(body)
+            Gui.runCommand("BodySkin_Export")
+            check.that(os.path.isfile(save_as[-1]), f"Export of the body wrote nothing {errors}")
+            save_as.append(os.path.join(tmp, "faces.stl"))
+            Gui.Selection.clearSelection()
+            Gui.Selection.addSelection(body, ["Face1", "Face2"])
+            Gui.runCommand("BodySkin_Export")
+            check.that(os.path.isfile(save_as[-1]), f"Export of faces wrote nothing {errors}")
+            check.facts["exported"] = [os.path.basename(p) for p in save_as
+                                       if os.path.isfile(p)]
+
+        import Points
+        Points.insert(SAMPLE, doc.Name)
+        pts = [o for o in doc.Objects if bodymod.is_points(o)][-1]
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(pts)
+        options_dialog.ask = lambda *a, **k: (None, fast)
+        n_bodies = len(bodymod.bodies(doc))
+        Gui.runCommand("BodySkin_FromPoints")
+        check.that(len(bodymod.bodies(doc)) == n_bodies + 1,
+                   f"Reconstruct from Points added no body {errors}")
+
+        # A bad scan through the Import command: the CLI's error line in the message
+        # box, document unchanged.
         before = [o.Name for o in doc.Objects]
-        bad = os.path.join(tempfile.mkdtemp(prefix="bodyskin-gui-"), "few.xyz")
+        bad = os.path.join(tmp, "few.xyz")
         rnd = random.Random(7)
         with open(bad, "w") as f:
             for _ in range(30):
                 f.write(f"{rnd.uniform(0, 400)} {rnd.uniform(0, 400)} {rnd.uniform(0, 1700)}\n")
         errors.clear()
-        got = importing.import_interactive(bad, cli.Options(), doc=doc)
-        check.that(got is None, "a bad scan gave a body")
+        options_dialog.ask = lambda *a, **k: (bad, cli.Options())
+        Gui.runCommand("BodySkin_ImportScan")
+        check.that(len(bodymod.bodies(doc)) == n_bodies + 1, "a bad scan gave a body")
         check.that(len(errors) == 1 and errors[0].startswith("error:"),
                    f"bad scan: message box text {errors}")
         check.facts["bad_scan_error"] = errors[:1]
