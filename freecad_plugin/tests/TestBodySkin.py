@@ -132,9 +132,10 @@ class ImportSampleTest(SampleImport, unittest.TestCase):
         again = Part.read(out)
         self.assertEqual(len(again.Faces), self.report.patch_count)
         self.assertLess(rel(again.Volume, self.body.Shape.Volume), 1e-9)
-        stl = os.path.join(self.tmp, "again.stl")
-        body.export_body(self.body, stl, binary=binary())
-        self.assertGreater(os.path.getsize(stl), 84)
+        glb = os.path.join(self.tmp, "again.glb")  # (an STL at 0.1 mm is ~100 MB)
+        body.export_body(self.body, glb, binary=binary())
+        with open(glb, "rb") as f:
+            self.assertEqual(f.read(4), b"glTF")
         self.assertEqual([f for f in os.listdir(self.tmp) if f.startswith(".bodyskin-")], [])
 
     def test_export_selected_faces_with_freecad_writers(self):

@@ -246,13 +246,15 @@ class RunnerTest(unittest.TestCase):
 
     def test_failure_leaves_no_workdir(self):
         fake = FakeBinary(self.tmp, "echo 'error: no' >&2\nexit 5\n")
-        work = os.path.join(self.tmp, "work")
-        before = set(os.listdir(tempfile.gettempdir()))
-        with self.assertRaises(cli.CliError):
-            cli.reconstruct(fake.path, self.scan, cli.Options())
-        after = set(os.listdir(tempfile.gettempdir()))
-        self.assertEqual([d for d in after - before if d.startswith("bodyskin-")], [])
-        self.assertFalse(os.path.exists(work))
+        private = os.path.join(self.tmp, "tmp")  # not the shared /tmp: tests run in parallel
+        os.mkdir(private)
+        saved, tempfile.tempdir = tempfile.tempdir, private
+        try:
+            with self.assertRaises(cli.CliError):
+                cli.reconstruct(fake.path, self.scan, cli.Options())
+        finally:
+            tempfile.tempdir = saved
+        self.assertEqual(os.listdir(private), [])
 
     def test_success_reads_report_and_outputs(self):
         src = os.path.join(self.tmp, "src.json")
