@@ -8,6 +8,7 @@ end run the real CLI when BODYSKIN_CLI names it (ctest sets it).
 
 import json
 import os
+import shutil
 import stat
 import sys
 import tempfile
@@ -195,6 +196,7 @@ printf '       18 ms\n' >&2
 class RunnerTest(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.mkdtemp(prefix="bodyskin-test-")
+        self.addCleanup(shutil.rmtree, self.tmp, True)
         self.scan = os.path.join(self.tmp, "scan.xyz")
         with open(self.scan, "w") as f:
             f.write("0 0 0\n")
@@ -325,6 +327,7 @@ class RealCliTest(unittest.TestCase):
     def setUp(self):
         self.binary = os.environ["BODYSKIN_CLI"]
         self.tmp = tempfile.mkdtemp(prefix="bodyskin-test-")
+        self.addCleanup(shutil.rmtree, self.tmp, True)
 
     def test_bad_scan_gives_the_cli_error_line(self):
         bad = os.path.join(self.tmp, "few.xyz")
@@ -345,7 +348,6 @@ class RealCliTest(unittest.TestCase):
             for stage in cli.RECONSTRUCT_STAGES:
                 self.assertIn(stage, ended)
         finally:
-            import shutil
             shutil.rmtree(r.workdir)
 
 
