@@ -267,6 +267,7 @@ class RunnerTest(unittest.TestCase):
         seen = []
         r = cli.reconstruct(fake.path, self.scan, cli.Options(), formats=(".step", ".stl"),
                             on_event=seen.append)
+        self.addCleanup(shutil.rmtree, r.workdir, True)
         self.assertEqual([os.path.basename(o) for o in r.outputs], ["scan.step", "scan.stl"])
         self.assertTrue(all(os.path.isfile(o) for o in r.outputs))
         self.assertEqual(r.report.patch_count, 6)
@@ -304,9 +305,14 @@ class RunnerTest(unittest.TestCase):
 
 
 class ScanFileTest(unittest.TestCase):
+    def tmpdir(self):
+        d = tempfile.mkdtemp(prefix="bodyskin-test-")
+        self.addCleanup(shutil.rmtree, d, True)
+        return d
+
     def test_points_round_trip_exactly_with_intensity(self):
         from bodyskin_wb import scanfile
-        path = os.path.join(tempfile.mkdtemp(prefix="bodyskin-test-"), "p.xyz")
+        path = os.path.join(self.tmpdir(), "p.xyz")
         pts = [(0.1, -2.5e-7, 1657.123456789), (1e6, 3.0, -4.0)]
         self.assertEqual(scanfile.write_xyz(pts, path, [0.25, 0.75]), 2)
         with open(path) as f:
@@ -315,7 +321,7 @@ class ScanFileTest(unittest.TestCase):
 
     def test_no_points_and_mismatched_intensity(self):
         from bodyskin_wb import scanfile
-        path = os.path.join(tempfile.mkdtemp(prefix="bodyskin-test-"), "p.xyz")
+        path = os.path.join(self.tmpdir(), "p.xyz")
         with self.assertRaisesRegex(ValueError, "no points"):
             scanfile.write_xyz([], path)
         with self.assertRaisesRegex(ValueError, "1 intensities for 2 points"):
