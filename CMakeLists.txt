@@ -26,6 +26,7 @@ target_compile_options(bodyskin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 
 add_subdirectory(src)
 add_subdirectory(exporters)
+add_subdirectory(freecad_plugin)
 add_subdirectory(tools)
 
 if(BODYSKIN_BUILD_TESTS)

@@ -6,3 +6,9 @@
 add_subdirectory(mesh)
 add_subdirectory(step_iges)
 add_subdirectory(gltf)
+
+add_library(bodyskin_export STATIC export.cpp)
+target_include_directories(bodyskin_export PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(bodyskin_export
+  PUBLIC bodyskin_core bodyskin_measure
+  PRIVATE bodyskin_step_iges bodyskin_gltf bodyskin_mesh_export bodyskin_tessellate bodyskin_warnings)

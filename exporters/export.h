@@ -9,7 +9,9 @@
 // place only when complete: a failed write leaves no file behind (kOutput errors).
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "core/patch_surface.h"
 #include "core/result.h"
@@ -31,8 +33,8 @@ const char* to_string(ExportFormat f);
 Result<ExportFormat> export_format_of(const std::string& path);
 
 enum class StepSchema { kAP214, kAP242, kAP203 };
-enum class StepFaces { kPatch, kSegment };           // one face per patch / per segment
-enum class IgesForm { kTrimmedFaces, kBrepSolid };   // type 128 faces / MSBO solid
+enum class StepFaces { kPatch, kSegment };          // one face per patch / per segment
+enum class IgesForm { kTrimmedFaces, kBrepSolid };  // type 128 faces / MSBO solid
 
 struct ExportOptions {
   StepSchema step_schema = StepSchema::kAP214;
@@ -43,8 +45,18 @@ struct ExportOptions {
   int draco_bits = 14;        // glTF: Draco position quantization bits
 };
 
-// Writes `input` to `path` in the format of its extension.
-Status write_export(const std::string& path, const ExportInput& input,
-                    const ExportOptions& options);
+// Checks before any work that every path has a known extension (kUsage) and names a
+// file in an existing, writable directory that is not itself a directory (kOutput), so
+// that a long reconstruction does not end in an error that was knowable at the start.
+Status check_export_paths(const std::vector<std::string>& paths);
+
+// Called as each output starts and when it is complete.
+using ExportCallback = std::function<void(const std::string& path, bool done)>;
+
+// Writes `input` to every path, each in the format of its extension. The glTF, STL and
+// OBJ outputs share one tessellation, made once. Stops at the first failure: the outputs
+// written before it are complete, the failed one leaves nothing behind.
+Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
+                     const ExportOptions& options, const ExportCallback& on_output = {});
 
 }  // namespace bodyskin

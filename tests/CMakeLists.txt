@@ -28,6 +28,7 @@ add_subdirectory(measure)
 add_subdirectory(reconstruct)
 add_subdirectory(cli)
 add_subdirectory(exporters)
+add_subdirectory(freecad)
 
 # The sources follow the project's .clang-format (STYLE.md).
 find_program(BODYSKIN_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)

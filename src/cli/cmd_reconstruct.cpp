@@ -1,5 +1,8 @@
-// bodyskin reconstruct SCAN --report REPORT.json: the whole pipeline, measured.
+// bodyskin reconstruct SCAN -o OUT... --report REPORT.json: the whole pipeline, measured
+// and exported.
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -7,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/debug_output.h"
 #include "core/atomic_file.h"
+#include "exporters/export.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
 
@@ -16,6 +20,9 @@ namespace {
 
 struct ReconstructCliOptions {
   std::string scan, report, debug_dir;
+  std::vector<std::string> outputs;
+  ExportOptions exports;
+  bool no_draco = false;
   AxesOptions axes;
   ReconstructOptions pipeline;
   float min_intensity = -1;  // < 0: from the histogram
@@ -46,6 +53,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
   for (Segment s : kAllSegments) {
     const auto& g = r.body_mesh.grid[index_of(s)];
     seg[to_string(s)] = {{"area_m2", m.segment_area_mm2[index_of(s)] / kMm2PerM2},
+                         {"volume_m3", m.segment_volume_mm3[index_of(s)] / kMm3PerM3},
                          {"grid_rows", g.rows},
                          {"grid_columns", g.columns},
                          {"data_coverage", g.filled_fraction},
@@ -53,6 +61,11 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
                          {"smooth_passes", g.smooth_passes}};
   }
   j["segments"] = seg;
+  // The segment of every patch, in patch order: the face order of the per-patch STEP and
+  // IGES files, so that receivers can group the faces by segment.
+  nlohmann::json patch_segments = nlohmann::json::array();
+  for (const Patch& p : r.patches.surface.patches) patch_segments.push_back(to_string(p.segment));
+  j["patch_segments"] = patch_segments;
   j["units_in"] = to_string(r.axes.units);
   j["up_in"] = to_string(r.axes.up);
   j["units_detected"] = r.axes.units_detected;
@@ -90,6 +103,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
                {"crotch_seam_edges", r.body_mesh.crotch_seam_edges},
                {"armpit_seam_edges", r.body_mesh.armpit_seam_edges}};
   j["patch_size_mm"] = o.pipeline.join.patch_size_mm;
+  j["outputs"] = o.outputs;
   nlohmann::json t = nlohmann::json::object();
   for (const auto& [stage, ms] : r.timings_ms) t[stage] = ms;
   j["timings_ms"] = t;
@@ -97,6 +111,9 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
 }
 
 int run(ReconstructCliOptions o) {
+  o.exports.draco = !o.no_draco;
+  // Every output's format and directory are checked before the work starts.
+  if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
   Progress progress(o.verbose || stderr_is_terminal());
   progress.begin("read");
   auto cloud = read_scan(o.scan);
@@ -130,6 +147,19 @@ int run(ReconstructCliOptions o) {
     progress.end();
     if (!s.ok()) return report(s.error());
   }
+  if (!o.outputs.empty()) {
+    ExportInput in;
+    in.surface = &r->patches.surface;
+    in.measures = &r->measures;
+    in.product_name = std::filesystem::path(o.scan).stem().string();
+    Status s = write_exports(o.outputs, in, o.exports, [&](const std::string& path, bool done) {
+      if (done)
+        progress.end();
+      else
+        progress.begin("write " + path);
+    });
+    if (!s.ok()) return report(s.error());
+  }
   const nlohmann::json rep = make_report(o, *r);
   if (!o.report.empty()) {
     auto f = AtomicOutput::create(o.report);
@@ -143,8 +173,9 @@ int run(ReconstructCliOptions o) {
               rep["volume_m3"].get<double>(), r->measures.watertight ? "yes" : "NO",
               r->measures.g1_max_deg);
   for (Segment s : kAllSegments) {
-    std::printf("  %-10s %.4f m2\n", to_string(s),
-                r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2);
+    std::printf("  %-10s %.4f m2  %.5f m3\n", to_string(s),
+                r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2,
+                r->measures.segment_volume_mm3[index_of(s)] / kMm3PerM3);
   }
   return 0;
 }
@@ -156,7 +187,35 @@ Runner add_reconstruct_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "reconstruct", "Scan to a watertight, G1 surface of bicubic patches, measured");
   cmd->add_option("SCAN", o->scan, "Scan file: PLY, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")->required();
+  cmd->add_option("-o,--output", o->outputs,
+                  "Write the surface here; repeat for several. Format by extension: .step/.stp, "
+                  ".iges/.igs (exact B-spline faces), .glb/.gltf (Draco-compressed), .stl, .obj");
   cmd->add_option("--report", o->report, "Write the figures as one JSON object");
+  const std::map<std::string, StepSchema> schemas = {
+      {"ap214", StepSchema::kAP214}, {"ap242", StepSchema::kAP242}, {"ap203", StepSchema::kAP203}};
+  cmd->add_option("--step-schema", o->exports.step_schema, "STEP application protocol")
+      ->transform(CLI::CheckedTransformer(schemas, CLI::ignore_case))
+      ->default_str("ap214");
+  const std::map<std::string, StepFaces> faces = {{"patch", StepFaces::kPatch},
+                                                  {"segment", StepFaces::kSegment}};
+  cmd->add_option("--faces", o->exports.step_faces,
+                  "STEP faces: one per patch, or patches merged per segment region")
+      ->transform(CLI::CheckedTransformer(faces, CLI::ignore_case))
+      ->default_str("patch");
+  const std::map<std::string, IgesForm> forms = {{"faces", IgesForm::kTrimmedFaces},
+                                                 {"brep", IgesForm::kBrepSolid}};
+  cmd->add_option("--iges-form", o->exports.iges_form,
+                  "IGES: trimmed B-spline faces (type 144/128) or a B-rep solid (MSBO)")
+      ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
+      ->default_str("faces");
+  cmd->add_option("--tolerance", o->exports.tolerance_mm,
+                  "Chordal tolerance of the glTF/STL/OBJ tessellation, mm")
+      ->check(CLI::Range(0.001, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--draco-bits", o->exports.draco_bits, "glTF: Draco position quantization bits")
+      ->check(CLI::Range(8, 30))
+      ->capture_default_str();
+  cmd->add_flag("--no-draco", o->no_draco, "glTF: write plain, uncompressed buffers");
   add_axes_options(*cmd, o->axes);
   cmd->add_option("--patch-size", o->pipeline.join.patch_size_mm, "Target patch edge length, mm")
       ->check(CLI::Range(5.0, 200.0))

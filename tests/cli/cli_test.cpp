@@ -259,5 +259,70 @@ TEST_F(Cli, ReconstructOfAMissingScanIsAnInputError) {
   expect_one_error_line(r, "none.ply");
 }
 
+// ---------------------------------------------------------------- exports (-o)
+
+TEST_F(Cli, ReconstructWritesEveryOutputInOneRun) {
+  const fs::path rep = dir_ / "report.json";
+  std::string args = std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply";
+  const std::vector<std::string> names = {"body.step", "body.igs", "body.glb",
+                                          "body.gltf", "body.stl", "body.obj"};
+  for (const auto& n : names) args += " -o " + (dir_ / n).string();
+  CliRun r = run(args + " --report " + rep.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const auto& n : names) {
+    ASSERT_TRUE(fs::exists(dir_ / n)) << n;
+    EXPECT_GT(fs::file_size(dir_ / n), 1000u) << n;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "body.bin"));  // the .gltf's buffer
+  // Only the outputs, the .gltf's buffer and the report: no temporary file is left.
+  EXPECT_EQ(files_in_dir(), names.size() + 2);
+  const auto j = nlohmann::json::parse(slurp(rep));
+  EXPECT_EQ(j["outputs"].size(), names.size());
+  EXPECT_EQ(j["patch_segments"].size(), j["patch_count"].get<std::size_t>());
+  double volume = 0;
+  for (const char* s : {"head", "torso", "left_arm", "right_arm", "left_leg", "right_leg"}) {
+    EXPECT_GT(j["segments"][s]["volume_m3"].get<double>(), 0.0) << s;
+    volume += j["segments"][s]["volume_m3"].get<double>();
+  }
+  EXPECT_NEAR(volume / j["volume_m3"].get<double>(), 1.0, 1e-9);  // closed at the joins
+  // The STL read back by the project's own mesh reader: closed and the report's volume to
+  // within the tessellation's chordal tolerance (0.1 mm over ~1.6 m2: < 0.3 %).
+  auto stl = read_mesh((dir_ / "body.stl").string());
+  ASSERT_TRUE(stl.ok()) << stl.error().message;
+  EXPECT_NEAR(mesh_volume(*stl) / 1e9 / j["volume_m3"].get<double>(), 1.0, 3e-3);
+}
+
+TEST_F(Cli, UnknownOutputExtensionIsAUsageErrorBeforeAnyWork) {
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+                 (dir_ / "body.dwg").string() + " -v");
+  EXPECT_EQ(r.code, 2);
+  expect_one_error_line(r, "body.dwg: unknown output format '.dwg'");
+  EXPECT_EQ(files_in_dir(), 0u);
+}
+
+TEST_F(Cli, OutputInAMissingDirectoryFailsBeforeAnyWork) {
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+                 (dir_ / "no" / "body.step").string() + " -v");
+  EXPECT_EQ(r.code, 4);
+  expect_one_error_line(r, "no such directory");
+  EXPECT_EQ(files_in_dir(), 0u);
+}
+
+// Root writes through permission bits, so the unwritable directory is sysfs (as in
+// tests/core): the check before the work passes, the write itself fails.
+TEST_F(Cli, OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing) {
+  const std::string out = ::geteuid() == 0 ? "/sys/bodyskin_body.glb" : "/proc/bodyskin_body.glb";
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+                 out + " -o " + (dir_ / "body.stl").string());
+  EXPECT_EQ(r.code, 4);
+  // After the work: the axes line went before it; the error is the one last line.
+  const std::size_t at = r.err.find("error: ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n', at), r.err.size() - 1) << r.err;
+  EXPECT_NE(r.err.find(out, at), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(files_in_dir(), 0u);  // the outputs are written in order: the STL never started
+}
+
 }  // namespace
 }  // namespace bodyskin
