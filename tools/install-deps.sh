@@ -17,6 +17,10 @@ packages=(
   # readers of the written files in the tests: FreeCAD (freecadcmd), Node.js for the
   # Khronos glTF validator and Google's Draco decoder (npm ci, tests/exporters/js)
   freecad xvfb xauth
+  # batch: GNU parallel for the multi-host route, GNU time for peak memory in the benchmarks
+  parallel time
+  # reliability: libFuzzer and the sanitizers with clang
+  clang libclang-rt-14-dev
 )
 # Node.js and npm: Debian's packages unless a Node.js with npm is already installed
 # (e.g. from NodeSource, whose nodejs package conflicts with Debian's npm).
