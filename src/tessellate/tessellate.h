@@ -1,8 +1,10 @@
-// Tessellate a PatchSurface into one welded triangle mesh: every patch sampled on a
-// regular (n_u + 1) x (n_v + 1) grid, the points on a shared side computed once and used
-// by both patches, a degenerate side collapsed to one vertex, so that a watertight patch
-// surface gives a closed mesh. tessellate_uniform gives every patch n_u = n_v = n;
-// tessellate_adaptive picks the counts for a chordal tolerance (below).
+// Tessellate a PatchSurface into one welded triangle mesh. Each patch gets a regular grid
+// of {n_u, n_v} segments ("interior counts") and each side its own count; where a side's
+// count differs from the grid's, the grid's outer row or column next to it is zipped to
+// the side's polyline by a strip (below). The points on a shared side are computed once
+// and used by both patches, a degenerate side is one vertex, so that a watertight patch
+// surface gives a closed mesh. tessellate_uniform gives every patch and side n segments
+// (no strips); tessellate_adaptive picks the counts for a chordal tolerance.
 //
 // Welding:
 //  - patch corners by the exact bit pattern of the corner control point (shared
@@ -13,17 +15,24 @@
 //    on the owner (the lower (patch, side) of the two), and indexed by both patches.
 //    Sides whose link is missing, asymmetric or mismatched get their own points, so a
 //    broken surface gives an open mesh rather than a silently stitched one.
-//  - a degenerate side (side_is_degenerate) is one vertex: its two corners are merged.
-//    Triangles with a repeated vertex are dropped.
+//  - a degenerate side (side_is_degenerate) is one vertex: its two corners are merged,
+//    and the grid row on it is that vertex n times, so the row of cells next to it
+//    becomes a fan. Triangles with a repeated vertex are dropped.
 //  - a shared side is welded only when both patches give it the same number of segments
 //    (always so from the two functions below).
+// Strips. A side with m segments, whose grid has n along it: the side's polyline
+// (parameters k / m) and the grid's first line inside (parameters c / n, the columns or
+// rows the grid keeps) are zipped by always advancing the chain whose next point has the
+// smaller parameter (ties: the side). A strip triangle thus spans at most one grid cell
+// along the side (m >= n) and exactly one across it; the corners of adjacent strips meet
+// on the cell diagonal from the patch corner.
 // Triangles are counter-clockwise in (u, v), hence face along Su x Sv (outwards).
 // Normals: per vertex, the normalised mean of the exact unit normals of every patch
-// grid point that maps to the vertex (one patch inside a patch; at a cusp or crease the
-// mean of both sides). Where Su x Sv vanishes (a collapsed corner or row) the patch
-// contributes its normal a little inside (kNormalSteps towards the patch centre), the
-// limit normal. A vertex with no defined normal at all (a wholly degenerate patch) gets
-// the mean of its triangles' normals, or +Z if that is zero too.
+// point (grid or side polyline) that maps to the vertex (one patch inside a patch; at a
+// cusp or crease the mean of both sides). Where Su x Sv vanishes (a collapsed corner or
+// row) the patch contributes its normal a little inside (kNormalSteps towards the patch
+// centre), the limit normal. A vertex with no defined normal at all (a wholly degenerate
+// patch) gets the mean of its triangles' normals, or +Z if that is zero too.
 #pragma once
 
 #include <array>
@@ -36,14 +45,15 @@
 namespace bodyskin {
 
 struct Tessellation {
-  TriMesh mesh;                                // mm, outward-facing triangles
-  std::vector<Eigen::Vector3d> normals;        // per vertex, from the exact surface (unit)
-  std::vector<int> triangle_patch;             // per triangle, the patch it samples
-  std::vector<std::array<int, 2>> patch_grid;  // per patch, segments {n_u, n_v}
-  // Per triangle, where it lies in its patch's grid: 2 * (b * n_u + a) + half for the cell
-  // [a, a + 1] x [b, b + 1] (grid units), half 0 the triangle (a, b) (a+1, b) (a+1, b+1),
-  // half 1 the triangle (a, b) (a+1, b+1) (a, b+1), vertices in that order.
-  std::vector<std::uint32_t> triangle_cell;
+  TriMesh mesh;                                   // mm, outward-facing triangles
+  std::vector<Eigen::Vector3d> normals;           // per vertex, from the exact surface (unit)
+  std::vector<int> triangle_patch;                // per triangle, the patch it samples
+  std::vector<std::array<int, 2>> patch_grid;     // per patch, interior segments {n_u, n_v}
+  std::vector<std::array<int, 4>> side_segments;  // per patch, segments on sides 0..3
+  // Per triangle, the (u, v) in its patch of its three vertices, in the order of
+  // mesh.triangles (grid points (a / n_u, b / n_v), side points as in side_uv). A collapsed
+  // side's vertex has the (u, v) of the grid or side point the triangle uses it as.
+  std::vector<std::array<Eigen::Vector2d, 3>> triangle_uvs;
 };
 
 // The (u, v) of the three vertices of triangle `t`, in the order of mesh.triangles[t].
@@ -52,23 +62,35 @@ std::array<Eigen::Vector2d, 3> triangle_uv(const Tessellation& tess, std::size_t
 // n >= 1 segments per patch side (values below 1 are taken as 1).
 Tessellation tessellate_uniform(const PatchSurface& surface, int n);
 
-// Every side gets as few segments as the chordal tolerance allows, under a bound proved
-// from the control net: no point of the exact surface is farther than
-// `chordal_tolerance_mm` from the triangle its (u, v) falls in (the piecewise linear
-// interpolant at the same parameters, so the distance to the mesh is smaller still).
+// As few segments as the chordal tolerance allows: no point of the exact surface is to be
+// farther than `chordal_tolerance_mm` from the triangle its (u, v) falls in (the linear
+// interpolant at the same parameters; the distance to the mesh is smaller still).
 //
-// Bound. On a triangle of a grid cell of h_u x h_v (parameter units) the linear
-// interpolant of S differs from S by at most (1/8) (h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv)
-// (Taylor remainder at each vertex, weighted by the barycentric coordinates; the weighted
-// variance of u over a triangle spanning h_u is at most h_u^2 / 4). For a bicubic Bezier
-// patch |S_uu| <= 6 D_uu, |S_vv| <= 6 D_vv, |S_uv| <= 9 D_uv, D the largest second
-// differences of the control net along u, along v and across (Piegl & Tiller, 2.5). With
-// 2 h_u h_v <= h_u^2 + h_v^2 each direction takes half the tolerance:
+// Bound (proved, an upper limit on the counts). On a triangle spanning h_u x h_v in
+// (u, v) the linear interpolant of S differs from S by at most
+// (1/8) (h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Taylor remainder at each vertex,
+// weighted by the barycentric coordinates; the weighted variance of u over a triangle
+// spanning h_u is at most h_u^2 / 4). For a bicubic Bezier patch |S_uu| <= 6 D_uu,
+// |S_vv| <= 6 D_vv, |S_uv| <= 9 D_uv, D the largest second differences of the control net
+// along u, along v and across (Piegl & Tiller, 2.5). With 2 h_u h_v <= h_u^2 + h_v^2 each
+// direction takes half the tolerance:
 //   n_u >= sqrt((3/2 D_uu + 9/4 D_uv) / tol),   n_v >= sqrt((3/2 D_vv + 9/4 D_uv) / tol).
-// Conformity. Sides 0 and 2 of a patch (n_u) and sides 1 and 3 (n_v) are joined into
-// classes with every side they are welded to (union-find over the shared links); a class
-// takes the largest count any of its patches needs. The bound only falls as counts rise,
-// so it still holds, and both patches of a shared side sample it at the same points.
+// Sampling (the counts used). The bound is loose (convex-hull maxima, the two directions
+// added), so each patch's {n_u, n_v} is the smallest pair (grown from {1, 1}, then trimmed)
+// whose grid passes a sampled test: at the midpoint of every u edge, v edge and both cell
+// diagonals, the surface is within tol / kSampleSafety (5/3) of the chord, or the bound
+// when that is reached first. Why 5/3: to second order S - L on a triangle is
+// sum_{i<j} c_ij l_i l_j (l barycentric), c_ij four times the deviation at the midpoint of
+// edge ij, and sum l_i l_j <= 1/3: the triangle's worst point is at most 4/3 of its worst
+// edge midpoint. A strip triangle's edges are not grid edges but span at most h_u x h_v;
+// the midpoint deviation along such an edge is a quadratic in its slope, known at the
+// slopes -1, 0, +1 (the two diagonals and the cross edge), and three-point interpolation
+// on [-1, 1] amplifies by at most 5/4. 4/3 x 5/4 = 5/3; what is left (third-order terms,
+// the variation of the second derivatives within a cell) is checked by the tests' denser
+// sampling.
+// Sides. A shared side takes the larger of its two patches' counts along it, so it
+// depends on those two patches only; other sides take their patch's. A patch with strips
+// on two opposite sides gets n >= 2 across them (one grid line left between the strips).
 // Counts are capped at kMaxSideSegments (the tolerance is not guaranteed beyond it; a
 // 100 mm side then has 0.4 mm chords). Precondition: chordal_tolerance_mm > 0 (others,
 // and NaN, give the cap).

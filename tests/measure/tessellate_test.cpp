@@ -70,6 +70,21 @@ std::vector<Named> closed_surfaces() {
   return v;
 }
 
+// A cube of 10 mm with the listed faces bulged outwards by 2 mm (inner control points).
+PatchSurface bulged_cube(std::vector<int> faces) {
+  return test::make_cube(10.0, Vector3d::Zero(), {}, [faces](int f, ControlNet& cp) {
+    if (std::find(faces.begin(), faces.end(), f) == faces.end()) return;
+    const Vector3d out = cp[1][1] - Vector3d(5, 5, 5);
+    const Vector3d axis = out.cwiseAbs().maxCoeff() == std::abs(out.x()) ? Vector3d(out.x(), 0, 0)
+                          : out.cwiseAbs().maxCoeff() == std::abs(out.y())
+                              ? Vector3d(0, out.y(), 0)
+                              : Vector3d(0, 0, out.z());
+    for (int i = 1; i <= 2; ++i) {
+      for (int j = 1; j <= 2; ++j) cp[i][j] += 2.0 * axis.normalized();
+    }
+  });
+}
+
 TEST(Tessellate, WatertightSurfacesGiveClosedManifoldMeshes) {
   for (const Named& s : closed_surfaces()) {
     ASSERT_TRUE(measure_surface(s.surface).watertight) << s.name;
@@ -232,7 +247,7 @@ TEST(TessellateAdaptive, UniformGridsAreTheEqualCountCase) {
   const Tessellation t = tessellate_uniform(s, 5);
   ASSERT_EQ(t.patch_grid.size(), s.patches.size());
   for (const auto& g : t.patch_grid) EXPECT_EQ(g, (std::array<int, 2>{5, 5}));
-  EXPECT_EQ(t.triangle_cell.size(), t.mesh.triangles.size());
+  EXPECT_EQ(t.triangle_uvs.size(), t.mesh.triangles.size());
 }
 
 // Every sampled point of the exact surface lies within the tolerance of its triangle, and
@@ -242,7 +257,9 @@ TEST(TessellateAdaptive, MeetsTheChordalTolerance) {
   for (const Named& s : closed_surfaces()) {
     for (double tol : {1.0, 0.1, 0.01}) {
       const Tessellation t = tessellate_adaptive(s.surface, tol);
-      const test::ChordalSample e = test::sample_chordal_error(s.surface, t);
+      // Denser than the counts were chosen with (tessellate.h, "Sampling"): 45 points
+      // more per triangle.
+      const test::ChordalSample e = test::sample_chordal_error(s.surface, t, 8);
       EXPECT_LE(e.max_distance, tol) << s.name << " tol " << tol;
       EXPECT_LT(e.max_vertex_error, 1e-9) << s.name << " tol " << tol;
       std::printf("%-22s tol %5.2f: %7zu triangles, sampled error %.3g of the tolerance\n", s.name,
@@ -279,23 +296,19 @@ TEST(TessellateAdaptive, CountsFollowTheCurvature) {
   const double fine = static_cast<double>(tessellate_adaptive(torus, 0.01).mesh.triangles.size());
   EXPECT_GT(fine / coarse, 60.0);  // 100 but for the rounding up of small counts
   EXPECT_LT(fine / coarse, 110.0);
-  // A cube with one bulged face (+z): its two directions are refined, and with them the
-  // two rings of faces through it (conformity); the ring around z (+-x, +-y along their
-  // horizontal sides) stays flat and keeps one segment.
-  const PatchSurface bulged =
-      test::make_cube(10.0, Vector3d::Zero(), {}, [](int f, ControlNet& cp) {
-        if (f != 4) return;
-        for (int i = 1; i <= 2; ++i) {
-          for (int j = 1; j <= 2; ++j) cp[i][j].z() += 2.0;
-        }
-      });
+  // A cube with one bulged face (+z): only that face is refined; its four neighbours stay
+  // one cell each, their sides on the bulged face taking its counts (strips).
+  const PatchSurface bulged = bulged_cube({4});
   const Tessellation b = tessellate_adaptive(bulged, 0.01);
-  int ones = 0, more = 0;
-  for (const auto& g : b.patch_grid) {
-    for (int n : g) (n == 1 ? ones : more)++;
+  for (int f = 0; f < 6; ++f) {
+    const auto& g = b.patch_grid[static_cast<std::size_t>(f)];
+    if (f == 4) {
+      EXPECT_GT(g[0], 1);
+      EXPECT_GT(g[1], 1);
+    } else {
+      EXPECT_EQ(g, (std::array<int, 2>{1, 1})) << "face " << f;
+    }
   }
-  EXPECT_EQ(ones, 4);
-  EXPECT_EQ(more, 8);
   EXPECT_EQ(test::topology(b.mesh).boundary_edges, 0);
   EXPECT_LE(test::sample_chordal_error(bulged, b).max_distance, 0.01);
   // A tolerance that is not positive gives the cap (one patch: the cap is 131,072 triangles).
@@ -303,6 +316,63 @@ TEST(TessellateAdaptive, CountsFollowTheCurvature) {
   one.patches = {torus.patches[0]};
   EXPECT_EQ(tessellate_adaptive(one, 0.0).patch_grid[0],
             (std::array<int, 2>{kMaxSideSegments, kMaxSideSegments}));
+}
+
+// A side depends on its two patches only: a shared side has the larger of their counts
+// along it, on both (welded), any other side its own patch's.
+TEST(TessellateAdaptive, SideCountsAreTheLargerOfTheTwoPatches) {
+  std::vector<Named> surfaces = closed_surfaces();
+  surfaces.push_back({"bulged top", bulged_cube({4}), 2});
+  surfaces.push_back({"bulged top and bottom", bulged_cube({4, 5}), 2});
+  for (const Named& s : surfaces) {
+    for (double tol : {1.0, 0.1, 0.01}) {
+      const Tessellation t = tessellate_adaptive(s.surface, tol);
+      ASSERT_EQ(t.side_segments.size(), s.surface.patches.size());
+      int strips = 0;
+      for (int p = 0; p < static_cast<int>(s.surface.patches.size()); ++p) {
+        for (int side = 0; side < 4; ++side) {
+          const int mine = t.patch_grid[static_cast<std::size_t>(p)][side & 1];
+          const int m = t.side_segments[static_cast<std::size_t>(p)][side];
+          if (check_link(s.surface, p, side) == LinkState::kShared) {
+            const PatchSide& l = s.surface.adjacency[p][side];
+            const int theirs = t.patch_grid[static_cast<std::size_t>(l.patch)][l.side & 1];
+            EXPECT_EQ(m, std::max(mine, theirs)) << s.name << " patch " << p << " side " << side;
+            EXPECT_EQ(m, t.side_segments[static_cast<std::size_t>(l.patch)][l.side]);
+          } else {
+            EXPECT_EQ(m, mine) << s.name << " patch " << p << " side " << side;
+          }
+          strips += m != mine;
+        }
+      }
+      if (std::string(s.name) == "bulged top") {
+        EXPECT_EQ(strips, 4) << tol;  // the four faces around the bulge, on one side each
+      }
+    }
+  }
+}
+
+// Strips on one, two adjacent and two opposite sides of a patch (flat faces of bulged
+// cubes; opposite strips force a grid line between them): closed, within tolerance, also
+// under a denser sampling than the counts were chosen with.
+TEST(TessellateAdaptive, StripsCloseUpAndMeetTheTolerance) {
+  for (const std::vector<int>& faces : std::vector<std::vector<int>>{{4}, {4, 5}, {0, 2, 4}}) {
+    const PatchSurface s = bulged_cube(faces);
+    ASSERT_TRUE(measure_surface(s).watertight);
+    for (double tol : {0.5, 0.05, 0.005}) {
+      const Tessellation t = tessellate_adaptive(s, tol);
+      const test::MeshTopology top = test::topology(t.mesh);
+      EXPECT_EQ(top.boundary_edges, 0) << faces.size() << " tol " << tol;
+      EXPECT_EQ(top.nonmanifold_edges, 0) << faces.size() << " tol " << tol;
+      EXPECT_EQ(top.degenerate_triangles, 0) << faces.size() << " tol " << tol;
+      EXPECT_EQ(top.unused_vertices, 0) << faces.size() << " tol " << tol;
+      EXPECT_EQ(top.euler, 2) << faces.size() << " tol " << tol;
+      const test::ChordalSample e = test::sample_chordal_error(s, t, 8);
+      EXPECT_LE(e.max_distance, tol) << faces.size() << " tol " << tol;
+      EXPECT_LT(e.max_vertex_error, 1e-9);
+      const double v = mesh_volume(t.mesh), want = measure_surface(s).volume_mm3;
+      EXPECT_LE(std::abs(v - want), tol * measure_surface(s).area_mm2);
+    }
+  }
 }
 
 // Area and volume approach the quadrature's as the tolerance falls; the volume error is
@@ -334,9 +404,13 @@ TEST(TessellateAdaptive, BrokenSurfaceGivesAnOpenMesh) {
   PatchSurface s = test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface;
   s.patches[5].cp[0][1].x() += 0.01;  // one shared side mismatched (corners still shared)
   const Tessellation t = tessellate_adaptive(s, 0.1);
-  const int n = t.patch_grid[5][0];  // side 0 runs along u
+  // Neither side is welded: each keeps its own patch's count, every segment a boundary.
+  const PatchSide& l = s.adjacency[5][0];
+  const int n = t.side_segments[5][0],
+            theirs = t.side_segments[static_cast<std::size_t>(l.patch)][l.side];
   EXPECT_GT(n, 1);
-  EXPECT_EQ(test::topology(t.mesh).boundary_edges, 2 * n);
+  EXPECT_EQ(n, t.patch_grid[5][0]);  // side 0 runs along u
+  EXPECT_EQ(test::topology(t.mesh).boundary_edges, n + theirs);
 }
 
 }  // namespace

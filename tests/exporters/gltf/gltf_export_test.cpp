@@ -43,13 +43,14 @@ struct Body {
 // check, tests/exporters/gltf/js, runs on the 0.1 mm default.)
 class GltfSampleBody : public ::testing::Test {
  protected:
+  static constexpr double kTolerance = 0.5;  // mm, chordal
   static void SetUpTestSuite() {
     auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
     ASSERT_TRUE(scan.ok()) << scan.error().message;
     auto rec = reconstruct(std::move(scan).value(), {});
     ASSERT_TRUE(rec.ok()) << rec.error().message;
     body_ = new Body{rec->patches.surface, rec->measures, {}};
-    body_->tess = tessellate_adaptive(body_->surface, 0.5);
+    body_->tess = tessellate_adaptive(body_->surface, kTolerance);
     dir_ = new fs::path(scratch_dir("body"));
   }
   static void TearDownTestSuite() {
@@ -106,9 +107,12 @@ class GltfSampleBody : public ::testing::Test {
     }
     EXPECT_LT(rel(mesh_area(welded) * 1e6, mesh_area(body_->tess.mesh)), tolerance);
     EXPECT_LT(rel(mesh_volume(welded) * 1e9, mesh_volume(body_->tess.mesh)), tolerance);
-    // And the report's figures, to the tessellation's error.
+    // And the report's figures, to the tessellation's error: every surface point within the
+    // tolerance bounds the volume error by tolerance x area (the file's rounding adds far
+    // less); the area is inscribed and closer.
     EXPECT_LT(rel(mesh_area(welded) * 1e6, body_->measures.area_mm2), 1e-3);
-    EXPECT_LT(rel(mesh_volume(welded) * 1e9, body_->measures.volume_mm3), 1e-3);
+    EXPECT_LE(std::abs(mesh_volume(welded) * 1e9 - body_->measures.volume_mm3),
+              kTolerance * body_->measures.area_mm2);
   }
 
   static Body* body_;

@@ -1,6 +1,8 @@
 // Sampled chordal error of a Tessellation against its exact surface: at points of each
-// triangle's (u, v) triangle (centroid, edge midpoints, three points near the vertices),
-// the distance of the surface point to the mesh triangle. Shared by the tessellate tests
+// triangle's (u, v) triangle (centroid, edge midpoints, three points near the vertices;
+// with `lattice` L > 0 also every barycentric point (i, j, k) / L), the distance of the
+// surface point to the mesh triangle. The (u, v) are the tessellation's own (triangle_uv),
+// so strip triangles are sampled where they really lie. Shared by the tessellate tests
 // (analytic surfaces) and the mesh export tests (the sample body).
 #pragma once
 
@@ -18,7 +20,8 @@ struct ChordalSample {
   double max_vertex_error = 0;  // mm, vertex to the surface at the vertex's (u, v)
 };
 
-inline ChordalSample sample_chordal_error(const PatchSurface& surface, const Tessellation& t) {
+inline ChordalSample sample_chordal_error(const PatchSurface& surface, const Tessellation& t,
+                                          int lattice = 0) {
   static constexpr double kThird = 1.0 / 3.0, kSixth = 1.0 / 6.0;
   static constexpr std::array<std::array<double, 3>, 7> kBary = {{{kThird, kThird, kThird},
                                                                   {0.5, 0.5, 0},
@@ -39,10 +42,17 @@ inline ChordalSample sample_chordal_error(const PatchSurface& surface, const Tes
       const Eigen::Vector3d s = patch_point(cp, uv[k].x(), uv[k].y());
       r.max_vertex_error = std::max(r.max_vertex_error, (s - t.mesh.vertices[tri[k]]).norm());
     }
-    for (const auto& w : kBary) {
-      const Eigen::Vector2d q = w[0] * uv[0] + w[1] * uv[1] + w[2] * uv[2];
+    auto sample = [&](double wa, double wb, double wc) {
+      const Eigen::Vector2d q = wa * uv[0] + wb * uv[1] + wc * uv[2];
       const Eigen::Vector3d s = patch_point(cp, q.x(), q.y());
       r.max_distance = std::max(r.max_distance, (s - closest_point_on_triangle(s, a, b, c)).norm());
+    };
+    for (const auto& w : kBary) sample(w[0], w[1], w[2]);
+    for (int j = 0; j <= lattice; ++j) {
+      for (int k = 0; j + k <= lattice; ++k) {
+        const double wb = static_cast<double>(j) / lattice, wc = static_cast<double>(k) / lattice;
+        sample(1.0 - wb - wc, wb, wc);
+      }
     }
   }
   return r;

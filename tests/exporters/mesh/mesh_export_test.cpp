@@ -87,7 +87,9 @@ TEST_F(SampleBody, AdaptiveTessellationIsClosedAndWithinTolerance) {
   EXPECT_EQ(top.nonmanifold_edges, 0);
   EXPECT_EQ(top.degenerate_triangles, 0);
   EXPECT_EQ(top.euler, 2);
-  const test::ChordalSample e = test::sample_chordal_error(body_->surface, t);
+  // Denser than the counts were chosen with (tessellate.h, "Sampling"): 15 points more
+  // per triangle, strips included.
+  const test::ChordalSample e = test::sample_chordal_error(body_->surface, t, 4);
   EXPECT_LE(e.max_distance, kTolerance);
   EXPECT_LT(e.max_vertex_error, 1e-9);
   // Every surface point within the tolerance: the volume differs by at most tolerance x area.
