@@ -158,7 +158,9 @@ class Recorder : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (!r.error_occurred) g_seconds[r.benchmark_name()] = r.GetAdjustedRealTime() / 1e3;
+      std::string name = r.benchmark_name();
+      name = name.substr(0, name.find("/iterations:"));  // as registered
+      if (!r.error_occurred) g_seconds[name] = r.GetAdjustedRealTime() / 1e3;
     }
     ConsoleReporter::ReportRuns(runs);
   }

@@ -56,7 +56,8 @@ struct FaceBlock {
 // is kept. The face is the B-spline of the cells' Bezier control points with knots
 // {0, 1} (multiplicity 4) in u and 0, 1, .., cells in v, interior multiplicity 3: the
 // same surface exactly, C0-joined spans, bit-identical poles. The sample body's 5,146
-// patches become about 230 faces.
+// patches become 129 faces (most strips run the 42 to 44 patches along a limb or the
+// torso).
 // Precondition: check_closed(surface) is ok.
 std::vector<FaceBlock> face_blocks(const PatchSurface& surface, StepFaces faces);
 

@@ -8,6 +8,9 @@
 #include <IGESData_IGESModel.hxx>
 #include <Interface_HArray1OfHAsciiString.hxx>
 #include <Interface_Static.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_Printer.hxx>
 #include <STEPCAFControl_Controller.hxx>
 #include <STEPCAFControl_Writer.hxx>
 #include <STEPControl_Writer.hxx>
@@ -23,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "exporters/step_iges/brep.h"
@@ -44,6 +48,30 @@ const char* schema_name(StepSchema s) {  // values of "write.step.schema" in OCC
   }
   return "AP214IS";
 }
+
+// OCCT's translators report statistics through the default messenger, on stdout, where
+// the CLI may be writing its report: only failures get through during a write.
+class QuietTranslators {
+ public:
+  QuietTranslators() {
+    const Message_SequenceOfPrinters& printers = Message::DefaultMessenger()->Printers();
+    for (int i = 1; i <= printers.Length(); ++i) {
+      levels_.push_back(printers.Value(i)->GetTraceLevel());
+      printers.Value(i)->SetTraceLevel(Message_Fail);
+    }
+  }
+  ~QuietTranslators() {
+    const Message_SequenceOfPrinters& printers = Message::DefaultMessenger()->Printers();
+    for (int i = 1; i <= printers.Length() && i <= static_cast<int>(levels_.size()); ++i) {
+      printers.Value(i)->SetTraceLevel(levels_[static_cast<std::size_t>(i - 1)]);
+    }
+  }
+  QuietTranslators(const QuietTranslators&) = delete;
+  QuietTranslators& operator=(const QuietTranslators&) = delete;
+
+ private:
+  std::vector<Message_Gravity> levels_;
+};
 
 Status check_input(const std::string& path, const ExportInput& in) {
   if (!in.surface || !in.measures) {
@@ -93,6 +121,7 @@ Status write_step(const std::string& path, const ExportInput& in, StepSchema sch
   if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
   if (!out.ok()) return out.error();
+  const QuietTranslators quiet;
   Handle(TDocStd_Document) doc;
   const Handle(XCAFApp_Application) app = XCAFApp_Application::GetApplication();
   try {
@@ -141,6 +170,7 @@ Status write_iges(const std::string& path, const ExportInput& in, IgesForm form)
   if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
   if (!out.ok()) return out.error();
+  const QuietTranslators quiet;
   try {
     IGESControl_Controller::Init();
     const int brep_mode = form == IgesForm::kBrepSolid ? 1 : 0;
