@@ -15,6 +15,7 @@ endif()
 option(BODYSKIN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BODYSKIN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(BODYSKIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(BODYSKIN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/run-fuzz.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
@@ -33,6 +34,10 @@ if(BODYSKIN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(BODYSKIN_FUZZ AND NOT BODYSKIN_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(BODYSKIN_BUILD_BENCH)

@@ -29,6 +29,8 @@ add_subdirectory(reconstruct)
 add_subdirectory(cli)
 add_subdirectory(exporters)
 add_subdirectory(freecad)
+add_subdirectory(corpus)
+add_subdirectory(fuzz)
 
 # The sources follow the project's .clang-format (STYLE.md).
 find_program(BODYSKIN_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)

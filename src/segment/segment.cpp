@@ -1030,8 +1030,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const Eigen::Vector3d foot_main = lowest(main_branch, foot_k_main);
   const Eigen::Vector3d foot_b = lowest(leg_b, foot_k_b);
   for (const auto& [leg, kf] : {std::pair(main_branch, foot_k_main), std::pair(leg_b, foot_k_b)}) {
-    const auto up = [&](double mm_up) {
-      return kf + static_cast<int>(std::floor(mm_up * scale / step));
+    // kf passed in: clang before 16 cannot capture a structured binding.
+    const auto up = [&, foot_k = kf](double mm_up) {
+      return foot_k + static_cast<int>(std::floor(mm_up * scale / step));
     };
     double nf = 0, ns = 0;
     const Eigen::Vector2d foot = branch_centroid(leg, kf, up(kFootMm), nf);

@@ -1,0 +1,256 @@
+// The bad-input corpus (cases.txt): every file goes through
+// `bodyskin reconstruct FILE -o out.stl --report r.json` and must fail with its own
+// exit code and `error:` line, leave no output behind and not crash (no signal, no
+// sanitizer report). Files named "gen:NAME" are made here at test time: analytic
+// shapes, and transformed copies of a simulated scan of the bundled body.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/point_cloud.h"
+#include "io/ply_writer.h"
+#include "io/scan_reader.h"
+
+namespace bodyskin {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Case {
+  std::string file;  // relative to BODYSKIN_CORPUS_DIR, or "gen:NAME"
+  int code = 0;
+  std::string needle;
+};
+
+// cases.txt: "FILE CODE SUBSTRING...", '#' comments and blank lines skipped.
+std::vector<Case> load_cases() {
+  std::vector<Case> out;
+  std::ifstream in(std::string(BODYSKIN_CORPUS_DIR) + "/cases.txt");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    Case c;
+    ss >> c.file >> c.code;
+    std::getline(ss >> std::ws, c.needle);
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int run_command(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+fs::path scratch_root() {
+  static const fs::path root = [] {
+    fs::path p = fs::temp_directory_path() / ("bodyskin_corpus_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return root;
+}
+
+// ---- generated inputs ------------------------------------------------------
+
+// The bundled body scanned standing, body points only (no walls, secondary
+// reflections or outliers, so that the transforms below move only the body). mm, Z up.
+const PointCloud& standing_body() {
+  static const PointCloud cloud = [] {
+    const fs::path scan = scratch_root() / "standing.ply";
+    const std::string cmd = std::string(BODYSKIN_CLI) + " simulate " + BODYSKIN_SAMPLES_DIR +
+                            "/mh_body_neutral.obj --no-walls --secondary 0 --outliers 0 -o " +
+                            scan.string() + " >/dev/null 2>&1";
+    EXPECT_EQ(run_command(cmd), 0) << cmd;
+    auto r = read_scan(scan.string());
+    EXPECT_TRUE(r.ok());
+    return r.ok() ? std::move(r.value()) : PointCloud{};
+  }();
+  return cloud;
+}
+
+double max_z(const PointCloud& c) {
+  double z = -INFINITY;
+  for (const auto& p : c.positions) z = std::max(z, p.z());
+  return z;
+}
+
+PointCloud sphere() {
+  // 1 m across: as tall as it is wide, so no standing body.
+  std::mt19937 rng(42);
+  std::normal_distribution<double> g;
+  PointCloud c;
+  for (int i = 0; i < 20000; ++i) {
+    Eigen::Vector3d d(g(rng), g(rng), g(rng));
+    c.positions.push_back(500.0 * d.normalized() + Eigen::Vector3d(0, 0, 500));
+  }
+  return c;
+}
+
+PointCloud box() {
+  // Torso-sized and 1.7 m tall: passes the height checks, but has no legs or arms.
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector3d size(500, 300, 1700);
+  PointCloud c;
+  for (int i = 0; i < 30000; ++i) {
+    Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    const int face = i % 6;
+    p[face / 2] = face % 2;  // push one coordinate onto a face
+    c.positions.push_back(p.cwiseProduct(size) - Eigen::Vector3d(250, 150, 0));
+  }
+  return c;
+}
+
+PointCloud lying_body() {
+  // Turned about the front-back (Y) axis: head along +X, lying on the floor.
+  PointCloud c = standing_body();
+  for (auto& p : c.positions) p = Eigen::Vector3d(p.z(), p.y(), 400.0 - p.x());
+  return c;
+}
+
+PointCloud legs_only() {
+  // Everything below 40% of the height: the legs, cut below the crotch.
+  PointCloud in = standing_body();
+  const double cut = 0.4 * max_z(in);
+  PointCloud c;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in.positions[i].z() >= cut) continue;
+    c.positions.push_back(in.positions[i]);
+    if (in.has_intensity()) c.intensity.push_back(in.intensity[i]);
+  }
+  return c;
+}
+
+PointCloud arms_down() {
+  // The A-pose arms swung down about each shoulder until they hang vertically,
+  // pressed against the torso. In the bundled body the hands reach 0.55 of the
+  // height, 0.31 of it out from the axis, and the arms leave the torso at about
+  // 0.80 of the height, 0.11 out: about 38 degrees from the vertical, so 40 here.
+  // The arm is every point further out than the shoulder between the hands and
+  // the shoulders.
+  PointCloud c = standing_body();
+  const double h = max_z(c);
+  const double shoulder_z = 0.80 * h, shoulder_x = 0.11 * h;
+  const double angle = 40.0 * std::numbers::pi / 180.0;
+  for (auto& p : c.positions) {
+    if (p.z() < 0.45 * h || p.z() > 0.82 * h || std::abs(p.x()) < shoulder_x) continue;
+    const double side = p.x() > 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d pivot(side * shoulder_x, 0, shoulder_z);
+    // About +Y a positive angle turns +X toward -Z: the right arm down, the left
+    // one (mirrored) with the opposite angle.
+    const Eigen::AngleAxisd turn(side * angle, Eigen::Vector3d::UnitY());
+    p = pivot + turn * (p - pivot);
+  }
+  return c;
+}
+
+fs::path generated(const std::string& name) {
+  static const std::map<std::string, std::function<PointCloud()>> kMakers = {
+      {"sphere.ply", sphere},         {"box.ply", box},
+      {"lying_body.ply", lying_body}, {"legs_only.ply", legs_only},
+      {"arms_down.ply", arms_down},
+  };
+  const fs::path path = scratch_root() / name;
+  if (fs::exists(path)) return path;
+  const auto it = kMakers.find(name);
+  if (it == kMakers.end()) {
+    ADD_FAILURE() << "no generator for gen:" << name;
+    return path;
+  }
+  const Status s = write_ply(path.string(), it->second());
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+  return path;
+}
+
+// Each test runs in its own process (gtest_discover_tests): its scratch folder goes
+// with it.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("bodyskin_corpus_" + std::to_string(::getpid())),
+                   ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
+// ---- the test --------------------------------------------------------------
+
+class Corpus : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Corpus, FailsWithItsOwnErrorAndNoOutput) {
+  const Case& c = GetParam();
+  const fs::path input = c.file.rfind("gen:", 0) == 0 ? generated(c.file.substr(4))
+                                                      : fs::path(BODYSKIN_CORPUS_DIR) / c.file;
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path dir = scratch_root() / ("run_" + fs::path(c.file).filename().string());
+  const fs::path outdir = dir / "out";
+  fs::remove_all(dir);
+  fs::create_directories(outdir);
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd = std::string(BODYSKIN_CLI) + " reconstruct '" + input.string() + "' -o " +
+                          (outdir / "out.stl").string() + " --report " +
+                          (outdir / "r.json").string() + " >/dev/null 2>" + err.string() +
+                          " </dev/null";
+  const int code = run_command(cmd);
+  const std::string text = slurp(err);
+
+  EXPECT_LT(code, 128) << "killed by a signal\n" << text;
+  EXPECT_EQ(text.find("Sanitizer"), std::string::npos) << text;
+  EXPECT_EQ(text.find("runtime error:"), std::string::npos) << text;
+  EXPECT_EQ(code, c.code) << text;
+
+  // Informational lines ("axes: ...") may come first; the error is the last line
+  // and the only one.
+  std::vector<std::string> lines;
+  std::istringstream ss(text);
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  ASSERT_FALSE(lines.empty()) << "nothing on stderr";
+  EXPECT_EQ(lines.back().rfind("error: ", 0), 0u) << text;
+  EXPECT_EQ(
+      std::count_if(lines.begin(), lines.end(),
+                    [](const std::string& l) { return l.find("error:") != std::string::npos; }),
+      1)
+      << text;
+  EXPECT_NE(lines.back().find(c.needle), std::string::npos) << "expected '" << c.needle << "' in\n"
+                                                            << text;
+  EXPECT_TRUE(fs::is_empty(outdir)) << "output left behind in " << outdir;
+  fs::remove_all(dir);
+}
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string n = info.param.file;
+  for (char& ch : n) {
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  }
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Corpus, ::testing::ValuesIn(load_cases()), case_name);
+
+}  // namespace
+}  // namespace bodyskin

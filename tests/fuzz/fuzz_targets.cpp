@@ -1,0 +1,84 @@
+#include "fuzz_targets.h"
+
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "io/mesh_reader.h"
+#include "io/scan_reader.h"
+#include "reconstruct/reconstruct.h"
+
+namespace bodyskin::fuzz {
+namespace {
+
+// The readers take a path (ByteSource opens and streams it). An anonymous
+// in-memory file, opened again through /proc/self/fd, gives them one without
+// touching the disk and without a second, byte-source API to keep in step.
+class MemFile {
+ public:
+  MemFile(const std::uint8_t* data, std::size_t size) {
+    fd_ = ::memfd_create("bodyskin_fuzz", MFD_CLOEXEC);
+    if (fd_ < 0) std::abort();
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = ::write(fd_, data + done, size - done);
+      if (n <= 0) std::abort();
+      done += static_cast<std::size_t>(n);
+    }
+    path_ = "/proc/self/fd/" + std::to_string(fd_);
+  }
+  MemFile(const MemFile&) = delete;
+  MemFile& operator=(const MemFile&) = delete;
+  ~MemFile() { ::close(fd_); }
+  const std::string& path() const { return path_; }
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+};
+
+// Above this the pipeline's cost (seconds per scan) would drown the fuzzer's
+// executions per second; the readers alone are fuzzed at any size.
+constexpr std::size_t kMaxReconstructPoints = 20000;
+
+}  // namespace
+
+void ply(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  (void)read_ply(f.path());
+}
+
+void text(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  (void)read_text_columns(f.path());
+}
+
+void obj(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  (void)read_obj_points(f.path());
+  (void)read_mesh(f.path());
+}
+
+void stl(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  (void)read_stl_points(f.path());
+  (void)read_mesh(f.path());
+}
+
+void reconstruct(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  auto cloud = read_scan(f.path());
+  if (!cloud.ok() || cloud->size() > kMaxReconstructPoints) return;
+  (void)bodyskin::reconstruct(std::move(*cloud), ReconstructOptions{});
+}
+
+const std::vector<Target>& targets() {
+  static const std::vector<Target> kTargets = {
+      {"ply", ply}, {"text", text}, {"obj", obj}, {"stl", stl}, {"reconstruct", reconstruct}};
+  return kTargets;
+}
+
+}  // namespace bodyskin::fuzz
