@@ -7,7 +7,7 @@
 #   KEEP=dir      keep the scan (and reuse it on the next run) in dir
 #
 # The scan is the bundled body through the simulator with a dense scanner
-# (--leds 1024 --step 1.6: about 5.2M points with walls, floor, secondary
+# (--leds 768 --step 1.6: about 5.2M points with walls, floor, secondary
 # reflections and outliers), written as binary PLY with intensity (28 bytes a point).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,7 @@ mkdir -p "$work"
 scan="$work/scan_5m.ply"
 
 if [ ! -s "$scan" ]; then
-  "$BIN" simulate samples/mh_body_neutral.obj -o "$scan" --leds 1024 --step 1.6 --seed 1 >/dev/null
+  "$BIN" simulate samples/mh_body_neutral.obj -o "$scan" --leds 768 --step 1.6 --seed 1 >/dev/null
 fi
 points=$(grep -a -m1 '^element vertex' "$scan" | awk '{print $3}')
 echo "scan: $points points, $(($(stat -c %s "$scan") / 1048576)) MiB ($scan)"
