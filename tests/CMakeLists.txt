@@ -29,6 +29,7 @@ add_subdirectory(reconstruct)
 add_subdirectory(cli)
 add_subdirectory(exporters)
 add_subdirectory(freecad)
+add_subdirectory(batch)
 add_subdirectory(corpus)
 add_subdirectory(fuzz)
 

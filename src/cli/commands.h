@@ -18,4 +18,7 @@ Runner add_simulate_command(CLI::App& app);
 // `bodyskin reconstruct SCAN --report REPORT.json`: the whole pipeline.
 Runner add_reconstruct_command(CLI::App& app);
 
+// `bodyskin batch INPUT... -o OUTDIR`: many scans, one worker process each (docs/BATCH.md).
+Runner add_batch_command(CLI::App& app);
+
 }  // namespace bodyskin::cli

@@ -15,6 +15,7 @@ constexpr const char* kFooter = R"(Exit codes:
   3  input error: a file missing, unreadable or malformed (the message names file and line or byte offset)
   4  output error: an output file could not be written (nothing is left behind)
   5  reconstruction error: the scan is not a body the pipeline can model (the message names the stage)
+  6  batch: some scans failed (each is in OUTDIR/summary.csv with its error); the others were converted
 
 Internal units are millimetres, Z up. Inputs give --units mm|cm|m|auto and --up z|y|auto;
 auto decides from the body's extent (a standing adult is 0.5-2.5 m tall) and says what it decided.)";
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   const auto run_info = bodyskin::cli::add_info_command(app);
   const auto run_simulate = bodyskin::cli::add_simulate_command(app);
   const auto run_reconstruct = bodyskin::cli::add_reconstruct_command(app);
+  const auto run_batch = bodyskin::cli::add_batch_command(app);
 
   try {
     app.parse(argc, argv);
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("info")) return run_info();
     if (app.got_subcommand("simulate")) return run_simulate();
     if (app.got_subcommand("reconstruct")) return run_reconstruct();
+    if (app.got_subcommand("batch")) return run_batch();
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "error: out of memory\n");
     return static_cast<int>(bodyskin::ExitCode::kInternal);

@@ -20,6 +20,7 @@ enum class ExitCode : int {
   kInput = 3,        // input file missing, unreadable or malformed
   kOutput = 4,       // an output file could not be written
   kReconstruct = 5,  // the scan was read but is not a body the pipeline can model
+  kScansFailed = 6,  // `bodyskin batch`: some scans failed (in the summary); the rest converted
 };
 
 struct Error {

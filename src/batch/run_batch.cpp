@@ -1,0 +1,374 @@
+#include "batch/run_batch.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "core/atomic_file.h"
+
+namespace bodyskin::batch {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr const char* kReport = "report.json";
+constexpr const char* kResult = "result.json";
+constexpr const char* kLog = "log.txt";
+// How often the pool looks for finished workers: small against a scan (0.2 s and more).
+constexpr auto kPollInterval = std::chrono::milliseconds(10);
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// SIGINT, SIGTERM (Slurm's time limit, kill) and SIGHUP stop the batch cleanly: workers are
+// ended, their temporary files removed, the summary written. Restored on destruction.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    for (std::size_t i = 0; i < kSignals.size(); ++i) sigaction(kSignals[i], &sa, &old_[i]);
+  }
+  ~StopSignals() {
+    for (std::size_t i = 0; i < kSignals.size(); ++i) sigaction(kSignals[i], &old_[i], nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> old_{};
+};
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// AtomicOutput names its temporary "<path>.tmp-<pid>-<n>".
+bool is_temp_name(const std::string& name) {
+  const auto at = name.find(".tmp-");
+  return at != std::string::npos && at + 5 < name.size() &&
+         std::isdigit(static_cast<unsigned char>(name[at + 5]));
+}
+
+Status write_atomic(const std::string& path, const std::string& text) {
+  auto f = AtomicOutput::create(path);
+  if (!f.ok()) return f.error();
+  f->write(text);
+  return f->commit();
+}
+
+struct Running {
+  const ScanJob* job = nullptr;
+  std::string dir, log_tmp;
+  Clock::time_point start;
+  bool timed_out = false;
+};
+
+class Pool {
+ public:
+  Pool(const BatchOptions& o, const ProgressCallback& cb) : o_(o), on_progress_(cb) {}
+
+  Result<BatchOutcome> run(const std::vector<ScanJob>& jobs);
+
+ private:
+  Status start(const ScanJob& job);
+  ScanResult finish(const Running& w, int wait_status);
+  Status write_summaries();
+  void stop_all();
+  void report_progress(const ScanResult* r);
+
+  const BatchOptions& o_;
+  const ProgressCallback& on_progress_;
+  std::map<std::size_t, ScanResult> results_;  // by input index
+  std::map<pid_t, Running> running_;
+  BatchProgress progress_;
+  Clock::time_point t0_ = Clock::now();
+  unsigned log_counter_ = 0;
+};
+
+Status Pool::start(const ScanJob& job) {
+  Running w;
+  w.job = &job;
+  w.dir = (fs::path(o_.outdir) / job.id).string();
+  std::error_code ec;
+  fs::create_directories(w.dir, ec);
+  if (ec) return output_error("cannot create " + w.dir + ": " + ec.message());
+  // The old result goes first: until the new one is written, the scan is unfinished.
+  for (const std::string& name : output_names(job)) fs::remove(fs::path(w.dir) / name, ec);
+  fs::remove(fs::path(w.dir) / kResult, ec);
+  fs::remove(fs::path(w.dir) / kLog, ec);
+  remove_temp_files(w.dir);
+  w.log_tmp = (fs::path(w.dir) / kLog).string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+              std::to_string(log_counter_++);
+  std::vector<std::string> argv = {o_.program, "reconstruct", job.scan, "--report",
+                                   (fs::path(w.dir) / kReport).string()};
+  for (const std::string& name : output_names(job)) {
+    if (name != kReport) argv.insert(argv.end(), {"-o", (fs::path(w.dir) / name).string()});
+  }
+  for (const std::string& opt : reconstruct_options(job, o_)) argv.push_back(opt);
+  w.start = Clock::now();
+  auto pid = spawn_worker(argv, w.log_tmp, o_.limits);
+  if (!pid.ok()) return pid.error();
+  running_.emplace(*pid, std::move(w));
+  return ok_status();
+}
+
+ScanResult Pool::finish(const Running& w, int wait_status) {
+  const ScanJob& job = *w.job;
+  ScanResult r;
+  r.index = job.index;
+  r.id = job.id;
+  r.scan = job.scan;
+  r.wall_ms = ms_since(w.start);
+  r.outputs = output_names(job);
+  r.options = reconstruct_options(job, o_);
+  const std::string log = (fs::path(w.dir) / kLog).string();
+  std::error_code ec;
+  fs::rename(w.log_tmp, log, ec);
+  const WorkerExit ex = decode_wait_status(wait_status);
+  r.exit_code = ex.signaled ? 128 + ex.code : ex.code;
+  if (w.timed_out) {
+    r.status = "timeout";
+    r.error = "timed out after " + std::to_string(static_cast<long>(o_.timeout_s)) + " s";
+  } else if (ex.signaled) {
+    r.status = "crashed";
+    r.error = "crashed (signal " + std::to_string(ex.code) + ", " + strsignal(ex.code) + ")";
+  } else if (ex.code != 0) {
+    r.status = "failed";
+    r.error = last_error_line(log);
+    if (r.error.empty()) r.error = "exit code " + std::to_string(ex.code);
+    if (o_.limits.memory_mb > 0 && r.error.find("out of memory") != std::string::npos) {
+      r.error += " (memory limit " + std::to_string(o_.limits.memory_mb) + " MB)";
+    }
+  } else {
+    r.status = "ok";
+    std::ifstream in(fs::path(w.dir) / kReport);
+    const nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
+    if (Status s = take_report_figures(report, r); !s.ok()) {
+      r.status = "failed";
+      r.error = "the worker's report is unreadable: " + s.error().message;
+    }
+    for (const std::string& name : r.outputs) {
+      if (r.ok() && !fs::exists(fs::path(w.dir) / name, ec)) {
+        r.status = "failed";
+        r.error = "the worker left no " + name;
+      }
+    }
+  }
+  // A worker that died mid-write leaves its temporary files.
+  if (!r.ok()) remove_temp_files(w.dir);
+  return r;
+}
+
+Status Pool::write_summaries() {
+  std::vector<const ScanResult*> rows;
+  for (const auto& [index, r] : results_) rows.push_back(&r);
+  const fs::path base = fs::path(o_.outdir) / o_.summary_name;
+  BODYSKIN_RETURN_IF_ERROR(write_atomic(base.string() + ".jsonl", summary_jsonl(rows)));
+  return write_atomic(base.string() + ".csv", summary_csv(rows));
+}
+
+void Pool::stop_all() {
+  for (const auto& [pid, w] : running_) ::kill(pid, SIGKILL);
+  for (const auto& [pid, w] : running_) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    std::error_code ec;
+    fs::remove(w.log_tmp, ec);
+    remove_temp_files(w.dir);
+  }
+  running_.clear();
+}
+
+void Pool::report_progress(const ScanResult* r) {
+  progress_.elapsed_s = ms_since(t0_) / 1000;
+  if (on_progress_) on_progress_(r, progress_);
+}
+
+Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
+  progress_.total = jobs.size();
+  std::vector<const ScanJob*> pending;
+  for (const ScanJob& job : jobs) {
+    ScanResult done;
+    if (!o_.force && is_complete(job, o_, done)) {
+      remove_temp_files((fs::path(o_.outdir) / job.id).string());
+      results_.emplace(job.index, std::move(done));
+      ++progress_.skipped;
+      ++progress_.done;
+    } else {
+      pending.push_back(&job);
+    }
+  }
+  BODYSKIN_RETURN_IF_ERROR(write_summaries());
+  StopSignals signals;
+  std::size_t next = 0;
+  auto last_tick = Clock::now();
+  while (next < pending.size() || !running_.empty()) {
+    if (g_stop_signal != 0) {
+      stop_all();
+      break;
+    }
+    while (running_.size() < o_.jobs && next < pending.size()) {
+      const ScanJob& job = *pending[next++];
+      if (Status s = start(job); !s.ok()) {
+        if (s.error().code == ExitCode::kOutput) {
+          stop_all();
+          return s.error();
+        }
+        ScanResult r;
+        r.index = job.index;
+        r.id = job.id;
+        r.scan = job.scan;
+        r.status = "failed";
+        r.error = s.error().message;
+        r.exit_code = static_cast<int>(s.error().code);
+        ++progress_.failed;
+        ++progress_.done;
+        results_[job.index] = r;
+        BODYSKIN_RETURN_IF_ERROR(write_summaries());
+        report_progress(&results_[job.index]);
+      }
+    }
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && running_.count(pid)) {
+      const Running w = running_.at(pid);
+      running_.erase(pid);
+      // A worker killed by the same Ctrl-C or SIGTERM that stops the batch is unfinished,
+      // not crashed.
+      if (g_stop_signal != 0 && WIFSIGNALED(status)) {
+        std::error_code ec;
+        fs::remove(w.log_tmp, ec);
+        remove_temp_files(w.dir);
+        continue;
+      }
+      ScanResult r = finish(w, status);
+      BODYSKIN_RETURN_IF_ERROR(
+          write_atomic((fs::path(w.dir) / kResult).string(), to_json(r).dump(2) + "\n"));
+      if (!r.ok()) ++progress_.failed;
+      ++progress_.done;
+      const std::size_t index = r.index;
+      results_[index] = std::move(r);
+      BODYSKIN_RETURN_IF_ERROR(write_summaries());
+      report_progress(&results_[index]);
+      continue;
+    }
+    for (auto& [wpid, w] : running_) {
+      if (o_.timeout_s > 0 && !w.timed_out && ms_since(w.start) > o_.timeout_s * 1000) {
+        w.timed_out = true;
+        ::kill(wpid, SIGKILL);
+      }
+    }
+    if (Clock::now() - last_tick > std::chrono::seconds(1)) {
+      last_tick = Clock::now();
+      report_progress(nullptr);
+    }
+    std::this_thread::sleep_for(kPollInterval);
+  }
+  BatchOutcome out;
+  for (auto& [index, r] : results_) {
+    if (!r.ok()) ++out.failed;
+    out.results.push_back(std::move(r));
+  }
+  out.skipped = progress_.skipped;
+  out.interrupted_by = g_stop_signal;
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> output_names(const ScanJob& job) {
+  std::vector<std::string> names = {kReport};
+  for (const std::string& ext : job.settings.formats) names.push_back(job.id + "." + ext);
+  return names;
+}
+
+std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOptions& options) {
+  const auto number = [](double v) { return nlohmann::json(v).dump(); };
+  std::vector<std::string> opts = {"--units", job.settings.units, "--up", job.settings.up};
+  if (job.settings.patch_size_mm) {
+    opts.insert(opts.end(), {"--patch-size", number(*job.settings.patch_size_mm)});
+  }
+  if (job.settings.min_intensity) {
+    opts.insert(opts.end(), {"--min-intensity", number(*job.settings.min_intensity)});
+  }
+  opts.insert(opts.end(), options.extra_options.begin(), options.extra_options.end());
+  return opts;
+}
+
+bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& result) {
+  const fs::path dir = fs::path(options.outdir) / job.id;
+  std::ifstream in(dir / kResult);
+  if (!in) return false;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  auto r = scan_result_from_json(j);
+  if (!r.ok() || !r->ok() || r->outputs != output_names(job) ||
+      r->options != reconstruct_options(job, options)) {
+    return false;
+  }
+  std::error_code ec;
+  const auto scan_time = fs::last_write_time(job.scan, ec);
+  if (ec) return false;
+  std::vector<std::string> files = r->outputs;
+  files.push_back(kResult);
+  for (const std::string& name : files) {
+    const auto t = fs::last_write_time(dir / name, ec);
+    if (ec || t < scan_time) return false;
+  }
+  result = std::move(*r);
+  // The scan's place in this run's list: an earlier run may have had other inputs.
+  result.index = job.index;
+  result.scan = job.scan;
+  return true;
+}
+
+void remove_temp_files(const std::string& dir, const std::string& name_prefix) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(name_prefix, 0) == 0 && is_temp_name(name)) fs::remove(it->path(), ec);
+  }
+}
+
+Result<BatchOutcome> run_batch(const std::vector<ScanJob>& jobs, const BatchOptions& options,
+                               const ProgressCallback& on_progress) {
+  std::error_code ec;
+  fs::create_directories(options.outdir, ec);
+  if (ec) return output_error("cannot create " + options.outdir + ": " + ec.message());
+  // Two batches on one OUTDIR and shard would remove each other's temporary files.
+  const std::string lock_path =
+      (fs::path(options.outdir) / (".lock-" + options.summary_name)).string();
+  const int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0) {
+    return output_error("cannot create " + lock_path + ": " + std::strerror(errno));
+  }
+  if (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock_fd);
+    return output_error(options.outdir + " is in use by another bodyskin batch (" + lock_path +
+                        " is locked)");
+  }
+  remove_temp_files(options.outdir, options.summary_name + ".");
+  Pool pool(options, on_progress);
+  auto out = pool.run(jobs);
+  ::close(lock_fd);
+  return out;
+}
+
+}  // namespace bodyskin::batch

@@ -1,0 +1,71 @@
+// The batch run: resume, the worker pool, result files and summaries.
+//
+// Files under OUTDIR (DESIGN.md, "Errors": nothing is ever left half-written under its final
+// name; a `*.tmp-*` file left by a kill -9 is removed by the next run):
+//   <id>/<id>.<ext>    the outputs, written by the worker (temporary name + rename)
+//   <id>/report.json   the worker's report
+//   <id>/log.txt       the worker's stdout and stderr
+//   <id>/result.json   written last: status, error, figures, options. Its presence with
+//                      status ok, current options and outputs newer than the scan is what
+//                      makes a rerun skip the scan.
+//   <summary>.csv, <summary>.jsonl   rewritten (temporary name + rename) after every finished
+//                      scan from the results held in memory, in input order: at any moment
+//                      they name every finished scan exactly once.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "batch/job_list.h"
+#include "batch/scan_result.h"
+#include "batch/worker.h"
+#include "core/result.h"
+
+namespace bodyskin::batch {
+
+struct BatchOptions {
+  std::string outdir;
+  std::size_t jobs = 1;  // workers at once
+  WorkerLimits limits;
+  double timeout_s = 0;  // per scan; 0: none
+  bool force = false;    // convert again even when complete
+  std::string program = "/proc/self/exe";
+  std::vector<std::string> extra_options;  // given to every reconstruct (--tolerance ...)
+  std::string summary_name = "summary";    // "summary-K-of-N" for a shard
+};
+
+// Counts so far; `elapsed_s` is since run_batch started.
+struct BatchProgress {
+  std::size_t done = 0, total = 0, skipped = 0, failed = 0;
+  double elapsed_s = 0;
+};
+
+struct BatchOutcome {
+  std::vector<ScanResult> results;  // input order; scans left unfinished are absent
+  std::size_t skipped = 0, failed = 0;
+  int interrupted_by = 0;  // the signal (SIGINT, SIGTERM, SIGHUP) that stopped the batch
+};
+
+// Called after each finished scan (with its result) and about once a second (nullptr).
+using ProgressCallback = std::function<void(const ScanResult*, const BatchProgress&)>;
+
+// The reconstruct command line of a job (argv[0] is options.program) and the part of it
+// that the resume check compares (no paths).
+std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOptions& options);
+std::vector<std::string> output_names(const ScanJob& job);
+
+// True when OUTDIR/<id> holds a finished, ok conversion of `job` with these options whose
+// files are all present and not older than the scan. `result` receives it.
+bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& result);
+
+// Removes the `*.tmp-<digits>...` files directly in `dir` (left by a killed writer).
+void remove_temp_files(const std::string& dir, const std::string& name_prefix = "");
+
+// Runs the jobs. Errors: kOutput when OUTDIR cannot be made or written, or another batch
+// holds its lock (OUTDIR/.lock-<summary name>). Failed scans are results, not errors.
+Result<BatchOutcome> run_batch(const std::vector<ScanJob>& jobs, const BatchOptions& options,
+                               const ProgressCallback& on_progress);
+
+}  // namespace bodyskin::batch

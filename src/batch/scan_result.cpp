@@ -1,0 +1,175 @@
+#include "batch/scan_result.h"
+
+#include <charconv>
+
+namespace bodyskin::batch {
+
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+// RFC 4180: quote when the field has a comma, quote or line break; messages are one line
+// already, but a line break is replaced so that a row is always one line.
+std::string csv_field(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+double reconstruct_ms(const ScanResult& r) {
+  double total = 0;
+  for (const auto& [stage, ms] : r.timings_ms.items()) total += ms.get<double>();
+  return total;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const ScanResult& r) {
+  nlohmann::json j;
+  j["index"] = r.index;
+  j["id"] = r.id;
+  j["scan"] = r.scan;
+  j["status"] = r.status;
+  j["error"] = r.error;
+  j["exit_code"] = r.exit_code;
+  j["area_m2"] = r.area_m2;
+  j["volume_m3"] = r.volume_m3;
+  j["patch_count"] = r.patch_count;
+  j["watertight"] = r.watertight;
+  nlohmann::json seg = nlohmann::json::object();
+  for (Segment s : kAllSegments) {
+    seg[to_string(s)] = {{"area_m2", r.segment_area_m2[index_of(s)]},
+                         {"volume_m3", r.segment_volume_m3[index_of(s)]}};
+  }
+  j["segments"] = seg;
+  j["wall_ms"] = r.wall_ms;
+  j["timings_ms"] = r.timings_ms;
+  j["outputs"] = r.outputs;
+  j["options"] = r.options;
+  return j;
+}
+
+Result<ScanResult> scan_result_from_json(const nlohmann::json& j) {
+  try {
+    ScanResult r;
+    r.index = j.at("index").get<std::size_t>();
+    r.id = j.at("id").get<std::string>();
+    r.scan = j.at("scan").get<std::string>();
+    r.status = j.at("status").get<std::string>();
+    r.error = j.at("error").get<std::string>();
+    r.exit_code = j.at("exit_code").get<int>();
+    r.area_m2 = j.at("area_m2").get<double>();
+    r.volume_m3 = j.at("volume_m3").get<double>();
+    r.patch_count = j.at("patch_count").get<std::size_t>();
+    r.watertight = j.at("watertight").get<bool>();
+    for (Segment s : kAllSegments) {
+      const auto& g = j.at("segments").at(to_string(s));
+      r.segment_area_m2[index_of(s)] = g.at("area_m2").get<double>();
+      r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
+    }
+    r.wall_ms = j.at("wall_ms").get<double>();
+    r.timings_ms = j.at("timings_ms");
+    r.outputs = j.at("outputs").get<std::vector<std::string>>();
+    r.options = j.at("options").get<std::vector<std::string>>();
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    return input_error(std::string("result: ") + e.what());
+  }
+}
+
+Status take_report_figures(const nlohmann::json& report, ScanResult& r) {
+  try {
+    r.area_m2 = report.at("area_m2").get<double>();
+    r.volume_m3 = report.at("volume_m3").get<double>();
+    r.patch_count = report.at("patch_count").get<std::size_t>();
+    r.watertight = report.at("watertight").get<bool>();
+    for (Segment s : kAllSegments) {
+      const auto& g = report.at("segments").at(to_string(s));
+      r.segment_area_m2[index_of(s)] = g.at("area_m2").get<double>();
+      r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
+    }
+    r.timings_ms = report.at("timings_ms");
+    return ok_status();
+  } catch (const nlohmann::json::exception& e) {
+    return input_error(std::string("report: ") + e.what());
+  }
+}
+
+std::string summary_csv(const std::vector<const ScanResult*>& results) {
+  // Fields appended one by one: GCC 12 warns (-Wrestrict, bug 105329) on "," + std::string.
+  std::string out =
+      "index,subject,scan,status,exit_code,error,area_m2,volume_m3,patch_count,"
+      "watertight";
+  const auto add = [&out](const std::string& field) {
+    out += ',';
+    out += field;
+  };
+  for (Segment s : kAllSegments) add(std::string(to_string(s)) + "_area_m2");
+  for (Segment s : kAllSegments) add(std::string(to_string(s)) + "_volume_m3");
+  out += ",wall_ms,reconstruct_ms\n";
+  for (const ScanResult* r : results) {
+    out += std::to_string(r->index);
+    add(csv_field(r->id));
+    add(csv_field(r->scan));
+    add(r->status);
+    add(std::to_string(r->exit_code));
+    add(csv_field(r->error));
+    if (r->ok()) {
+      add(number(r->area_m2));
+      add(number(r->volume_m3));
+      add(std::to_string(r->patch_count));
+      add(r->watertight ? "true" : "false");
+      for (double a : r->segment_area_m2) add(number(a));
+      for (double v : r->segment_volume_m3) add(number(v));
+    } else {
+      out += std::string(4 + 2 * kSegmentCount, ',');
+    }
+    add(number(r->wall_ms));
+    add(number(reconstruct_ms(*r)));
+    out += '\n';
+  }
+  return out;
+}
+
+std::string summary_jsonl(const std::vector<const ScanResult*>& results) {
+  std::string out;
+  for (const ScanResult* r : results) {
+    nlohmann::ordered_json j;
+    j["index"] = r->index;
+    j["subject"] = r->id;
+    j["scan"] = r->scan;
+    j["status"] = r->status;
+    j["exit_code"] = r->exit_code;
+    j["error"] = r->error;
+    if (r->ok()) {
+      j["area_m2"] = r->area_m2;
+      j["volume_m3"] = r->volume_m3;
+      j["patch_count"] = r->patch_count;
+      j["watertight"] = r->watertight;
+      nlohmann::ordered_json seg;
+      for (Segment s : kAllSegments) {
+        seg[to_string(s)] = {{"area_m2", r->segment_area_m2[index_of(s)]},
+                             {"volume_m3", r->segment_volume_m3[index_of(s)]}};
+      }
+      j["segments"] = seg;
+    }
+    j["wall_ms"] = r->wall_ms;
+    j["reconstruct_ms"] = reconstruct_ms(*r);
+    j["timings_ms"] = r->timings_ms;
+    out += j.dump() + "\n";
+  }
+  return out;
+}
+
+}  // namespace bodyskin::batch

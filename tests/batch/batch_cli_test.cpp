@@ -1,0 +1,365 @@
+// End-to-end tests of `bodyskin batch`: bad scans, a worker killed mid-write, a kill -9 of
+// the whole batch and its resume, determinism across --jobs, shards through GNU parallel.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "batch/job_list.h"
+
+// GCC 12 warns falsely on "literal" + std::string temporaries (-Wrestrict, bug 105329),
+// which these command lines are made of.
+#pragma GCC diagnostic ignored "-Wrestrict"
+
+namespace bodyskin::batch {
+namespace {
+
+namespace fs = std::filesystem;
+using std::chrono::seconds;
+
+// Fast settings: coarse patches, a coarse tessellation.
+const std::string kFast = " --patch-size 60 --tolerance 2";
+constexpr int kGoodScans = 9;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(BODYSKIN_CLI) + " " + args + " >/dev/null 2>&1 </dev/null";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// `bodyskin ARGS` in the background, in its own process group (so that the test can kill
+// the batch and its workers at once, as a kill of a job script would).
+pid_t start(const std::string& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string cmd = "exec " + std::string(BODYSKIN_CLI) + " " + args + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Summary rows by column name; the header's field count is checked on every row (a partial
+// line would fail it).
+using Row = std::map<std::string, std::string>;
+std::vector<Row> read_summary(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const auto header = split_csv_line(line);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    const auto f = split_csv_line(line);
+    EXPECT_EQ(f.size(), header.size()) << line;
+    Row r;
+    for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) r[header[i]] = f[i];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// The summary without the timing columns (the last two): what must repeat exactly.
+std::string figures_of(const fs::path& csv) {
+  std::istringstream in(slurp(csv));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    for (int i = 0; i < 2; ++i) line = line.substr(0, line.rfind(','));
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::vector<fs::path> temp_files(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) out.push_back(e.path());
+  }
+  return out;
+}
+
+class BatchCli : public ::testing::Test {
+ protected:
+  // Nine good scans of the sample body (seeds and turns differ) and three bad ones.
+  static void SetUpTestSuite() {
+    data_ = fs::temp_directory_path() / ("bodyskin_batch_" + std::to_string(::getpid()));
+    fs::remove_all(data_);
+    fs::create_directories(data_ / "scans");
+    fs::create_directories(data_ / "bad");
+    for (int i = 1; i <= kGoodScans; ++i) {
+      const fs::path scan = data_ / "scans" / ("g" + std::to_string(i) + ".ply");
+      ASSERT_EQ(run("simulate " + std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj -o " +
+                    scan.string() + " --seed " + std::to_string(i) + " --rotate " +
+                    std::to_string(37 * i)),
+                0);
+    }
+    std::ofstream(data_ / "bad" / "empty.ply");
+    std::ofstream(data_ / "bad" / "garbage.xyz") << "this is not\na point cloud\n";
+    // A box of points: read fine, but not a body.
+    std::ofstream box(data_ / "bad" / "box.xyz");
+    for (int i = 0; i < 3000; ++i) {
+      box << (i * 37 % 200) << " " << (i * 91 % 200) << " " << (i * 53 % 1700) << "\n";
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(data_); }
+
+  void SetUp() override {
+    dir_ = data_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(dir_);
+  }
+
+  static fs::path good(int i) { return data_ / "scans" / ("g" + std::to_string(i) + ".ply"); }
+
+  static inline fs::path data_;
+  fs::path dir_;
+};
+
+TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
+  // Input order: the summary's order. Row 4 converts to all four formats and is the one
+  // whose worker is killed mid-write.
+  const fs::path manifest = dir_ / "list.csv";
+  {
+    std::ofstream m(manifest);
+    m << "scan,subject_id,formats\n"
+      << good(1).string() << ",S01,stl\n"
+      << good(2).string() << ",S02,stl\n"
+      << (data_ / "bad/empty.ply").string() << ",BAD_EMPTY,stl\n"
+      << good(3).string() << ",S03,none\n"
+      << good(4).string() << ",S04,step;igs;glb;stl\n"
+      << (data_ / "bad/garbage.xyz").string() << ",BAD_TEXT,stl\n"
+      << good(5).string() << ",S05,stl\n"
+      << (data_ / "bad/box.xyz").string() << ",BAD_BOX,stl\n"
+      << good(6).string() << ",S06,none\n"
+      << good(7).string() << ",S07,stl\n"
+      << good(8).string() << ",S08,none\n"
+      << good(9).string() << ",S09,stl\n";
+  }
+  const fs::path out = dir_ / "out";
+  const std::string args =
+      "batch " + manifest.string() + " -o " + out.string() + " --jobs 2" + kFast;
+
+  // 1. The whole batch; the worker of S04 is killed while it writes a file (its temporary
+  //    name carries the worker's pid).
+  pid_t batch = start(args);
+  bool killed = false;
+  for (auto t0 = std::chrono::steady_clock::now();
+       !killed && std::chrono::steady_clock::now() - t0 < seconds(300);) {
+    std::error_code ec;
+    for (fs::directory_iterator it(out / "S04", ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      const auto at = name.find(".tmp-");
+      if (at == std::string::npos || name.rfind("log.txt", 0) == 0) continue;
+      if (fs::file_size(it->path(), ec) == 0) continue;  // not writing yet
+      ::kill(std::stoi(name.substr(at + 5)), SIGKILL);
+      killed = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(killed) << "S04 never started writing";
+  EXPECT_EQ(wait_exit(batch), 6);  // some scans failed
+  std::vector<Row> rows = read_summary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 12u);
+  std::map<std::string, Row> first;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i]["index"], std::to_string(i));
+    first[rows[i]["subject"]] = rows[i];
+  }
+  EXPECT_EQ(first["S04"]["status"], "crashed");
+  EXPECT_EQ(first["S04"]["error"], "crashed (signal 9, Killed)");
+  EXPECT_EQ(first["BAD_EMPTY"]["status"], "failed");
+  EXPECT_EQ(first["BAD_EMPTY"]["exit_code"], "3");
+  EXPECT_NE(first["BAD_EMPTY"]["error"].find("empty.ply"), std::string::npos);
+  EXPECT_EQ(first["BAD_TEXT"]["exit_code"], "3");
+  EXPECT_NE(first["BAD_TEXT"]["error"].find("garbage.xyz"), std::string::npos);
+  EXPECT_EQ(first["BAD_BOX"]["status"], "failed");
+  EXPECT_NE(first["BAD_BOX"]["error"], "");
+  for (const char* id : {"S01", "S02", "S03", "S05", "S06", "S07", "S08", "S09"}) {
+    EXPECT_EQ(first[id]["status"], "ok") << id << ": " << first[id]["error"];
+    EXPECT_NEAR(std::stod(first[id]["area_m2"]), 1.6, 0.2) << id;
+  }
+  EXPECT_TRUE(fs::exists(out / "S01" / "S01.stl"));
+  EXPECT_FALSE(fs::exists(out / "S03" / "S03.stl"));  // report only
+  EXPECT_TRUE(fs::exists(out / "S03" / "report.json"));
+  EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
+  EXPECT_EQ(nlohmann::json::parse(slurp(out / "S04" / "result.json"))["status"], "crashed");
+
+  // 2. Everything again (--force), and a kill -9 of the batch and its workers once a few
+  //    scans are done: the summary names each finished scan once, in whole lines.
+  fs::remove(out / "summary.csv");  // so that the rows counted below are run 2's
+  batch = start(args + " --force");
+  for (auto t0 = std::chrono::steady_clock::now();
+       std::chrono::steady_clock::now() - t0 < seconds(300);) {
+    if (read_summary(out / "summary.csv").size() >= 3) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(-batch, SIGKILL);
+  EXPECT_EQ(wait_exit(batch), 128 + SIGKILL);
+  rows = read_summary(out / "summary.csv");
+  EXPECT_GE(rows.size(), 3u);
+  EXPECT_LT(rows.size(), 12u);
+  std::set<std::string> named;
+  for (Row& r : rows) {
+    EXPECT_TRUE(named.insert(r["subject"]).second) << r["subject"] << " twice";
+    EXPECT_TRUE(fs::exists(out / r["subject"] / "result.json")) << r["subject"];
+  }
+  std::istringstream jsonl(slurp(out / "summary.jsonl"));
+  for (std::string line; std::getline(jsonl, line);) {
+    EXPECT_FALSE(nlohmann::json::parse(line, nullptr, false).is_discarded()) << line;
+  }
+
+  // 3. The rerun finishes the rest: every scan exactly once, S04 converted now, the same
+  //    figures as in run 1, no temporary file anywhere.
+  EXPECT_EQ(run(args), 6);
+  rows = read_summary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 12u);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i]["index"], std::to_string(i));
+    const std::string id = rows[i]["subject"];
+    if (id == "S04") continue;
+    for (const char* col : {"status", "error", "area_m2", "volume_m3", "patch_count",
+                            "head_area_m2", "right_leg_volume_m3"}) {
+      EXPECT_EQ(rows[i][col], first[id][col]) << id << " " << col;
+    }
+  }
+  EXPECT_EQ(rows[4]["status"], "ok") << rows[4]["error"];
+  for (const char* ext : {".step", ".igs", ".glb", ".stl"}) {
+    EXPECT_GT(fs::file_size(out / "S04" / (std::string("S04") + ext)), 1000u) << ext;
+  }
+  EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
+}
+
+TEST_F(BatchCli, JobsOneAndTwoGiveIdenticalFiguresAndGeometry) {
+  std::string inputs;
+  for (int i : {1, 2, 3, 5}) inputs += " " + good(i).string();
+  const fs::path a = dir_ / "jobs1", b = dir_ / "jobs2";
+  ASSERT_EQ(run("batch" + inputs + " -o " + a.string() + " --formats stl --jobs 1" + kFast), 0);
+  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + " --formats stl --jobs 2" + kFast), 0);
+  EXPECT_EQ(figures_of(a / "summary.csv"), figures_of(b / "summary.csv"));
+  EXPECT_EQ(read_summary(a / "summary.csv").size(), 4u);
+  for (int i : {1, 2, 3, 5}) {
+    const std::string id = "g" + std::to_string(i);
+    EXPECT_EQ(slurp(a / id / (id + ".stl")), slurp(b / id / (id + ".stl"))) << id;
+    auto ra = nlohmann::json::parse(slurp(a / id / "report.json"));
+    auto rb = nlohmann::json::parse(slurp(b / id / "report.json"));
+    for (auto* r : {&ra, &rb}) {
+      r->erase("timings_ms");
+      r->erase("outputs");  // paths under each OUTDIR
+    }
+    EXPECT_EQ(ra, rb) << id;
+  }
+
+  // A rerun skips complete scans (the summary is unchanged, timings too); a scan newer than
+  // its outputs is converted again, and so is every scan when the options change.
+  const std::string before = slurp(b / "summary.csv");
+  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + " --formats stl --jobs 2" + kFast), 0);
+  EXPECT_EQ(slurp(b / "summary.csv"), before);
+  fs::last_write_time(good(2), fs::file_time_type::clock::now() + seconds(5));
+  const auto t_stl = fs::last_write_time(b / "g1" / "g1.stl");
+  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + " --formats stl --jobs 2" + kFast), 0);
+  EXPECT_NE(slurp(b / "summary.csv"), before);
+  EXPECT_EQ(figures_of(b / "summary.csv"), figures_of(a / "summary.csv"));
+  EXPECT_EQ(fs::last_write_time(b / "g1" / "g1.stl"), t_stl);  // skipped
+  EXPECT_GT(fs::last_write_time(b / "g2" / "g2.stl"), t_stl);  // redone
+  fs::last_write_time(good(2), fs::file_time_type::clock::now() - seconds(60));
+}
+
+TEST_F(BatchCli, ShardsThroughGnuParallelMergeToTheUnshardedSummary) {
+  std::string inputs;
+  for (int i : {1, 2, 3, 5, 6}) inputs += " " + good(i).string();
+  const fs::path whole = dir_ / "whole", sharded = dir_ / "sharded";
+  ASSERT_EQ(run("batch" + inputs + " -o " + whole.string() + " --formats none --jobs 2" + kFast),
+            0);
+  // Two "hosts" for GNU parallel's --sshlogin: an ssh stand-in that runs the command here.
+  if (std::system("parallel --version >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "GNU parallel is not installed";
+  }
+  const fs::path ssh = dir_ / "local-ssh";
+  std::ofstream(ssh) << "#!/bin/sh\n"
+                        "while [ $# -gt 0 ]; do case $1 in -*) shift ;; *) shift; break ;; "
+                        "esac; done\n"
+                        "[ \"${1:-}\" = \"--\" ] && shift\n"
+                        "exec sh -c \"$*\"\n";
+  fs::permissions(ssh, fs::perms::owner_all);
+  const std::string cmd = "parallel --will-cite --ssh " + ssh.string() +
+                          " --sshlogin 1/hostA,1/hostB " + BODYSKIN_CLI + " batch" + inputs +
+                          " -o " + sharded.string() + " --formats none --jobs 1" + kFast +
+                          " --shard {}/2 ::: 1 2 >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(read_summary(sharded / "summary-1-of-2.csv").size(), 3u);  // scans 0, 2, 4
+  EXPECT_EQ(read_summary(sharded / "summary-2-of-2.csv").size(), 2u);
+  const std::string merge =
+      std::string(BODYSKIN_MERGE_SUMMARIES) + " " + sharded.string() + " >/dev/null";
+  ASSERT_EQ(std::system(merge.c_str()), 0);
+  EXPECT_EQ(figures_of(sharded / "summary.csv"), figures_of(whole / "summary.csv"));
+  // JSONL: the same objects in the same order once timings are left out.
+  const auto objects = [](const fs::path& p) {
+    std::vector<nlohmann::json> out;
+    std::istringstream in(slurp(p));
+    for (std::string line; std::getline(in, line);) {
+      auto j = nlohmann::json::parse(line);
+      for (const char* k : {"wall_ms", "reconstruct_ms", "timings_ms"}) j.erase(k);
+      out.push_back(j);
+    }
+    return out;
+  };
+  EXPECT_EQ(objects(sharded / "summary.jsonl"), objects(whole / "summary.jsonl"));
+  // A missing shard is an error, not a short summary.
+  fs::remove(sharded / "summary-2-of-2.csv");
+  EXPECT_NE(std::system(merge.c_str()), 0);
+}
+
+TEST_F(BatchCli, WorkerLimitsAreRecordedFailures) {
+  const fs::path out = dir_ / "out";
+  // 64 MB of address space is far below what a worker needs.
+  EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +
+                " --formats none --memory-limit 64" + kFast),
+            6);
+  auto rows = read_summary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NE(rows[0]["status"], "ok");
+  EXPECT_NE(rows[0]["error"], "");
+  EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +
+                " --formats step,igs --timeout 1" + kFast),
+            6);
+  rows = read_summary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0]["status"], "timeout");
+  EXPECT_EQ(rows[0]["error"], "timed out after 1 s");
+  EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
+}
+
+TEST_F(BatchCli, UsageAndInputErrors) {
+  const std::string out = (dir_ / "out").string();
+  EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --shard 3/2"), 2);
+  EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --formats step,pdf"), 2);
+  EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --jobs 0"), 2);
+  EXPECT_EQ(run("batch " + (dir_ / "missing.ply").string() + " -o " + out), 3);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace bodyskin::batch
