@@ -7,6 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "core/closest_point.h"
 #include "measure/measure.h"
 
 namespace bodyskin {
@@ -121,13 +122,90 @@ SideParam side_param(std::vector<BernsteinTable>& tables, int s, int k, int m) {
   return {&end.b[e], &end.d[e], &along.b[k], &along.d[k], {static_cast<double>(e), t}};
 }
 
+// The monotone zipper of two chains of points with m0 and m1 segments and common ends:
+// tri(x, y, first) per triangle, with the points x, x + 1 of chain 0 and y of chain 1 when
+// `first`, else x of chain 0 and y + 1, y of chain 1. Where both chains can advance,
+// first_advances(x, y) chooses.
+template <class First, class Tri>
+void zip_chains(int m0, int m1, First first_advances, Tri tri) {
+  for (int x = 0, y = 0; x < m0 || y < m1;) {
+    const bool first = y == m1 || (x < m0 && first_advances(x, y));
+    tri(x, y, first);
+    if (first) {
+      ++x;
+    } else {
+      ++y;
+    }
+  }
+}
+
+// Point k of a grid line keeping m of its w grid steps (1 <= m <= w): its grid step from the
+// line's start. Strictly increasing in k, 0 at k = 0 and w at k = m.
+int kept_step(int w, int m, int k) { return k * w / m; }
+
+// Two grid lines keeping m0 and m1 of the same w steps, zipped by always advancing the line
+// whose next point comes first (ties: line 1, which gives a grid cell's two triangles when
+// both lines keep a step).
+template <class Tri>
+void zip_lines(int w, int m0, int m1, Tri tri) {
+  zip_chains(
+      m0, m1, [&](int x, int y) { return kept_step(w, m0, x + 1) < kept_step(w, m1, y + 1); }, tri);
+}
+
+// The triangles between two grid lines (as zip_lines), except that a collapsed line (a
+// pole: every point one vertex) is fanned to the other: one triangle per segment, the
+// pole taken at the middle grid step of the segment's span. The pole's parameter is free,
+// and there its radial edges stay nearest their chords (from the pole at another u, an
+// edge's surface curve spirals away from the chord, by up to a quarter of the row's radius
+// times the angle between the two u).
+template <class Tri>
+void line_pair(int w, int m0, int m1, bool collapsed0, bool collapsed1, Tri tri) {
+  auto middle = [&](int m, int k) { return (kept_step(w, m, k) + kept_step(w, m, k + 1)) / 2; };
+  if (collapsed0 && !collapsed1) {
+    for (int y = 0; y < m1; ++y) tri(middle(m1, y), y, false);
+  } else if (collapsed1 && !collapsed0) {
+    for (int x = 0; x < m0; ++x) tri(x, middle(m0, x), true);
+  } else if (!collapsed0) {
+    zip_lines(w, m0, m1, tri);
+  }
+}
+
+// The sides of a patch that are stitched (their count is not the grid's along them), and the
+// grid's columns a0..a1 and rows b0..b1 (a stitched side's row or column left out).
+struct GridBox {
+  std::array<bool, 4> stitched;
+  int a0, a1, b0, b1;
+};
+GridBox grid_box(const std::array<int, 2>& grid, const std::array<int, 4>& sides,
+                 const char* degenerate) {
+  GridBox g;
+  for (int s = 0; s < 4; ++s) g.stitched[s] = !degenerate[s] && sides[s] != grid[s & 1];
+  g.a0 = g.stitched[3] ? 1 : 0;
+  g.a1 = g.stitched[1] ? grid[0] - 1 : grid[0];
+  g.b0 = g.stitched[0] ? 1 : 0;
+  g.b1 = g.stitched[2] ? grid[1] - 1 : grid[1];
+  return g;
+}
+
+// The grid lines of a patch next to a collapsed side that keep fewer points than the grid
+// (tessellate.h, "Poles"). Lines run along u (rows, indexed by b) or, when `columns`, along v
+// (indexed by a); line i keeps segments[i] of the w grid steps between the grid box's ends,
+// the points kept_step(w, segments[i], k) from the start. Empty segments: the plain grid.
+struct PoleLines {
+  bool columns = false;
+  std::vector<int> segments;  // per line index 0..n across; w on lines kept whole
+};
+
 // The welded tessellation with grid[p] = {n_u, n_v} interior segments on patch p and
 // sides[p][s] segments on its side s (each >= 1; a side shared by two patches has the
 // same count on both; a degenerate side has the grid's count; a side whose count is not
 // the grid's leaves room for a strip: the grid must keep at least one column/row then,
-// n_u >= 2 when both sides 1 and 3 are stitched, n_v >= 2 for sides 0 and 2).
+// n_u >= 2 when both sides 1 and 3 are stitched, n_v >= 2 for sides 0 and 2). lines[p], when
+// there (`lines` may be empty), thins patch p's lines next to a collapsed side; it keeps
+// every point of the grid box's outer lines.
 Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::array<int, 2>> grid,
-                               std::vector<std::array<int, 4>> sides) {
+                               std::vector<std::array<int, 4>> sides,
+                               const std::vector<PoleLines>& lines) {
   Tessellation out;
   const int np = static_cast<int>(surface.patches.size());
   if (np == 0) return out;
@@ -194,6 +272,7 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
   acc.reserve(estimate);
   std::vector<BernsteinTable> tables(static_cast<std::size_t>(max_count) + 1);
   std::vector<int> idx;
+  std::vector<char> keep;  // per grid box point: made (not left out by a thinned line)
   std::vector<std::pair<int, Vector3d>> point_normals;  // the patch's points: vertex, normal
   out.mesh.triangles.reserve(2 * estimate);
   out.triangle_patch.reserve(out.mesh.triangles.capacity());
@@ -210,11 +289,8 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
       verts.push_back(x);
       return static_cast<int>(verts.size()) - 1;
     };
-    bool stitched[4];
-    for (int s = 0; s < 4; ++s) {
-      stitched[s] =
-          !degenerate[pc + static_cast<std::size_t>(s)] && side_counts[p][s] != counts[p][s & 1];
-    }
+    const GridBox box = grid_box(counts[p], side_counts[p], &degenerate[pc]);
+    const auto& stitched = box.stitched;
     // Sides: collapsed, copied from the owner, or owned here.
     for (int s = 0; s < 4; ++s) {
       const int n = side_counts[p][s];
@@ -252,18 +328,37 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
                        1];
     };
 
-    // The grid: columns a0..a1, rows b0..b1 (a stitched side's row or column left out).
-    const int a0 = stitched[3] ? 1 : 0, a1 = stitched[1] ? nu - 1 : nu;
-    const int b0 = stitched[0] ? 1 : 0, b1 = stitched[2] ? nv - 1 : nv;
+    // The grid: columns a0..a1, rows b0..b1 (a stitched side's row or column left out),
+    // less the points that thinned lines leave out.
+    const int a0 = box.a0, a1 = box.a1, b0 = box.b0, b1 = box.b1;
     const int g = a1 - a0 + 1;
     auto at = [&](int a, int b) { return static_cast<std::size_t>((b - b0) * g + (a - a0)); };
     const BernsteinTable& tu = table_for(tables, nu);
     const BernsteinTable& tv = table_for(tables, nv);
     idx.resize(static_cast<std::size_t>(g * (b1 - b0 + 1)));
+    const PoleLines* thin = static_cast<std::size_t>(p) < lines.size() && !lines[p].segments.empty()
+                                ? &lines[p]
+                                : nullptr;
+    const int w = thin == nullptr ? 0 : thin->columns ? b1 - b0 : a1 - a0;
+    auto line_point = [&](int line, int k) {
+      const int j = kept_step(w, thin->segments[static_cast<std::size_t>(line)], k);
+      return thin->columns ? std::array{line, b0 + j} : std::array{a0 + j, line};
+    };
+    keep.assign(idx.size(), thin == nullptr);
+    if (thin != nullptr) {
+      for (int line = thin->columns ? a0 : b0, end = thin->columns ? a1 : b1; line <= end; ++line) {
+        for (int k = 0; k <= thin->segments[static_cast<std::size_t>(line)]; ++k) {
+          const std::array<int, 2> q = line_point(line, k);
+          keep[at(q[0], q[1])] = 1;
+        }
+      }
+    }
     for (int b = b0; b <= b1; ++b) {
       for (int a = a0; a <= a1; ++a) {
         int v;
-        if (a == 0 || a == nu || b == 0 || b == nv) {
+        if (!keep[at(a, b)]) {
+          v = -1;  // left out: never made
+        } else if (a == 0 || a == nu || b == 0 || b == nv) {
           // On an unstitched side, whose count is the grid's: that side's point.
           const int s = b == 0 ? 0 : b == nv ? 2 : a == 0 ? 3 : 1;
           v = side_vertex(s, (s == 0 || s == 2) ? a : b);
@@ -276,6 +371,7 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
     for (int b = b0; b <= b1; ++b) {
       const Row row(cp, tv.b[b], tv.d[b]);
       for (int a = a0; a <= a1; ++a) {
+        if (!keep[at(a, b)]) continue;
         int& v = idx[at(a, b)];
         if (v < 0) v = new_vertex(row.point(tu.b[a]));
         point_normals.emplace_back(v, row.normal(cp, tu.b[a], tu.d[a], static_cast<double>(a) / nu,
@@ -316,12 +412,45 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
     auto grid_uv = [&](int a, int b) {
       return Vector2d(static_cast<double>(a) / nu, static_cast<double>(b) / nv);
     };
-    for (int b = b0; b < b1; ++b) {
-      for (int a = a0; a < a1; ++a) {
-        const int v00 = idx[at(a, b)], v10 = idx[at(a + 1, b)];
-        const int v01 = idx[at(a, b + 1)], v11 = idx[at(a + 1, b + 1)];
-        emit(v00, v10, v11, grid_uv(a, b), grid_uv(a + 1, b), grid_uv(a + 1, b + 1));
-        emit(v00, v11, v01, grid_uv(a, b), grid_uv(a + 1, b + 1), grid_uv(a, b + 1));
+    auto cell = [&](int a, int b) {
+      const int v00 = idx[at(a, b)], v10 = idx[at(a + 1, b)];
+      const int v01 = idx[at(a, b + 1)], v11 = idx[at(a + 1, b + 1)];
+      emit(v00, v10, v11, grid_uv(a, b), grid_uv(a + 1, b), grid_uv(a + 1, b + 1));
+      emit(v00, v11, v01, grid_uv(a, b), grid_uv(a + 1, b + 1), grid_uv(a, b + 1));
+    };
+    if (thin == nullptr) {
+      for (int b = b0; b < b1; ++b) {
+        for (int a = a0; a < a1; ++a) cell(a, b);
+      }
+    } else {
+      // Line pairs that keep every point are grid cells; the others are zipped or fanned
+      // (line_pair). (p0, q, p1)
+      // is counter-clockwise in (u, v) for rows (line + 1 above line); columns mirror it.
+      const int lo = thin->columns ? a0 : b0, hi = thin->columns ? a1 : b1;
+      for (int line = lo; line < hi; ++line) {
+        const int m0 = thin->segments[static_cast<std::size_t>(line)];
+        const int m1 = thin->segments[static_cast<std::size_t>(line) + 1];
+        if (m0 == w && m1 == w) {
+          for (int k = 0; k < w; ++k) {
+            if (thin->columns) {
+              cell(line, b0 + k);
+            } else {
+              cell(a0 + k, line);
+            }
+          }
+          continue;
+        }
+        const bool pole0 = line == lo && degenerate[pc + (thin->columns ? 3 : 0)];
+        const bool pole1 = line + 1 == hi && degenerate[pc + (thin->columns ? 1 : 2)];
+        line_pair(w, m0, m1, pole0, pole1, [&](int x, int y, bool first) {
+          const std::array<int, 2> p0 = line_point(line, x), p1 = line_point(line + 1, y);
+          const std::array<int, 2> q =
+              first ? line_point(line, x + 1) : line_point(line + 1, y + 1);
+          const std::array<int, 2>& second = thin->columns ? p1 : q;
+          const std::array<int, 2>& third = thin->columns ? q : p1;
+          emit(idx[at(p0[0], p0[1])], idx[at(second[0], second[1])], idx[at(third[0], third[1])],
+               grid_uv(p0[0], p0[1]), grid_uv(second[0], second[1]), grid_uv(third[0], third[1]));
+        });
       }
     }
     // Strips: the side's polyline (m segments) zipped to the grid's outer row or column
@@ -346,25 +475,25 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
           emit(x, y, z, ux, uy, uz);
         }
       };
-      int i = 0, c = c0;
-      while (i < m || c < c1) {
-        const std::array<int, 2> gc = grid_at(c);
-        const int vc = idx[at(gc[0], gc[1])];
-        // Next side point (i + 1) / m against next grid point (c + 1) / n, in integers.
-        const bool side_first =
-            c == c1 || (i < m && static_cast<long>(i + 1) * n <= static_cast<long>(c + 1) * m);
-        const Vector2d ui = side_param(tables, s, i, m).uv;
-        if (side_first) {
-          tri(side_vertex(s, i), side_vertex(s, i + 1), vc, ui, side_param(tables, s, i + 1, m).uv,
-              grid_uv(gc[0], gc[1]));
-          ++i;
-        } else {
-          const std::array<int, 2> gn = grid_at(c + 1);
-          tri(side_vertex(s, i), idx[at(gn[0], gn[1])], vc, ui, grid_uv(gn[0], gn[1]),
-              grid_uv(gc[0], gc[1]));
-          ++c;
-        }
-      }
+      zip_chains(
+          m, c1 - c0,
+          // Next side point (i + 1) / m against next grid point (c + 1) / n, in integers.
+          [&](int i, int j) {
+            return static_cast<long>(i + 1) * n <= static_cast<long>(c0 + j + 1) * m;
+          },
+          [&](int i, int j, bool side_first) {
+            const std::array<int, 2> gc = grid_at(c0 + j);
+            const int vc = idx[at(gc[0], gc[1])];
+            const Vector2d ui = side_param(tables, s, i, m).uv;
+            if (side_first) {
+              tri(side_vertex(s, i), side_vertex(s, i + 1), vc, ui,
+                  side_param(tables, s, i + 1, m).uv, grid_uv(gc[0], gc[1]));
+            } else {
+              const std::array<int, 2> gn = grid_at(c0 + j + 1);
+              tri(side_vertex(s, i), idx[at(gn[0], gn[1])], vc, ui, grid_uv(gn[0], gn[1]),
+                  grid_uv(gc[0], gc[1]));
+            }
+          });
     }
   }
 
@@ -492,6 +621,161 @@ std::array<int, 2> sampled_segments(const ControlNet& cp, double tol, std::array
   return n;
 }
 
+// Whether the surface over the (u, v) triangle uv[0..2] lies within `limit` of the mesh
+// triangle x[0..2]: distances at the barycentric points (i, j, k) / kPoleLattice other than
+// the corners (these are the surface). Triangles with a repeated corner are not made.
+constexpr int kPoleLattice = 6;
+// Safety factor on that sampled distance (tessellate.h, "Poles"). Smaller than
+// kSampleSafety, which extrapolates from edge midpoints to whole triangles: here the
+// triangle itself is sampled, its edge midpoints and centroid among the points, and to
+// second order (S - L quadratic in the barycentric coordinates, its coefficients at most
+// 4x the worst midpoint deviation) the maximum between lattice points exceeds the sampled
+// one by under 5 %. The rest covers higher orders; the tests sample denser.
+constexpr double kPoleSafety = 1.25;
+bool triangle_within(const ControlNet& cp, const std::array<Vector2d, 3>& uv,
+                     const std::array<const Vector3d*, 3>& x, double limit) {
+  if (*x[0] == *x[1] || *x[1] == *x[2] || *x[2] == *x[0]) return true;
+  for (int i = 0; i <= kPoleLattice; ++i) {
+    for (int j = 0; i + j <= kPoleLattice; ++j) {
+      const int k = kPoleLattice - i - j;
+      if (i == kPoleLattice || j == kPoleLattice || k == kPoleLattice) continue;
+      const Vector2d q = (i * uv[0] + j * uv[1] + k * uv[2]) / kPoleLattice;
+      const Vector3d s = patch_point(cp, q.x(), q.y());
+      if (!((s - closest_point_on_triangle(s, *x[0], *x[1], *x[2])).norm() <= limit)) return false;
+    }
+  }
+  return true;
+}
+
+// Thinned lines next to the collapsed sides of patch `cp` (tessellate.h, "Poles"): the
+// fewest points per line whose triangles stay within `limit` of the surface, never fewer
+// farther from a pole. Empty when nothing can be left out.
+PoleLines pole_lines(const ControlNet& cp, const std::array<int, 2>& n, const char* degenerate,
+                     const GridBox& box, double limit, std::vector<BernsteinTable>& tables) {
+  PoleLines out;
+  out.columns = !degenerate[0] && !degenerate[2];
+  // Across the lines: a pole at the first line, at the last, or both.
+  const bool pole_lo = degenerate[out.columns ? 3 : 0], pole_hi = degenerate[out.columns ? 1 : 2];
+  const int lo = out.columns ? box.a0 : box.b0, hi = out.columns ? box.a1 : box.b1;
+  const int s0 = out.columns ? box.b0 : box.a0;
+  const int w = (out.columns ? box.b1 : box.a1) - s0;
+  if ((!pole_lo && !pole_hi) || w < 2 || hi - lo < 2) return {};
+
+  // The grid points, a collapsed side's all at its (one) corner point as in the mesh.
+  const int nu = n[0], nv = n[1];
+  const BernsteinTable& tu = table_for(tables, nu);
+  const BernsteinTable& tv = table_for(tables, nv);
+  std::vector<Vector3d> x(static_cast<std::size_t>(nu + 1) * (nv + 1));
+  auto grid_at = [&](int a, int b) -> Vector3d& {
+    return x[static_cast<std::size_t>(b * (nu + 1) + a)];
+  };
+  for (int b = 0; b <= nv; ++b) {
+    const Row row(cp, tv.b[b], tv.d[b]);
+    for (int a = 0; a <= nu; ++a) grid_at(a, b) = row.point(tu.b[a]);
+  }
+  for (int s = 0; s < 4; ++s) {
+    if (!degenerate[s]) continue;
+    const Vector3d& pole = corner_point(cp, kSideStart[s]);
+    for (int k = 0; k <= ((s & 1) ? nv : nu); ++k) {
+      const int a = s == 3 ? 0 : s == 1 ? nu : k, b = s == 0 ? 0 : s == 2 ? nv : k;
+      grid_at(a, b) = pole;
+    }
+  }
+  // Point j (grid step from the line's start) of line i: grid (a, b), position, (u, v).
+  auto ab = [&](int i, int j) {
+    return out.columns ? std::array{i, s0 + j} : std::array{s0 + j, i};
+  };
+  auto uv = [&](const std::array<int, 2>& g) {
+    return Vector2d(static_cast<double>(g[0]) / nu, static_cast<double>(g[1]) / nv);
+  };
+
+  // m[i - lo]: segments kept on line i; the outer lines keep all (a pole, a side or a strip's
+  // grid line).
+  std::vector<int> m(static_cast<std::size_t>(hi - lo + 1), w);
+  auto count = [&](int i) -> int& { return m[static_cast<std::size_t>(i - lo)]; };
+  // Start: each inner line's own need, its chords within the limit of the line's curve (at a
+  // quarter, half and three quarters of each chord's parameter span).
+  for (int i = lo + 1; i < hi; ++i) {
+    auto chords_pass = [&](int c) {
+      for (int k = 0; k < c; ++k) {
+        const int j0 = kept_step(w, c, k), j1 = kept_step(w, c, k + 1);
+        const Vector3d &p = grid_at(ab(i, j0)[0], ab(i, j0)[1]),
+                       &q = grid_at(ab(i, j1)[0], ab(i, j1)[1]);
+        for (double t : {0.25, 0.5, 0.75}) {
+          const Vector2d at = (1 - t) * uv(ab(i, j0)) + t * uv(ab(i, j1));
+          const Vector3d s = patch_point(cp, at.x(), at.y());
+          const Vector3d d = q - p;
+          const double along = std::clamp((s - p).dot(d) / d.squaredNorm(), 0.0, 1.0);
+          if (!((s - p - along * d).norm() <= limit)) return false;
+        }
+      }
+      return true;
+    };
+    int c = 1;
+    while (c < w && !chords_pass(c)) ++c;
+    count(i) = c;
+  }
+  // Counts never fall towards a pole: the running maximum outwards from each pole (the
+  // smaller of the two between two poles). Only raises counts.
+  auto monotone = [&] {
+    std::vector<int> from_lo(m.size(), w), from_hi(m.size(), w);
+    for (int i = lo + 1, r = 1; pole_lo && i < hi; ++i)
+      from_lo[static_cast<std::size_t>(i - lo)] = r = std::max(r, count(i));
+    for (int i = hi - 1, r = 1; pole_hi && i > lo; --i)
+      from_hi[static_cast<std::size_t>(i - lo)] = r = std::max(r, count(i));
+    for (int i = lo + 1; i < hi; ++i) {
+      count(i) = std::min(from_lo[static_cast<std::size_t>(i - lo)],
+                          from_hi[static_cast<std::size_t>(i - lo)]);
+    }
+  };
+  monotone();
+  // Then every zipped pair of lines is checked, and where a triangle fails, the line holding
+  // its base (two corners) gains a quarter of its segments, at least one (the other line
+  // when the base line keeps all its points already: lines far from a pole mostly end up
+  // whole, and one at a time would recheck them w times); pairs that keep all points are
+  // grid cells, passed by the counts. Counts only rise, so this ends, at the latest with the
+  // plain grid.
+  std::vector<char> dirty(m.size(), 1);
+  for (bool raised = true; raised;) {
+    raised = false;
+    const std::vector<int> before = m;
+    for (int i = lo; i < hi; ++i) {
+      const int m0 = count(i), m1 = count(i + 1);
+      if ((m0 == w && m1 == w) ||
+          !(dirty[static_cast<std::size_t>(i - lo)] || dirty[static_cast<std::size_t>(i + 1 - lo)]))
+        continue;
+      bool fails[2] = {false, false};
+      line_pair(w, m0, m1, i == lo && pole_lo, i + 1 == hi && pole_hi,
+                [&](int xk, int yk, bool first) {
+                  const std::array<int, 2> g0 = ab(i, kept_step(w, m0, xk)),
+                                           g1 = ab(i + 1, kept_step(w, m1, yk));
+                  const std::array<int, 2> gq =
+                      first ? ab(i, kept_step(w, m0, xk + 1)) : ab(i + 1, kept_step(w, m1, yk + 1));
+                  if (!triangle_within(
+                          cp, {uv(g0), uv(gq), uv(g1)},
+                          {&grid_at(g0[0], g0[1]), &grid_at(gq[0], gq[1]), &grid_at(g1[0], g1[1])},
+                          limit)) {
+                    fails[first ? 0 : 1] = true;
+                  }
+                });
+      if (!fails[0] && !fails[1]) continue;
+      bool raise0 = fails[0] && m0 < w, raise1 = fails[1] && m1 < w;
+      if (!raise0 && !raise1) (m0 < w ? raise0 : raise1) = true;
+      auto grow = [&](int c) { return std::min(w, c + std::max(1, c / 4)); };
+      if (raise0) count(i) = grow(m0);
+      if (raise1) count(i + 1) = grow(m1);
+      raised = true;
+    }
+    if (!raised) break;
+    monotone();
+    for (std::size_t k = 0; k < m.size(); ++k) dirty[k] = m[k] != before[k];
+  }
+  if (std::all_of(m.begin(), m.end(), [&](int c) { return c == w; })) return {};
+  out.segments.assign(static_cast<std::size_t>((out.columns ? nu : nv) + 1), w);
+  std::copy(m.begin(), m.end(), out.segments.begin() + lo);
+  return out;
+}
+
 }  // namespace
 
 std::array<Eigen::Vector2d, 3> triangle_uv(const Tessellation& tess, std::size_t t) {
@@ -501,7 +785,8 @@ std::array<Eigen::Vector2d, 3> triangle_uv(const Tessellation& tess, std::size_t
 Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
   n = std::max(n, 1);
   return tessellate_counts(surface, std::vector<std::array<int, 2>>(surface.patches.size(), {n, n}),
-                           std::vector<std::array<int, 4>>(surface.patches.size(), {n, n, n, n}));
+                           std::vector<std::array<int, 4>>(surface.patches.size(), {n, n, n, n}),
+                           {});
 }
 
 Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm) {
@@ -552,7 +837,15 @@ Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tol
       }
     }
   }
-  return tessellate_counts(surface, std::move(grid), std::move(sides));
+  // Thinned lines next to collapsed sides, on the settled counts.
+  std::vector<PoleLines> lines(static_cast<std::size_t>(np));
+  for (int p = 0; p < np; ++p) {
+    const char* deg = &degenerate[static_cast<std::size_t>(p) * 4];
+    if (!deg[0] && !deg[1] && !deg[2] && !deg[3]) continue;
+    lines[p] = pole_lines(surface.patches[p].cp, grid[p], deg, grid_box(grid[p], sides[p], deg),
+                          chordal_tolerance_mm / kPoleSafety, tables);
+  }
+  return tessellate_counts(surface, std::move(grid), std::move(sides), lines);
 }
 
 }  // namespace bodyskin

@@ -26,6 +26,16 @@
 // smaller parameter (ties: the side). A strip triangle thus spans at most one grid cell
 // along the side (m >= n) and exactly one across it; the corners of adjacent strips meet
 // on the cell diagonal from the patch corner.
+// Thinned lines (tessellate_adaptive only). Next to a collapsed side the grid lines along
+// it are short (the first one a fraction of a millimetre on the body), and n + 1 points on
+// each would be hundredths of a millimetre apart: slivers, and vertices that a 14-bit
+// Draco quantization (0.11 mm on a body) merges. So each inner grid line along a collapsed
+// side keeps its own number of segments, a subset of the grid's points on it (evenly spread
+// grid steps, its first and last always, so the side strips and the sides still meet it),
+// and two consecutive lines are zipped as a side to its grid line is (ties: the line
+// farther from the side, which gives a cell's two triangles where both keep a step). A
+// pair of lines keeping every point is grid cells as elsewhere; the pole and a thinned
+// first line are a fan, the pole taken at the middle grid step of each segment.
 // Triangles are counter-clockwise in (u, v), hence face along Su x Sv (outwards).
 // Normals: per vertex, the normalised mean of the exact unit normals of every patch
 // point (grid or side polyline) that maps to the vertex (one patch inside a patch; at a
@@ -49,6 +59,8 @@ struct Tessellation {
   std::vector<Eigen::Vector3d> normals;           // per vertex, from the exact surface (unit)
   std::vector<int> triangle_patch;                // per triangle, the patch it samples
   std::vector<std::array<int, 2>> patch_grid;     // per patch, interior segments {n_u, n_v}
+                                                  // (lines along a collapsed side may keep
+                                                  // fewer: "Thinned lines")
   std::vector<std::array<int, 4>> side_segments;  // per patch, segments on sides 0..3
   // Per triangle, the (u, v) in its patch of its three vertices, in the order of
   // mesh.triangles (grid points (a / n_u, b / n_v), side points as in side_uv). A collapsed
@@ -63,8 +75,9 @@ std::array<Eigen::Vector2d, 3> triangle_uv(const Tessellation& tess, std::size_t
 Tessellation tessellate_uniform(const PatchSurface& surface, int n);
 
 // As few segments as the chordal tolerance allows: no point of the exact surface is to be
-// farther than `chordal_tolerance_mm` from the triangle its (u, v) falls in (the linear
-// interpolant at the same parameters; the distance to the mesh is smaller still).
+// farther than `chordal_tolerance_mm` from the triangle its (u, v) falls in (on the grid
+// and the strips, from the linear interpolant at the same parameters; between thinned
+// lines, from the triangle itself; the distance to the mesh is smaller still).
 //
 // Bound (proved, an upper limit on the counts). On a triangle spanning h_u x h_v in
 // (u, v) the linear interpolant of S differs from S by at most
@@ -88,6 +101,22 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n);
 // on [-1, 1] amplifies by at most 5/4. 4/3 x 5/4 = 5/3; what is left (third-order terms,
 // the variation of the second derivatives within a cell) is checked by the tests' denser
 // sampling.
+// Poles. Next to a collapsed side |S - L| is mostly parameter distortion within the surface
+// (the row's points crowd together), which moves no surface point off the mesh, so the
+// counts of thinned lines (see the top) come from the distance to the triangles itself,
+// within tol / kPoleSafety (1.25: the triangle itself is sampled, tessellate.cpp). Each
+// inner grid line along a collapsed side starts from its own need (its chords within that
+// of the line's curve at 1/4, 1/2, 3/4 of each chord); counts are made never to fall
+// towards the pole (the running maximum outwards); then every triangle of every zipped or
+// fanned pair of lines is sampled at the barycentric points (i, j, k) / 6 against the
+// closest point of its mesh triangle, and a failure gives the line holding the triangle's
+// base a quarter more segments (the other line when that one keeps all its points), until
+// all pass. The outer lines (the pole, a side, a strip's grid line) keep all their points.
+// What limits the thinning is mostly the twist term: an edge across two lines spanning
+// du deviates by about du dv |S_uv| / 4, a quarter of the arc it spans along the line at
+// the first line from the pole, so there the kept edges are a few tenths of a millimetre
+// on the body (edges below a Draco step left next to poles are mostly strip edges from a
+// side's first point to the first grid line, which the sides fix).
 // Sides. A shared side takes the larger of its two patches' counts along it, so it
 // depends on those two patches only; other sides take their patch's. A patch with strips
 // on two opposite sides gets n >= 2 across them (one grid line left between the strips).

@@ -400,6 +400,38 @@ TEST(TessellateAdaptive, AreaAndVolumeConverge) {
   }
 }
 
+// Next to a collapsed side the grid lines along it may keep fewer points (tessellate.h,
+// "Thinned lines"): pole patches whose fan has fewer triangles than their grid has segments
+// along the collapsed side, rows (polar sphere) and columns (turned sphere) alike. That these
+// meshes stay closed and within the tolerance is tested above on the same surfaces;
+// tessellate_uniform keeps every point (VertexAndTriangleCounts).
+TEST(TessellateAdaptive, LinesNextToPolesAreThinned) {
+  const std::vector<Named> all = closed_surfaces();
+  for (const Named* s : {&all[3], &all[5]}) {  // polar sphere (rows), turned (rows, columns)
+    for (double tol : {0.1, 0.01}) {
+      const Tessellation t = tessellate_adaptive(s->surface, tol);
+      int thinned = 0, poles = 0;
+      for (int p = 0; p < static_cast<int>(s->surface.patches.size()); ++p) {
+        const Patch& patch = s->surface.patches[static_cast<std::size_t>(p)];
+        for (int side = 0; side < 4; ++side) {
+          if (!side_is_degenerate(patch, side)) continue;
+          const Vector3d& pole = side_points(patch, side)[0];
+          int fan = 0;
+          for (std::size_t i = 0; i < t.mesh.triangles.size(); ++i) {
+            if (t.triangle_patch[i] != p) continue;
+            for (int v : t.mesh.triangles[i]) fan += (t.mesh.vertices[v] - pole).norm() < 1e-9;
+          }
+          ++poles;
+          thinned += fan < t.patch_grid[static_cast<std::size_t>(p)][side & 1];
+        }
+      }
+      EXPECT_GT(poles, 0) << s->name;
+      EXPECT_GT(thinned, 0) << s->name << " tol " << tol;
+      std::printf("%-22s tol %5.2f: %d of %d pole fans thinned\n", s->name, tol, thinned, poles);
+    }
+  }
+}
+
 TEST(TessellateAdaptive, BrokenSurfaceGivesAnOpenMesh) {
   PatchSurface s = test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface;
   s.patches[5].cp[0][1].x() += 0.01;  // one shared side mismatched (corners still shared)

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -108,6 +109,58 @@ TEST_F(SampleBody, AdaptiveTessellationIsClosedAndWithinTolerance) {
       "%.3f mm; area %+.2e, volume %+.2e relative to the quadrature\n",
       kTolerance, t.patch_grid.size(), t.mesh.triangles.size(), lo, hi, e.max_distance,
       da / body_->measures.area_mm2, dv / body_->measures.volume_mm3);
+}
+
+// Edges shorter than one 14-bit Draco quantization step of the body (0.11 mm on 1.8 m): their
+// ends decode onto each other, giving degenerate and, once welded, non-manifold triangles.
+// Next to collapsed sides the grid lines are thinned (tessellate.h, "Thinned lines"): there
+// such edges are rare (with every grid point kept there were ~1,900 on this body; those left
+// are mostly strip edges from a side's first point to the first grid line). Elsewhere they
+// come from patches whose parametrization crowds its points and are counted, not bounded.
+TEST_F(SampleBody, FewEdgesNextToPolesAreShorterThanADracoStep) {
+  const Tessellation& t = body_->tess;
+  constexpr double kDracoStep = 0.11;  // mm
+  std::vector<char> pole(body_->surface.patches.size(), 0);
+  for (std::size_t p = 0; p < pole.size(); ++p) {
+    for (int s = 0; s < 4; ++s) pole[p] |= side_is_degenerate(body_->surface.patches[p], s);
+  }
+  std::map<std::pair<int, int>, bool> edges;  // edge: on a patch with a collapsed side
+  for (std::size_t i = 0; i < t.mesh.triangles.size(); ++i) {
+    const auto& tri = t.mesh.triangles[i];
+    for (int k = 0; k < 3; ++k) {
+      const int a = tri[k], b = tri[(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}] |=
+          pole[static_cast<std::size_t>(t.triangle_patch[i])] != 0;
+    }
+  }
+  int short_edges = 0, short_at_poles = 0;
+  double shortest = 1e300;
+  for (const auto& [e, at_pole] : edges) {
+    const double len = (t.mesh.vertices[e.first] - t.mesh.vertices[e.second]).norm();
+    short_edges += len < kDracoStep;
+    short_at_poles += len < kDracoStep && at_pole;
+    shortest = std::min(shortest, len);
+  }
+  const int pole_patches = static_cast<int>(std::count(pole.begin(), pole.end(), 1));
+  EXPECT_LE(short_at_poles, pole_patches);  // fewer than one per such patch
+  std::printf(
+      "edges: %zu, shorter than %.2f mm: %d (%d on the %d patches with a collapsed side); "
+      "shortest %.4f mm\n",
+      edges.size(), kDracoStep, short_edges, short_at_poles, pole_patches, shortest);
+
+  // The thinned lines' triangles, sampled four times denser than they were chosen with.
+  Tessellation at_poles;
+  at_poles.mesh.vertices = t.mesh.vertices;
+  for (std::size_t i = 0; i < t.mesh.triangles.size(); ++i) {
+    if (!pole[static_cast<std::size_t>(t.triangle_patch[i])]) continue;
+    at_poles.mesh.triangles.push_back(t.mesh.triangles[i]);
+    at_poles.triangle_patch.push_back(t.triangle_patch[i]);
+    at_poles.triangle_uvs.push_back(t.triangle_uvs[i]);
+  }
+  const test::ChordalSample e = test::sample_chordal_error(body_->surface, at_poles, 24);
+  EXPECT_LE(e.max_distance, kTolerance);
+  std::printf("patches with a collapsed side: %zu triangles, sampled error %.3f mm\n",
+              at_poles.mesh.triangles.size(), e.max_distance);
 }
 
 TEST_F(SampleBody, StlReadsBackWithTheSameTrianglesAreaAndVolume) {
