@@ -70,7 +70,7 @@ void label(benchmark::State& state) {
 
 void BM_BuildDirect(benchmark::State& state) {
   for (auto _ : state) {
-    auto solid = brep::build_solid(body().surface, StepFaces::kPatch, false);
+    auto solid = brep::build_solid(body().surface, StepFaces::kPatch, brep::SolidCheck::kNone);
     if (!solid.ok()) state.SkipWithError(solid.error().message.c_str());
     benchmark::DoNotOptimize(solid);
   }
@@ -79,7 +79,17 @@ void BM_BuildDirect(benchmark::State& state) {
 
 void BM_BuildDirectChecked(benchmark::State& state) {
   for (auto _ : state) {
-    auto solid = brep::build_solid(body().surface, StepFaces::kPatch, true);
+    auto solid = brep::build_solid(body().surface, StepFaces::kPatch, brep::SolidCheck::kFull);
+    if (!solid.ok()) state.SkipWithError(solid.error().message.c_str());
+    benchmark::DoNotOptimize(solid);
+  }
+  label(state);
+}
+
+// What the writers build: the topology checks and the orientation, no BRepCheck_Analyzer.
+void BM_BuildDirectWriterChecks(benchmark::State& state) {
+  for (auto _ : state) {
+    auto solid = brep::build_solid(body().surface, StepFaces::kPatch, brep::SolidCheck::kTopology);
     if (!solid.ok()) state.SkipWithError(solid.error().message.c_str());
     benchmark::DoNotOptimize(solid);
   }
@@ -135,6 +145,10 @@ BENCHMARK(BM_BuildDirectChecked)
     ->Name("BM_Build/direct_checked")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+BENCHMARK(BM_BuildDirectWriterChecks)
+    ->Name("BM_Build/direct_writer_checks")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 BENCHMARK(BM_BuildSewing)->Name("BM_Build/sewing")->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_WriteStepPatch)
     ->Name("BM_Write/step_patch_faces")

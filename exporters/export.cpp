@@ -70,7 +70,10 @@ Status check_export_paths(const std::vector<std::string>& paths) {
 
 Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
                      const ExportOptions& options, const ExportCallback& on_output) {
-  std::optional<Tessellation> tess;  // shared by the mesh formats, made on first use
+  // Shared by the formats that need them, made on first use: the B-rep by STEP and IGES,
+  // the tessellation by glTF, STL and OBJ.
+  CadWriter cad(input);
+  std::optional<Tessellation> tess;
   const auto mesh = [&]() -> const Tessellation& {
     if (!tess) tess = tessellate_adaptive(*input.surface, options.tolerance_mm);
     return *tess;
@@ -82,10 +85,10 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
     Status s = ok_status();
     switch (*format) {
       case ExportFormat::kStep:
-        s = write_step(path, input, options.step_schema, options.step_faces);
+        s = cad.write_step(path, options.step_schema, options.step_faces);
         break;
       case ExportFormat::kIges:
-        s = write_iges(path, input, options.iges_form);
+        s = cad.write_iges(path, options.iges_form);
         break;
       case ExportFormat::kGlb:
       case ExportFormat::kGltf:

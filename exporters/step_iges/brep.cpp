@@ -253,7 +253,7 @@ std::vector<FaceBlock> face_blocks(const PatchSurface& surface, StepFaces faces)
   return blocks;
 }
 
-Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, bool check) {
+Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, SolidCheck check) {
   BODYSKIN_RETURN_IF_ERROR(check_closed(surface));
   const double tol = Precision::Confusion();
   const std::size_t n = surface.patches.size();
@@ -378,8 +378,8 @@ Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, b
     TopoDS_Solid solid;
     builder.MakeSolid(solid);
     builder.Add(solid, shell);
-    if (check) {
-      BODYSKIN_RETURN_IF_ERROR(check_solid(solid));
+    if (check != SolidCheck::kNone) {
+      BODYSKIN_RETURN_IF_ERROR(check_solid(solid, check == SolidCheck::kFull));
       const double volume = measure_surface(surface, {4, 1}).volume_mm3;  // 4 points: exact
       if (!(volume > 0)) {
         return internal("the surface encloses " + std::to_string(volume) +
@@ -392,9 +392,9 @@ Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, b
   }
 }
 
-Status check_solid(const TopoDS_Shape& solid) {
+Status check_solid(const TopoDS_Shape& solid, bool analyzer) {
   try {
-    if (!BRepCheck_Analyzer(solid).IsValid()) {
+    if (analyzer && !BRepCheck_Analyzer(solid).IsValid()) {
       return internal("BRepCheck_Analyzer reports an invalid shape");
     }
     int shells = 0;

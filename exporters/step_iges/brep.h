@@ -65,17 +65,29 @@ std::vector<FaceBlock> face_blocks(const PatchSurface& surface, StepFaces faces)
 // with a side of another patch: the surface bounds a solid. kInternal error otherwise.
 Status check_closed(const PatchSurface& surface);
 
-// The solid of `surface` with the faces of face_blocks(surface, faces). When `check` is
-// set: check_solid, and the surface's own volume (measure_surface, exact for bicubic
-// patches) must be positive, i.e. Su x Sv points out; OCCT's face normals are Su x Sv
-// (faces FORWARD), so that is the solid's orientation (the tests compare BRepGProp's
-// volume; computing it here would cost 1.5 s on the body, against 0.1 s for the build).
-// Errors: kInternal (surface not closed, invalid B-rep, inside out, an OCCT exception).
-Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, bool check = true);
+// How much build_solid checks of what it built.
+enum class SolidCheck {
+  kNone,      // nothing (the bench's build time)
+  kTopology,  // check_solid without the analyzer, and the orientation: the writers' check
+  kFull,      // check_solid with BRepCheck_Analyzer, and the orientation: the tests
+};
 
-// BRepCheck_Analyzer valid, exactly one shell, closed, every non-degenerated edge in
-// exactly two faces. kInternal error naming the failure.
-Status check_solid(const TopoDS_Shape& solid);
+// The solid of `surface` with the faces of face_blocks(surface, faces). Unless kNone:
+// check_solid, and the surface's own volume (measure_surface, exact for bicubic patches)
+// must be positive, i.e. Su x Sv points out; OCCT's face normals are Su x Sv (faces
+// FORWARD), so that is the solid's orientation (the tests compare BRepGProp's volume;
+// computing it here would cost 1.5 s on the body, against 0.1 s for the build).
+// The writers skip BRepCheck_Analyzer (1.5 s on the body, more than the build itself):
+// the B-rep is valid by construction, and the tests run the analyzer on every kind of
+// surface the builder meets (cube, sphere with poles, torus, turned domains, the body in
+// both face modes) with kFull.
+// Errors: kInternal (surface not closed, invalid B-rep, inside out, an OCCT exception).
+Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces,
+                                 SolidCheck check = SolidCheck::kFull);
+
+// Exactly one shell, closed, every non-degenerated edge in exactly two faces; with
+// `analyzer`, BRepCheck_Analyzer valid too. kInternal error naming the failure.
+Status check_solid(const TopoDS_Shape& solid, bool analyzer = true);
 
 // The baseline the direct build replaces: one BRepBuilderAPI_MakeFace per patch, joined
 // by BRepBuilderAPI_Sewing (tolerance 1e-6 mm). For bench/bench_step_iges.cpp.

@@ -25,6 +25,7 @@
 #include <XCAFDoc_Volume.hxx>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -114,10 +115,38 @@ Status check_complete(const std::string& path, const std::string& written,
 
 }  // namespace
 
+struct CadWriter::Solids {
+  std::optional<Result<TopoDS_Solid>> by_faces[2];  // StepFaces::kPatch, kSegment
+};
+
+CadWriter::CadWriter(const ExportInput& in) : in_(in), solids_(std::make_unique<Solids>()) {}
+CadWriter::~CadWriter() = default;
+
+namespace {
+
+// The solid with `faces`, built on first use.
+Result<TopoDS_Solid>& solid_of(CadWriter::Solids& solids, const PatchSurface& surface,
+                               StepFaces faces) {
+  auto& slot = solids.by_faces[faces == StepFaces::kPatch ? 0 : 1];
+  if (!slot) slot = brep::build_solid(surface, faces, brep::SolidCheck::kTopology);
+  return *slot;
+}
+
+}  // namespace
+
 Status write_step(const std::string& path, const ExportInput& in, StepSchema schema,
                   StepFaces faces) {
+  return CadWriter(in).write_step(path, schema, faces);
+}
+
+Status write_iges(const std::string& path, const ExportInput& in, IgesForm form) {
+  return CadWriter(in).write_iges(path, form);
+}
+
+Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFaces faces) {
+  const ExportInput& in = in_;
   BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
-  Result<TopoDS_Solid> solid = brep::build_solid(*in.surface, faces);
+  const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in.surface, faces);
   if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
   if (!out.ok()) return out.error();
@@ -164,9 +193,10 @@ Status write_step(const std::string& path, const ExportInput& in, StepSchema sch
   return out->commit();
 }
 
-Status write_iges(const std::string& path, const ExportInput& in, IgesForm form) {
+Status CadWriter::write_iges(const std::string& path, IgesForm form) {
+  const ExportInput& in = in_;
   BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
-  Result<TopoDS_Solid> solid = brep::build_solid(*in.surface, StepFaces::kPatch);
+  const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in.surface, StepFaces::kPatch);
   if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
   if (!out.ok()) return out.error();

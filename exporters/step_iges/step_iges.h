@@ -1,9 +1,10 @@
 // STEP and IGES writers of the patch surface (OpenCASCADE 7.6; no OCCT type here).
 //
 // Both write one solid: the closed B-rep built directly from the patch adjacency
-// (exporters/step_iges/brep.h), checked (BRepCheck_Analyzer, closed shell, positive
-// volume) before anything is written. Faces are exact: non-rational bicubic B-spline
-// surfaces whose poles are the patches' control points. Units are millimetres.
+// (exporters/step_iges/brep.h), checked (one closed shell, every edge in two faces,
+// positive volume) before anything is written; BRepCheck_Analyzer runs in the tests. Faces are
+// exact: non-rational bicubic B-spline surfaces whose poles are the patches' control points. Units
+// are millimetres.
 //
 // Both write under a temporary name beside `path` and rename it into place only when the
 // writer reports success and the file is complete; every failure (missing or read-only
@@ -13,6 +14,7 @@
 // result for in.surface (its area and volume go into the STEP file).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "core/result.h"
@@ -40,5 +42,25 @@ Status write_step(const std::string& path, const ExportInput& in, StepSchema sch
 // same faces in one manifold solid B-rep object (MSBO, type 186). The global section
 // names the product (in.product_name) and the file.
 Status write_iges(const std::string& path, const ExportInput& in, IgesForm form);
+
+// The same writers for several outputs of one surface: each solid (per-patch faces,
+// segment faces) is built once, on first use, and kept for the next output, so that
+// `-o body.step -o body.igs` builds the B-rep once. `in` must outlive the writer.
+class CadWriter {
+ public:
+  explicit CadWriter(const ExportInput& in);
+  ~CadWriter();
+  CadWriter(const CadWriter&) = delete;
+  CadWriter& operator=(const CadWriter&) = delete;
+
+  Status write_step(const std::string& path, StepSchema schema, StepFaces faces);
+  Status write_iges(const std::string& path, IgesForm form);
+
+  struct Solids;  // OCCT shapes, in step_iges.cpp
+
+ private:
+  ExportInput in_;
+  std::unique_ptr<Solids> solids_;
+};
 
 }  // namespace bodyskin

@@ -31,8 +31,15 @@ namespace bodyskin {
 
 struct MeasureOptions {
   int gauss_points = 8;  // per direction and patch, clamped to 1..32 (volume exact from 4)
-  int g1_samples = 17;   // samples per shared edge for the G1 figure: t = k / (m - 1),
-                         // both ends included; 1 (or less): the midpoint only
+  // Patches whose area by gauss_points - 2 points differs from that by gauss_points by more
+  // than area_rel_tol (relative) are integrated again with 32 points: the area integrand
+  // |Su x Sv| is not smooth where it nearly vanishes (collapsed sides, pinched corners,
+  // strongly skewed patches), and there 8 points converge slowly. On the sample body 8
+  // points everywhere leave the area 4e-6 low (tests/measure: AreaOfRoughPatchesConverges);
+  // 0 turns the check off.
+  double area_rel_tol = 1e-9;
+  int g1_samples = 17;  // samples per shared edge for the G1 figure: t = k / (m - 1),
+                        // both ends included; 1 (or less): the midpoint only
 };
 
 struct SurfaceMeasures {
@@ -58,11 +65,12 @@ struct SurfaceMeasures {
   int mismatched_edges = 0;  // shared edges whose control points differ
   bool watertight = false;   // open_sides == 0 && mismatched_edges == 0 && adjacency symmetric
   // Additions to the original contract:
-  int asymmetric_sides = 0;    // sides whose link is invalid (index out of range, itself) or is
-                               // not returned by the neighbour with the same side, reversed and
-                               // cusp flags. Not counted in shared_edges.
-  int g1_skipped_samples = 0;  // G1 samples where a normal stayed undefined (see kNormalSteps)
-  int g1_max_patch = -1;       // where g1_max_deg was found: patch and side (-1: none)
+  int asymmetric_sides = 0;  // sides whose link is invalid (index out of range, itself) or is
+                             // not returned by the neighbour with the same side, reversed and
+                             // cusp flags. Not counted in shared_edges.
+  int fine_quadrature_patches = 0;  // patches integrated with 32 points (area_rel_tol)
+  int g1_skipped_samples = 0;       // G1 samples where a normal stayed undefined (see kNormalSteps)
+  int g1_max_patch = -1;            // where g1_max_deg was found: patch and side (-1: none)
   int g1_max_side = -1;
   // Poles: points where collapsed sides meet (grouped by position, kDegenerateSideRelTol).
   // Per-edge G1 cannot see a pole without a tangent plane (a cone tip: neighbours agree

@@ -3,8 +3,8 @@
 //  2. every primitive is read (Draco ones decoded with draco3d, since the validator does
 //     not decode KHR_draco_mesh_compression), the primitives welded into one mesh
 //     (vertices closer than one quantization step merged: each Draco primitive is
-//     dequantized on its own grid description), and the mesh has no boundary or
-//     non-manifold edge;
+//     dequantized on its own grid description), and the mesh has no boundary edge (and,
+//     for the plain files, welded exactly, no non-manifold edge either);
 //  3. its area and volume are within 0.1 % of asset.extras (the report's figures).
 // Usage: node check_gltf.mjs FILE...   (exit 0 when every file passes)
 import { readFile } from 'node:fs/promises';
@@ -192,9 +192,13 @@ async function check(file) {
   const m = measure(weld(prims, step));
   const extras = json.asset.extras;
   const ea = Math.abs(m.area / extras.area_m2 - 1), ev = Math.abs(m.volume / extras.volume_m3 - 1);
-  if (m.boundary || m.nonmanifold) {
-    problems.push(`not closed: ${m.boundary} boundary, ${m.nonmanifold} non-manifold edges`);
-  }
+  // Closed: no boundary edge, the issue's criterion, for every file. The plain files are
+  // welded exactly (step 0) and must be manifold too. A Draco file is welded at one
+  // quantization step, which also merges the two layers wherever the surface itself comes
+  // closer to itself than a step (a tight fold: the sample body has one at its right
+  // armpit, 0.07 mm across), so its non-manifold edges are printed, not failed.
+  if (m.boundary) problems.push(`not closed: ${m.boundary} boundary edges`);
+  if (step === 0 && m.nonmanifold) problems.push(`${m.nonmanifold} non-manifold edges`);
   if (!(ea <= kTolerance)) problems.push(`area ${m.area} m2 vs extras ${extras.area_m2}`);
   if (!(ev <= kTolerance)) problems.push(`volume ${m.volume} m3 vs extras ${extras.volume_m3}`);
   console.log(`${path.basename(file)}: ${report.issues.numErrors} errors, ` +
