@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <tuple>
-#include <utility>
 
 namespace bodyskin {
 
@@ -267,51 +265,16 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
   if (np == 0) return m;  // nothing enclosed: not watertight
 
   // ---- Area and volume ----
+  const GaussRule rule = gauss_legendre(options.gauss_points);
+  const int ng = static_cast<int>(rule.nodes.size());
   struct Basis {
     double b[4], d[4], w;
   };
-  struct Rule {
-    int n = 0;
-    std::array<Basis, kMaxGaussPoints> at{};
-  };
-  const auto make_rule = [](int points) {
-    const GaussRule g = gauss_legendre(points);
-    Rule r;
-    r.n = static_cast<int>(g.nodes.size());
-    for (int k = 0; k < r.n; ++k) {
-      bernstein(g.nodes[k], r.at[k].b, r.at[k].d);
-      r.at[k].w = g.weights[k];
-    }
-    return r;
-  };
-  const Rule regular = make_rule(options.gauss_points);
-  const Rule check = make_rule(options.gauss_points - 2);
-  const Rule fine = make_rule(kMaxGaussPoints);
-  // Area and 3 V of one patch (control points about ref) by `rule`.
-  const auto integrate = [](const ControlNet& c, const Rule& rule) {
-    double pa = 0.0, pv = 0.0;
-    for (int iv = 0; iv < rule.n; ++iv) {
-      const Basis& bv = rule.at[iv];
-      Vector3d a[4], dv[4];  // contracted over the rows (v direction)
-      for (int j = 0; j < 4; ++j) {
-        a[j] = bv.b[0] * c[0][j] + bv.b[1] * c[1][j] + bv.b[2] * c[2][j] + bv.b[3] * c[3][j];
-        dv[j] = bv.d[0] * c[0][j] + bv.d[1] * c[1][j] + bv.d[2] * c[2][j] + bv.d[3] * c[3][j];
-      }
-      double ra = 0.0, rv = 0.0;
-      for (int iu = 0; iu < rule.n; ++iu) {
-        const Basis& bu = rule.at[iu];
-        const Vector3d s = bu.b[0] * a[0] + bu.b[1] * a[1] + bu.b[2] * a[2] + bu.b[3] * a[3];
-        const Vector3d su = bu.d[0] * a[0] + bu.d[1] * a[1] + bu.d[2] * a[2] + bu.d[3] * a[3];
-        const Vector3d sv = bu.b[0] * dv[0] + bu.b[1] * dv[1] + bu.b[2] * dv[2] + bu.b[3] * dv[3];
-        const Vector3d n = su.cross(sv);
-        ra += bu.w * n.norm();
-        rv += bu.w * s.dot(n);
-      }
-      pa += bv.w * ra;
-      pv += bv.w * rv;
-    }
-    return std::pair<double, double>(pa, pv);
-  };
+  std::array<Basis, kMaxGaussPoints> basis{};
+  for (int k = 0; k < ng; ++k) {
+    bernstein(rule.nodes[k], basis[k].b, basis[k].d);
+    basis[k].w = rule.weights[k];
+  }
 
   // Volume about the centre of the control points' bounds instead of the origin: the
   // same value for a closed surface (the integral of n dA vanishes), less cancellation
@@ -334,14 +297,26 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j < 4; ++j) c[i][j] = p.cp[i][j] - ref;
     }
-    auto [pa, pv] = integrate(c, regular);
-    // Where a rule of two points fewer disagrees, the patch's area integrand is not smooth
-    // enough for `regular` (a collapsed side, a corner where Su x Sv nearly vanishes, a
-    // strongly skewed patch): take the finest rule there.
-    if (options.area_rel_tol > 0 &&
-        std::abs(integrate(c, check).first - pa) > options.area_rel_tol * pa) {
-      std::tie(pa, pv) = integrate(c, fine);
-      ++m.fine_quadrature_patches;
+    double pa = 0.0, pv = 0.0;
+    for (int iv = 0; iv < ng; ++iv) {
+      const Basis& bv = basis[iv];
+      Vector3d a[4], dv[4];  // contracted over the rows (v direction)
+      for (int j = 0; j < 4; ++j) {
+        a[j] = bv.b[0] * c[0][j] + bv.b[1] * c[1][j] + bv.b[2] * c[2][j] + bv.b[3] * c[3][j];
+        dv[j] = bv.d[0] * c[0][j] + bv.d[1] * c[1][j] + bv.d[2] * c[2][j] + bv.d[3] * c[3][j];
+      }
+      double ra = 0.0, rv = 0.0;
+      for (int iu = 0; iu < ng; ++iu) {
+        const Basis& bu = basis[iu];
+        const Vector3d s = bu.b[0] * a[0] + bu.b[1] * a[1] + bu.b[2] * a[2] + bu.b[3] * a[3];
+        const Vector3d su = bu.d[0] * a[0] + bu.d[1] * a[1] + bu.d[2] * a[2] + bu.d[3] * a[3];
+        const Vector3d sv = bu.b[0] * dv[0] + bu.b[1] * dv[1] + bu.b[2] * dv[2] + bu.b[3] * dv[3];
+        const Vector3d n = su.cross(sv);
+        ra += bu.w * n.norm();
+        rv += bu.w * s.dot(n);
+      }
+      pa += bv.w * ra;
+      pv += bv.w * rv;
     }
     area += pa;
     three_vol += pv;

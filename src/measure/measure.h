@@ -18,8 +18,13 @@
 // 5, exact from 3 points), so the area converges (exponentially: the integrand is
 // analytic where Su x Sv != 0). The default of 8 points gives the volume exactly and the
 // area to ~1e-9 relative on a coarse, strongly curved test torus of 48 patches (45 x 60
-// degree spans), 2e-13 on a 32-patch sphere (AreaQuadratureConverges); body patches are
-// smaller relative to their curvature. Cost grows as n^2.
+// degree spans), 2e-13 on a 32-patch sphere (AreaQuadratureConverges). On the sample
+// body it is 4.2e-6 low against 32 points (1594308.2 vs 1594314.9 mm2): the error sits on
+// the rough patches (poles, pinched or strongly skewed ones at the joins, where |Su x Sv|
+// nearly vanishes). That is kept on purpose: OpenCASCADE's BRepGProp, hence FreeCAD's
+// Shape.Area, integrate single-span bicubic faces with the same 8-point rule, so the
+// report agrees with what CAD receivers compute from the exported faces to ~1e-12, and
+// 4e-6 is far below the reconstruction's own error (~1 %). Cost grows as n^2.
 #pragma once
 
 #include <array>
@@ -31,15 +36,8 @@ namespace bodyskin {
 
 struct MeasureOptions {
   int gauss_points = 8;  // per direction and patch, clamped to 1..32 (volume exact from 4)
-  // Patches whose area by gauss_points - 2 points differs from that by gauss_points by more
-  // than area_rel_tol (relative) are integrated again with 32 points: the area integrand
-  // |Su x Sv| is not smooth where it nearly vanishes (collapsed sides, pinched corners,
-  // strongly skewed patches), and there 8 points converge slowly. On the sample body 8
-  // points everywhere leave the area 4e-6 low (tests/measure: AreaOfRoughPatchesConverges);
-  // 0 turns the check off.
-  double area_rel_tol = 1e-9;
-  int g1_samples = 17;  // samples per shared edge for the G1 figure: t = k / (m - 1),
-                        // both ends included; 1 (or less): the midpoint only
+  int g1_samples = 17;   // samples per shared edge for the G1 figure: t = k / (m - 1),
+                         // both ends included; 1 (or less): the midpoint only
 };
 
 struct SurfaceMeasures {
@@ -65,12 +63,11 @@ struct SurfaceMeasures {
   int mismatched_edges = 0;  // shared edges whose control points differ
   bool watertight = false;   // open_sides == 0 && mismatched_edges == 0 && adjacency symmetric
   // Additions to the original contract:
-  int asymmetric_sides = 0;  // sides whose link is invalid (index out of range, itself) or is
-                             // not returned by the neighbour with the same side, reversed and
-                             // cusp flags. Not counted in shared_edges.
-  int fine_quadrature_patches = 0;  // patches integrated with 32 points (area_rel_tol)
-  int g1_skipped_samples = 0;       // G1 samples where a normal stayed undefined (see kNormalSteps)
-  int g1_max_patch = -1;            // where g1_max_deg was found: patch and side (-1: none)
+  int asymmetric_sides = 0;    // sides whose link is invalid (index out of range, itself) or is
+                               // not returned by the neighbour with the same side, reversed and
+                               // cusp flags. Not counted in shared_edges.
+  int g1_skipped_samples = 0;  // G1 samples where a normal stayed undefined (see kNormalSteps)
+  int g1_max_patch = -1;       // where g1_max_deg was found: patch and side (-1: none)
   int g1_max_side = -1;
   // Poles: points where collapsed sides meet (grouped by position, kDegenerateSideRelTol).
   // Per-edge G1 cannot see a pole without a tangent plane (a cone tip: neighbours agree

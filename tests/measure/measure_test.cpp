@@ -349,12 +349,9 @@ TEST(MeasureQuadrature, VolumeExactFromFourPoints) {
   for (const PatchSurface& s : {sphere().surface, torus().surface}) {
     const double v32 = measure_surface(s, {.gauss_points = 32}).volume_mm3;
     for (int n : {4, 5, 8, 16}) {
-      EXPECT_LT(rel(measure_surface(s, {.gauss_points = n, .area_rel_tol = 0}).volume_mm3, v32),
-                1e-13)
-          << n;
+      EXPECT_LT(rel(measure_surface(s, {.gauss_points = n}).volume_mm3, v32), 1e-13) << n;
     }
-    EXPECT_GT(rel(measure_surface(s, {.gauss_points = 3, .area_rel_tol = 0}).volume_mm3, v32),
-              1e-9);
+    EXPECT_GT(rel(measure_surface(s, {.gauss_points = 3}).volume_mm3, v32), 1e-9);
   }
 }
 
@@ -363,32 +360,13 @@ TEST(MeasureQuadrature, AreaQuadratureConverges) {
     const double a32 = measure_surface(s, {.gauss_points = 32}).area_mm2;
     double prev = 1.0;
     for (int n : {2, 4, 8}) {
-      const double e =
-          rel(measure_surface(s, {.gauss_points = n, .area_rel_tol = 0}).area_mm2, a32);
+      const double e = rel(measure_surface(s, {.gauss_points = n}).area_mm2, a32);
       EXPECT_LT(e, prev) << n;
       prev = e;
       std::printf("area error, %d Gauss points: %.3g\n", n, e);
     }
     EXPECT_LT(prev, 1e-8);  // the default 8 (coarse, strongly curved patches here)
   }
-}
-
-// The pole patches' area converges slowly (|Su x Sv| has a square-root zero along the
-// collapsed side), so the default check gives them the finest rule: nearer the converged
-// area than 8 points everywhere, for the cost of the few pole patches.
-TEST(MeasureQuadrature, AreaOfRoughPatchesConverges) {
-  const PatchSurface s = sphere().surface;
-  const double a32 = measure_surface(s, {.gauss_points = 32}).area_mm2;
-  const double uniform8 =
-      rel(measure_surface(s, {.gauss_points = 8, .area_rel_tol = 0}).area_mm2, a32);
-  const SurfaceMeasures m = measure_surface(s);
-  const double by_default = rel(m.area_mm2, a32);
-  EXPECT_GT(m.fine_quadrature_patches, 0);
-  EXPECT_LT(m.fine_quadrature_patches, static_cast<int>(s.patches.size()));
-  std::printf(
-      "sphere area error: 8 points everywhere %.3g, default (32 where 6 and 8 differ) %.3g\n",
-      uniform8, by_default);
-  EXPECT_LT(by_default, 0.1 * uniform8);
 }
 
 // ---------------------------------------------------------------- (d) broken surfaces
