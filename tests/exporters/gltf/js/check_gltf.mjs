@@ -169,7 +169,7 @@ async function check(file) {
   const { json, bin } = parseFile(bytes, file);
   const data = await bin();
   const prims = [];
-  let step = 0;
+  let step = 0, draco = false;
   for (const mesh of json.meshes) {
     for (const p of mesh.primitives) {
       const ext = p.extensions && p.extensions.KHR_draco_mesh_compression;
@@ -180,6 +180,7 @@ async function check(file) {
           problems.push(`${mesh.name}: accessor counts differ from the decoded Draco mesh`);
         }
         step = Math.max(step, d.step);
+        draco = true;
         prims.push(d);
       } else {
         prims.push({
@@ -192,13 +193,13 @@ async function check(file) {
   const m = measure(weld(prims, step));
   const extras = json.asset.extras;
   const ea = Math.abs(m.area / extras.area_m2 - 1), ev = Math.abs(m.volume / extras.volume_m3 - 1);
-  // Closed: no boundary edge, the issue's criterion, for every file. The plain files are
-  // welded exactly (step 0) and must be manifold too. A Draco file is welded at one
-  // quantization step, which also merges the two layers wherever the surface itself comes
-  // closer to itself than a step (a tight fold: the sample body has one at its right
-  // armpit, 0.07 mm across), so its non-manifold edges are printed, not failed.
+  // Closed: no boundary edge, the issue's criterion, for every file. The plain files keep
+  // full precision and must be manifold too. In a Draco file, quantization also merges the
+  // two layers wherever the surface comes closer to itself than one step (a tight fold: the
+  // sample body has one at its right armpit, 0.07 mm across), so its non-manifold edges are
+  // printed, not failed.
   if (m.boundary) problems.push(`not closed: ${m.boundary} boundary edges`);
-  if (step === 0 && m.nonmanifold) problems.push(`${m.nonmanifold} non-manifold edges`);
+  if (!draco && m.nonmanifold) problems.push(`${m.nonmanifold} non-manifold edges`);
   if (!(ea <= kTolerance)) problems.push(`area ${m.area} m2 vs extras ${extras.area_m2}`);
   if (!(ev <= kTolerance)) problems.push(`volume ${m.volume} m3 vs extras ${extras.volume_m3}`);
   console.log(`${path.basename(file)}: ${report.issues.numErrors} errors, ` +
