@@ -15,7 +15,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-asan}
-EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$}
+# The sample body's STEP/IGES read-backs (SampleBody.Step*, SampleBody.Iges*) are left out
+# too: a minute each in the normal build, nearly all of it in OCCT's own writers and
+# readers, which are not instrumented; the builder itself runs under the sanitizers in
+# the test-surface cases (BuildSolid.*, WriteStep.*, WriteIges.*).
+EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)}
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBODYSKIN_BUILD_BENCH=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \

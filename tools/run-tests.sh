@@ -7,3 +7,7 @@ npm ci --prefix tests/exporters/gltf/js --no-audit --no-fund  # gltf_node_check'
 bash tools/build.sh
 BUILD_DIR=${BUILD_DIR:-build}
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)"
+# The unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer (build-asan),
+# then every fuzz target for a bounded time (build-fuzz); either fails the run.
+bash tools/run-sanitizers.sh
+FUZZ_SECONDS="${FUZZ_SECONDS:-15}" bash tools/run-fuzz.sh
