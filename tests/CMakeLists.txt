@@ -10,6 +10,7 @@ function(bodyskin_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main bodyskin_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # test_files.h
   target_compile_definitions(${name} PRIVATE
     BODYSKIN_SHARED_BODIES_DIR="${BODYSKIN_SHARED_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"

@@ -9,23 +9,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_files.h"
+
 namespace bodyskin {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path scratch_dir(const std::string& name) {
-  fs::path d =
-      fs::temp_directory_path() / ("bodyskin_atomic_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::size_t files_in(const fs::path& d) {
-  return static_cast<std::size_t>(
-      std::distance(fs::directory_iterator(d), fs::directory_iterator()));
-}
+using test::files_in;
+using test::scratch_dir;
 
 TEST(AtomicOutput, CommitPutsTheWholeFileInPlace) {
   fs::path d = scratch_dir("commit");

@@ -11,26 +11,16 @@
 #include "gltf_read_back.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
+#include "test_files.h"
 #include "test_surfaces.h"
 
 namespace bodyskin {
 namespace {
 
 namespace fs = std::filesystem;
+using test::files_in;
 using test::rel;
-
-fs::path scratch_dir(const std::string& name) {
-  fs::path d =
-      fs::temp_directory_path() / ("bodyskin_gltf_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::size_t files_in(const fs::path& d) {
-  return static_cast<std::size_t>(
-      std::distance(fs::directory_iterator(d), fs::directory_iterator()));
-}
+using test::scratch_dir;
 
 struct Body {
   PatchSurface surface;

@@ -17,6 +17,7 @@
 #include "io/scan_reader.h"
 #include "measure/measure.h"
 #include "reconstruct/reconstruct.h"
+#include "test_files.h"
 #include "test_surfaces.h"
 
 namespace bodyskin {
@@ -24,24 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using Eigen::Vector3d;
-
-fs::path scratch_dir(const std::string& name) {
-  fs::path d =
-      fs::temp_directory_path() / ("bodyskin_mesh_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::size_t files_in(const fs::path& d) {
-  return static_cast<std::size_t>(
-      std::distance(fs::directory_iterator(d), fs::directory_iterator()));
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using test::files_in;
+using test::scratch_dir;
+using test::slurp;
 
 // The tessellation as STL stores it: every coordinate rounded to float.
 TriMesh rounded_to_float(const TriMesh& m) {

@@ -35,12 +35,16 @@
 #include "measure/measure.h"
 #include "measure/test_surfaces.h"
 #include "reconstruct/reconstruct.h"
+#include "test_files.h"
 
 namespace bodyskin {
 namespace {
 
 namespace fs = std::filesystem;
+using test::files_in;
 using test::rel;
+using test::scratch_dir;
+using test::slurp;
 
 // The figures must agree to this relative error: OCCT's BRepGProp and measure_surface
 // integrate the same polynomial patches by different quadratures.
@@ -48,26 +52,6 @@ constexpr double kFigureRelTol = 1e-6;
 
 constexpr std::array<StepSchema, 3> kSchemas = {StepSchema::kAP214, StepSchema::kAP242,
                                                 StepSchema::kAP203};
-
-fs::path scratch_dir(const std::string& name) {
-  fs::path d =
-      fs::temp_directory_path() / ("bodyskin_step_iges_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::size_t files_in(const fs::path& d) {
-  return static_cast<std::size_t>(
-      std::distance(fs::directory_iterator(d), fs::directory_iterator()));
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 int count(const TopoDS_Shape& s, TopAbs_ShapeEnum type) {
   int n = 0;
