@@ -415,7 +415,7 @@ TEST(TessellateAdaptive, LinesNextToPolesAreThinned) {
         const Patch& patch = s->surface.patches[static_cast<std::size_t>(p)];
         for (int side = 0; side < 4; ++side) {
           if (!side_is_degenerate(patch, side)) continue;
-          const Vector3d& pole = side_points(patch, side)[0];
+          const Vector3d pole = side_points(patch, side)[0];  // a copy: the array is a temporary
           int fan = 0;
           for (std::size_t i = 0; i < t.mesh.triangles.size(); ++i) {
             if (t.triangle_patch[i] != p) continue;
