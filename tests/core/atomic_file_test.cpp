@@ -1,11 +1,9 @@
 #include "core/atomic_file.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 
@@ -77,22 +75,16 @@ TEST(AtomicOutput, FailedWriteIsReportedAtCommitAndNothingIsLeft) {
   // A file-size limit makes the kernel fail writes past 4 KiB (EFBIG), as a full
   // disk fails them with ENOSPC: the same path through fwrite/fflush/fclose.
   fs::path d = scratch_dir("full");
-  struct rlimit old {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old;
-  small.rlim_cur = 4096;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
   Status s = ok_status();
   {
+    const test::FileSizeLimit limit(4096);
+    ASSERT_TRUE(limit.ok());
     auto f = AtomicOutput::create((d / "big.bin").string());
     ASSERT_TRUE(f.ok());
     const std::string chunk(1 << 16, 'x');
     for (int i = 0; i < 4; ++i) f->write(chunk);
     s = f->commit();
   }
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  std::signal(SIGXFSZ, old_handler);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ExitCode::kOutput);
   EXPECT_NE(s.error().message.find("big.bin"), std::string::npos);

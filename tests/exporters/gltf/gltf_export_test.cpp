@@ -1,10 +1,8 @@
 #include "exporters/gltf/gltf_export.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <filesystem>
 #include <set>
 
@@ -231,18 +229,13 @@ TEST(GltfExport, FailedWriteIsAnOutputErrorAndLeavesNothing) {
   // the .bin of a .gltf is the file that fails, and neither file may stay.
   const fs::path d = scratch_dir("full");
   const Small s;
-  struct rlimit old {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old;
-  small.rlim_cur = 4096;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-  const Status a =
-      write_gltf((d / "x.glb").string(), s.tess, s.surface, s.input(), true, false, 14);
-  const Status b =
-      write_gltf((d / "y.gltf").string(), s.tess, s.surface, s.input(), false, false, 14);
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  std::signal(SIGXFSZ, old_handler);
+  Status a = ok_status(), b = ok_status();
+  {
+    const test::FileSizeLimit limit(4096);
+    ASSERT_TRUE(limit.ok());
+    a = write_gltf((d / "x.glb").string(), s.tess, s.surface, s.input(), true, false, 14);
+    b = write_gltf((d / "y.gltf").string(), s.tess, s.surface, s.input(), false, false, 14);
+  }
   for (const Status* st : {&a, &b}) {
     ASSERT_FALSE(st->ok());
     EXPECT_EQ(st->error().code, ExitCode::kOutput);

@@ -1,11 +1,9 @@
 #include "exporters/mesh/mesh_export.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -265,16 +263,13 @@ TEST(MeshExport, FailedWriteIsAnOutputErrorAndLeavesNothing) {
   const fs::path d = scratch_dir("full");
   const Tessellation t = small_tessellation();  // 768 triangles: 38 kB of STL
   const PatchSurface cube = test::make_cube(10, {0, 0, 0});
-  struct rlimit old {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old;
-  small.rlim_cur = 4096;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-  const Status a = write_stl((d / "body.stl").string(), t, "x");
-  const Status b = write_obj((d / "body.obj").string(), t, cube);
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  std::signal(SIGXFSZ, old_handler);
+  Status a = ok_status(), b = ok_status();
+  {
+    const test::FileSizeLimit limit(4096);
+    ASSERT_TRUE(limit.ok());
+    a = write_stl((d / "body.stl").string(), t, "x");
+    b = write_obj((d / "body.obj").string(), t, cube);
+  }
   for (const Status* s : {&a, &b}) {
     ASSERT_FALSE(s->ok());
     EXPECT_EQ(s->error().code, ExitCode::kOutput);

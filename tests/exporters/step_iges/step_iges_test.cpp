@@ -4,7 +4,6 @@
 #include "exporters/step_iges/step_iges.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <BRepBuilderAPI_Sewing.hxx>
@@ -23,7 +22,6 @@
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
 #include <XCAFDoc_Volume.hxx>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -440,19 +438,15 @@ TEST(WriteFailures, DiskFull) {
   // larger than the limit.
   const fs::path d = scratch_dir("full");
   const Sample x = sample_of(test_sphere());
-  struct rlimit old {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old;
-  small.rlim_cur = 16 << 10;
   std::vector<std::pair<std::string, Status>> results;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-  for (const auto& [ext, write] : kWriters) {
-    const std::string path = (d / (std::string("full.") + ext)).string();
-    results.emplace_back(path, write(path, x.input()));
+  {
+    const test::FileSizeLimit limit(16 << 10);
+    ASSERT_TRUE(limit.ok());
+    for (const auto& [ext, write] : kWriters) {
+      const std::string path = (d / (std::string("full.") + ext)).string();
+      results.emplace_back(path, write(path, x.input()));
+    }
   }
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  std::signal(SIGXFSZ, old_handler);
   for (const auto& [path, status] : results) expect_output_error(status, path);
   EXPECT_EQ(files_in(d), 0u);
 }
