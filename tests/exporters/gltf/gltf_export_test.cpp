@@ -9,6 +9,7 @@
 #include "gltf_read_back.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
+#include "sample_body.h"
 #include "test_files.h"
 #include "test_surfaces.h"
 
@@ -33,11 +34,8 @@ class GltfSampleBody : public ::testing::Test {
  protected:
   static constexpr double kTolerance = 0.5;  // mm, chordal
   static void SetUpTestSuite() {
-    auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
-    ASSERT_TRUE(scan.ok()) << scan.error().message;
-    auto rec = reconstruct(std::move(scan).value(), {});
-    ASSERT_TRUE(rec.ok()) << rec.error().message;
-    body_ = new Body{rec->patches.surface, rec->measures, {}};
+    test::SampleSurface sample = test::reconstruct_sample();
+    body_ = new Body{std::move(sample.surface), sample.measures, {}};
     body_->tess = tessellate_adaptive(body_->surface, kTolerance);
     dir_ = new fs::path(scratch_dir("body"));
   }

@@ -15,6 +15,7 @@
 #include "io/scan_reader.h"
 #include "measure/measure.h"
 #include "reconstruct/reconstruct.h"
+#include "sample_body.h"
 #include "test_files.h"
 #include "test_surfaces.h"
 
@@ -46,11 +47,8 @@ class SampleBody : public ::testing::Test {
  protected:
   static constexpr double kTolerance = 0.1;
   static void SetUpTestSuite() {
-    auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
-    ASSERT_TRUE(scan.ok()) << scan.error().message;
-    auto rec = reconstruct(std::move(scan).value(), {});
-    ASSERT_TRUE(rec.ok()) << rec.error().message;
-    body_ = new Body{rec->patches.surface, rec->measures, {}};
+    test::SampleSurface sample = test::reconstruct_sample();
+    body_ = new Body{std::move(sample.surface), sample.measures, {}};
     body_->tess = tessellate_adaptive(body_->surface, kTolerance);
     dir_ = new fs::path(scratch_dir("body"));
   }

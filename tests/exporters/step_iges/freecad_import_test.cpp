@@ -18,6 +18,7 @@
 #include "measure/measure.h"
 #include "measure/test_surfaces.h"
 #include "reconstruct/reconstruct.h"
+#include "sample_body.h"
 
 namespace bodyskin {
 namespace {
@@ -42,12 +43,9 @@ TEST(FreeCadImport, StepAndIgesOfSphereAndBodyAreValidClosedSolidsWithTheFigures
   const PatchSurface sphere =
       test::bspline_surface(test::sphere_grid(8, 4, 100.0, {10, -20, 900}, 0.1, 7), false).surface;
   const SurfaceMeasures sphere_m = measure_surface(sphere);
-  auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
-  ASSERT_TRUE(scan.ok()) << scan.error().message;
-  auto rec = reconstruct(std::move(scan).value(), {});
-  ASSERT_TRUE(rec.ok()) << rec.error().message;
-  const PatchSurface& body = rec->patches.surface;
-  const SurfaceMeasures& body_m = rec->measures;
+  const test::SampleSurface sample = test::reconstruct_sample();
+  const PatchSurface& body = sample.surface;
+  const SurfaceMeasures& body_m = sample.measures;
 
   nlohmann::json cases = nlohmann::json::array();
   auto add = [&](const std::string& name, const PatchSurface& s, const SurfaceMeasures& m,

@@ -33,6 +33,7 @@
 #include "measure/measure.h"
 #include "measure/test_surfaces.h"
 #include "reconstruct/reconstruct.h"
+#include "sample_body.h"
 #include "test_files.h"
 
 namespace bodyskin {
@@ -313,11 +314,8 @@ TEST(WriteIges, SphereTrimmedFacesAndBrepSolid) {
 class SampleBody : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
-    ASSERT_TRUE(scan.ok()) << scan.error().message;
-    auto rec = reconstruct(std::move(scan).value(), {});
-    ASSERT_TRUE(rec.ok()) << rec.error().message;
-    body_ = new Sample{std::move(rec->patches.surface), rec->measures};
+    test::SampleSurface sample = test::reconstruct_sample();
+    body_ = new Sample{std::move(sample.surface), sample.measures};
     dir_ = new fs::path(scratch_dir("body"));
   }
   static void TearDownTestSuite() {
