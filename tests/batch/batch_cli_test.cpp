@@ -294,6 +294,8 @@ TEST_F(BatchCli, ShardsThroughGnuParallelMergeToTheUnshardedSummary) {
   ASSERT_EQ(run("batch" + inputs + " -o " + whole.string() + " --formats none --jobs 2" + kFast),
             0);
   // Two "hosts" for GNU parallel's --sshlogin: an ssh stand-in that runs the command here.
+  // The remote side of parallel execs $SHELL, which a real ssh login sets; CI may run
+  // without it, so the stand-in sets it the same way.
   if (std::system("parallel --version >/dev/null 2>&1") != 0) {
     GTEST_SKIP() << "GNU parallel is not installed";
   }
@@ -302,7 +304,7 @@ TEST_F(BatchCli, ShardsThroughGnuParallelMergeToTheUnshardedSummary) {
                         "while [ $# -gt 0 ]; do case $1 in -*) shift ;; *) shift; break ;; "
                         "esac; done\n"
                         "[ \"${1:-}\" = \"--\" ] && shift\n"
-                        "exec sh -c \"$*\"\n";
+                        "SHELL=${SHELL:-/bin/sh} exec sh -c \"$*\"\n";
   fs::permissions(ssh, fs::perms::owner_all);
   const std::string cmd = "parallel --will-cite --ssh " + ssh.string() +
                           " --sshlogin 1/hostA,1/hostB " + BODYSKIN_CLI + " batch" + inputs +
