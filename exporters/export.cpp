@@ -6,7 +6,9 @@
 #include <cctype>
 #include <filesystem>
 #include <optional>
+#include <thread>
 
+#include "core/child_job.h"
 #include "exporters/gltf/gltf_export.h"
 #include "exporters/mesh/mesh_export.h"
 #include "exporters/step_iges/step_iges.h"
@@ -68,42 +70,109 @@ Status check_export_paths(const std::vector<std::string>& paths) {
   return ok_status();
 }
 
+namespace {
+
+bool is_mesh_format(ExportFormat f) {
+  return f == ExportFormat::kGlb || f == ExportFormat::kGltf || f == ExportFormat::kStl ||
+         f == ExportFormat::kObj;
+}
+
+struct Output {
+  std::string path;
+  ExportFormat format;
+  Status status = ok_status();
+};
+
+}  // namespace
+
 Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
-                     const ExportOptions& options, const ExportCallback& on_output) {
-  // Shared by the formats that need them, made on first use: the B-rep by STEP and IGES,
-  // the tessellation by glTF, STL and OBJ.
-  CadWriter cad(input);
-  std::optional<Tessellation> tess;
-  const auto mesh = [&]() -> const Tessellation& {
-    if (!tess) tess = tessellate_adaptive(*input.surface, options.tolerance_mm);
-    return *tess;
-  };
+                     const ExportOptions& options) {
+  std::vector<Output> outs;
   for (const std::string& path : paths) {
     auto format = export_format_of(path);
     if (!format.ok()) return format.error();
-    if (on_output) on_output(path, false);
-    Status s = ok_status();
-    switch (*format) {
-      case ExportFormat::kStep:
-        s = cad.write_step(path, options.step_schema, options.step_faces);
-        break;
-      case ExportFormat::kIges:
-        s = cad.write_iges(path, options.iges_form);
-        break;
-      case ExportFormat::kGlb:
-      case ExportFormat::kGltf:
-        s = write_gltf(path, mesh(), *input.surface, input, *format == ExportFormat::kGlb,
-                       options.draco, options.draco_bits);
-        break;
-      case ExportFormat::kStl:
-        s = write_stl(path, mesh(), input.product_name);
-        break;
-      case ExportFormat::kObj:
-        s = write_obj(path, mesh(), *input.surface);
-        break;
+    outs.push_back({path, *format});
+  }
+  // Three lanes, each in the order given: STEP here; IGES in a child process when STEP
+  // is written too (else here); glTF, STL and OBJ on a thread, from one tessellation.
+  // The B-rep that STEP (per-patch faces) and IGES share is built before the fork.
+  CadWriter cad(input);
+  bool step = false, iges = false;
+  for (const Output& o : outs) {
+    step |= o.format == ExportFormat::kStep;
+    iges |= o.format == ExportFormat::kIges;
+  }
+  const auto write_iges_outputs = [&]() -> Status {
+    for (Output& o : outs) {
+      if (o.format != ExportFormat::kIges) continue;
+      Status s = cad.write_iges(o.path, options.iges_form);
+      if (!s.ok()) return s;
     }
-    if (!s.ok()) return s;
-    if (on_output) on_output(path, true);
+    return ok_status();
+  };
+  std::optional<ChildJob> iges_child;
+  if (step && iges) {
+    Status built = cad.prepare(options.step_faces);
+    if (!built.ok()) return built;
+    std::vector<std::string> iges_paths;
+    for (const Output& o : outs) {
+      if (o.format == ExportFormat::kIges) iges_paths.push_back(o.path);
+    }
+    iges_child.emplace(write_iges_outputs, iges_paths);
+  }
+  const auto write_mesh_outputs = [&] {
+    std::optional<Tessellation> tess;
+    for (Output& o : outs) {
+      if (!is_mesh_format(o.format)) continue;
+      if (!tess) tess = tessellate_adaptive(*input.surface, options.tolerance_mm);
+      switch (o.format) {
+        case ExportFormat::kGlb:
+        case ExportFormat::kGltf:
+          o.status = write_gltf(o.path, *tess, *input.surface, input,
+                                o.format == ExportFormat::kGlb, options.draco, options.draco_bits);
+          break;
+        case ExportFormat::kStl:
+          o.status = write_stl(o.path, *tess, input.product_name);
+          break;
+        default:
+          o.status = write_obj(o.path, *tess, *input.surface);
+          break;
+      }
+      if (!o.status.ok()) break;
+    }
+  };
+  // After the fork: the child has no threads but its own.
+  std::thread mesh_lane([&] {
+    try {
+      write_mesh_outputs();
+    } catch (const std::exception& e) {  // e.g. bad_alloc: reported, not terminate()
+      for (Output& o : outs) {
+        if (is_mesh_format(o.format) && o.status.ok()) {
+          o.status = Error{ExitCode::kInternal, o.path + ": " + e.what()};
+          break;
+        }
+      }
+    }
+  });
+
+  Status cad_status = ok_status();
+  for (Output& o : outs) {
+    if (o.format != ExportFormat::kStep) continue;
+    cad_status = cad.write_step(o.path, options.step_schema, options.step_faces);
+    if (!cad_status.ok()) break;
+  }
+  Status iges_status = ok_status();
+  if (iges_child) {
+    iges_status = iges_child->wait();
+  } else if (iges && cad_status.ok()) {
+    iges_status = write_iges_outputs();
+  }
+  mesh_lane.join();
+  // The first failure: STEP's, then IGES', then the mesh formats' (the lanes all ran to their end).
+  if (!cad_status.ok()) return cad_status;
+  if (!iges_status.ok()) return iges_status;
+  for (const Output& o : outs) {
+    if (!o.status.ok()) return o.status;
   }
   return ok_status();
 }

@@ -9,7 +9,6 @@
 // place only when complete: a failed write leaves no file behind (kOutput errors).
 #pragma once
 
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -50,13 +49,13 @@ struct ExportOptions {
 // that a long reconstruction does not end in an error that was knowable at the start.
 Status check_export_paths(const std::vector<std::string>& paths);
 
-// Called as each output starts and when it is complete.
-using ExportCallback = std::function<void(const std::string& path, bool done)>;
-
-// Writes `input` to every path, each in the format of its extension. The glTF, STL and
-// OBJ outputs share one tessellation, made once. Stops at the first failure: the outputs
-// written before it are complete, the failed one leaves nothing behind.
+// Writes `input` to every path, each in the format of its extension, concurrently in
+// three lanes: STEP; IGES (in a child process when STEP is written too: both are
+// OpenCASCADE translators with process-wide state); glTF, STL and OBJ (on a thread,
+// sharing one tessellation made once). Each lane writes its outputs in the order given
+// and stops at its first failure; every output is complete or absent. Returns the first
+// failure (STEP's, then IGES's, then the mesh formats' in path order).
 Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
-                     const ExportOptions& options, const ExportCallback& on_output = {});
+                     const ExportOptions& options);
 
 }  // namespace bodyskin

@@ -143,6 +143,14 @@ Status write_iges(const std::string& path, const ExportInput& in, IgesForm form)
   return CadWriter(in).write_iges(path, form);
 }
 
+Status CadWriter::prepare(StepFaces faces) {
+  BODYSKIN_RETURN_IF_ERROR(check_input("solid", in_));
+  const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in_.surface, faces);
+  if (!solid.ok()) return solid.error();
+  if (faces != StepFaces::kPatch) return prepare(StepFaces::kPatch);  // IGES' faces
+  return ok_status();
+}
+
 Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFaces faces) {
   const ExportInput& in = in_;
   BODYSKIN_RETURN_IF_ERROR(check_input(path, in));

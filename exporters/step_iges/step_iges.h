@@ -53,6 +53,9 @@ class CadWriter {
   CadWriter(const CadWriter&) = delete;
   CadWriter& operator=(const CadWriter&) = delete;
 
+  // Builds the solid with `faces` now (it is built on first use otherwise), e.g. before
+  // a fork, so that both processes have it.
+  Status prepare(StepFaces faces);
   Status write_step(const std::string& path, StepSchema schema, StepFaces faces);
   Status write_iges(const std::string& path, IgesForm form);
 

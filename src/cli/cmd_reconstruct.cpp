@@ -152,12 +152,11 @@ int run(ReconstructCliOptions o) {
     in.surface = &r->patches.surface;
     in.measures = &r->measures;
     in.product_name = std::filesystem::path(o.scan).stem().string();
-    Status s = write_exports(o.outputs, in, o.exports, [&](const std::string& path, bool done) {
-      if (done)
-        progress.end();
-      else
-        progress.begin("write " + path);
-    });
+    std::string names;
+    for (const std::string& path : o.outputs) names += (names.empty() ? "" : ", ") + path;
+    progress.begin("write " + names);
+    Status s = write_exports(o.outputs, in, o.exports);
+    progress.end();
     if (!s.ok()) return report(s.error());
   }
   const nlohmann::json rep = make_report(o, *r);

@@ -1,5 +1,6 @@
 add_library(bodyskin_core STATIC
   atomic_file.cpp
+  child_job.cpp
   axes.cpp
   closest_point.cpp
   patch_surface.cpp

@@ -324,5 +324,24 @@ TEST_F(Cli, OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing) {
   EXPECT_EQ(files_in_dir(), 0u);  // the outputs are written in order: the STL never started
 }
 
+// IGES is written in a child process while STEP is written here (exporters/export.h):
+// the child's failure comes back as the command's one error, with its exit code, and
+// the outputs of the other lanes are complete.
+TEST_F(Cli, IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing) {
+  const std::string igs =
+      ::geteuid() == 0 ? "/sys/bodyskin_body.igs" : "/proc/bodyskin_body.igs";
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+                 (dir_ / "body.step").string() + " -o " + igs + " -o " +
+                 (dir_ / "body.stl").string());
+  EXPECT_EQ(r.code, 4);
+  const std::size_t at = r.err.find("error: ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n', at), r.err.size() - 1) << r.err;
+  EXPECT_NE(r.err.find(igs, at), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(igs));
+  EXPECT_EQ(files_in_dir(), 2u);  // body.step and body.stl, complete; no temporary file
+  EXPECT_NE(slurp(dir_ / "body.step").find("END-ISO-10303-21;"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bodyskin
