@@ -85,7 +85,7 @@ std::vector<std::string> split(const std::string& s, char c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path;
+  std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path, vertices_path;
   bool print_bands = false, print_sections = false;
   std::vector<std::uint64_t> seeds = {1, 2, 3};
   std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female",
@@ -120,17 +120,21 @@ int main(int argc, char** argv) {
       print_bands = true;
     else if (a == "--sections")
       print_sections = true;
+    else if (a == "--vertices")
+      vertices_path = next();
     else if (a == "--smooth")
       opts.join.field.smooth_passes = std::stoi(next());
     else if (a == "--sectors")
       opts.join.field.sectors = std::stoi(next());
+    else if (a == "--foot-turning")
+      opts.join.foot_turning_share = std::stod(next());
     else if (a == "--slice")
       opts.join.field.slice_mm = std::stod(next());
     else {
       std::fprintf(stderr,
                    "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
                    "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
-                   "[--sectors N] [--slice MM]\n");
+                   "[--sectors N] [--slice MM] [--foot-turning SHARE] [--vertices CSV]\n");
       return 2;
     }
   }
@@ -189,6 +193,12 @@ int main(int argc, char** argv) {
         int vertices = 0;
       };
       std::map<std::pair<int, int>, Band> bands;
+      // --vertices: every mesh vertex with its signed distance and segment, for plots.
+      std::ofstream vertices_csv;
+      if (!vertices_path.empty()) {
+        vertices_csv.open(vertices_path + "." + name + "." + std::to_string(seed) + ".csv");
+        vertices_csv << "x,y,z,signed_mm,segment,patch\n";
+      }
       for (std::size_t v = 0; v < cp.size(); ++v) {
         const Segment s = r->patches.surface.patches[t.triangle_patch[cp[v].triangle]].segment;
         const auto& tri = t.mesh.triangles[cp[v].triangle];
@@ -196,6 +206,11 @@ int main(int argc, char** argv) {
                                       .cross(t.mesh.vertices[tri[2]] - t.mesh.vertices[tri[0]]);
         const double signed_d =
             (mesh->vertices[v] - cp[v].point).dot(n) < 0 ? cp[v].distance : -cp[v].distance;
+        if (vertices_csv.is_open()) {
+          const Eigen::Vector3d& x = mesh->vertices[v];
+          vertices_csv << x.x() << ',' << x.y() << ',' << x.z() << ',' << signed_d << ','
+                       << to_string(s) << ',' << t.triangle_patch[cp[v].triangle] << '\n';
+        }
         auto& band = bands[{index_of(s), static_cast<int>(mesh->vertices[v].z() / 100)}];
         band.signed_d_area += signed_d * vertex_area[v];
         band.area += vertex_area[v];

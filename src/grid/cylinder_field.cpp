@@ -381,6 +381,59 @@ Eigen::Vector3d CylinderField::centre(double z) const {
   return {fr.centre.x(), fr.centre.y(), z};
 }
 
+std::vector<double> CylinderField::column_sigmas(double z, int cols, double sigma0,
+                                                 double share) const {
+  std::vector<double> out(cols);
+  for (int j = 0; j < cols; ++j) out[j] = sigma0 + double(j) / cols;
+  // Elongation |h| / (|h| + rho) of the section: 0 round, about 0.6 on a foot; the
+  // turning share grows from nothing at kRound to all of `share` at kElongated.
+  constexpr double kRound = 0.2, kElongated = 0.4;
+  const Frame fr = frame_at(std::clamp(z, z0_, z1_));
+  const double elong = std::abs(fr.half_length) / (std::abs(fr.half_length) + fr.ref_radius);
+  const double x = std::clamp((elong - kRound) / (kElongated - kRound), 0.0, 1.0);
+  const double lambda = share * x * x * (3 - 2 * x);
+  if (lambda <= 0 || cols < 3) return out;
+  // The outline at M points, smoothed (sector medians are noisy, and the linear fill
+  // between them puts kinks where the data are sparse).
+  const int M = 16 * cols;
+  std::vector<Eigen::Vector2d> q(M), tmp(M);
+  for (int i = 0; i < M; ++i) q[i] = eval(sigma0 + double(i) / M, z).head<2>();
+  constexpr int kSmoothingPasses = 16;  // a binomial kernel of about +-3 samples (1 sigma)
+  for (int pass = 0; pass < kSmoothingPasses; ++pass) {
+    for (int i = 0; i < M; ++i) tmp[i] = 0.25 * (q[(i + M - 1) % M] + q[(i + 1) % M]) + 0.5 * q[i];
+    q.swap(tmp);
+  }
+  // Weight of the sample interval i -> i + 1: (1 - lambda) of its share of the length
+  // plus lambda of its share of the turning (half the angle at each of its ends).
+  const auto angle = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return std::abs(std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)));
+  };
+  std::vector<double> len(M), turn(M);
+  double total_len = 0, total_turn = 0;
+  for (int i = 0; i < M; ++i) {
+    const Eigen::Vector2d &a = q[(i + M - 1) % M], &b = q[i], &c = q[(i + 1) % M],
+                          &d = q[(i + 2) % M];
+    len[i] = (c - b).norm();
+    turn[i] = 0.5 * (angle(b - a, c - b) + angle(c - b, d - c));
+    total_len += len[i];
+    total_turn += turn[i];
+  }
+  if (total_len <= 0 || total_turn <= 0) return out;
+  std::vector<double> cum(M + 1, 0.0);
+  for (int i = 0; i < M; ++i) {
+    cum[i + 1] = cum[i] + (1 - lambda) * len[i] / total_len + lambda * turn[i] / total_turn;
+  }
+  // Column j where the cumulative weight reaches j / cols (the first stays at sigma0).
+  int i = 0;
+  for (int j = 1; j < cols; ++j) {
+    const double target = cum[M] * j / cols;
+    while (i < M - 1 && cum[i + 1] < target) ++i;
+    const double w = cum[i + 1] - cum[i];
+    out[j] = sigma0 + (i + (w > 0 ? (target - cum[i]) / w : 0.0)) / M;
+  }
+  return out;
+}
+
 double CylinderField::perimeter(double z) const {
   constexpr int kSamples = 64;
   double len = 0;

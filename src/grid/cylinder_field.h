@@ -46,6 +46,13 @@ class CylinderField {
   double sigma_of(const Eigen::Vector3d& p) const;
   // The medial axis at z.
   Eigen::Vector3d centre(double z) const;
+  // The sigmas of `cols` grid columns around the section at z, the first at sigma0,
+  // increasing. Even steps of sigma (arc length of the capsule) on round sections; on
+  // elongated ones (a foot: heel to toe two or three times its width) `share` of the
+  // columns are placed by the outline's turning instead, so that the toes' round front,
+  // where the outline turns fastest, gets the columns an even spacing spends on the
+  // nearly straight sides.
+  std::vector<double> column_sigmas(double z, int cols, double sigma0, double share) const;
   // Mean circumference at z, mm.
   double perimeter(double z) const;
 

@@ -153,7 +153,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     std::vector<std::vector<int>> row;  // row[r][j]
   };
   const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
-                               double sigma0, Segment s) {
+                               double sigma0, Segment s, double turning_share) {
     Tube t;
     const std::vector<double> zs =
         refine_at_joins(f.row_heights(z0, z1, ps, kMinRows), false, true);
@@ -161,7 +161,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     for (int r = 0; r <= n; ++r) {
       const double z = zs[r];
       std::vector<int> row(cols);
-      for (int j = 0; j < cols; ++j) row[j] = b.add(f.eval(sigma0 + double(j) / cols, z));
+      const std::vector<double> sig = f.column_sigmas(z, cols, sigma0, turning_share);
+      for (int j = 0; j < cols; ++j) row[j] = b.add(f.eval(sig[j], z));
       t.row.push_back(std::move(row));
     }
     out.grid[index_of(s)].rows = n + 1;
@@ -171,13 +172,19 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     out.grid[index_of(s)].smooth_passes = f.smooth_passes();
     return t;
   };
-  // Sole rings a little above the lowest point, so the sole caps are nearly flat.
-  const double sole_gap = std::min(0.3 * ps, 8.0);
+  // Sole rings a little above the lowest point, so the sole caps are nearly flat. The
+  // height is measured (tools/evaluate_bodies, the four shared bodies x 3 seeds): the
+  // legs' mean vertex distance is lowest at 9-10 mm (worst run 1.92 mm at 9; 2.02 at
+  // 7.5, 2.12 at 12): lower, the ring samples the sparse, noisy lowest slices; higher,
+  // the cap cuts the edge of the sole.
+  const double sole_gap = std::min(0.36 * ps, 9.0);
   const Vec3 cl = leg_l->centre(zc), cr = leg_r->centre(zc);
   const double sig_l = leg_l->sigma_of(cr) - 0.5 * kc / p_leg;
   const double sig_r = leg_r->sigma_of(cl) - 0.5 * kc / p_leg;
-  Tube L = sample_tube(*leg_l, leg_l->z0() + sole_gap, zc, p_leg, sig_l, Segment::kLeftLeg);
-  Tube R = sample_tube(*leg_r, leg_r->z0() + sole_gap, zc, p_leg, sig_r, Segment::kRightLeg);
+  Tube L = sample_tube(*leg_l, leg_l->z0() + sole_gap, zc, p_leg, sig_l, Segment::kLeftLeg,
+                       options.foot_turning_share);
+  Tube R = sample_tube(*leg_r, leg_r->z0() + sole_gap, zc, p_leg, sig_r, Segment::kRightLeg,
+                       options.foot_turning_share);
   // Crotch seam: L's inner vertex i meets R's inner vertex kc - i.
   std::vector<int> crotch_seam(kc + 1);
   auto& ltop = L.row.back();
@@ -246,7 +253,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     ArmJoin a;
     const Vec3 ca = arm.centre(za), ct = torso->centre(za);
     const double sig = arm.sigma_of(ct) - 0.5 * ka / p_arm;
-    a.tube = sample_tube(arm, arm.z0() + tip_gap, za, p_arm, sig, s);
+    a.tube = sample_tube(arm, arm.z0() + tip_gap, za, p_arm, sig, s, 0.0);
     a.start = ((nearest_column(ca) - ka / 2) % nt + nt) % nt;
     auto& top = a.tube.row.back();
     a.seam.resize(ka + 1);

@@ -29,6 +29,11 @@ namespace bodyskin {
 
 struct JoinOptions {
   double patch_size_mm = 25.0;  // target patch edge length
+  // Share of the leg columns that follow the outline's turning on the feet (see
+  // CylinderField::column_sigmas); 0: evenly spaced all the way down.
+  // Measured on the shared bodies: 0 -> 0.65 lowers the legs' worst mean vertex
+  // distance from 2.08 to 2.02 mm (toe tips), more moves columns off the foot's sides.
+  double foot_turning_share = 0.65;
   FieldOptions field;
 };
 

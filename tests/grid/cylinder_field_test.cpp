@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -82,6 +83,50 @@ TEST(CylinderField, WideAndLongSectionsUseACore) {
       EXPECT_NEAR(std::remainder(back - sigma, 1.0), 0.0, 1e-6) << a << " " << b;
     }
   }
+}
+
+// Largest distance from the ellipse (x/a)^2 + (y/b)^2 = 1 to the closed polygon
+// through `poly`: how much of the outline a grid row with those columns cuts off.
+double polygon_gap(const std::vector<Eigen::Vector2d>& poly, double a, double b) {
+  double worst = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const double t = 2 * kPi * i / 4000;
+    const Eigen::Vector2d e(a * std::cos(t), b * std::sin(t));
+    double best = 1e300;
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Eigen::Vector2d &u = poly[k], &v = poly[(k + 1) % poly.size()];
+      const double s = std::clamp((e - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (e - (u + s * (v - u))).norm());
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+TEST(CylinderField, ColumnsFollowTheTurningOnlyOnElongatedSections) {
+  std::mt19937 rng(42);
+  // Round: even steps of sigma, whatever the share.
+  auto round = CylinderField::build(elliptic_cylinder(80, 80, 0, 200, 5, 300, 0.0, {0, 0}, rng), 0,
+                                    200, {}, noiseless(), "test");
+  ASSERT_TRUE(round.ok());
+  const std::vector<double> even = round->column_sigmas(100, 22, 0.3, 0.65);
+  for (int j = 0; j < 22; ++j) EXPECT_DOUBLE_EQ(even[j], 0.3 + j / 22.0);
+  // A foot-like section, 260 x 90 mm: with a share of the columns on the turning, the
+  // round ends are cut less, and by about as much as the sides.
+  auto foot = CylinderField::build(elliptic_cylinder(45, 130, 0, 200, 5, 400, 0.0, {0, 0}, rng), 0,
+                                   200, {}, noiseless(), "test");
+  ASSERT_TRUE(foot.ok());
+  const auto row = [&](double share) {
+    const std::vector<double> sig = foot->column_sigmas(100, 22, 0.1, share);
+    EXPECT_DOUBLE_EQ(sig[0], 0.1);
+    for (int j = 1; j < 22; ++j) EXPECT_GT(sig[j], sig[j - 1]) << share << " " << j;
+    EXPECT_LT(sig[21], 1.1);
+    std::vector<Eigen::Vector2d> poly;
+    for (double s : sig) poly.push_back(foot->eval(s, 100).head<2>());
+    return polygon_gap(poly, 45, 130);
+  };
+  const double gap_even = row(0.0), gap_turning = row(0.65);
+  EXPECT_LT(gap_turning, 0.5 * gap_even) << gap_even << " -> " << gap_turning;
 }
 
 TEST(CylinderField, SigmaRunsCounterClockwiseSeenFromAbove) {
