@@ -16,10 +16,22 @@ option(BODYSKIN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BODYSKIN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(BODYSKIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(BODYSKIN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/run-fuzz.sh)" OFF)
+option(BODYSKIN_TBBMALLOC "Link the programs with TBB's scalable malloc (off for sanitizer builds)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+
+# The programs allocate through TBB's scalable malloc (libtbbmalloc_proxy replaces
+# malloc/new process-wide when linked): OpenCASCADE's STEP and IGES translators make
+# and free millions of small objects, and glibc's malloc costs them about a fifth of
+# their time (bench/bench_export). Sanitizers bring their own malloc: turn it off there.
+add_library(bodyskin_malloc INTERFACE)
+if(BODYSKIN_TBBMALLOC)
+  find_package(TBB REQUIRED COMPONENTS tbbmalloc_proxy)
+  target_link_libraries(bodyskin_malloc INTERFACE
+    "-Wl,--push-state,--no-as-needed" TBB::tbbmalloc_proxy "-Wl,--pop-state")
+endif()
 
 add_library(bodyskin_warnings INTERFACE)
 target_compile_options(bodyskin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

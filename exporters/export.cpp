@@ -158,7 +158,8 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
   Status cad_status = ok_status();
   for (Output& o : outs) {
     if (o.format != ExportFormat::kStep) continue;
-    cad_status = cad.write_step(o.path, options.step_schema, options.step_faces);
+    cad_status =
+        cad.write_step(o.path, options.step_schema, options.step_faces, options.step_pcurves);
     if (!cad_status.ok()) break;
   }
   Status iges_status = ok_status();

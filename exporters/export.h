@@ -38,6 +38,7 @@ enum class IgesForm { kTrimmedFaces, kBrepSolid };  // type 128 faces / MSBO sol
 struct ExportOptions {
   StepSchema step_schema = StepSchema::kAP214;
   StepFaces step_faces = StepFaces::kPatch;
+  bool step_pcurves = false;  // STEP: parameter-space curves of the edges too (step_iges.h)
   IgesForm iges_form = IgesForm::kTrimmedFaces;
   double tolerance_mm = 0.1;  // chordal tolerance of the tessellation (glTF, STL, OBJ)
   bool draco = true;          // glTF: KHR_draco_mesh_compression

@@ -18,7 +18,7 @@ targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(ply text obj stl reconstruct)
 
 CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DBODYSKIN_FUZZ=ON -DBODYSKIN_BUILD_TESTS=OFF -DBODYSKIN_BUILD_BENCH=OFF \
+  -DBODYSKIN_FUZZ=ON -DBODYSKIN_BUILD_TESTS=OFF -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
   >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target "${targets[@]/#/fuzz_}"

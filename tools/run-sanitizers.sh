@@ -21,7 +21,7 @@ BUILD_DIR=${BUILD_DIR:-build-asan}
 # the test-surface cases (BuildSolid.*, WriteStep.*, WriteIges.*).
 EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)}
 
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBODYSKIN_BUILD_BENCH=OFF \
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
   >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"

@@ -113,6 +113,24 @@ Status check_complete(const std::string& path, const std::string& written,
   return ok_status();
 }
 
+// A file buffer that ignores flush requests (std::endl, std::flush): it writes when its
+// 1 MiB buffer is full and when closed, where an error shows.
+class LineBufferedFile : public std::filebuf {
+ public:
+  LineBufferedFile() : buffer_(std::size_t{1} << 20) {
+    pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  }
+  bool open(const std::string& path) {
+    return std::filebuf::open(path, std::ios::binary | std::ios::out | std::ios::trunc) != nullptr;
+  }
+
+ protected:
+  int sync() override { return 0; }
+
+ private:
+  std::vector<char> buffer_;
+};
+
 }  // namespace
 
 struct CadWriter::Solids {
@@ -135,8 +153,8 @@ Result<TopoDS_Solid>& solid_of(CadWriter::Solids& solids, const PatchSurface& su
 }  // namespace
 
 Status write_step(const std::string& path, const ExportInput& in, StepSchema schema,
-                  StepFaces faces) {
-  return CadWriter(in).write_step(path, schema, faces);
+                  StepFaces faces, bool pcurves) {
+  return CadWriter(in).write_step(path, schema, faces, pcurves);
 }
 
 Status write_iges(const std::string& path, const ExportInput& in, IgesForm form) {
@@ -151,7 +169,8 @@ Status CadWriter::prepare(StepFaces faces) {
   return ok_status();
 }
 
-Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFaces faces) {
+Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFaces faces,
+                             bool pcurves) {
   const ExportInput& in = in_;
   BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
   const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in.surface, faces);
@@ -167,6 +186,7 @@ Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFac
     Interface_Static::SetCVal("write.step.schema", schema_name(schema));
     Interface_Static::SetCVal("write.step.unit", "MM");
     Interface_Static::SetCVal("xstep.cascade.unit", "MM");
+    Interface_Static::SetIVal("write.surfacecurve.mode", pcurves ? 1 : 0);
     STEPCAFControl_Writer writer;
     app->NewDocument("MDTV-XCAF", doc);
     XCAFDoc_DocumentTool::SetLengthUnit(doc, 1.0, UnitsMethods_LengthUnit_Millimeter);
@@ -214,6 +234,9 @@ Status CadWriter::write_iges(const std::string& path, IgesForm form) {
     const int brep_mode = form == IgesForm::kBrepSolid ? 1 : 0;
     Interface_Static::SetCVal("write.iges.unit", "MM");
     Interface_Static::SetIVal("write.iges.brep.mode", brep_mode);
+    // A STEP write before this one in the process may have turned them off: trimming
+    // curves of IGES faces keep both representations.
+    Interface_Static::SetIVal("write.surfacecurve.mode", 1);
     IGESControl_Writer writer("MM", brep_mode);
     if (!writer.AddShape(*solid)) return output_error(path + ": the IGES translation failed");
     writer.ComputeModel();
@@ -223,10 +246,14 @@ Status CadWriter::write_iges(const std::string& path, IgesForm form) {
     global.SetSystemId(new TCollection_HAsciiString("bodyskin"));
     global.SetIGESVersion(11);  // IGES 5.3
     writer.Model()->SetGlobalSection(global);
-    std::ofstream os(out->temp_path(), std::ios::binary | std::ios::trunc);
-    const bool written = os && writer.Write(os);
-    os.close();
-    if (!written || os.fail()) return output_error(path + ": the IGES writer failed");
+    // OCCT's IGES writer ends every 80-column line with std::endl: with a plain
+    // ofstream that is one write(2) per line (350,000 on the sample body).
+    LineBufferedFile file;
+    if (!file.open(out->temp_path())) return output_error(path + ": cannot write the IGES file");
+    std::ostream os(&file);
+    const bool written = writer.Write(os);
+    const bool closed = file.close() != nullptr;
+    if (!written || !os || !closed) return output_error(path + ": the IGES writer failed");
   } catch (const Standard_Failure& e) {
     return output_error(path + ": OpenCASCADE: " + e.GetMessageString());
   }

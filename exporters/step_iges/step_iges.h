@@ -34,8 +34,13 @@ namespace bodyskin {
 // volume (mm3) as STEP validation properties (PROPERTY_DEFINITION 'geometric validation
 // property', written by STEPCAFControl_Writer from XCAFDoc_Area / XCAFDoc_Volume), and
 // the header's FILE_DESCRIPTION repeats them in words.
+// Edges carry their 3D curve only (EDGE_CURVE over a B_SPLINE_CURVE_WITH_KNOTS) unless
+// `pcurves`: then each is a SURFACE_CURVE with its line in the parameter plane of both
+// faces as well (one third of the file and of the write time, measured by
+// bench_step_iges; OCCT's and FreeCAD's readers make the same lines when they are
+// missing, and read both files as the same valid solid).
 Status write_step(const std::string& path, const ExportInput& in, StepSchema schema,
-                  StepFaces faces);
+                  StepFaces faces, bool pcurves = false);
 
 // IGES 5.3, millimetres. IgesForm::kTrimmedFaces: trimmed surfaces (type 144) over
 // B-spline surfaces (type 128), one per patch; the receiver sews them. kBrepSolid: the
@@ -56,7 +61,8 @@ class CadWriter {
   // Builds the solid with `faces` now (it is built on first use otherwise), e.g. before
   // a fork, so that both processes have it.
   Status prepare(StepFaces faces);
-  Status write_step(const std::string& path, StepSchema schema, StepFaces faces);
+  Status write_step(const std::string& path, StepSchema schema, StepFaces faces,
+                    bool pcurves = false);
   Status write_iges(const std::string& path, IgesForm form);
 
   struct Solids;  // OCCT shapes, in step_iges.cpp

@@ -8,7 +8,7 @@ add_executable(bodyskin
   debug_output.cpp
 )
 target_link_libraries(bodyskin PRIVATE bodyskin_batch bodyskin_reconstruct bodyskin_export bodyskin_tessellate bodyskin_io bodyskin_simulate bodyskin_core
-                      CLI11::CLI11 nlohmann_json::nlohmann_json bodyskin_warnings)
+                      CLI11::CLI11 nlohmann_json::nlohmann_json bodyskin_malloc bodyskin_warnings)
 install(TARGETS bodyskin RUNTIME DESTINATION bin)
 target_compile_definitions(bodyskin PRIVATE BODYSKIN_VERSION="${PROJECT_VERSION}")
 set_target_properties(bodyskin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -201,6 +201,9 @@ Runner add_reconstruct_command(CLI::App& app) {
                   "STEP faces: one per patch, or patches merged per segment region")
       ->transform(CLI::CheckedTransformer(faces, CLI::ignore_case))
       ->default_str("patch");
+  cmd->add_flag("--step-pcurves", o->exports.step_pcurves,
+                "STEP: write each edge's parameter-space curves too (SURFACE_CURVE; 1.5x the "
+                "file), for receivers that do not make them");
   const std::map<std::string, IgesForm> forms = {{"faces", IgesForm::kTrimmedFaces},
                                                  {"brep", IgesForm::kBrepSolid}};
   cmd->add_option("--iges-form", o->exports.iges_form,

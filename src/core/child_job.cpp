@@ -1,9 +1,11 @@
 #include "core/child_job.h"
 
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -39,6 +41,7 @@ ChildJob::ChildJob(std::function<Status()> job, std::vector<std::string> outputs
     return;
   }
   std::fflush(nullptr);  // else the child would write the parent's buffered output again
+  const pid_t parent = ::getpid();
   pid_ = ::fork();
   if (pid_ < 0) {
     ::close(fds[0]);
@@ -47,6 +50,10 @@ ChildJob::ChildJob(std::function<Status()> job, std::vector<std::string> outputs
     return;
   }
   if (pid_ == 0) {
+    // Dies with the parent: a job whose caller was killed (a batch worker) must not go
+    // on and put its output in place.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(1);
     ::close(fds[0]);
     Status st = ok_status();
     try {

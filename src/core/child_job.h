@@ -10,8 +10,9 @@
 // The child's outputs go through AtomicOutput / AtomicPath like any writer's. If it dies
 // without reporting (a signal, an abort), wait() removes the temporary files it left
 // beside the `outputs` it was given (named after its pid, see atomic_file.h) and returns
-// a kInternal error saying how it ended. Where fork() is not available the job runs in
-// wait(), in this process.
+// a kInternal error saying how it ended. The child is killed when its parent dies (a
+// batch worker killed mid-write leaves no job behind to put its output in place). Where
+// fork() is not available the job runs in wait(), in this process.
 #pragma once
 
 #include <sys/types.h>

@@ -162,7 +162,8 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
       "batch " + manifest.string() + " -o " + out.string() + " --jobs 2" + kFast;
 
   // 1. The whole batch; the worker of S04 is killed while it writes a file (its temporary
-  //    name carries the worker's pid).
+  //    name carries the worker's pid; the IGES file's, that of the worker's own child,
+  //    which dies with it: exporters/export.h).
   pid_t batch = start(args);
   bool killed = false;
   for (auto t0 = std::chrono::steady_clock::now();
@@ -171,7 +172,9 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
     for (fs::directory_iterator it(out / "S04", ec), end; !ec && it != end; it.increment(ec)) {
       const std::string name = it->path().filename().string();
       const auto at = name.find(".tmp-");
-      if (at == std::string::npos || name.rfind("log.txt", 0) == 0) continue;
+      if (at == std::string::npos || name.rfind("log.txt", 0) == 0 ||
+          name.find(".igs.tmp-") != std::string::npos)
+        continue;
       if (fs::file_size(it->path(), ec) == 0) continue;  // not writing yet
       ::kill(std::stoi(name.substr(at + 5)), SIGKILL);
       killed = true;

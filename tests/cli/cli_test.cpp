@@ -328,11 +328,10 @@ TEST_F(Cli, OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing) {
 // the child's failure comes back as the command's one error, with its exit code, and
 // the outputs of the other lanes are complete.
 TEST_F(Cli, IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing) {
-  const std::string igs =
-      ::geteuid() == 0 ? "/sys/bodyskin_body.igs" : "/proc/bodyskin_body.igs";
-  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
-                 (dir_ / "body.step").string() + " -o " + igs + " -o " +
-                 (dir_ / "body.stl").string());
+  const std::string igs = ::geteuid() == 0 ? "/sys/bodyskin_body.igs" : "/proc/bodyskin_body.igs";
+  CliRun r =
+      run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+          (dir_ / "body.step").string() + " -o " + igs + " -o " + (dir_ / "body.stl").string());
   EXPECT_EQ(r.code, 4);
   const std::size_t at = r.err.find("error: ");
   ASSERT_NE(at, std::string::npos) << r.err;

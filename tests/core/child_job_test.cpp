@@ -1,6 +1,7 @@
 #include "core/child_job.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -64,6 +65,32 @@ TEST(ChildJob, AChildThatDiesIsAnInternalErrorAndItsTemporaryFileIsRemoved) {
                                    std::to_string(SIGABRT)),
             std::string::npos)
       << s.error().message;
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+TEST(ChildJob, DiesWithItsParentAndPutsNothingInPlace) {
+  const fs::path d = scratch_dir("child_orphan");
+  const std::string path = (d / "late.txt").string();
+  const pid_t parent = ::fork();  // the parent of the job, killed while the job runs
+  ASSERT_GE(parent, 0);
+  if (parent == 0) {
+    ChildJob job(
+        [&]() -> Status {
+          ::usleep(500000);
+          auto f = AtomicOutput::create(path);
+          if (!f.ok()) return f.error();
+          f->write("too late");
+          return f->commit();
+        },
+        {path});
+    ::pause();
+    ::_exit(0);
+  }
+  ::usleep(100000);
+  ::kill(parent, SIGKILL);
+  int status = 0;
+  ::waitpid(parent, &status, 0);
+  ::usleep(1000000);  // twice the job's sleep
   EXPECT_EQ(files_in(d), 0u);
 }
 

@@ -247,6 +247,33 @@ TEST(WriteStep, SphereEverySchemaReadsBackAsTheSameSolid) {
   EXPECT_EQ(files_in(d), kSchemas.size());  // no temporary left
 }
 
+TEST(WriteStep, ParameterCurvesOnlyWhenAskedAndTheSameSolidEitherWay) {
+  const fs::path d = scratch_dir("pcurves");
+  const Sample x = sample_of(test_sphere());
+  std::size_t size[2] = {0, 0};
+  for (bool pcurves : {false, true}) {
+    const std::string path = (d / (pcurves ? "with.step" : "without.step")).string();
+    ASSERT_TRUE(write_step(path, x.input(), StepSchema::kAP214, StepFaces::kPatch, pcurves).ok());
+    // The reader makes the lines the file leaves out: a valid closed solid either way.
+    expect_solid(read_step(path), x.measures, static_cast<int>(x.surface.patches.size()));
+    const std::string text = slurp(path);
+    EXPECT_EQ(text.find("PCURVE") != std::string::npos, pcurves);
+    EXPECT_EQ(text.find("SURFACE_CURVE") != std::string::npos, pcurves);
+    size[pcurves] = text.size();
+  }
+  EXPECT_LT(size[0], size[1]);
+  // An IGES file written after a STEP file without them, in the same process, is the
+  // one written after a STEP file with them (its trimming curves keep both halves).
+  std::string igs[2];
+  for (bool pcurves : {false, true}) {
+    const std::string step = (d / "before.step").string(), path = (d / "after.igs").string();
+    ASSERT_TRUE(write_step(step, x.input(), StepSchema::kAP214, StepFaces::kPatch, pcurves).ok());
+    ASSERT_TRUE(write_iges(path, x.input(), IgesForm::kTrimmedFaces).ok());
+    igs[pcurves] = slurp(path);
+  }
+  EXPECT_EQ(igs[0].size(), igs[1].size());  // the same but for the time stamps
+}
+
 TEST(WriteStep, AreaAndVolumeAreValidationPropertiesOfTheProduct) {
   const fs::path d = scratch_dir("props");
   const Sample x = sample_of(test_sphere());
