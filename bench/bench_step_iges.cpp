@@ -126,6 +126,12 @@ void BM_WriteStepPatch(benchmark::State& state) {
     return write_step(p, in, StepSchema::kAP214, StepFaces::kPatch);
   });
 }
+void BM_WriteStepPatchPcurves(benchmark::State& state) {
+  run_writer(state, "BM_Write/step_patch_faces_pcurves", "body_pcurves.step",
+             [](auto& p, auto& in) {
+               return write_step(p, in, StepSchema::kAP214, StepFaces::kPatch, true);
+             });
+}
 void BM_WriteStepSegment(benchmark::State& state) {
   run_writer(state, "BM_Write/step_segment_faces", "body_segments.step", [](auto& p, auto& in) {
     return write_step(p, in, StepSchema::kAP214, StepFaces::kSegment);
@@ -152,6 +158,10 @@ BENCHMARK(BM_BuildDirectWriterChecks)
 BENCHMARK(BM_BuildSewing)->Name("BM_Build/sewing")->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_WriteStepPatch)
     ->Name("BM_Write/step_patch_faces")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_WriteStepPatchPcurves)
+    ->Name("BM_Write/step_patch_faces_pcurves")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK(BM_WriteStepSegment)
@@ -214,6 +224,13 @@ int main(int argc, char** argv) {
   if (patch != g_size.end() && seg != g_size.end() && patch->second > 0) {
     std::printf("STEP segment faces / patch faces size: %.2f\n",
                 static_cast<double>(seg->second) / static_cast<double>(patch->second));
+  }
+  const auto pc = g_size.find("BM_Write/step_patch_faces_pcurves");
+  if (patch != g_size.end() && pc != g_size.end() && pc->second > 0 &&
+      g_seconds.count("BM_Write/step_patch_faces_pcurves") && g_seconds.count(patch->first)) {
+    std::printf("STEP without / with pcurves: size %.2f, write time %.2f\n",
+                static_cast<double>(patch->second) / static_cast<double>(pc->second),
+                g_seconds[patch->first] / g_seconds["BM_Write/step_patch_faces_pcurves"]);
   }
   fs::remove_all(out_dir());
   benchmark::Shutdown();
