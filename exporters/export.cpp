@@ -156,11 +156,15 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
   });
 
   Status cad_status = ok_status();
-  for (Output& o : outs) {
-    if (o.format != ExportFormat::kStep) continue;
-    cad_status =
-        cad.write_step(o.path, options.step_schema, options.step_faces, options.step_pcurves);
-    if (!cad_status.ok()) break;
+  try {
+    for (Output& o : outs) {
+      if (o.format != ExportFormat::kStep) continue;
+      cad_status =
+          cad.write_step(o.path, options.step_schema, options.step_faces, options.step_pcurves);
+      if (!cad_status.ok()) break;
+    }
+  } catch (const std::exception& e) {  // the mesh lane must be joined, not terminate()d
+    cad_status = Error{ExitCode::kInternal, std::string("STEP: ") + e.what()};
   }
   Status iges_status = ok_status();
   if (iges_child) {
