@@ -60,6 +60,24 @@ nlohmann::json to_json(const ScanResult& r) {
   return j;
 }
 
+namespace {
+
+// The figures a report and a result share (same keys); throws nlohmann::json::exception.
+void read_figures(const nlohmann::json& j, ScanResult& r) {
+  r.area_m2 = j.at("area_m2").get<double>();
+  r.volume_m3 = j.at("volume_m3").get<double>();
+  r.patch_count = j.at("patch_count").get<std::size_t>();
+  r.watertight = j.at("watertight").get<bool>();
+  for (Segment s : kAllSegments) {
+    const auto& g = j.at("segments").at(to_string(s));
+    r.segment_area_m2[index_of(s)] = g.at("area_m2").get<double>();
+    r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
+  }
+  r.timings_ms = j.at("timings_ms");
+}
+
+}  // namespace
+
 Result<ScanResult> scan_result_from_json(const nlohmann::json& j) {
   try {
     ScanResult r;
@@ -69,17 +87,8 @@ Result<ScanResult> scan_result_from_json(const nlohmann::json& j) {
     r.status = j.at("status").get<std::string>();
     r.error = j.at("error").get<std::string>();
     r.exit_code = j.at("exit_code").get<int>();
-    r.area_m2 = j.at("area_m2").get<double>();
-    r.volume_m3 = j.at("volume_m3").get<double>();
-    r.patch_count = j.at("patch_count").get<std::size_t>();
-    r.watertight = j.at("watertight").get<bool>();
-    for (Segment s : kAllSegments) {
-      const auto& g = j.at("segments").at(to_string(s));
-      r.segment_area_m2[index_of(s)] = g.at("area_m2").get<double>();
-      r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
-    }
+    read_figures(j, r);
     r.wall_ms = j.at("wall_ms").get<double>();
-    r.timings_ms = j.at("timings_ms");
     r.outputs = j.at("outputs").get<std::vector<std::string>>();
     r.options = j.at("options").get<std::vector<std::string>>();
     return r;
@@ -90,16 +99,7 @@ Result<ScanResult> scan_result_from_json(const nlohmann::json& j) {
 
 Status take_report_figures(const nlohmann::json& report, ScanResult& r) {
   try {
-    r.area_m2 = report.at("area_m2").get<double>();
-    r.volume_m3 = report.at("volume_m3").get<double>();
-    r.patch_count = report.at("patch_count").get<std::size_t>();
-    r.watertight = report.at("watertight").get<bool>();
-    for (Segment s : kAllSegments) {
-      const auto& g = report.at("segments").at(to_string(s));
-      r.segment_area_m2[index_of(s)] = g.at("area_m2").get<double>();
-      r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
-    }
-    r.timings_ms = report.at("timings_ms");
+    read_figures(report, r);
     return ok_status();
   } catch (const nlohmann::json::exception& e) {
     return input_error(std::string("report: ") + e.what());

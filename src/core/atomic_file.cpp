@@ -14,9 +14,13 @@ namespace {
 std::atomic<unsigned> g_counter{0};
 std::string describe_errno(int e) { return std::strerror(e); }
 std::string temp_name(const std::string& path) {
-  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter.fetch_add(1));
+  return temp_prefix(path, ::getpid()) + std::to_string(g_counter.fetch_add(1));
 }
 }  // namespace
+
+std::string temp_prefix(const std::string& path, long pid) {
+  return path + ".tmp-" + std::to_string(pid) + "-";
+}
 
 Result<AtomicOutput> AtomicOutput::create(const std::string& path) {
   std::string tmp = temp_name(path);

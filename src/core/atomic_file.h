@@ -11,6 +11,10 @@
 
 namespace bodyskin {
 
+// What the temporary names that process `pid` gives `path` begin with: "<path>.tmp-<pid>-"
+// (a counter follows), e.g. to remove what a writer that died left behind.
+std::string temp_prefix(const std::string& path, long pid);
+
 class AtomicOutput {
  public:
   // Creates "<path>.tmp-<pid>-<n>" in the same directory. Fails (kOutput) when the

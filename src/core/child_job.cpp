@@ -11,6 +11,8 @@
 #include <exception>
 #include <filesystem>
 
+#include "core/atomic_file.h"
+
 namespace bodyskin {
 
 namespace {
@@ -108,7 +110,7 @@ Status ChildJob::wait() {
   for (const std::string& path : outputs_) {
     const fs::path p(path);
     const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-    const std::string prefix = p.filename().string() + ".tmp-" + std::to_string(pid) + "-";
+    const std::string prefix = fs::path(temp_prefix(path, pid)).filename().string();
     std::error_code ec;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       if (entry.path().filename().string().rfind(prefix, 0) == 0) fs::remove(entry.path(), ec);
