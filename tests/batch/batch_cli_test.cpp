@@ -347,8 +347,10 @@ TEST_F(BatchCli, WorkerLimitsAreRecordedFailures) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_NE(rows[0]["status"], "ok");
   EXPECT_NE(rows[0]["error"], "");
+  // At the default patch size a worker writing the four outputs takes about 4 s here;
+  // with kFast's coarse patches STEP and IGES now take 1.06 s, too close to the limit.
   EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +
-                " --formats step,igs --timeout 1" + kFast),
+                " --formats step,igs,glb,stl --timeout 1"),
             6);
   rows = read_summary(out / "summary.csv");
   ASSERT_EQ(rows.size(), 1u);
