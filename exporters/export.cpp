@@ -124,7 +124,10 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
     std::optional<Tessellation> tess;
     for (Output& o : outs) {
       if (!is_mesh_format(o.format)) continue;
-      if (!tess) tess = tessellate_adaptive(*input.surface, options.tolerance_mm);
+      if (!tess) {
+        tess = tessellate_adaptive(*input.surface, options.tolerance_mm);
+        if (!input.selection.empty()) tess = keep_patches(*tess, input.selection);
+      }
       switch (o.format) {
         case ExportFormat::kGlb:
         case ExportFormat::kGltf:

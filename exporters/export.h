@@ -19,10 +19,17 @@
 namespace bodyskin {
 
 // What every exporter receives: the surface and its figures (mm, mm2, mm3).
+//
+// `selection` (patch indices, ascending, no repeats) writes a part of the body: the
+// selected patches' faces as one open shell, in selection order (STEP, IGES: the same
+// faces and edges as in the whole solid), or their triangles (glTF, STL, OBJ: the same
+// triangles as in the whole body's tessellation). `measures` are then the part's
+// (measure_selection). Empty: the whole body, a closed solid.
 struct ExportInput {
   const PatchSurface* surface = nullptr;
   const SurfaceMeasures* measures = nullptr;
   std::string product_name = "body";  // the scan's stem: STEP product, glTF asset name
+  std::vector<int> selection;
 };
 
 enum class ExportFormat { kStep, kIges, kGlb, kGltf, kStl, kObj };

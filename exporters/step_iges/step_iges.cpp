@@ -1,6 +1,8 @@
 #include "exporters/step_iges/step_iges.h"
 
 #include <APIHeaderSection_MakeHeader.hxx>
+#include <BRep_Builder.hxx>
+#include <BRep_Tool.hxx>
 #include <IFSelect_ReturnStatus.hxx>
 #include <IGESControl_Controller.hxx>
 #include <IGESControl_Writer.hxx>
@@ -18,11 +20,17 @@
 #include <TCollection_HAsciiString.hxx>
 #include <TDataStd_Name.hxx>
 #include <TDocStd_Document.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Shell.hxx>
 #include <XCAFApp_Application.hxx>
 #include <XCAFDoc_Area.hxx>
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
 #include <XCAFDoc_Volume.hxx>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -84,8 +92,13 @@ Status check_input(const std::string& path, const ExportInput& in) {
 std::string figures(const ExportInput& in) {
   std::ostringstream s;
   s.precision(17);
-  s << "bodyskin patch surface; area_mm2=" << in.measures->area_mm2
-    << "; volume_mm3=" << in.measures->volume_mm3;
+  if (!in.selection.empty()) {
+    s << "bodyskin patch surface, " << in.selection.size()
+      << " of its patches; area_mm2=" << in.measures->area_mm2;
+  } else {
+    s << "bodyskin patch surface; area_mm2=" << in.measures->area_mm2
+      << "; volume_mm3=" << in.measures->volume_mm3;
+  }
   return s.str();
 }
 
@@ -135,6 +148,7 @@ class LineBufferedFile : public std::filebuf {
 
 struct CadWriter::Solids {
   std::optional<Result<TopoDS_Solid>> by_faces[2];  // StepFaces::kPatch, kSegment
+  std::optional<Result<TopoDS_Shape>> part;         // ExportInput::selection's faces
 };
 
 CadWriter::CadWriter(const ExportInput& in) : in_(in), solids_(std::make_unique<Solids>()) {}
@@ -148,6 +162,57 @@ Result<TopoDS_Solid>& solid_of(CadWriter::Solids& solids, const PatchSurface& su
   auto& slot = solids.by_faces[faces == StepFaces::kPatch ? 0 : 1];
   if (!slot) slot = brep::build_solid(surface, faces, brep::SolidCheck::kTopology);
   return *slot;
+}
+
+// What is written: the solid with `faces`, or, for a selection, the selected patches'
+// faces of the per-patch solid (its i-th face is patch i) in one open shell.
+Result<TopoDS_Shape> shape_of(CadWriter::Solids& solids, const ExportInput& in, StepFaces faces) {
+  if (in.selection.empty()) {
+    const Result<TopoDS_Solid>& solid = solid_of(solids, *in.surface, faces);
+    if (!solid.ok()) return solid.error();
+    return TopoDS_Shape(*solid);
+  }
+  if (faces != StepFaces::kPatch) {
+    return usage_error("a selection of patches is written one face per patch (--faces patch)");
+  }
+  if (!solids.part) {
+    const Result<TopoDS_Solid>& solid = solid_of(solids, *in.surface, StepFaces::kPatch);
+    if (!solid.ok()) return solid.error();
+    try {
+      TopTools_IndexedMapOfShape face_map;
+      TopExp::MapShapes(*solid, TopAbs_FACE, face_map);
+      BRep_Builder builder;
+      TopoDS_Shell shell;
+      builder.MakeShell(shell);
+      for (int p : in.selection) {
+        if (p < 0 || p >= face_map.Extent()) {
+          return usage_error("patch " + std::to_string(p) + " is not in the surface (" +
+                             std::to_string(face_map.Extent()) + " patches)");
+        }
+        builder.Add(shell, TopoDS::Face(face_map(p + 1)));
+      }
+      shell.Closed(BRep_Tool::IsClosed(shell));
+      solids.part = TopoDS_Shape(shell);
+    } catch (const Standard_Failure& e) {
+      solids.part = Result<TopoDS_Shape>(
+          Error{ExitCode::kInternal, std::string("OpenCASCADE: ") + e.GetMessageString()});
+    }
+  }
+  return *solids.part;
+}
+
+// SOURCE_DATE_EPOCH (reproducible-builds.org) as the file's date, when it is set: the
+// same surface then gives the same bytes. UTC.
+std::optional<std::tm> source_date() {
+  const char* text = std::getenv("SOURCE_DATE_EPOCH");
+  if (!text || !*text) return std::nullopt;
+  char* end = nullptr;
+  const long long seconds = std::strtoll(text, &end, 10);
+  if (*end != '\0' || seconds < 0) return std::nullopt;
+  const std::time_t t = static_cast<std::time_t>(seconds);
+  std::tm tm{};
+  if (!gmtime_r(&t, &tm)) return std::nullopt;
+  return tm;
 }
 
 }  // namespace
@@ -173,8 +238,8 @@ Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFac
                              bool pcurves) {
   const ExportInput& in = in_;
   BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
-  const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in.surface, faces);
-  if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
+  const Result<TopoDS_Shape> shape = shape_of(*solids_, in, faces);
+  if (!shape.ok()) return Error{shape.error().code, path + ": " + shape.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
   if (!out.ok()) return out.error();
   const QuietTranslators quiet;
@@ -191,10 +256,10 @@ Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFac
     app->NewDocument("MDTV-XCAF", doc);
     XCAFDoc_DocumentTool::SetLengthUnit(doc, 1.0, UnitsMethods_LengthUnit_Millimeter);
     const Handle(XCAFDoc_ShapeTool) shapes = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
-    const TDF_Label label = shapes->AddShape(*solid, Standard_False);
+    const TDF_Label label = shapes->AddShape(*shape, Standard_False);
     TDataStd_Name::Set(label, TCollection_ExtendedString(in.product_name.c_str(), true));
     XCAFDoc_Area::Set(label, in.measures->area_mm2);
-    XCAFDoc_Volume::Set(label, in.measures->volume_mm3);
+    if (in.selection.empty()) XCAFDoc_Volume::Set(label, in.measures->volume_mm3);
     writer.SetNameMode(Standard_True);
     writer.SetPropsMode(Standard_True);
     if (!writer.Transfer(doc, STEPControl_AsIs)) {
@@ -207,6 +272,11 @@ Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFac
     Handle(Interface_HArray1OfHAsciiString) description = new Interface_HArray1OfHAsciiString(1, 1);
     description->SetValue(1, new TCollection_HAsciiString(figures(in).c_str()));
     header.SetDescription(description);
+    if (const std::optional<std::tm> date = source_date()) {
+      char stamp[32];
+      std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &*date);
+      header.SetTimeStamp(new TCollection_HAsciiString(stamp));
+    }
     const IFSelect_ReturnStatus status = writer.ChangeWriter().Write(out->temp_path().c_str());
     app->Close(doc);
     if (status != IFSelect_RetDone) {
@@ -224,8 +294,8 @@ Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFac
 Status CadWriter::write_iges(const std::string& path, IgesForm form) {
   const ExportInput& in = in_;
   BODYSKIN_RETURN_IF_ERROR(check_input(path, in));
-  const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in.surface, StepFaces::kPatch);
-  if (!solid.ok()) return Error{solid.error().code, path + ": " + solid.error().message};
+  const Result<TopoDS_Shape> shape = shape_of(*solids_, in, StepFaces::kPatch);
+  if (!shape.ok()) return Error{shape.error().code, path + ": " + shape.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
   if (!out.ok()) return out.error();
   const QuietTranslators quiet;
@@ -238,13 +308,19 @@ Status CadWriter::write_iges(const std::string& path, IgesForm form) {
     // curves of IGES faces keep both representations.
     Interface_Static::SetIVal("write.surfacecurve.mode", 1);
     IGESControl_Writer writer("MM", brep_mode);
-    if (!writer.AddShape(*solid)) return output_error(path + ": the IGES translation failed");
+    if (!writer.AddShape(*shape)) return output_error(path + ": the IGES translation failed");
     writer.ComputeModel();
     IGESData_GlobalSection global = writer.Model()->GlobalSection();
     global.SetFileName(new TCollection_HAsciiString(fs::path(path).filename().string().c_str()));
     global.SetSendName(new TCollection_HAsciiString(in.product_name.c_str()));
     global.SetSystemId(new TCollection_HAsciiString("bodyskin"));
     global.SetIGESVersion(11);  // IGES 5.3
+    if (const std::optional<std::tm> d = source_date()) {
+      const Handle(TCollection_HAsciiString) date = IGESData_GlobalSection::NewDateString(
+          d->tm_year + 1900, d->tm_mon + 1, d->tm_mday, d->tm_hour, d->tm_min, d->tm_sec);
+      global.SetDate(date);
+      global.SetLastChangeDate(date);
+    }
     writer.Model()->SetGlobalSection(global);
     // OCCT's IGES writer ends every 80-column line with std::endl: with a plain
     // ofstream that is one write(2) per line (350,000 on the sample body).

@@ -1,5 +1,7 @@
 // bodyskin reconstruct SCAN -o OUT... --report REPORT.json: the whole pipeline, measured
 // and exported.
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -27,7 +29,62 @@ struct ReconstructCliOptions {
   ReconstructOptions pipeline;
   float min_intensity = -1;  // < 0: from the histogram
   bool verbose = false;
+  std::string patches;            // --patches: the part to write (empty: the whole body)
+  std::vector<double> transform;  // --transform: 12 numbers, rigid (empty: none)
 };
+
+// "0-99,250,7": ascending, each once. Syntax only; the range is checked against the surface.
+Result<std::vector<int>> parse_patch_list(const std::string& text) {
+  std::vector<int> out;
+  const auto bad = [&](const std::string& why) {
+    return usage_error("--patches '" + text + "': " + why +
+                       " (expected indices and ranges such as 0-99,250)");
+  };
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, comma - at);
+    const std::size_t dash = item.find('-');
+    int first = 0, last = 0;
+    const auto number = [](const std::string& t, int* v) {
+      if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+        return false;
+      *v = std::stoi(t);
+      return true;
+    };
+    if (dash == std::string::npos
+            ? !number(item, &first)
+            : !number(item.substr(0, dash), &first) || !number(item.substr(dash + 1), &last)) {
+      return bad("'" + item + "' is not an index or a range");
+    }
+    if (dash == std::string::npos) last = first;
+    if (last < first) return bad("the range '" + item + "' runs backwards");
+    if (static_cast<long long>(out.size()) + (last - first) > 10'000'000) return bad("too many");
+    for (int p = first; p <= last; ++p) out.push_back(p);
+    at = comma + 1;
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// --transform: a rotation (orthonormal, determinant +1, within 1e-6) and a translation in
+// mm, row-major 3 x 4 as FreeCAD's Placement.toMatrix() gives its first three rows.
+Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) t.matrix()(r, c) = m[static_cast<std::size_t>(4 * r + c)];
+  }
+  const Eigen::Matrix3d rot = t.linear();
+  if (!t.matrix().allFinite() ||
+      (rot.transpose() * rot - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+      rot.determinant() < 0) {
+    return usage_error(
+        "--transform: not a rigid motion (the 3 x 3 part must be a rotation: orthonormal, "
+        "determinant +1); the body's figures would change");
+  }
+  return t;
+}
 
 constexpr double kMm2PerM2 = 1e6;
 constexpr double kMm3PerM3 = 1e9;
@@ -114,6 +171,14 @@ int run(ReconstructCliOptions o) {
   o.exports.draco = !o.no_draco;
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
+  if (!o.transform.empty()) {
+    if (auto t = parse_transform(o.transform); !t.ok()) return report(t.error());
+  }
+  if (!o.patches.empty() && o.exports.step_faces != StepFaces::kPatch) {
+    return report(
+        usage_error("--patches writes one face per patch: it cannot be combined with "
+                    "--faces segment"));
+  }
   Progress progress(o.verbose || stderr_is_terminal());
   progress.begin("read");
   auto cloud = read_scan(o.scan);
@@ -131,6 +196,16 @@ int run(ReconstructCliOptions o) {
           progress.begin(stage);
       });
   if (!r.ok()) return report(Error{r.error().code, o.scan + ": " + r.error().message});
+  std::vector<int> selection;
+  if (!o.patches.empty()) {
+    selection = *parse_patch_list(o.patches);  // checked when parsed
+    const std::size_t n = r->patches.surface.patches.size();
+    if (!selection.empty() && static_cast<std::size_t>(selection.back()) >= n) {
+      return report(usage_error("--patches: patch " + std::to_string(selection.back()) +
+                                " is not in the surface (patches 0-" + std::to_string(n - 1) +
+                                ")"));
+    }
+  }
   std::fprintf(stderr, "axes: %s\n", r->axes.describe().c_str());
   if (!r->clean.report.intensity_used) {
     std::fprintf(stderr, "warning: %s: no intensity threshold was applied: %s\n", o.scan.c_str(),
@@ -147,10 +222,22 @@ int run(ReconstructCliOptions o) {
     progress.end();
     if (!s.ok()) return report(s.error());
   }
+  const SurfaceMeasures part = measure_selection(r->patches.surface, r->measures, selection);
   if (!o.outputs.empty()) {
+    PatchSurface moved;
+    if (!o.transform.empty()) {
+      const Eigen::Isometry3d t = *parse_transform(o.transform);  // checked when parsed
+      moved = r->patches.surface;
+      for (Patch& p : moved.patches) {
+        for (auto& row : p.cp) {
+          for (Eigen::Vector3d& q : row) q = t * q;
+        }
+      }
+    }
     ExportInput in;
-    in.surface = &r->patches.surface;
-    in.measures = &r->measures;
+    in.surface = o.transform.empty() ? &r->patches.surface : &moved;
+    in.measures = selection.empty() ? &r->measures : &part;
+    in.selection = selection;
     in.product_name = std::filesystem::path(o.scan).stem().string();
     std::string names;
     for (const std::string& path : o.outputs) names += (names.empty() ? "" : ", ") + path;
@@ -159,7 +246,17 @@ int run(ReconstructCliOptions o) {
     progress.end();
     if (!s.ok()) return report(s.error());
   }
-  const nlohmann::json rep = make_report(o, *r);
+  nlohmann::json rep = make_report(o, *r);
+  if (!selection.empty()) {
+    nlohmann::json seg = nlohmann::json::object();
+    for (Segment sg : kAllSegments)
+      seg[to_string(sg)] = part.segment_area_mm2[index_of(sg)] / kMm2PerM2;
+    rep["selection"] = {{"patches", selection},
+                        {"patch_count", selection.size()},
+                        {"area_m2", part.area_mm2 / kMm2PerM2},
+                        {"segment_area_m2", seg}};
+  }
+  if (!o.transform.empty()) rep["transform"] = o.transform;
   if (!o.report.empty()) {
     auto f = AtomicOutput::create(o.report);
     if (!f.ok()) return report(f.error());
@@ -175,6 +272,10 @@ int run(ReconstructCliOptions o) {
     std::printf("  %-10s %.4f m2  %.5f m3\n", to_string(s),
                 r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2,
                 r->measures.segment_volume_mm3[index_of(s)] / kMm3PerM3);
+  }
+  if (!selection.empty()) {
+    std::printf("written: %zu of the patches, area %.6f m2\n", selection.size(),
+                part.area_mm2 / kMm2PerM2);
   }
   return 0;
 }
@@ -218,6 +319,18 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->check(CLI::Range(8, 30))
       ->capture_default_str();
   cmd->add_flag("--no-draco", o->no_draco, "glTF: write plain, uncompressed buffers");
+  cmd->add_option("--patches", o->patches,
+                  "Write only these patches (indices as in the report's patch_segments, e.g. "
+                  "0-99,250): an open surface of the same faces or triangles as the whole")
+      ->check([](const std::string& v) {
+        auto p = parse_patch_list(v);
+        return p.ok() ? std::string() : p.error().message;
+      });
+  cmd->add_option("--transform", o->transform,
+                  "Move the written surface by a rigid motion: 12 numbers, the rows of a 3 x 4 "
+                  "matrix [R | t] (t in mm), comma-separated; the figures are unchanged")
+      ->delimiter(',')
+      ->expected(12);
   add_axes_options(*cmd, o->axes);
   cmd->add_option("--patch-size", o->pipeline.join.patch_size_mm, "Target patch edge length, mm")
       ->check(CLI::Range(5.0, 200.0))

@@ -259,6 +259,20 @@ GaussRule gauss_legendre(int n) {
   return r;
 }
 
+SurfaceMeasures measure_selection(const PatchSurface& surface, const SurfaceMeasures& whole,
+                                  const std::vector<int>& patches) {
+  SurfaceMeasures m;
+  for (int p : patches) {
+    const std::size_t i = static_cast<std::size_t>(p);
+    const double a = whole.patch_area_mm2.at(i);
+    m.area_mm2 += a;
+    m.patch_area_mm2.push_back(a);
+    const int seg = index_of(surface.patches.at(i).segment);
+    if (seg >= 0 && seg < kSegmentCount) m.segment_area_mm2[static_cast<std::size_t>(seg)] += a;
+  }
+  return m;
+}
+
 SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOptions& options) {
   SurfaceMeasures m;
   const int np = static_cast<int>(surface.patches.size());
@@ -320,6 +334,7 @@ SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOption
     }
     area += pa;
     three_vol += pv;
+    m.patch_area_mm2.push_back(pa);
     const int seg = index_of(p.segment);
     if (seg >= 0 && seg < kSegmentCount) {
       m.segment_area_mm2[static_cast<std::size_t>(seg)] += pa;

@@ -44,6 +44,7 @@ struct SurfaceMeasures {
   double area_mm2 = 0;
   double volume_mm3 = 0;
   std::array<double, kSegmentCount> segment_area_mm2{};  // indexed by index_of(Segment)
+  std::vector<double> patch_area_mm2;                    // per patch, in patch order
   // Volume of each segment region closed across its joins: the region's patches plus, over
   // every shared edge whose two patches belong to different segments, the cone from one
   // apex per pair of segments (the mean of the corners of their shared edges: the middle
@@ -79,6 +80,14 @@ struct SurfaceMeasures {
 };
 
 SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOptions& options = {});
+
+// The figures of a part of the surface, `patches` (indices, each counted once) out of
+// `whole` = measure_surface(surface): its area and its area per segment, summed from
+// whole.patch_area_mm2 in the order given, and patch_area_mm2 of the part's patches in
+// that order. An open part encloses nothing: volume_mm3 and segment_volume_mm3 are 0,
+// watertight is false; the edge and pole figures stay 0.
+SurfaceMeasures measure_selection(const PatchSurface& surface, const SurfaceMeasures& whole,
+                                  const std::vector<int>& patches);
 
 // ---- Helpers shared with tessellate (and usable by the patch stage) ----
 

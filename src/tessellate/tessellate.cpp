@@ -782,6 +782,36 @@ std::array<Eigen::Vector2d, 3> triangle_uv(const Tessellation& tess, std::size_t
   return tess.triangle_uvs[t];
 }
 
+Tessellation keep_patches(const Tessellation& tess, const std::vector<int>& patches) {
+  std::vector<char> keep(tess.patch_grid.size(), 0);
+  for (int p : patches) {
+    if (p >= 0 && static_cast<std::size_t>(p) < keep.size()) keep[static_cast<std::size_t>(p)] = 1;
+  }
+  Tessellation out;
+  out.patch_grid = tess.patch_grid;
+  out.side_segments = tess.side_segments;
+  std::vector<int> new_index(tess.mesh.vertices.size(), -1);
+  for (std::size_t t = 0; t < tess.mesh.triangles.size(); ++t) {
+    if (!keep[static_cast<std::size_t>(tess.triangle_patch[t])]) continue;
+    for (int v : tess.mesh.triangles[t]) new_index[static_cast<std::size_t>(v)] = 0;
+  }
+  for (std::size_t v = 0; v < new_index.size(); ++v) {
+    if (new_index[v] < 0) continue;
+    new_index[v] = static_cast<int>(out.mesh.vertices.size());
+    out.mesh.vertices.push_back(tess.mesh.vertices[v]);
+    out.normals.push_back(tess.normals[v]);
+  }
+  for (std::size_t t = 0; t < tess.mesh.triangles.size(); ++t) {
+    if (!keep[static_cast<std::size_t>(tess.triangle_patch[t])]) continue;
+    std::array<int, 3> tri = tess.mesh.triangles[t];
+    for (int& v : tri) v = new_index[static_cast<std::size_t>(v)];
+    out.mesh.triangles.push_back(tri);
+    out.triangle_patch.push_back(tess.triangle_patch[t]);
+    out.triangle_uvs.push_back(tess.triangle_uvs[t]);
+  }
+  return out;
+}
+
 Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
   n = std::max(n, 1);
   return tessellate_counts(surface, std::vector<std::array<int, 2>>(surface.patches.size(), {n, n}),

@@ -126,4 +126,10 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n);
 inline constexpr int kMaxSideSegments = 256;
 Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm);
 
+// The triangles of the patches in `patches` (indices into the surface, any order) and
+// only the vertices they use, in their original order: a part of the body, welded along
+// the shared sides exactly as in the whole. patch_grid and side_segments stay per patch
+// of the surface. Indices outside 0..patch_grid.size()-1 are ignored.
+Tessellation keep_patches(const Tessellation& tess, const std::vector<int>& patches);
+
 }  // namespace bodyskin

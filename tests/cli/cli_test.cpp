@@ -292,6 +292,72 @@ TEST_F(Cli, ReconstructWritesEveryOutputInOneRun) {
   EXPECT_NEAR(mesh_volume(*stl) / 1e9 / j["volume_m3"].get<double>(), 1.0, 3e-3);
 }
 
+// --patches writes a part (the workbench's export of selected faces), --transform moves
+// what is written (a body's FreeCAD Placement); neither changes the body's figures.
+TEST_F(Cli, ReconstructWritesAPartOfTheBodyMovedByATransform) {
+  const std::string scan = std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply";
+  const std::string part = " --patches 0-49,300,300";
+  CliRun r = run(scan + part + " -o " + (dir_ / "part.stl").string() + " --report " +
+                 (dir_ / "p0.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // A quarter turn about z and a move by (100, 200, 300) mm.
+  r = run(scan + part + " --transform 0,-1,0,100,1,0,0,200,0,0,1,300 -o " +
+          (dir_ / "moved.stl").string() + " -o " + (dir_ / "moved.glb").string() + " --report " +
+          (dir_ / "p1.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j0 = nlohmann::json::parse(slurp(dir_ / "p0.json"));
+  const auto j1 = nlohmann::json::parse(slurp(dir_ / "p1.json"));
+  EXPECT_EQ(j1["selection"]["patch_count"], 51);
+  EXPECT_EQ(j1["selection"]["patches"].back(), 300);
+  EXPECT_EQ(j1["area_m2"], j0["area_m2"]);  // the whole body's figures, unchanged
+  EXPECT_EQ(j1["volume_m3"], j0["volume_m3"]);
+  const double area = j1["selection"]["area_m2"].get<double>();
+  EXPECT_GT(area, 0.0);
+  EXPECT_LT(area, 0.05 * j1["area_m2"].get<double>());
+  double by_segment = 0;
+  for (const auto& [name, a] : j1["selection"]["segment_area_m2"].items())
+    by_segment += a.get<double>();
+  EXPECT_NEAR(by_segment / area, 1.0, 1e-12);
+
+  auto a = read_mesh((dir_ / "part.stl").string());
+  auto b = read_mesh((dir_ / "moved.stl").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  // The part's triangles: its area to within the tessellation's chordal tolerance.
+  EXPECT_NEAR(mesh_area(*a) / 1e6 / area, 1.0, 3e-3);
+  ASSERT_EQ(a->triangles.size(), b->triangles.size());
+  ASSERT_EQ(a->vertices.size(), b->vertices.size());
+  double worst = 0;
+  for (std::size_t v = 0; v < a->vertices.size(); ++v) {
+    const Eigen::Vector3d& p = a->vertices[v];
+    const Eigen::Vector3d q(100 - p.y(), 200 + p.x(), 300 + p.z());
+    worst = std::max(worst, (b->vertices[v] - q).norm());
+  }
+  EXPECT_LT(worst, 1e-3);  // STL's float coordinates at ~2 m
+  EXPECT_GT(fs::file_size(dir_ / "moved.glb"), 1000u);
+}
+
+TEST_F(Cli, BadPatchListsAndTransformsAreUsageErrorsAndWriteNothing) {
+  const std::string scan = std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply";
+  const std::string out = " -o " + (dir_ / "x.stl").string();
+  struct Case {
+    const char* args;
+    const char* says;
+  };
+  for (const Case& c : {Case{" --patches 5-2", "the range '5-2' runs backwards"},
+                        Case{" --patches 1,,2", "'' is not an index or a range"},
+                        Case{" --patches a", "'a' is not an index or a range"},
+                        Case{" --patches 0,999999", "patch 999999 is not in the surface"},
+                        Case{" --patches 0 --faces segment", "cannot be combined with --faces"},
+                        Case{" --transform 2,0,0,0,0,1,0,0,0,0,1,0", "not a rigid motion"},
+                        Case{" --transform -1,0,0,0,0,1,0,0,0,0,1,0", "not a rigid motion"},
+                        Case{" --transform 1,0,0", "--transform"}}) {
+    CliRun r = run(scan + c.args + out);
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+    expect_one_error_line(r, c.says);
+    EXPECT_EQ(files_in_dir(), 0u) << c.args;
+  }
+}
+
 TEST_F(Cli, UnknownOutputExtensionIsAUsageErrorBeforeAnyWork) {
   CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
                  (dir_ / "body.dwg").string() + " -v");

@@ -432,6 +432,40 @@ TEST(TessellateAdaptive, LinesNextToPolesAreThinned) {
   }
 }
 
+TEST(KeepPatches, APartIsTheWholesTrianglesWeldedTheSameWay) {
+  const PatchSurface cube = test::make_cube(10.0, Vector3d::Zero());
+  const Tessellation whole = tessellate_adaptive(cube, 0.01);
+  EXPECT_EQ(keep_patches(whole, {0, 1, 2, 3, 4, 5}).mesh.triangles.size(),
+            whole.mesh.triangles.size());
+  // Two faces of the cube that share an edge: one open sheet of their triangles.
+  const int nb = cube.adjacency[0][0].patch;
+  ASSERT_GT(nb, 0);
+  const Tessellation part = keep_patches(whole, {nb, 0, 99, -1});  // unknown indices ignored
+  std::size_t expected = 0;
+  for (int p : whole.triangle_patch) expected += (p == 0 || p == nb);
+  ASSERT_EQ(part.mesh.triangles.size(), expected);
+  ASSERT_EQ(part.triangle_patch.size(), expected);
+  ASSERT_EQ(part.triangle_uvs.size(), expected);
+  ASSERT_EQ(part.normals.size(), part.mesh.vertices.size());
+  const test::MeshTopology top = test::topology(part.mesh);
+  EXPECT_EQ(top.unused_vertices, 0);
+  EXPECT_EQ(top.bad_indices, 0);
+  EXPECT_EQ(top.nonmanifold_edges, 0);
+  EXPECT_EQ(top.euler, 1);  // a disc: the two faces are welded along their edge
+  EXPECT_GT(top.boundary_edges, 0);
+  // The same triangles, point for point, in the same order.
+  std::size_t k = 0;
+  for (std::size_t t = 0; t < whole.mesh.triangles.size(); ++t) {
+    if (whole.triangle_patch[t] != 0 && whole.triangle_patch[t] != nb) continue;
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(part.mesh.vertices[static_cast<std::size_t>(part.mesh.triangles[k][c])],
+                whole.mesh.vertices[static_cast<std::size_t>(whole.mesh.triangles[t][c])]);
+    }
+    ++k;
+  }
+  EXPECT_NEAR(mesh_area(part.mesh), 200.0, 1e-9);
+}
+
 TEST(TessellateAdaptive, BrokenSurfaceGivesAnOpenMesh) {
   PatchSurface s = test::bspline_surface(test::torus_grid(8, 6, 100, 35, 0.12, 1), true).surface;
   s.patches[5].cp[0][1].x() += 0.01;  // one shared side mismatched (corners still shared)

@@ -336,6 +336,74 @@ TEST(WriteIges, SphereTrimmedFacesAndBrepSolid) {
   EXPECT_EQ(files_in(d), 2u);
 }
 
+TEST(WriteSelection, PartOfTheSphereIsAnOpenShellOfTheWholesFaces) {
+  const fs::path d = scratch_dir("sphere_part");
+  const Sample x = sample_of(test_sphere());
+  const std::vector<int> part = {0, 1, 2, 9, 10};
+  const SurfaceMeasures pm = measure_selection(x.surface, x.measures, part);
+  ASSERT_GT(pm.area_mm2, 0);
+  ExportInput in{&x.surface, &pm, "part"};
+  in.selection = part;
+  const std::string step = (d / "part.step").string(), iges = (d / "part.igs").string();
+  ASSERT_TRUE(write_step(step, in, StepSchema::kAP214, StepFaces::kPatch).ok());
+  ASSERT_TRUE(write_iges(iges, in, IgesForm::kTrimmedFaces).ok());
+  for (const std::string& path : {step, iges}) {
+    const TopoDS_Shape shape = path == step ? read_step(path) : read_iges(path);
+    ASSERT_FALSE(shape.IsNull()) << path;
+    EXPECT_EQ(count(shape, TopAbs_SOLID), 0) << path;
+    ASSERT_EQ(count(shape, TopAbs_FACE), static_cast<int>(part.size())) << path;
+    EXPECT_LT(rel(props_of(shape).area, pm.area_mm2), kFigureRelTol) << path;
+    // The faces come in selection order and are the patches themselves.
+    int k = 0;
+    for (TopExp_Explorer f(shape, TopAbs_FACE); f.More(); f.Next(), ++k) {
+      EXPECT_LT(rel(props_of(f.Current()).area, pm.patch_area_mm2[static_cast<std::size_t>(k)]),
+                kFigureRelTol)
+          << path << " face " << k;
+    }
+  }
+  const std::string text = slurp(step);  // an open part: its area, no volume
+  EXPECT_NE(text.find("area_mm2="), std::string::npos);
+  EXPECT_EQ(text.find("volume_mm3="), std::string::npos);
+  EXPECT_EQ(files_in(d), 2u);
+
+  // A patch that is not in the surface is refused, and nothing is written.
+  in.selection = {0, static_cast<int>(x.surface.patches.size())};
+  const Status bad =
+      write_step((d / "bad.step").string(), in, StepSchema::kAP214, StepFaces::kPatch);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_EQ(files_in(d), 2u);
+}
+
+TEST(WriteStep, SourceDateEpochMakesTheFilesReproducible) {
+  const fs::path d = scratch_dir("reproducible");
+  const Sample x = sample_of(test_sphere());
+  ASSERT_EQ(::setenv("SOURCE_DATE_EPOCH", "1000000000", 1), 0);
+  for (const char* name : {"a", "b"}) {
+    ASSERT_TRUE(write_step((d / (std::string(name) + ".step")).string(), x.input(),
+                           StepSchema::kAP214, StepFaces::kPatch)
+                    .ok());
+    ASSERT_TRUE(
+        write_iges((d / (std::string(name) + ".igs")).string(), x.input(), IgesForm::kTrimmedFaces)
+            .ok());
+    if (name[0] == 'a') ::sleep(1);  // a clock-dated header would differ
+  }
+  ::unsetenv("SOURCE_DATE_EPOCH");
+  const std::string step = slurp(d / "a.step");
+  EXPECT_NE(step.find("'2001-09-09T01:46:40'"), std::string::npos);
+  // The file names are in the headers: compare with the name replaced.
+  const auto same_but_name = [](std::string a, std::string b, const std::string& ext) {
+    for (std::string* t : {&a, &b}) {
+      const std::string from = (t == &a ? "a" : "b") + ext;
+      for (std::size_t at; (at = t->find(from)) != std::string::npos;)
+        t->replace(at, from.size(), "x" + ext);
+    }
+    return a == b;
+  };
+  EXPECT_TRUE(same_but_name(step, slurp(d / "b.step"), ".step"));
+  EXPECT_TRUE(same_but_name(slurp(d / "a.igs"), slurp(d / "b.igs"), ".igs"));
+  EXPECT_NE(slurp(d / "a.igs").find("20010909.014640"), std::string::npos);
+}
+
 // ---------------------------------------------------------------- the sample body
 
 class SampleBody : public ::testing::Test {
