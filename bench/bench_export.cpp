@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / ("bench_export_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::vector<std::string> names = {"body.step", "body.igs", "body.glb", "body.stl"};
-  ExportInput in{&r->patches.surface, &r->measures, "neutral_scan"};
+  ExportInput in{&r->patches.surface, &r->measures, "neutral_scan", {}};
   const auto write = [&](const std::vector<std::string>& paths) {
     const auto t0 = std::chrono::steady_clock::now();
     Status s = write_exports(paths, in, ExportOptions{});

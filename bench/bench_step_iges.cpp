@@ -112,7 +112,7 @@ template <class Write>
 void run_writer(benchmark::State& state, const std::string& name, const std::string& file,
                 Write write) {
   const std::string path = (out_dir() / file).string();
-  const ExportInput in{&body().surface, &body().measures, "neutral_scan"};
+  const ExportInput in{&body().surface, &body().measures, "neutral_scan", {}};
   for (auto _ : state) {
     const Status s = write(path, in);
     if (!s.ok()) state.SkipWithError(s.error().message.c_str());

@@ -44,7 +44,7 @@ class GltfSampleBody : public ::testing::Test {
     delete body_;
     delete dir_;
   }
-  static ExportInput input() { return {&body_->surface, &body_->measures, "neutral_scan"}; }
+  static ExportInput input() { return {&body_->surface, &body_->measures, "neutral_scan", {}}; }
 
   // Structure, extras, and the primitives welded back into one closed mesh whose area
   // and volume are the tessellation's (to float rounding, or Draco's quantization).
@@ -176,7 +176,7 @@ struct Small {
   PatchSurface surface = test::make_cube(10, {0, 0, 0});
   SurfaceMeasures measures = measure_surface(surface);
   Tessellation tess = tessellate_uniform(surface, 16);  // 3,072 triangles: 100 kB plain
-  ExportInput input() const { return {&surface, &measures, "cube"}; }
+  ExportInput input() const { return {&surface, &measures, "cube", {}}; }
 };
 
 TEST(GltfExport, MissingDirectoryIsAnOutputErrorAndLeavesNothing) {

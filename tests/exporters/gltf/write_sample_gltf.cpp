@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   const ExportOptions defaults;
   const PatchSurface& surface = rec->patches.surface;
   const Tessellation tess = tessellate_adaptive(surface, defaults.tolerance_mm);
-  const ExportInput input{&surface, &rec->measures, "neutral_scan"};
+  const ExportInput input{&surface, &rec->measures, "neutral_scan", {}};
   struct File {
     const char* name;
     bool binary, draco;

@@ -51,7 +51,7 @@ TEST(FreeCadImport, StepAndIgesOfSphereAndBodyAreValidClosedSolidsWithTheFigures
   auto add = [&](const std::string& name, const PatchSurface& s, const SurfaceMeasures& m,
                  const char* kind, std::size_t faces, auto write, bool figures = true) {
     const std::string path = (dir / name).string();
-    const Status st = write(path, ExportInput{&s, &m, "freecad_check"});
+    const Status st = write(path, ExportInput{&s, &m, "freecad_check", {}});
     ASSERT_TRUE(st.ok()) << st.error().message;
     cases.push_back({{"file", path},
                      {"kind", kind},

@@ -215,7 +215,7 @@ TEST(FaceBlocks, PatchModeIsOneFacePerPatchInOrder) {
 struct Sample {
   PatchSurface surface;
   SurfaceMeasures measures;
-  ExportInput input() const { return {&surface, &measures, "test_body"}; }
+  ExportInput input() const { return {&surface, &measures, "test_body", {}}; }
 };
 
 Sample sample_of(PatchSurface s) {
@@ -342,7 +342,7 @@ TEST(WriteSelection, PartOfTheSphereIsAnOpenShellOfTheWholesFaces) {
   const std::vector<int> part = {0, 1, 2, 9, 10};
   const SurfaceMeasures pm = measure_selection(x.surface, x.measures, part);
   ASSERT_GT(pm.area_mm2, 0);
-  ExportInput in{&x.surface, &pm, "part"};
+  ExportInput in{&x.surface, &pm, "part", {}};
   in.selection = part;
   const std::string step = (d / "part.step").string(), iges = (d / "part.igs").string();
   ASSERT_TRUE(write_step(step, in, StepSchema::kAP214, StepFaces::kPatch).ok());
