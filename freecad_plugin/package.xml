@@ -4,8 +4,8 @@
   <description>Turns a whole-body 3D scan into a watertight solid of bicubic B-spline
     patches with the bodyskin converter, grouped by body segment and measured (area,
     volume, per segment and for selected faces), and exports it for manufacturing.</description>
-  <version>0.1.0</version>
-  <date>2024-12-14</date>
+  <version>0.2.0</version>
+  <date>2026-12-14</date>
   <!-- The project has not chosen a licence or a public address yet: fill these in then. -->
   <maintainer email="">bodyskin project</maintainer>
   <license>UNDECIDED</license>

@@ -70,10 +70,13 @@ def _set_figures(obj, area_m2, volume_m3):
              volume_m3 * 1e9)
 
 
-def add_body(doc, solid, report: Report, scan: str, options: cli.Options, label=None):
+def add_body(doc, solid, report: Report, scan: str, options: cli.Options, label=None,
+             points=None):
     """Adds the body (a Part::Feature holding `solid`) and a group of one object per
     chosen segment to `doc`. Either all of them are added or none (on an exception the
-    objects made so far are removed). Returns the body object."""
+    objects made so far are removed). Returns the body object. `points`: the Points
+    object the body was made from (`scan` was its temporary scan file): the body links
+    to it instead of keeping a scan path."""
     if report.patch_segments is None:
         raise BodySkinError("error: the report has no 'patch_segments': the faces cannot "
                             "be grouped by segment (a bodyskin older than the workbench?)")
@@ -94,7 +97,10 @@ def add_body(doc, solid, report: Report, scan: str, options: cli.Options, label=
         _add(body, "App::PropertyFloat", "G1MaxDeg", "Largest normal angle across shared "
              "edges, degrees", report.g1_max_deg)
         _add(body, "App::PropertyFile", "SourceScan", "The scan it was reconstructed from",
-             os.path.abspath(scan))
+             "" if points is not None else os.path.abspath(scan))
+        if points is not None:
+            _add(body, "App::PropertyLink", "SourcePoints",
+                 "The Points object it was reconstructed from", points)
         _add(body, "App::PropertyString", "Options", "bodyskin options used (JSON)",
              json.dumps(options.to_dict()))
         _add(body, "App::PropertyString", "Report", "The bodyskin report (JSON)",
@@ -142,21 +148,41 @@ def _colour(body, group):
 
 
 def import_scan(doc, scan: str, options=None, binary=None, on_event=None, cancel=None,
-                label=None):
+                label=None, points=None):
     """Reconstructs `scan` with the CLI and adds the body to `doc`. On any failure
     (BodySkinError / ReportError with the CLI's `error:` line) `doc` is unchanged."""
     options = options or prefs.default_options()
     rec = cli.reconstruct(binary or prefs.binary(), scan, options, formats=(".step",),
                           on_event=on_event, cancel=cancel)
     try:
-        return load_reconstruction(doc, rec, scan, options, label)
+        return load_reconstruction(doc, rec, scan, options, label, points)
     finally:
         shutil.rmtree(rec.workdir, ignore_errors=True)
 
 
-def load_reconstruction(doc, rec: cli.Reconstruction, scan, options, label=None):
+def load_reconstruction(doc, rec: cli.Reconstruction, scan, options, label=None, points=None):
     solid = read_step_solid(rec.outputs[0], rec.report)
-    return add_body(doc, solid, rec.report, scan, options, label)
+    return add_body(doc, solid, rec.report, scan, options, label, points)
+
+
+def import_points(doc, pts, options=None, binary=None, on_event=None, cancel=None,
+                  label=None):
+    """Reconstructs a Points object: its points go to a temporary .xyz scan (mm, Z up:
+    the document's own frame, so the body lands on the points), removed afterwards."""
+    options = fixed_axes(options or prefs.default_options())
+    folder = tempfile.mkdtemp(prefix="bodyskin-points-")
+    try:
+        scan = write_points_scan(pts, folder)
+        return import_scan(doc, scan, options, binary, on_event, cancel,
+                           label or pts.Label + " body", points=pts)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def fixed_axes(options: cli.Options) -> cli.Options:
+    """Points in a FreeCAD document are in mm with Z up: no guessing, no turning."""
+    return cli.Options(units="mm", up="z", patch_size_mm=options.patch_size_mm,
+                       segments=list(options.segments))
 
 
 # ---------------------------------------------------------------- points
@@ -226,6 +252,30 @@ def face_segment(obj, face_name: str):
     return face, None
 
 
+def export_target(selection):
+    """What Export writes for `selection`, a list of (object, [sub-element names]):
+    (body, [0-based body face indices]) for faces picked on a body or its segment
+    objects and for whole segment objects, else (body, None) for the whole body; None
+    when nothing of a body is selected or parts of more than one body are."""
+    target, faces = None, []
+    for obj, subs in selection:
+        b = body_of(obj)
+        if b is None:
+            continue
+        if target is not None and b is not target:
+            return None
+        target = b
+        names = [n for n in subs if n.startswith("Face")]
+        if names:
+            idx = [int(n[4:]) - 1 for n in names]
+            faces += [obj.BodyFaces[i] for i in idx] if is_segment(obj) else idx
+        elif is_segment(obj):
+            faces += list(obj.BodyFaces)
+    if target is None:
+        return None
+    return (target, sorted(set(faces))) if faces else (target, None)
+
+
 def selected_face_areas(selection):
     """[(object label, face name, segment, area mm2)] of the faces in `selection`, a list
     of (object, [sub-element names]) pairs. Faces are counted once per body face."""
@@ -250,70 +300,91 @@ def selected_face_areas(selection):
 
 # ---------------------------------------------------------------- exporting
 
-def export_body(body, path: str, binary=None, on_event=None, cancel=None):
-    """Writes the body in the format of `path`'s extension through the CLI: the scan is
+# The figures of the export's reconstruction against the body's own report. The CLI is
+# deterministic (the same scan and options give the same bits); 1e-9 relative leaves room
+# for a rebuilt binary's rounding only: another scan or option moves them by far more.
+SAME_BODY_REL_TOL = 1e-9
+# Selected faces: the CLI's area of the part against FreeCAD's area of the same faces
+# (the same exact patches, two quadratures, as for the whole body's REL_TOL in the tests).
+PART_AREA_REL_TOL = 1e-6
+
+
+def placement_transform(placement):
+    """The 12 numbers of --transform for a Placement ([R | t] rows), None for identity."""
+    if placement.isIdentity():
+        return None
+    m = placement.toMatrix()
+    return [m.A11, m.A12, m.A13, m.A14, m.A21, m.A22, m.A23, m.A24,
+            m.A31, m.A32, m.A33, m.A34]
+
+
+def _rel(a, b):
+    return abs(a - b) / abs(b) if b else abs(a)
+
+
+def export_body(body, path: str, binary=None, on_event=None, cancel=None, faces=None):
+    """Writes the body, or only its faces `faces` (0-based indices of body faces, which
+    are its patches), in the format of `path`'s extension through the CLI: the scan is
     reconstructed again with the options of the import (deterministic: the same
-    surface), and the result is checked against the body's own report."""
+    surface), `--patches` picks the faces, `--transform` applies the body's Placement.
+    The result is checked against the body's report (and the part's area against
+    FreeCAD's area of those faces) before it is put in place."""
     ext = os.path.splitext(path)[1].lower()
     if ext not in cli.OUTPUT_EXTENSIONS:
         raise BodySkinError(f"error: unknown format '{ext}' (one of "
                             f"{' '.join(cli.OUTPUT_EXTENSIONS)})")
-    scan = body.SourceScan
-    if not os.path.isfile(scan):
-        raise BodySkinError(f"error: the source scan of {body.Label} is gone: {scan}")
+    patches = sorted(set(int(i) for i in faces)) if faces is not None else None
+    if patches is not None and not patches:
+        raise BodySkinError("error: no faces selected")
     options = cli.Options.from_dict(json.loads(body.Options))
-    rec = cli.reconstruct(binary or prefs.binary(), scan, options, formats=(ext,),
-                          on_event=on_event, cancel=cancel)
+    scan, scratch = _source_scan(body)
+    try:
+        rec = cli.reconstruct(binary or prefs.binary(), scan, options, formats=(ext,),
+                              on_event=on_event, cancel=cancel, patches=patches,
+                              transform=placement_transform(body.Placement))
+    finally:
+        if scratch:
+            shutil.rmtree(scratch, ignore_errors=True)
     try:
         old = body_report(body)
-        if (rec.report.patch_count != old.patch_count or rec.report.area_m2 != old.area_m2
-                or rec.report.volume_m3 != old.volume_m3):
+        new = rec.report
+        if (new.patch_count != old.patch_count
+                or _rel(new.area_m2, old.area_m2) > SAME_BODY_REL_TOL
+                or _rel(new.volume_m3, old.volume_m3) > SAME_BODY_REL_TOL):
             raise BodySkinError(
-                f"error: {scan} no longer gives the imported body ({rec.report.patch_count} "
-                f"patches, {rec.report.area_m2:.6f} m2; the body has {old.patch_count}, "
-                f"{old.area_m2:.6f} m2): the scan changed since the import; import it again")
+                f"error: {body.SourceScan or scan} no longer gives the imported body "
+                f"({new.patch_count} patches, {new.area_m2:.6f} m2; the body has "
+                f"{old.patch_count}, {old.area_m2:.6f} m2): the scan changed since the "
+                f"import; import it again")
+        if patches is not None:
+            exact = sum(body.Shape.Faces[i].Area for i in patches)
+            if new.selection is None or _rel(new.selection.area_m2 * 1e6, exact) > PART_AREA_REL_TOL:
+                got = new.selection.area_m2 * 1e6 if new.selection else float("nan")
+                raise BodySkinError(f"error: the exported faces measure {got:.6g} mm2, the "
+                                    f"selected faces {exact:.6g} mm2: not the same faces")
         _move_into_place(rec.outputs[0], path)
     finally:
         shutil.rmtree(rec.workdir, ignore_errors=True)
     return path
 
 
-FACE_FORMATS = (".step", ".stp", ".iges", ".igs", ".stl", ".obj")
-FACE_TESSELLATION_MM = 0.1  # chordal tolerance of selected faces as STL/OBJ (the CLI's)
-
-
-def export_faces(faces, path: str):
-    """Writes selected faces with FreeCAD's own writers (the CLI reads scans, not
-    shapes): STEP/IGES exact B-spline faces, STL/OBJ meshed at FACE_TESSELLATION_MM."""
-    ext = os.path.splitext(path)[1].lower()
-    if ext not in FACE_FORMATS:
-        raise BodySkinError(f"error: selected faces can be written as "
-                            f"{' '.join(FACE_FORMATS)}, not '{ext}' (export the whole body "
-                            f"for glTF)")
-    if not faces:
-        raise BodySkinError("error: no faces selected")
-    shape = Part.Compound(list(faces))
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".bodyskin-", suffix=ext, dir=folder)
-    os.close(fd)
-    try:
-        if ext in (".step", ".stp"):
-            shape.exportStep(tmp)
-        elif ext in (".iges", ".igs"):
-            shape.exportIges(tmp)
-        else:
-            import MeshPart
-            mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=FACE_TESSELLATION_MM,
-                                          AngularDeflection=0.5, Relative=False)
-            mesh.write(tmp)
-        if os.path.getsize(tmp) == 0:
-            raise BodySkinError(f"error: FreeCAD wrote nothing to {path}")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    return path
+def _source_scan(body):
+    """(scan path, scratch folder or None): the body's scan file, or for a body made from
+    a Points object, its points written anew to a scratch folder the caller removes."""
+    pts = getattr(body, "SourcePoints", None)
+    if pts is not None:
+        folder = tempfile.mkdtemp(prefix="bodyskin-points-")
+        try:
+            return write_points_scan(pts, folder), folder
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+    scan = body.SourceScan
+    if not scan or not os.path.isfile(scan):
+        if hasattr(body, "SourcePoints"):
+            raise BodySkinError(f"error: the Points object {body.Label} was made from is gone")
+        raise BodySkinError(f"error: the source scan of {body.Label} is gone: {scan}")
+    return scan, None
 
 
 def _move_into_place(src, path):

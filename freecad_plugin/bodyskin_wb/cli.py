@@ -105,7 +105,9 @@ def binary_candidates(plugin_dir: str) -> List[str]:
     (plugin_dir is freecad_plugin/ of a source checkout)."""
     plugin_dir = os.path.realpath(plugin_dir)
     parent = os.path.dirname(plugin_dir)
-    prefix = os.path.dirname(os.path.dirname(os.path.dirname(plugin_dir)))
+    prefix = plugin_dir
+    for _ in ("BodySkin", "Mod", "freecad", "share"):
+        prefix = os.path.dirname(prefix)
     out = [os.path.join(plugin_dir, "bodyskin"), os.path.join(plugin_dir, "bin", "bodyskin"),
            os.path.join(prefix, "bin", "bodyskin"), os.path.join(parent, "build", "bodyskin")]
     try:
@@ -146,9 +148,26 @@ def find_binary(preferred: str = "", plugin_dir: Optional[str] = None,
 
 # ---------------------------------------------------------------- the command line
 
+def patch_list(patches) -> str:
+    """Patch indices as the CLI's --patches list: sorted, each once, runs as ranges
+    ([0, 1, 2, 7] -> "0-2,7")."""
+    idx = sorted(set(int(p) for p in patches))
+    if not idx or idx[0] < 0:
+        raise ValueError("patches: give one or more indices >= 0")
+    runs, start = [], idx[0]
+    for a, b in zip(idx, idx[1:] + [None]):
+        if b != a + 1:
+            runs.append(str(start) if start == a else f"{start}-{a}")
+            start = b
+    return ",".join(runs)
+
+
 def reconstruct_args(binary: str, scan: str, outputs: List[str], report: Optional[str],
-                     options: Options, verbose: bool = True) -> List[str]:
-    """The argument list of `bodyskin reconstruct` (no shell: paths need no quoting)."""
+                     options: Options, verbose: bool = True, patches=None,
+                     transform: Optional[List[float]] = None) -> List[str]:
+    """The argument list of `bodyskin reconstruct` (no shell: paths need no quoting).
+    `patches`: write only these patches (--patches); `transform`: 12 numbers, the rows of
+    a rigid [R | t] applied to what is written (--transform)."""
     options.validate()
     if not outputs and not report:
         raise ValueError("nothing to write: give an output or a report")
@@ -164,6 +183,12 @@ def reconstruct_args(binary: str, scan: str, outputs: List[str], report: Optiona
     args += ["--units", options.units, "--up", options.up]
     if options.patch_size_mm is not None:
         args += ["--patch-size", repr(float(options.patch_size_mm))]
+    if patches is not None:
+        args += ["--patches", patch_list(patches)]
+    if transform is not None:
+        if len(transform) != 12:
+            raise ValueError(f"transform: 12 numbers (3 x 4, row-major), got {len(transform)}")
+        args += ["--transform", ",".join(repr(float(x)) for x in transform)]
     if verbose:
         args.append("-v")
     return args
@@ -353,9 +378,11 @@ class Reconstruction:
 
 def reconstruct(binary: str, scan: str, options: Options, formats=(".step",),
                 on_event=None, cancel=None, workdir: Optional[str] = None,
-                timeout_s: Optional[float] = None) -> Reconstruction:
+                timeout_s: Optional[float] = None, patches=None,
+                transform: Optional[List[float]] = None) -> Reconstruction:
     """Runs `bodyskin reconstruct` on `scan`, writing one output per format and the
-    report into `workdir` (a new temporary folder when None, removed on failure)."""
+    report into `workdir` (a new temporary folder when None, removed on failure);
+    `patches` and `transform` as in reconstruct_args."""
     if not os.path.isfile(scan):
         raise CliError(3, f"error: scan not found: {scan}", "")
     own = workdir is None
@@ -365,7 +392,8 @@ def reconstruct(binary: str, scan: str, options: Options, formats=(".step",),
         stem = os.path.splitext(os.path.basename(scan))[0] or "body"
         outputs = [os.path.join(workdir, stem + ext) for ext in formats]
         report_path = os.path.join(workdir, stem + ".report.json")
-        args = reconstruct_args(binary, scan, outputs, report_path, options)
+        args = reconstruct_args(binary, scan, outputs, report_path, options,
+                                patches=patches, transform=transform)
         result = run(args, on_event=on_event, cancel=cancel, timeout_s=timeout_s)
         for o in outputs:
             if not os.path.isfile(o):

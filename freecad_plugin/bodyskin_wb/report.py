@@ -22,6 +22,13 @@ class SegmentFigures:
 
 
 @dataclass
+class Selection:
+    """The part written with --patches: its patches and their area."""
+    patches: List[int]
+    area_m2: float
+
+
+@dataclass
 class Report:
     area_m2: float
     volume_m3: float
@@ -36,6 +43,7 @@ class Report:
     body_points: int
     timings_ms: Dict[str, float]
     raw: dict = field(repr=False, default_factory=dict)
+    selection: Optional[Selection] = None  # only when written with --patches
 
     @property
     def area_mm2(self) -> float:
@@ -110,6 +118,19 @@ def parse_report(text: str) -> Report:
     if not isinstance(timings, dict):
         raise ReportError("report: 'timings_ms' is not an object")
 
+    selection = None
+    if "selection" in obj:
+        sel = obj["selection"]
+        if not isinstance(sel, dict):
+            raise ReportError("report: 'selection' is not an object")
+        patches = sel.get("patches")
+        if (not isinstance(patches, list) or not patches or
+                not all(isinstance(p, int) and not isinstance(p, bool) and 0 <= p < patch_count
+                        for p in patches)):
+            raise ReportError(f"report: 'selection.patches' is not a list of patch indices "
+                              f"below {patch_count}")
+        selection = Selection(patches, _number(sel, "area_m2", "selection.", positive=True))
+
     return Report(
         area_m2=_number(obj, "area_m2", "", positive=True),
         volume_m3=_number(obj, "volume_m3", "", positive=True),
@@ -124,6 +145,7 @@ def parse_report(text: str) -> Report:
         body_points=_integer(obj, "body_points"),
         timings_ms={k: float(v) for k, v in timings.items()},
         raw=obj,
+        selection=selection,
     )
 
 

@@ -45,7 +45,11 @@ class SampleImport:
     def import_sample(cls, options):
         cls.doc = App.newDocument(cls.__name__)
         cls.body = body.import_scan(cls.doc, SAMPLE, options, binary=binary())
-        cls.report = body.body_report(cls.body)
+        # The figures to check against: the CLI's report of a run of its own (the same
+        # scan and options), not the copy the body keeps.
+        run = cli.reconstruct(binary(), SAMPLE, options, formats=())
+        shutil.rmtree(run.workdir, ignore_errors=True)
+        cls.report = run.report
 
     @classmethod
     def tearDownClass(cls):
@@ -138,19 +142,51 @@ class ImportSampleTest(SampleImport, unittest.TestCase):
             self.assertEqual(f.read(4), b"glTF")
         self.assertEqual([f for f in os.listdir(self.tmp) if f.startswith(".bodyskin-")], [])
 
-    def test_export_selected_faces_with_freecad_writers(self):
-        faces = self.body.Shape.Faces[:10]
-        exact = sum(f.Area for f in faces)
-        step = body.export_faces(faces, os.path.join(self.tmp, "faces.step"))
+    def test_export_selected_faces_through_the_cli(self):
+        picked = [3, 4, 5, 40, 41, 200]
+        exact = sum(self.body.Shape.Faces[i].Area for i in picked)
+        step = body.export_body(self.body, os.path.join(self.tmp, "faces.step"),
+                                binary=binary(), faces=picked)
         back = Part.read(step)
-        self.assertEqual(len(back.Faces), 10)
+        self.assertEqual(len(back.Faces), len(picked))
+        self.assertEqual(len(back.Solids), 0)
         self.assertLess(rel(back.Area, exact), REL_TOL)
+        for f, i in zip(back.Faces, picked):  # the same faces, in index order
+            self.assertLess(rel(f.Area, self.body.Shape.Faces[i].Area), REL_TOL)
         import Mesh
-        stl = body.export_faces(faces, os.path.join(self.tmp, "faces.stl"))
+        stl = body.export_body(self.body, os.path.join(self.tmp, "faces.stl"),
+                               binary=binary(), faces=picked)
         self.assertLess(rel(Mesh.Mesh(stl).Area, exact), MESH_AREA_REL_TOL)
-        with self.assertRaisesRegex(cli.BodySkinError, "not '.glb'"):
-            body.export_faces(faces, os.path.join(self.tmp, "faces.glb"))
-        self.assertFalse(os.path.exists(os.path.join(self.tmp, "faces.glb")))
+        glb = body.export_body(self.body, os.path.join(self.tmp, "faces.glb"),
+                               binary=binary(), faces=picked)
+        with open(glb, "rb") as f:
+            self.assertEqual(f.read(4), b"glTF")
+        self.assertEqual([f for f in os.listdir(self.tmp) if f.startswith(".bodyskin-")], [])
+
+    def test_export_target_of_faces_and_segments(self):
+        torso = next(o for o in self.body.Segments.Group if o.Segment == "torso")
+        self.assertEqual(body.export_target([(self.body, [])]), (self.body, None))
+        self.assertEqual(body.export_target([(self.body, ["Face3", "Face1", "Edge2"])]),
+                         (self.body, [0, 2]))
+        self.assertEqual(body.export_target([(torso, ["Face2"])]),
+                         (self.body, [torso.BodyFaces[1]]))
+        self.assertEqual(body.export_target([(torso, [])]),
+                         (self.body, sorted(torso.BodyFaces)))
+        self.assertIsNone(body.export_target([]))
+
+    def test_export_applies_the_bodys_placement(self):
+        saved = App.Placement(self.body.Placement)
+        self.body.Placement = App.Placement(App.Vector(120, -40, 300),
+                                            App.Rotation(App.Vector(0, 0, 1), 30))
+        try:
+            step = body.export_body(self.body, os.path.join(self.tmp, "moved.step"),
+                                    binary=binary())
+            back, here = Part.read(step).BoundBox, self.body.Shape.BoundBox
+            for a, b in ((back.XMin, here.XMin), (back.YMax, here.YMax),
+                         (back.ZMin, here.ZMin), (back.ZMax, here.ZMax)):
+                self.assertAlmostEqual(a, b, delta=1e-3)  # mm
+        finally:
+            self.body.Placement = saved
 
     def test_export_refuses_a_changed_scan(self):
         # The same scan reconstructed with other options is another surface: refused.
@@ -196,14 +232,23 @@ class FromPointsTest(unittest.TestCase):
         import Points
         doc = App.newDocument("FromPoints")
         tmp = tempfile.mkdtemp(prefix="bodyskin-fc-")
+        scratch = lambda: {n for n in os.listdir(tempfile.gettempdir())  # noqa: E731
+                           if n.startswith("bodyskin-points-")}
+        before = scratch()
         try:
             Points.insert(SAMPLE, doc.Name)
             pts = doc.Objects[0]
             self.assertTrue(body.is_points(pts))
-            scan = body.write_points_scan(pts, tmp)
-            opts = cli.Options(patch_size_mm=FAST_PATCH_SIZE_MM)
-            b = body.import_scan(doc, scan, opts, binary=binary())
-            direct = cli.reconstruct(binary(), SAMPLE, opts, formats=())
+            opts = cli.Options(units="cm", up="y", patch_size_mm=FAST_PATCH_SIZE_MM)
+            b = body.import_points(doc, pts, opts, binary=binary())
+            self.assertEqual(scratch(), before, "the temporary scan was left behind")
+            self.assertIs(b.SourcePoints, pts)
+            self.assertEqual(b.SourceScan, "")
+            # Points are in the document's mm, Z up: the chosen units and axis do not apply.
+            self.assertEqual(body.body_report(b).units_in, "mm")
+            self.assertEqual(body.body_report(b).up_in, "z")
+            direct = cli.reconstruct(binary(), SAMPLE, cli.Options(patch_size_mm=FAST_PATCH_SIZE_MM),
+                                     formats=())
             shutil.rmtree(direct.workdir)
             r = body.body_report(b)
             # The same points and intensities as the PLY (written with repr), so the
@@ -212,6 +257,13 @@ class FromPointsTest(unittest.TestCase):
             self.assertEqual(r.patch_count, direct.report.patch_count)
             self.assertLess(rel(r.area_m2, direct.report.area_m2), 1e-6)
             self.assertTrue(b.Shape.isClosed())
+            # Export writes the Points object's scan anew, and removes it again.
+            out = body.export_body(b, os.path.join(tmp, "points.step"), binary=binary())
+            self.assertEqual(len(Part.read(out).Faces), r.patch_count)
+            self.assertEqual(scratch(), before)
+            doc.removeObject(pts.Name)
+            with self.assertRaisesRegex(cli.BodySkinError, "is gone"):
+                body.export_body(b, os.path.join(tmp, "gone.step"), binary=binary())
         finally:
             App.closeDocument(doc.Name)
             shutil.rmtree(tmp, ignore_errors=True)
@@ -222,8 +274,13 @@ class BadScanTest(unittest.TestCase):
         self.doc = App.newDocument("BadScan")
         self.doc.addObject("Part::Box", "Box")
         self.doc.recompute()
-        self.before = [o.Name for o in self.doc.Objects]
+        self.before = self.state()
         self.tmp = tempfile.mkdtemp(prefix="bodyskin-fc-")
+
+    def state(self):
+        """What "unchanged" compares: every object's name, label, type and shape size."""
+        return [(o.Name, o.Label, o.TypeId, len(o.Shape.Faces) if hasattr(o, "Shape") else -1)
+                for o in self.doc.Objects]
 
     def tearDown(self):
         App.closeDocument(self.doc.Name)
@@ -242,7 +299,7 @@ class BadScanTest(unittest.TestCase):
         msg = str(c.exception)
         self.assertTrue(msg.startswith("error:"), msg)
         self.assertEqual(msg, cli.error_line(c.exception.stderr))  # the CLI's own line
-        self.assertEqual([o.Name for o in self.doc.Objects], self.before)
+        self.assertEqual(self.state(), self.before)
         return msg
 
     def test_empty_file(self):
@@ -259,7 +316,7 @@ class BadScanTest(unittest.TestCase):
         with self.assertRaises(cli.BinaryNotFound):
             body.import_scan(self.doc, SAMPLE, cli.Options(),
                              binary=os.path.join(self.tmp, "no-bodyskin"))
-        self.assertEqual([o.Name for o in self.doc.Objects], self.before)
+        self.assertEqual(self.state(), self.before)
 
     def test_step_with_other_face_count_is_refused(self):
         # A STEP whose faces are not one per patch (here a box) must not be grouped.
@@ -271,7 +328,7 @@ class BadScanTest(unittest.TestCase):
                 body.load_reconstruction(self.doc, rec, SAMPLE, cli.Options())
         finally:
             shutil.rmtree(rec.workdir)
-        self.assertEqual([o.Name for o in self.doc.Objects], self.before)
+        self.assertEqual(self.state(), self.before)
 
     def test_malformed_report_leaves_document_unchanged(self):
         fake = os.path.join(self.tmp, "bodyskin")
@@ -282,4 +339,20 @@ class BadScanTest(unittest.TestCase):
         os.chmod(fake, 0o755)
         with self.assertRaises(ReportError):
             body.import_scan(self.doc, SAMPLE, cli.Options(), binary=fake)
-        self.assertEqual([o.Name for o in self.doc.Objects], self.before)
+        self.assertEqual(self.state(), self.before)
+
+    def test_failure_half_way_through_adding_the_body_removes_what_it_added(self):
+        from unittest import mock
+        real, calls = Part.Compound, []
+
+        def compound(faces):  # the third segment object fails
+            calls.append(1)
+            if len(calls) == 3:
+                raise RuntimeError("injected failure")
+            return real(faces)
+        with mock.patch.object(body.Part, "Compound", side_effect=compound):
+            with self.assertRaisesRegex(RuntimeError, "injected"):
+                body.import_scan(self.doc, SAMPLE, cli.Options(patch_size_mm=FAST_PATCH_SIZE_MM),
+                                 binary=binary())
+        self.assertEqual(len(calls), 3)
+        self.assertEqual(self.state(), self.before)

@@ -151,6 +151,17 @@ def run():
                        f"Measure shows {panel.selected_area_mm2} mm2 selected, faces {expect}")
             check.that(panel.table.item(0, 1).text() == f"{body.SurfaceArea.Value / 1e6:.4f}",
                        "Measure's total area is not the report's")
+            label = panel.selection.text()
+            check.facts["measure_label"] = label
+            check.that(label.startswith(f"3 faces, {expect / 100:.1f} cm²"),  # 100 mm² = 1 cm²
+                       f"Measure's selection label says {label!r}")
+            from bodyskin_wb import SEGMENTS
+            report = json.loads(body.Report)
+            for row, name in enumerate(SEGMENTS, start=1):
+                want = (name.replace("_", " "), f"{report['segments'][name]['area_m2']:.4f}",
+                        f"{report['segments'][name]['volume_m3'] * 1000:.2f}")
+                got = tuple(panel.table.item(row, c).text() for c in range(3))
+                check.that(got == want, f"Measure's {name} row is {got}, report {want}")
             panel.reject()
             Gui.Selection.clearSelection()
 
@@ -182,11 +193,15 @@ def run():
             Gui.Selection.addSelection(body)
             Gui.runCommand("BodySkin_Export")
             check.that(os.path.isfile(save_as[-1]), f"Export of the body wrote nothing {errors}")
-            save_as.append(os.path.join(tmp, "faces.stl"))
+            save_as.append(os.path.join(tmp, "faces.glb"))
             Gui.Selection.clearSelection()
             Gui.Selection.addSelection(body, ["Face1", "Face2"])
             Gui.runCommand("BodySkin_Export")
             check.that(os.path.isfile(save_as[-1]), f"Export of faces wrote nothing {errors}")
+            if os.path.isfile(save_as[-1]):
+                with open(save_as[-1], "rb") as f:
+                    head = f.read(4096)
+                check.that(head[:4] == b"glTF", "the faces' GLB is not glTF")
             check.facts["exported"] = [os.path.basename(p) for p in save_as
                                        if os.path.isfile(p)]
 
@@ -200,6 +215,22 @@ def run():
         Gui.runCommand("BodySkin_FromPoints")
         check.that(len(bodymod.bodies(doc)) == n_bodies + 1,
                    f"Reconstruct from Points added no body {errors}")
+
+        # Cancel of a real run: a fine patch size (several seconds), Cancel after 1 s. The
+        # CLI is stopped, the document and the temporary folders are as before.
+        before = [o.Name for o in doc.Objects]
+        scratch_before = set(os.listdir(tempfile.gettempdir()))
+        QtCore.QTimer.singleShot(1000, lambda: (
+            isinstance(QtGui.QApplication.activeModalWidget(), QtGui.QProgressDialog)
+            and QtGui.QApplication.activeModalWidget().cancel()))
+        started = __import__("time").monotonic()
+        got = importing.import_interactive(SAMPLE, cli.Options(patch_size_mm=5.0), doc=doc)
+        check.facts["real_cancel_s"] = round(__import__("time").monotonic() - started, 2)
+        check.that(got is None, "Cancel of a real import still gave a body")
+        check.that([o.Name for o in doc.Objects] == before, "a cancelled import changed the doc")
+        left = {n for n in set(os.listdir(tempfile.gettempdir())) - scratch_before
+                if n.startswith("bodyskin-")}
+        check.that(not left, f"a cancelled import left {sorted(left)}")
 
         # A bad scan through the Import command: the CLI's error line in the message
         # box, document unchanged.

@@ -93,6 +93,15 @@ class ReportParserTest(unittest.TestCase):
         with self.assertRaisesRegex(ReportError, r"'patch_segments\[5\]'.*'neck'"):
             parse_report(json.dumps(r))
 
+    def test_selection_is_read_and_checked(self):
+        r = parse_report(json.dumps(valid_report(selection={"patches": [0, 5], "area_m2": 0.2})))
+        self.assertEqual((r.selection.patches, r.selection.area_m2), ([0, 5], 0.2))
+        self.assertIsNone(parse_report(json.dumps(valid_report())).selection)
+        for bad in ({"patches": [0, 6], "area_m2": 0.2}, {"patches": [], "area_m2": 0.2},
+                    {"patches": [1]}, [1, 2]):
+            with self.assertRaisesRegex(ReportError, "selection"):
+                parse_report(json.dumps(valid_report(selection=bad)))
+
     def test_watertight_must_be_bool(self):
         with self.assertRaisesRegex(ReportError, "'watertight' is not a boolean"):
             parse_report(json.dumps(valid_report(watertight="yes")))
@@ -162,6 +171,20 @@ class ArgsTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "unknown output format"):
             cli.reconstruct_args("b", "s.ply", ["a.dwg"], None, cli.Options())
 
+    def test_patches_and_transform(self):
+        t = [1.0, 0, 0, 10, 0, 1, 0, 20, 0, 0, 1, 30]
+        args = cli.reconstruct_args("b", "s.ply", ["a.glb"], None, cli.Options(),
+                                    verbose=False, patches=[7, 0, 1, 2, 2, 9, 10], transform=t)
+        self.assertEqual(args[args.index("--patches") + 1], "0-2,7,9-10")
+        self.assertEqual(args[args.index("--transform") + 1],
+                         "1.0,0.0,0.0,10.0,0.0,1.0,0.0,20.0,0.0,0.0,1.0,30.0")
+        self.assertEqual(cli.patch_list([5]), "5")
+        for bad in ([], [-1, 2]):
+            with self.assertRaises(ValueError):
+                cli.patch_list(bad)
+        with self.assertRaisesRegex(ValueError, "12 numbers"):
+            cli.reconstruct_args("b", "s.ply", ["a.step"], None, cli.Options(), transform=[1, 2])
+
     def test_paths_with_spaces_are_single_arguments(self):
         args = cli.reconstruct_args("b", "my scan.ply", ["out dir/a.step"], None, cli.Options())
         self.assertIn("my scan.ply", args)
@@ -201,6 +224,13 @@ class RunnerTest(unittest.TestCase):
         with open(self.scan, "w") as f:
             f.write("0 0 0\n")
 
+    def set_env(self, name, value):
+        """Sets an environment variable for this test only."""
+        old = os.environ.get(name)
+        os.environ[name] = value
+        self.addCleanup(lambda: os.environ.pop(name) if old is None
+                        else os.environ.__setitem__(name, old))
+
     def test_missing_binary(self):
         with self.assertRaisesRegex(cli.BinaryNotFound, "cannot run"):
             cli.run([os.path.join(self.tmp, "no-such-bodyskin"), "--help"])
@@ -229,6 +259,16 @@ class RunnerTest(unittest.TestCase):
         built = FakeBinary(build, "exit 0\n")
         self.assertEqual(cli.find_binary(env={"PATH": "/nonexistent"}, plugin_dir=plugin),
                          built.path)
+
+    def test_find_binary_in_the_install_prefix(self):
+        # cmake --install: PREFIX/share/freecad/Mod/BodySkin and PREFIX/bin/bodyskin.
+        plugin = os.path.join(self.tmp, "usr", "share", "freecad", "Mod", "BodySkin")
+        bindir = os.path.join(self.tmp, "usr", "bin")
+        os.makedirs(plugin)
+        os.makedirs(bindir)
+        installed = FakeBinary(bindir, "exit 0\n")
+        self.assertEqual(cli.find_binary(env={"PATH": "/nonexistent"}, plugin_dir=plugin),
+                         installed.path)
 
     def test_nonzero_exit_carries_the_error_line(self):
         fake = FakeBinary(self.tmp, """
@@ -263,7 +303,7 @@ class RunnerTest(unittest.TestCase):
         with open(src, "w") as f:
             json.dump(valid_report(), f)
         fake = FakeBinary(self.tmp, WRITES_OUTPUTS)
-        os.environ["REPORT_SRC"] = src
+        self.set_env("REPORT_SRC", src)
         seen = []
         r = cli.reconstruct(fake.path, self.scan, cli.Options(), formats=(".step", ".stl"),
                             on_event=seen.append)
@@ -278,7 +318,7 @@ class RunnerTest(unittest.TestCase):
         with open(src, "w") as f:
             f.write('{"area_m2": 1.5, "volume')
         fake = FakeBinary(self.tmp, WRITES_OUTPUTS)
-        os.environ["REPORT_SRC"] = src
+        self.set_env("REPORT_SRC", src)
         with self.assertRaisesRegex(ReportError, "not valid JSON"):
             cli.reconstruct(fake.path, self.scan, cli.Options())
 
@@ -343,6 +383,19 @@ class RealCliTest(unittest.TestCase):
             cli.reconstruct(self.binary, bad, cli.Options(), formats=())
         self.assertIn(c.exception.exit_code, (3, 5))
         self.assertTrue(str(c.exception).startswith("error:"), str(c.exception))
+
+    def test_real_cli_writes_the_selected_patches(self):
+        r = cli.reconstruct(self.binary, SAMPLE, cli.Options(patch_size_mm=50),
+                            formats=(".stl",), patches=[0, 1, 2, 10])
+        try:
+            self.assertEqual(r.report.selection.patches, [0, 1, 2, 10])
+            self.assertLess(r.report.selection.area_m2, r.report.area_m2)
+            with open(r.outputs[0], "rb") as f:
+                f.seek(80)
+                triangles = int.from_bytes(f.read(4), "little")
+            self.assertGreater(triangles, 0)
+        finally:
+            shutil.rmtree(r.workdir)
 
     def test_sample_reports_every_stage(self):
         seen = []

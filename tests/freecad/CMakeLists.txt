@@ -19,7 +19,9 @@ if(BODYSKIN_SYSTEM_PYTHON)
                    -s ${BODYSKIN_PLUGIN_DIR}/tests -p "test_*.py")
   set_tests_properties(freecad_plugin_unit PROPERTIES ENVIRONMENT "${env}" TIMEOUT 120)
 else()
-  message(WARNING "python3 not found in /usr/bin: freecad_plugin_unit not registered")
+  # Not a skip: the tests are part of the suite, so their absence fails it, saying why.
+  add_test(NAME freecad_plugin_unit
+           COMMAND sh -c "echo 'freecad_plugin_unit: /usr/bin/python3 not found' >&2; exit 1")
 endif()
 
 if(BODYSKIN_FREECADCMD)
@@ -29,8 +31,8 @@ if(BODYSKIN_FREECADCMD)
            COMMAND ${BODYSKIN_FREECADCMD} -t TestBodySkin -M ${BODYSKIN_PLUGIN_DIR})
   set_tests_properties(freecad_plugin_headless PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600)
 else()
-  message(WARNING "freecadcmd not found (tools/install-deps.sh): freecad_plugin_headless "
-                  "not registered")
+  add_test(NAME freecad_plugin_headless
+           COMMAND sh -c "echo 'freecad_plugin_headless: freecadcmd not found; tools/install-deps.sh installs it' >&2; exit 1")
 endif()
 
 if(BODYSKIN_FREECAD AND BODYSKIN_XVFB_RUN AND BODYSKIN_SYSTEM_PYTHON)
@@ -41,6 +43,6 @@ if(BODYSKIN_FREECAD AND BODYSKIN_XVFB_RUN AND BODYSKIN_SYSTEM_PYTHON)
                    --screenshot ${CMAKE_CURRENT_BINARY_DIR}/freecad_body.png)
   set_tests_properties(freecad_plugin_gui PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600)
 else()
-  message(WARNING "freecad, xvfb-run or /usr/bin/python3 not found (tools/install-deps.sh): "
-                  "freecad_plugin_gui not registered")
+  add_test(NAME freecad_plugin_gui
+           COMMAND sh -c "echo 'freecad_plugin_gui: freecad, xvfb-run or /usr/bin/python3 not found; tools/install-deps.sh installs them' >&2; exit 1")
 endif()

@@ -1,43 +1,29 @@
-"""BodySkin_Export: the selected body through the CLI (STEP, IGES, STL, GLB, ...), or
-the selected faces with FreeCAD's own writers."""
+"""BodySkin_Export: the selected body, or its selected faces or segments, through the
+CLI (STEP, IGES, STL, GLB, glTF, OBJ)."""
 
 from . import icon
 
-BODY_FILTER = ("STEP (*.step *.stp);;IGES (*.iges *.igs);;STL (*.stl);;"
-               "glTF binary, Draco (*.glb);;glTF (*.gltf);;OBJ (*.obj)")
-FACES_FILTER = "STEP (*.step *.stp);;IGES (*.iges *.igs);;STL (*.stl);;OBJ (*.obj)"
+FILTER = ("STEP (*.step *.stp);;IGES (*.iges *.igs);;STL (*.stl);;"
+          "glTF binary, Draco (*.glb);;glTF (*.gltf);;OBJ (*.obj)")
 
 
 def selection_target():
-    """("body", body) for a whole body, ("faces", [faces], body) for faces or segment
-    objects selected, or None."""
+    """(body, None) for a whole body, (body, [face indices of the body]) for its faces or
+    segment objects, or None (nothing of a body selected, or parts of two bodies)."""
     import FreeCADGui as Gui
     from .. import body
-    faces, whole = [], None
-    for s in Gui.Selection.getSelectionEx():
-        b = body.body_of(s.Object)
-        if b is None:
-            continue
-        if s.SubElementNames:
-            faces += [f for f in s.SubObjects if f.ShapeType == "Face"]
-        elif body.is_segment(s.Object):
-            faces += s.Object.Shape.Faces
-        else:
-            whole = b
-    if faces:
-        return ("faces", faces)
-    if whole is not None:
-        return ("body", whole)
-    return None
+    return body.export_target([(s.Object, list(s.SubElementNames))
+                               for s in Gui.Selection.getSelectionEx()])
 
 
 class ExportCommand:
     def GetResources(self):
         return {"Pixmap": icon("BodySkin_Export.svg"),
                 "MenuText": "Export for manufacturing...",
-                "ToolTip": "Write the selected body as STEP, IGES, STL or GLB through "
-                           "bodyskin (the scan reconstructed again with the same options), or "
-                           "the selected faces with FreeCAD's STEP/IGES/mesh writers"}
+                "ToolTip": "Write the selected body, or its selected faces or segments, as "
+                           "STEP, IGES, STL, GLB, glTF or OBJ through bodyskin (the scan "
+                           "reconstructed again with the same options, placed where the "
+                           "body is)"}
 
     def IsActive(self):
         return selection_target() is not None
@@ -50,25 +36,21 @@ class ExportCommand:
         from .. import body, cli
         from ..report import ReportError
         from . import job
-        target = selection_target()
-        kind = target[0]
+        the_body, faces = selection_target()
+        what = the_body.Label if faces is None else f"{len(faces)} faces of {the_body.Label}"
         path, flt = QtGui.QFileDialog.getSaveFileName(
-            Gui.getMainWindow(), "Export for manufacturing", "",
-            BODY_FILTER if kind == "body" else FACES_FILTER)
+            Gui.getMainWindow(), f"Export {what} for manufacturing", "", FILTER)
         if not path:
             return
         if not os.path.splitext(path)[1]:  # the filter's first extension
             path += flt[flt.index("*") + 1:].split()[0].rstrip(")")
         try:
-            if kind == "body":
-                binary = body.prefs.binary()
-                job.run_with_progress(
-                    f"Exporting {os.path.basename(path)}",
-                    lambda on_event, cancel: body.export_body(target[1], path, binary,
-                                                              on_event, cancel),
-                    len(cli.RECONSTRUCT_STAGES) + 1)
-            else:
-                body.export_faces(target[1], path)
+            binary = body.prefs.binary()
+            job.run_with_progress(
+                f"Exporting {os.path.basename(path)}",
+                lambda on_event, cancel: body.export_body(the_body, path, binary, on_event,
+                                                          cancel, faces=faces),
+                len(cli.RECONSTRUCT_STAGES) + 1)
         except cli.Cancelled:
             return
         except (cli.BodySkinError, ReportError) as e:

@@ -70,10 +70,10 @@ class MeasurePanel:
         for _, _, seg, a in faces:
             by_seg[seg] = by_seg.get(seg, 0.0) + a
         total = self.body.SurfaceArea.Value
-        parts = ", ".join(f"{s.replace('_', ' ')} {a / 1e4:.1f} cm²"
+        parts = ", ".join(f"{s.replace('_', ' ')} {a / 100:.1f} cm²"
                           for s, a in sorted(by_seg.items()))
         self.selection.setText(
-            f"{len(faces)} faces, {self.selected_area_mm2 / 1e4:.1f} cm² "
+            f"{len(faces)} faces, {self.selected_area_mm2 / 100:.1f} cm² "
             f"({100 * self.selected_area_mm2 / total:.2f} % of the body)\n{parts}")
 
     # Selection observer callbacks.

@@ -15,30 +15,18 @@ class FromPointsCommand:
         return {"Pixmap": icon("BodySkin_Points.svg"),
                 "MenuText": "Reconstruct from Points",
                 "ToolTip": "Reconstruct the selected Points object (Points workbench) with "
-                           "bodyskin: its points are written to a scan file in FreeCAD's "
-                           "cache folder, kept for Export"}
+                           "bodyskin: its points (mm, Z up) go to a temporary scan file; "
+                           "the body links to the Points object, which Export reads again"}
 
     def IsActive(self):
         return _selected_points() is not None
 
     def Activated(self):
-        import os
-        import tempfile
-        import FreeCAD as App
-        from .. import body
-        from . import importing, job, options_dialog
+        from . import importing, options_dialog
         pts = _selected_points()
-        chosen = options_dialog.ask(f"Reconstruct {pts.Label}", with_scan=False)
+        chosen = options_dialog.ask(f"Reconstruct {pts.Label}", with_scan=False,
+                                    fixed_axes=True)
         if chosen is None:
             return
-        _, options = chosen
-        # Kept after the import: the body's SourceScan, which Export reconstructs again.
-        cache = os.path.join(App.getUserCachePath(), "BodySkin")
-        os.makedirs(cache, exist_ok=True)
-        folder = tempfile.mkdtemp(prefix="points-", dir=cache)
-        try:
-            scan = body.write_points_scan(pts, folder)
-        except (OSError, ValueError) as e:
-            job.show_error(f"error: writing the points of {pts.Label}: {e}")
-            return
-        importing.import_interactive(scan, options, doc=pts.Document, label=pts.Label + " body")
+        importing.import_interactive(None, chosen[1], doc=pts.Document,
+                                     label=pts.Label + " body", points=pts)

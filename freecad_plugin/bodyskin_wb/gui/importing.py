@@ -3,6 +3,7 @@ CLI in the background, then the STEP loaded into the document in one transaction
 
 import os
 import shutil
+import tempfile
 
 import FreeCAD as App
 import FreeCADGui as Gui
@@ -14,10 +15,29 @@ from ..report import ReportError
 from . import job
 
 
-def import_interactive(scan: str, options: cli.Options, doc=None, label=None):
-    """Reconstructs `scan` and adds the body to `doc` (the active or a new document).
-    Returns the body, or None after a failure (shown in a message box; the document
-    is unchanged) or a cancel."""
+def import_interactive(scan, options: cli.Options, doc=None, label=None, points=None):
+    """Reconstructs `scan` (or the Points object `points`, through a temporary scan) and
+    adds the body to `doc` (the active or a new document). Returns the body, or None
+    after a failure (shown in a message box; the document is unchanged, and a document
+    opened for it is closed again) or a cancel."""
+    scratch = None
+    if points is not None:
+        options = bodymod.fixed_axes(options)
+        scratch = tempfile.mkdtemp(prefix="bodyskin-points-")
+        try:
+            scan = bodymod.write_points_scan(points, scratch)
+        except (OSError, ValueError) as e:
+            shutil.rmtree(scratch, ignore_errors=True)
+            job.show_error(f"error: writing the points of {points.Label}: {e}")
+            return None
+    try:
+        return _import(scan, options, doc, label, points)
+    finally:
+        if scratch:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _import(scan, options, doc, label, points):
     try:
         binary = prefs.binary()
         steps = len(cli.RECONSTRUCT_STAGES) + 1  # + the STEP output
@@ -32,21 +52,24 @@ def import_interactive(scan: str, options: cli.Options, doc=None, label=None):
     except (cli.BodySkinError, ReportError, ValueError) as e:
         job.show_error(str(e))
         return None
-    doc = doc or App.ActiveDocument or App.newDocument()
+    opened = None
+    if doc is None and App.ActiveDocument is None:
+        opened = doc = App.newDocument()
+    doc = doc or App.ActiveDocument
     QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
     try:
         doc.openTransaction("Import body scan")
         try:
-            body = bodymod.load_reconstruction(doc, rec, scan, options, label)
+            body = bodymod.load_reconstruction(doc, rec, scan, options, label, points)
         except BaseException:
             doc.abortTransaction()
             raise
         doc.commitTransaction()
-    except (cli.BodySkinError, ReportError) as e:
-        job.show_error(str(e))
-        return None
     except Exception as e:  # OpenCASCADE reading the STEP (Part.OCCError) and the like
-        job.show_error(f"error: loading the STEP failed: {e}")
+        if opened is not None:
+            App.closeDocument(opened.Name)
+        job.show_error(str(e) if isinstance(e, (cli.BodySkinError, ReportError))
+                       else f"error: loading the STEP failed: {e}")
         return None
     finally:
         QtGui.QApplication.restoreOverrideCursor()

@@ -54,7 +54,7 @@ class OptionsForm(QtGui.QWidget):
 
 
 class OptionsDialog(QtGui.QDialog):
-    def __init__(self, title, with_scan=True, parent=None):
+    def __init__(self, title, with_scan=True, parent=None, fixed_axes=False):
         super().__init__(parent or Gui.getMainWindow())
         self.setWindowTitle(title)
         lay = QtGui.QVBoxLayout(self)
@@ -71,6 +71,13 @@ class OptionsDialog(QtGui.QDialog):
             lay.addLayout(row)
         self.form = OptionsForm()
         self.form.set_options(prefs.default_options())
+        self.fixed_axes = fixed_axes
+        if fixed_axes:  # a Points object: the document's mm and Z up
+            self.form.units.setCurrentIndex(cli.UNITS.index("mm"))
+            self.form.up.setCurrentIndex(cli.UP_AXES.index("z"))
+            for w in (self.form.units, self.form.up):
+                w.setEnabled(False)
+                w.setToolTip("Points in the document are in mm with Z up")
         lay.addWidget(self.form)
         self.remember = QtGui.QCheckBox("Use these options as the defaults")
         lay.addWidget(self.remember)
@@ -95,13 +102,16 @@ class OptionsDialog(QtGui.QDialog):
             QtGui.QMessageBox.warning(self, "BodySkin", "Choose at least one segment.")
             return
         if self.remember.isChecked():
-            prefs.save_default_options(self.form.options())
+            chosen = self.form.options()
+            if self.fixed_axes:  # the scans' defaults stay what they were
+                chosen.units, chosen.up = prefs.default_options().units, prefs.default_options().up
+            prefs.save_default_options(chosen)
         self.accept()
 
 
-def ask(title, with_scan=True):
+def ask(title, with_scan=True, fixed_axes=False):
     """(scan path or None, Options), or None when cancelled."""
-    dlg = OptionsDialog(title, with_scan)
+    dlg = OptionsDialog(title, with_scan, fixed_axes=fixed_axes)
     if dlg.exec_() != QtGui.QDialog.Accepted:
         return None
     return (dlg.scan.text() if dlg.scan is not None else None), dlg.form.options()
