@@ -130,6 +130,21 @@ Status Pool::start(const ScanJob& job) {
   return ok_status();
 }
 
+namespace {
+
+// The dynamic loader's words when the address-space limit leaves no room for a library.
+bool could_not_load(const std::string& log_path) {
+  std::ifstream in(log_path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("failed to map segment") != std::string::npos ||
+        line.find("annot allocate memory") != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 ScanResult Pool::finish(const Running& w, int wait_status) {
   const ScanJob& job = *w.job;
   ScanResult r;
@@ -150,13 +165,20 @@ ScanResult Pool::finish(const Running& w, int wait_status) {
   } else if (ex.signaled) {
     r.status = "crashed";
     r.error = "crashed (signal " + std::to_string(ex.code) + ", " + strsignal(ex.code) + ")";
+    if (ex.code == SIGKILL) {
+      r.error += ": killed from outside (the kernel's out-of-memory killer, a user, a scheduler)";
+    }
   } else if (ex.code != 0) {
     r.status = "failed";
     r.error = last_error_line(log);
-    if (r.error.empty()) r.error = "exit code " + std::to_string(ex.code);
-    if (o_.limits.memory_mb > 0 && r.error.find("out of memory") != std::string::npos) {
-      r.error += " (memory limit " + std::to_string(o_.limits.memory_mb) + " MB)";
+    const std::string limit = std::to_string(o_.limits.memory_mb) + " MB";
+    if (r.error.empty() && o_.limits.memory_mb > 0 && could_not_load(log)) {
+      r.error = "out of memory: the worker cannot start within the memory limit (" + limit +
+                "); raise --memory-limit";
+    } else if (o_.limits.memory_mb > 0 && r.error.find("out of memory") != std::string::npos) {
+      r.error += " (memory limit " + limit + ")";
     }
+    if (r.error.empty()) r.error = "exit code " + std::to_string(ex.code);
   } else {
     r.status = "ok";
     std::ifstream in(fs::path(w.dir) / kReport);

@@ -101,6 +101,64 @@ std::vector<fs::path> temp_files(const fs::path& dir) {
   return out;
 }
 
+// Every file under its final name in `out` is whole: STL and GLB sizes match their
+// headers, STEP and IGES end as their formats end, JSON files parse, the summaries hold
+// whole rows and name each scan once, the CSV and the JSONL the same scans.
+void expect_only_complete_files(const fs::path& out) {
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path& p = e.path();
+    const std::string name = p.filename().string(), ext = p.extension().string();
+    if (name.find(".tmp-") != std::string::npos) continue;  // not an output: removed on rerun
+    const std::string bytes = slurp(p);
+    const auto u32 = [&](std::size_t at) {
+      std::uint32_t v = 0;
+      for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(bytes[at + k]);
+      return v;
+    };
+    if (ext == ".stl") {
+      ASSERT_GE(bytes.size(), 84u) << p;
+      EXPECT_EQ(bytes.size(), 84u + 50u * u32(80)) << p;
+    } else if (ext == ".glb") {
+      ASSERT_GE(bytes.size(), 12u) << p;
+      EXPECT_EQ(bytes.substr(0, 4), "glTF") << p;
+      EXPECT_EQ(bytes.size(), u32(8)) << p;
+    } else if (ext == ".step") {
+      EXPECT_NE(
+          bytes.find("END-ISO-10303-21;", bytes.size() - std::min<std::size_t>(bytes.size(), 64)),
+          std::string::npos)
+          << p;
+    } else if (ext == ".igs") {  // the last line is the Terminate section's: 'T' in column 73
+      const std::size_t last = bytes.rfind('\n', bytes.size() - 2);
+      const std::string line = bytes.substr(last == std::string::npos ? 0 : last + 1);
+      EXPECT_TRUE(line.size() >= 73 && line[72] == 'T') << p << ": " << line;
+    } else if (ext == ".json") {
+      EXPECT_FALSE(nlohmann::json::parse(bytes, nullptr, false).is_discarded()) << p;
+    }
+  }
+  std::vector<std::string> csv, jsonl;
+  for (Row& r : read_summary(out / "summary.csv")) csv.push_back(r["subject"]);
+  std::istringstream in(slurp(out / "summary.jsonl"));
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << line;
+    jsonl.push_back(j["subject"].get<std::string>());
+  }
+  EXPECT_EQ(csv, jsonl);
+  EXPECT_EQ(std::set<std::string>(csv.begin(), csv.end()).size(), csv.size()) << "a scan twice";
+  for (const std::string& id : csv) EXPECT_TRUE(fs::exists(out / id / "result.json")) << id;
+}
+
+// Waits until the summary has `rows` rows (or 300 s), then kills the batch and its workers.
+void kill_batch_at(pid_t batch, const fs::path& summary, std::size_t rows) {
+  for (auto t0 = std::chrono::steady_clock::now();
+       std::chrono::steady_clock::now() - t0 < seconds(300);) {
+    if (fs::exists(summary) && read_summary(summary).size() >= rows) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(-batch, SIGKILL);
+}
+
 class BatchCli : public ::testing::Test {
  protected:
   // Nine good scans of the sample body (seeds and turns differ) and three bad ones.
@@ -192,49 +250,52 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
     first[rows[i]["subject"]] = rows[i];
   }
   EXPECT_EQ(first["S04"]["status"], "crashed");
-  EXPECT_EQ(first["S04"]["error"], "crashed (signal 9, Killed)");
+  EXPECT_EQ(first["S04"]["exit_code"], "137");
+  EXPECT_EQ(first["S04"]["error"].rfind("crashed (signal 9, Killed): killed from outside", 0), 0u)
+      << first["S04"]["error"];
   EXPECT_EQ(first["BAD_EMPTY"]["status"], "failed");
   EXPECT_EQ(first["BAD_EMPTY"]["exit_code"], "3");
-  EXPECT_NE(first["BAD_EMPTY"]["error"].find("empty.ply"), std::string::npos);
+  EXPECT_NE(first["BAD_EMPTY"]["error"].find("empty.ply: file is empty"), std::string::npos);
   EXPECT_EQ(first["BAD_TEXT"]["exit_code"], "3");
-  EXPECT_NE(first["BAD_TEXT"]["error"].find("garbage.xyz"), std::string::npos);
+  EXPECT_NE(first["BAD_TEXT"]["error"].find("garbage.xyz: line 1:"), std::string::npos);
   EXPECT_EQ(first["BAD_BOX"]["status"], "failed");
-  EXPECT_NE(first["BAD_BOX"]["error"], "");
+  EXPECT_EQ(first["BAD_BOX"]["exit_code"], "5");  // read fine, not a body
+  EXPECT_NE(first["BAD_BOX"]["error"].find("box.xyz: segment:"), std::string::npos);
   for (const char* id : {"S01", "S02", "S03", "S05", "S06", "S07", "S08", "S09"}) {
     EXPECT_EQ(first[id]["status"], "ok") << id << ": " << first[id]["error"];
-    EXPECT_NEAR(std::stod(first[id]["area_m2"]), 1.6, 0.2) << id;
+    // The sample body is 1.6125 m2 (samples/); its scans reconstruct within the 3 %
+    // of the area target (README, "Measured against the ground truth").
+    EXPECT_NEAR(std::stod(first[id]["area_m2"]) / 1.6125, 1.0, 0.03) << id;
   }
   EXPECT_TRUE(fs::exists(out / "S01" / "S01.stl"));
   EXPECT_FALSE(fs::exists(out / "S03" / "S03.stl"));  // report only
   EXPECT_TRUE(fs::exists(out / "S03" / "report.json"));
   EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
+  expect_only_complete_files(out);
   EXPECT_EQ(nlohmann::json::parse(slurp(out / "S04" / "result.json"))["status"], "crashed");
 
   // 2. Everything again (--force), and a kill -9 of the batch and its workers once a few
-  //    scans are done: the summary names each finished scan once, in whole lines.
+  //    scans are done: the summary names each finished scan once, in whole lines, and
+  //    every file under its final name is whole.
   fs::remove(out / "summary.csv");  // so that the rows counted below are run 2's
   batch = start(args + " --force");
-  for (auto t0 = std::chrono::steady_clock::now();
-       std::chrono::steady_clock::now() - t0 < seconds(300);) {
-    if (read_summary(out / "summary.csv").size() >= 3) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ::kill(-batch, SIGKILL);
+  kill_batch_at(batch, out / "summary.csv", 3);
   EXPECT_EQ(wait_exit(batch), 128 + SIGKILL);
   rows = read_summary(out / "summary.csv");
   EXPECT_GE(rows.size(), 3u);
   EXPECT_LT(rows.size(), 12u);
-  std::set<std::string> named;
-  for (Row& r : rows) {
-    EXPECT_TRUE(named.insert(r["subject"]).second) << r["subject"] << " twice";
-    EXPECT_TRUE(fs::exists(out / r["subject"] / "result.json")) << r["subject"];
-  }
-  std::istringstream jsonl(slurp(out / "summary.jsonl"));
-  for (std::string line; std::getline(jsonl, line);) {
-    EXPECT_FALSE(nlohmann::json::parse(line, nullptr, false).is_discarded()) << line;
-  }
+  expect_only_complete_files(out);
 
-  // 3. The rerun finishes the rest: every scan exactly once, S04 converted now, the same
+  // 3. The resumed batch killed too, two scans later: it kept what run 2 finished.
+  const std::size_t done = rows.size();
+  batch = start(args);
+  kill_batch_at(batch, out / "summary.csv", done + 2);
+  wait_exit(batch);  // killed, or finished first on a fast machine
+  rows = read_summary(out / "summary.csv");
+  EXPECT_GE(rows.size(), done + 2);
+  expect_only_complete_files(out);
+
+  // 4. The rerun finishes the rest: every scan exactly once, S04 converted now, the same
   //    figures as in run 1, no temporary file anywhere.
   EXPECT_EQ(run(args), 6);
   rows = read_summary(out / "summary.csv");
@@ -253,19 +314,32 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
     EXPECT_GT(fs::file_size(out / "S04" / (std::string("S04") + ext)), 1000u) << ext;
   }
   EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
+  expect_only_complete_files(out);
 }
 
 TEST_F(BatchCli, JobsOneAndTwoGiveIdenticalFiguresAndGeometry) {
   std::string inputs;
   for (int i : {1, 2, 3, 5}) inputs += " " + good(i).string();
   const fs::path a = dir_ / "jobs1", b = dir_ / "jobs2";
-  ASSERT_EQ(run("batch" + inputs + " -o " + a.string() + " --formats stl --jobs 1" + kFast), 0);
-  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + " --formats stl --jobs 2" + kFast), 0);
+  // The STEP and IGES headers carry the time of writing unless SOURCE_DATE_EPOCH sets it:
+  // with it, every output of every format is byte for byte the same.
+  ASSERT_EQ(::setenv("SOURCE_DATE_EPOCH", "1765000000", 1), 0);
+  ASSERT_EQ(
+      run("batch" + inputs + " -o " + a.string() + " --formats step,igs,glb,stl --jobs 1" + kFast),
+      0);
+  ASSERT_EQ(
+      run("batch" + inputs + " -o " + b.string() + " --formats step,igs,glb,stl --jobs 2" + kFast),
+      0);
+  ::unsetenv("SOURCE_DATE_EPOCH");
   EXPECT_EQ(figures_of(a / "summary.csv"), figures_of(b / "summary.csv"));
   EXPECT_EQ(read_summary(a / "summary.csv").size(), 4u);
   for (int i : {1, 2, 3, 5}) {
     const std::string id = "g" + std::to_string(i);
-    EXPECT_EQ(slurp(a / id / (id + ".stl")), slurp(b / id / (id + ".stl"))) << id;
+    for (const char* ext : {".step", ".igs", ".glb", ".stl"}) {
+      const std::string bytes = slurp(a / id / (id + ext));
+      EXPECT_GT(bytes.size(), 1000u) << id << ext;
+      EXPECT_TRUE(bytes == slurp(b / id / (id + ext))) << id << ext << " differs";
+    }
     auto ra = nlohmann::json::parse(slurp(a / id / "report.json"));
     auto rb = nlohmann::json::parse(slurp(b / id / "report.json"));
     for (auto* r : {&ra, &rb}) {
@@ -277,12 +351,13 @@ TEST_F(BatchCli, JobsOneAndTwoGiveIdenticalFiguresAndGeometry) {
 
   // A rerun skips complete scans (the summary is unchanged, timings too); a scan newer than
   // its outputs is converted again, and so is every scan when the options change.
+  const std::string formats = " --formats step,igs,glb,stl --jobs 2";
   const std::string before = slurp(b / "summary.csv");
-  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + " --formats stl --jobs 2" + kFast), 0);
+  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + formats + kFast), 0);
   EXPECT_EQ(slurp(b / "summary.csv"), before);
   fs::last_write_time(good(2), fs::file_time_type::clock::now() + seconds(5));
   const auto t_stl = fs::last_write_time(b / "g1" / "g1.stl");
-  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + " --formats stl --jobs 2" + kFast), 0);
+  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + formats + kFast), 0);
   EXPECT_NE(slurp(b / "summary.csv"), before);
   EXPECT_EQ(figures_of(b / "summary.csv"), figures_of(a / "summary.csv"));
   EXPECT_EQ(fs::last_write_time(b / "g1" / "g1.stl"), t_stl);  // skipped
@@ -339,23 +414,49 @@ TEST_F(BatchCli, ShardsThroughGnuParallelMergeToTheUnshardedSummary) {
 
 TEST_F(BatchCli, WorkerLimitsAreRecordedFailures) {
   const fs::path out = dir_ / "out";
-  // 64 MB of address space is far below what a worker needs.
-  EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +
-                " --formats none --memory-limit 64" + kFast),
-            6);
-  auto rows = read_summary(out / "summary.csv");
-  ASSERT_EQ(rows.size(), 1u);
-  EXPECT_NE(rows[0]["status"], "ok");
-  EXPECT_NE(rows[0]["error"], "");
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's shadow memory takes terabytes of address space: no --memory-limit
+  // (RLIMIT_AS) admits a sanitized worker. The normal build runs this part.
+  const bool run_memory_cases = false;
+#else
+  const bool run_memory_cases = true;
+#endif
+  if (run_memory_cases) {
+    // 64 MB of address space: the worker cannot even load its libraries (~90 MB here).
+    EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +
+                  " --formats none --memory-limit 64" + kFast),
+              6);
+    auto rows = read_summary(out / "summary.csv");
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0]["status"], "failed");
+    EXPECT_EQ(rows[0]["error"],
+              "out of memory: the worker cannot start within the memory limit (64 MB); raise "
+              "--memory-limit");
+    // 112 MB: it starts, and a dense scan (700,000 points; ~150 MB needed) runs out in
+    // the pipeline: the worker's own "out of memory" with the limit.
+    const fs::path dense = dir_ / "dense.ply";
+    ASSERT_EQ(run("simulate " + std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj -o " +
+                  dense.string() + " --seed 1 --leds 128 --step 2"),
+              0);
+    EXPECT_EQ(run("batch " + dense.string() + " -o " + out.string() +
+                  " --formats none --memory-limit 112" + kFast),
+              6);
+    rows = read_summary(out / "summary.csv");
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0]["status"], "failed");
+    EXPECT_NE(rows[0]["error"].find("out of memory"), std::string::npos) << rows[0]["error"];
+    EXPECT_NE(rows[0]["error"].find("(memory limit 112 MB)"), std::string::npos)
+        << rows[0]["error"];
+  }
   // At the default patch size a worker writing the four outputs takes about 4 s here;
   // with kFast's coarse patches STEP and IGES now take 1.06 s, too close to the limit.
   EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +
                 " --formats step,igs,glb,stl --timeout 1"),
             6);
-  rows = read_summary(out / "summary.csv");
-  ASSERT_EQ(rows.size(), 1u);
-  EXPECT_EQ(rows[0]["status"], "timeout");
-  EXPECT_EQ(rows[0]["error"], "timed out after 1 s");
+  const auto timed = read_summary(out / "summary.csv");
+  ASSERT_EQ(timed.size(), 1u);
+  EXPECT_EQ(timed[0].at("status"), "timeout");
+  EXPECT_EQ(timed[0].at("error"), "timed out after 1 s");
   EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
 }
 
