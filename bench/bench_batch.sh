@@ -23,12 +23,17 @@ while [ "$i" -le "$scans" ]; do
   i=$((i + 1))
 done
 
-# seconds RUN_NAME COMMAND...: wall time through /usr/bin/time.
+# seconds RUN_NAME COMMAND...: wall time through /usr/bin/time. A run that fails stops the
+# benchmark: a failed scan is quick and would inflate the rate.
 seconds() {
   name=$1
   shift
-  /usr/bin/time -f %e -o "$work/$name.time" "$@" >/dev/null 2>&1 || true
-  cat "$work/$name.time"
+  if ! /usr/bin/time -f %e -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1; then
+    echo "bench_batch: the $name run failed:" >&2
+    tail -5 "$work/$name.log" >&2
+    exit 1
+  fi
+  tail -1 "$work/$name.time"
 }
 rate() { echo "$scans $1" | awk '{ printf "%.1f", 60 * $1 / $2 }'; }
 
@@ -48,6 +53,15 @@ tp=$(seconds parallel parallel --will-cite --ssh "$work/local-ssh" --sshlogin 1/
   "$bin" batch "$work/scans" -o "$work/sharded" --jobs 1 $opts --shard {}/2 ::: 1 2)
 "$root/tools/merge-summaries.sh" "$work/sharded" >/dev/null
 
+# Every scan converted, in every summary.
+for d in jobs1 jobs2 sharded; do
+  ok=$(awk -F, 'NR > 1 && $4 == "ok"' "$work/$d/summary.csv" | wc -l)
+  if [ "$ok" -ne "$scans" ]; then
+    echo "bench_batch: $d converted $ok of $scans scans" >&2
+    exit 1
+  fi
+done
+
 cut_timings() { sed 's/,[^,]*,[^,]*$//' "$1"; }
 same=no
 cut_timings "$work/jobs1/summary.csv" >"$work/a"
@@ -59,6 +73,8 @@ cmp -s "$work/a" "$work/c" && same12=yes
 
 echo "bench_batch: $scans scans, --formats $formats, $(nproc) cores"
 echo "  --jobs 1                     ${t1} s  $(rate "$t1") scans/min"
-echo "  --jobs 2                     ${t2} s  $(rate "$t2") scans/min  x$(echo "$t1 $t2" | awk '{ printf "%.2f", $1 / $2 }') vs --jobs 1"
+speedup=$(echo "$t1 $t2" | awk '{ printf "%.2f", $1 / $2 }')
+met=$(echo "$speedup" | awk '{ print ($1 >= 1.8) ? "met" : "NOT met" }')
+echo "  --jobs 2                     ${t2} s  $(rate "$t2") scans/min  x$speedup vs --jobs 1 (target x1.8: $met)"
 echo "  parallel, 2 hosts x 1 job    ${tp} s  $(rate "$tp") scans/min  x$(echo "$t2 $tp" | awk '{ printf "%.2f", $1 / $2 }') vs one process --jobs 2"
 echo "  summaries equal without timings: jobs 1 = jobs 2: $same12, jobs 1 = merged shards: $same"

@@ -151,8 +151,12 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
   std::vector<ScanJob> jobs;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (trim(line).empty() || trim(line)[0] == '#') continue;
-    const std::vector<std::string> f = split_csv_line(line);
     const std::string where = path + ": line " + std::to_string(line_no) + ": ";
+    // Quotes inside a quoted field are doubled: an odd count leaves one open.
+    if (std::count(line.begin(), line.end(), '"') % 2 != 0) {
+      return input_error(where + "a quote is not closed");
+    }
+    const std::vector<std::string> f = split_csv_line(line);
     if (f.size() != header.size()) {
       return input_error(where + std::to_string(f.size()) + " fields, the header has " +
                          std::to_string(header.size()));

@@ -1,8 +1,9 @@
 // The bad-input corpus (cases.txt): every file goes through
-// `bodyskin reconstruct FILE -o out.stl --report r.json` and must fail with its own
-// exit code and `error:` line, leave no output behind and not crash (no signal, no
-// sanitizer report). Files named "gen:NAME" are made here at test time: analytic
-// shapes, and transformed copies of a simulated scan of the bundled body.
+// `bodyskin reconstruct FILE -o out.stl --report r.json`, `bodyskin info FILE` (reader
+// errors) and `bodyskin batch FILE -o DIR`, every bad manifest through `bodyskin batch`,
+// and must fail with its own exit code and `error:` line, leave no output behind and not
+// crash (no signal, no sanitizer report). Files named "gen:NAME" are made here at test time:
+// analytic shapes, and transformed copies of a simulated scan of the bundled body.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -34,6 +36,9 @@ struct Case {
   int code = 0;
   std::string needle;
 };
+
+// gtest prints the case as its file, not as bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
 
 // cases.txt: "FILE CODE SUBSTRING...", '#' comments and blank lines skipped.
 std::vector<Case> load_cases() {
@@ -202,43 +207,85 @@ class ScratchCleanup : public ::testing::Environment {
 
 class Corpus : public ::testing::TestWithParam<Case> {};
 
-TEST_P(Corpus, FailsWithItsOwnErrorAndNoOutput) {
-  const Case& c = GetParam();
-  const fs::path input = c.file.rfind("gen:", 0) == 0 ? generated(c.file.substr(4))
-                                                      : fs::path(BODYSKIN_CORPUS_DIR) / c.file;
-  ASSERT_TRUE(fs::exists(input)) << input;
-  const fs::path dir = scratch_root() / ("run_" + fs::path(c.file).filename().string());
-  const fs::path outdir = dir / "out";
-  fs::remove_all(dir);
-  fs::create_directories(outdir);
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(BODYSKIN_CLI) + " reconstruct '" + input.string() + "' -o " +
-                          (outdir / "out.stl").string() + " --report " +
-                          (outdir / "r.json").string() + " >/dev/null 2>" + err.string() +
-                          " </dev/null";
-  const int code = run_command(cmd);
-  const std::string text = slurp(err);
-
-  EXPECT_LT(code, 128) << "killed by a signal\n" << text;
-  EXPECT_EQ(text.find("Sanitizer"), std::string::npos) << text;
-  EXPECT_EQ(text.find("runtime error:"), std::string::npos) << text;
-  EXPECT_EQ(code, c.code) << text;
-
+// The command's stderr: no crash, no sanitizer report, exit `code`, and one `error:` line,
+// the last, that contains `needle`.
+void expect_one_error(const std::string& what, int got, int code, const std::string& text,
+                      const std::string& needle) {
+  EXPECT_LT(got, 128) << what << ": killed by a signal\n" << text;
+  EXPECT_EQ(text.find("Sanitizer"), std::string::npos) << what << "\n" << text;
+  EXPECT_EQ(text.find("runtime error:"), std::string::npos) << what << "\n" << text;
+  EXPECT_EQ(got, code) << what << "\n" << text;
   // Informational lines ("axes: ...") may come first; the error is the last line
   // and the only one.
   std::vector<std::string> lines;
   std::istringstream ss(text);
   for (std::string l; std::getline(ss, l);) lines.push_back(l);
-  ASSERT_FALSE(lines.empty()) << "nothing on stderr";
-  EXPECT_EQ(lines.back().rfind("error: ", 0), 0u) << text;
+  ASSERT_FALSE(lines.empty()) << what << ": nothing on stderr";
+  EXPECT_EQ(lines.back().rfind("error: ", 0), 0u) << what << "\n" << text;
   EXPECT_EQ(
       std::count_if(lines.begin(), lines.end(),
                     [](const std::string& l) { return l.find("error:") != std::string::npos; }),
       1)
+      << what << "\n"
       << text;
-  EXPECT_NE(lines.back().find(c.needle), std::string::npos) << "expected '" << c.needle << "' in\n"
-                                                            << text;
+  EXPECT_NE(lines.back().find(needle), std::string::npos)
+      << what << ": expected '" << needle << "' in\n"
+      << text;
+}
+
+TEST_P(Corpus, FailsWithItsOwnErrorAndNoOutput) {
+  const Case& c = GetParam();
+  const bool manifest = c.file.rfind("manifest:", 0) == 0;
+  const std::string file = manifest ? c.file.substr(9) : c.file;
+  const fs::path input =
+      file.rfind("gen:", 0) == 0 ? generated(file.substr(4)) : fs::path(BODYSKIN_CORPUS_DIR) / file;
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path dir = scratch_root() / ("run_" + fs::path(file).filename().string());
+  const fs::path outdir = dir / "out";
+  fs::remove_all(dir);
+  fs::create_directories(outdir);
+  const fs::path err = dir / "stderr.txt";
+  const std::string quiet = " >/dev/null 2>" + err.string() + " </dev/null";
+  const std::string cli = std::string(BODYSKIN_CLI);
+
+  if (manifest) {  // the batch stops before any work: no OUTDIR
+    const fs::path batch_out = dir / "batch";
+    const int code =
+        run_command(cli + " batch '" + input.string() + "' -o " + batch_out.string() + quiet);
+    expect_one_error("batch", code, c.code, slurp(err), c.needle);
+    EXPECT_FALSE(fs::exists(batch_out)) << "batch made " << batch_out;
+    fs::remove_all(dir);
+    return;
+  }
+
+  int code = run_command(cli + " reconstruct '" + input.string() + "' -o " +
+                         (outdir / "out.stl").string() + " --report " +
+                         (outdir / "r.json").string() + quiet);
+  expect_one_error("reconstruct", code, c.code, slurp(err), c.needle);
   EXPECT_TRUE(fs::is_empty(outdir)) << "output left behind in " << outdir;
+
+  if (c.code == 3) {  // a reader's error: `info` reads the scan the same way
+    code = run_command(cli + " info '" + input.string() + "'" + quiet);
+    expect_one_error("info", code, c.code, slurp(err), c.needle);
+  }
+
+  // In a batch, the scan is a failed row with the worker's exit code and message; the
+  // batch itself exits 6 and leaves no output file for it.
+  const fs::path batch_out = dir / "batch";
+  code = run_command(cli + " batch '" + input.string() + "' -o " + batch_out.string() +
+                     " --formats stl" + quiet);
+  EXPECT_EQ(code, 6) << slurp(err);
+  const std::string summary = slurp(batch_out / "summary.jsonl");
+  const auto row = nlohmann::json::parse(summary, nullptr, false);
+  ASSERT_FALSE(row.is_discarded()) << summary;
+  EXPECT_EQ(row.value("status", ""), "failed") << summary;
+  EXPECT_EQ(row.value("exit_code", -1), c.code) << summary;
+  EXPECT_NE(row.value("error", "").find(c.needle), std::string::npos) << summary;
+  for (const auto& e : fs::recursive_directory_iterator(batch_out)) {
+    const std::string ext = e.path().extension().string();
+    EXPECT_TRUE(ext != ".stl" && e.path().filename().string().find(".tmp-") == std::string::npos)
+        << "batch left " << e.path();
+  }
   fs::remove_all(dir);
 }
 
