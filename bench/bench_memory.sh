@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Peak memory of the readers and the pipeline on a 5-million-point scan: the
-# maximum resident set (GNU time -v) of `bodyskin info` and `bodyskin reconstruct`
-# against the 1 GB budget (issue 6). Exits 1 when either is over it.
+# Peak memory of the readers and the pipeline on a 5-million-point scan, as binary PLY
+# and as text columns (XYZ): the maximum resident set (GNU time -v) of `bodyskin info`
+# and `bodyskin reconstruct` against the 1 GB budget (issue 6). Exits 1 when one is over.
 #
 #   BUILD_DIR=build bench/bench_memory.sh
 #   KEEP=dir      keep the scan (and reuse it on the next run) in dir
@@ -37,11 +37,23 @@ measure() {  # label, command...
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {print $2}' "$log")
   local verdict="under"
   [ "$rss" -le "$LIMIT_KB" ] || { verdict="OVER"; status=1; }
-  printf '%-12s exit %d  max RSS %7.1f MiB (%5.1f%% of 1 GiB, %s)  wall %s  %.0f bytes/point\n' \
+  printf '%-15s exit %d  max RSS %7.1f MiB (%5.1f%% of 1 GiB, %s)  wall %s  %.0f bytes/point\n' \
     "$label" "$code" "$(echo "$rss / 1024" | bc -l)" "$(echo "100 * $rss / $LIMIT_KB" | bc -l)" \
     "$verdict" "$wall" "$(echo "1024 * $rss / $points" | bc -l)"
   [ "$code" -eq 0 ] || { tail -1 "$log"; status=1; }
 }
 measure info "$BIN" info "$scan"
 measure reconstruct "$BIN" reconstruct "$scan" -o "$work/body.stl" --report "$work/report.json"
+
+# The same points as text columns (x y z intensity, one point a line): the text reader.
+text="$work/scan_5m.xyz"
+if [ ! -s "$text" ]; then
+  "$BIN" simulate samples/mh_body_neutral.obj -o "$work/ascii.ply" --leds 768 --step 1.6 --seed 1 \
+    --ascii >/dev/null
+  awk 'body { print } /^end_header/ { body = 1 }' "$work/ascii.ply" >"$text"
+  rm -f "$work/ascii.ply"
+fi
+echo "text: $(wc -l <"$text") lines, $(($(stat -c %s "$text") / 1048576)) MiB ($text)"
+measure info_xyz "$BIN" info "$text"
+measure reconstruct_xyz "$BIN" reconstruct "$text" -o "$work/body_xyz.stl"
 exit $status

@@ -1,4 +1,5 @@
-# Fuzz targets (one per reader, one through the pipeline) and their replay test.
+# Fuzz targets (one per reader, one through the pipeline, one for batch manifests) and
+# their replay test.
 #
 # The replay test (fuzz_regression_test) is part of every test build. The
 # libFuzzer executables are built only with -DBODYSKIN_FUZZ=ON and clang, in a
@@ -6,7 +7,7 @@
 # (tools/run-fuzz.sh configures build-fuzz so); the top CMakeLists adds this
 # folder for them.
 add_library(bodyskin_fuzz_targets STATIC fuzz_targets.cpp)
-target_link_libraries(bodyskin_fuzz_targets PUBLIC bodyskin_io bodyskin_reconstruct
+target_link_libraries(bodyskin_fuzz_targets PUBLIC bodyskin_io bodyskin_reconstruct bodyskin_batch
                       PRIVATE bodyskin_warnings)
 target_include_directories(bodyskin_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -14,7 +15,7 @@ if(BODYSKIN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "BODYSKIN_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
-  foreach(target ply text obj stl reconstruct)
+  foreach(target ply text obj stl reconstruct manifest)
     add_executable(fuzz_${target} fuzz_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE BODYSKIN_FUZZ_TARGET=${target})
     target_link_libraries(fuzz_${target} PRIVATE bodyskin_fuzz_targets bodyskin_warnings)

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "batch/job_list.h"
 #include "io/mesh_reader.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
@@ -75,9 +76,24 @@ void reconstruct(const std::uint8_t* data, std::size_t size) {
   (void)bodyskin::reconstruct(std::move(*cloud), ReconstructOptions{});
 }
 
+// Batch manifests: the CSV parser, the per-row options and the ids.
+void manifest(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  std::vector<bool> explicit_ids;
+  auto jobs = batch::parse_manifest(f.path(), batch::ScanSettings{}, explicit_ids);
+  if (!jobs.ok()) return;
+  std::vector<std::string> ids;
+  for (const batch::ScanJob& j : *jobs) ids.push_back(j.id);
+  (void)batch::assign_ids(ids, explicit_ids);
+}
+
 const std::vector<Target>& targets() {
-  static const std::vector<Target> kTargets = {
-      {"ply", ply}, {"text", text}, {"obj", obj}, {"stl", stl}, {"reconstruct", reconstruct}};
+  static const std::vector<Target> kTargets = {{"ply", ply},
+                                               {"text", text},
+                                               {"obj", obj},
+                                               {"stl", stl},
+                                               {"reconstruct", reconstruct},
+                                               {"manifest", manifest}};
   return kTargets;
 }
 

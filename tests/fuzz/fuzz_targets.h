@@ -20,6 +20,8 @@ void stl(const std::uint8_t* data, std::size_t size);  // read_stl_points and re
 // read_scan (format detected from the bytes) -> reconstruct, when the scan is
 // small enough to run in well under a second (kMaxReconstructPoints).
 void reconstruct(const std::uint8_t* data, std::size_t size);
+// A batch manifest (CSV): parse_manifest, then assign_ids.
+void manifest(const std::uint8_t* data, std::size_t size);
 
 struct Target {
   const char* name;  // also the folder under tests/fuzz/corpus and tests/fuzz/regressions
