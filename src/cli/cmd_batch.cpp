@@ -1,4 +1,5 @@
 // bodyskin batch INPUT... -o OUTDIR: many scans, one worker process per scan, resumable.
+#include <sched.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -49,6 +50,15 @@ void draw_progress(const batch::BatchProgress& p) {
   std::fflush(stderr);
 }
 
+// The cores this process may run on (its CPU affinity: taskset, a container's cpuset),
+// else the machine's.
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 int run(BatchCliOptions o) {
   auto formats = batch::parse_formats(o.formats, ',');
   if (!formats.ok()) return report(formats.error());
@@ -71,7 +81,7 @@ int run(BatchCliOptions o) {
   if (all->empty()) return report(input_error("no scans in the inputs"));
   const std::vector<batch::ScanJob> jobs = batch::select_shard(*all, shard);
 
-  bo.jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  bo.jobs = o.jobs > 0 ? o.jobs : usable_cores();
   bo.limits.memory_mb = o.memory_limit_mb;
   bo.timeout_s = o.timeout_s;
   bo.force = o.force;

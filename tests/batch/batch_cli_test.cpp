@@ -460,6 +460,38 @@ TEST_F(BatchCli, WorkerLimitsAreRecordedFailures) {
   EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
 }
 
+TEST_F(BatchCli, ProgressOnATerminalQuietInLogs) {
+  const fs::path bad = dir_ / "bad.xyz";
+  std::ofstream(bad) << "not a scan\n";
+  const std::string args = "batch " + good(1).string() + " " + good(2).string() + " " +
+                           bad.string() + " --formats none --jobs 1" + kFast;
+  // On a terminal (a pseudo-terminal from script(1)): the status line, redrawn in place.
+  const fs::path tty = dir_ / "tty.txt";
+  const std::string on_tty = "script -qec '" + std::string(BODYSKIN_CLI) + " " + args + " -o " +
+                             (dir_ / "a").string() + "' /dev/null >" + tty.string() + " 2>&1";
+  EXPECT_NE(std::system(on_tty.c_str()), 0);  // exit 6: one scan failed
+  const std::string screen = slurp(tty);
+  EXPECT_NE(screen.find("\r  3/3 scans  "), std::string::npos) << screen;
+  EXPECT_NE(screen.find(" scans/min  ETA "), std::string::npos) << screen;
+  EXPECT_NE(screen.find("  1 failed"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("failed: bad: "), std::string::npos) << screen;
+  // In a log: no status line, only the failure and the closing line.
+  const fs::path out = dir_ / "out.txt", err = dir_ / "err.txt";
+  const std::string in_log = std::string(BODYSKIN_CLI) + " " + args + " -o " +
+                             (dir_ / "b").string() + " >" + out.string() + " 2>" + err.string() +
+                             " </dev/null";
+  const int status = std::system(in_log.c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 6);
+  const std::string log = slurp(err);
+  EXPECT_EQ(log.find('\r'), std::string::npos) << log;
+  EXPECT_EQ(log.find("scans/min"), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_EQ(log.rfind("failed: bad: ", 0), 0u) << log;
+  EXPECT_NE(slurp(out).find("batch: 3 scans: 2 converted, 0 skipped (already complete), 1 failed"),
+            std::string::npos)
+      << slurp(out);
+}
+
 TEST_F(BatchCli, UsageAndInputErrors) {
   const std::string out = (dir_ / "out").string();
   EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --shard 3/2"), 2);
