@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "core/atomic_file.h"
@@ -110,9 +111,11 @@ Status Pool::start(const ScanJob& job) {
   std::error_code ec;
   fs::create_directories(w.dir, ec);
   if (ec) return output_error("cannot create " + w.dir + ": " + ec.message());
-  // The old result goes first: until the new one is written, the scan is unfinished.
-  for (const std::string& name : output_names(job)) fs::remove(fs::path(w.dir) / name, ec);
+  // The old result goes first, out of the summary and then off the disk: until the new
+  // one is written, the scan is unfinished.
+  if (results_.erase(job.index) > 0) BODYSKIN_RETURN_IF_ERROR(write_summaries());
   fs::remove(fs::path(w.dir) / kResult, ec);
+  for (const std::string& name : output_names(job)) fs::remove(fs::path(w.dir) / name, ec);
   fs::remove(fs::path(w.dir) / kLog, ec);
   remove_temp_files(w.dir);
   w.log_tmp = (fs::path(w.dir) / kLog).string() + ".tmp-" + std::to_string(::getpid()) + "-" +
@@ -236,6 +239,12 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
       ++progress_.done;
     } else {
       pending.push_back(&job);
+      // Converted again (it failed, its scan changed, or --force): until it starts, the
+      // summary names it with the result an earlier run left, so that the summary always
+      // names every scan whose result.json is on disk, and only those.
+      if (std::optional<ScanResult> before = previous_result(job, o_)) {
+        results_.emplace(job.index, std::move(*before));
+      }
     }
   }
   BODYSKIN_RETURN_IF_ERROR(write_summaries());
@@ -335,16 +344,25 @@ std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOpti
   return opts;
 }
 
-bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& result) {
-  const fs::path dir = fs::path(options.outdir) / job.id;
-  std::ifstream in(dir / kResult);
-  if (!in) return false;
+std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options) {
+  std::ifstream in(fs::path(options.outdir) / job.id / kResult);
+  if (!in) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   auto r = scan_result_from_json(j);
-  if (!r.ok() || !r->ok() || r->outputs != output_names(job) ||
+  if (!r.ok() || r->outputs != output_names(job) ||
       r->options != reconstruct_options(job, options)) {
-    return false;
+    return std::nullopt;
   }
+  // The scan's place in this run's list: an earlier run may have had other inputs.
+  r->index = job.index;
+  r->scan = job.scan;
+  return std::move(*r);
+}
+
+bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& result) {
+  const fs::path dir = fs::path(options.outdir) / job.id;
+  std::optional<ScanResult> r = previous_result(job, options);
+  if (!r || !r->ok()) return false;
   std::error_code ec;
   const auto scan_time = fs::last_write_time(job.scan, ec);
   if (ec) return false;
@@ -355,9 +373,6 @@ bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& re
     if (ec || t < scan_time) return false;
   }
   result = std::move(*r);
-  // The scan's place in this run's list: an earlier run may have had other inputs.
-  result.index = job.index;
-  result.scan = job.scan;
   return true;
 }
 

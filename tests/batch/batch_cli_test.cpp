@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -103,7 +104,8 @@ std::vector<fs::path> temp_files(const fs::path& dir) {
 
 // Every file under its final name in `out` is whole: STL and GLB sizes match their
 // headers, STEP and IGES end as their formats end, JSON files parse, the summaries hold
-// whole rows and name each scan once, the CSV and the JSONL the same scans.
+// whole rows and name each scan once, the CSV and the JSONL the same scans: those with a
+// result.json.
 void expect_only_complete_files(const fs::path& out) {
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file()) continue;
@@ -145,18 +147,35 @@ void expect_only_complete_files(const fs::path& out) {
     jsonl.push_back(j["subject"].get<std::string>());
   }
   EXPECT_EQ(csv, jsonl);
-  EXPECT_EQ(std::set<std::string>(csv.begin(), csv.end()).size(), csv.size()) << "a scan twice";
-  for (const std::string& id : csv) EXPECT_TRUE(fs::exists(out / id / "result.json")) << id;
+  const std::set<std::string> listed(csv.begin(), csv.end());
+  EXPECT_EQ(listed.size(), csv.size()) << "a scan twice";
+  // The summary names exactly the scans with a result on disk.
+  std::set<std::string> finished;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (fs::exists(e.path() / "result.json")) finished.insert(e.path().filename().string());
+  }
+  EXPECT_EQ(listed, finished);
 }
 
-// Waits until the summary has `rows` rows (or 300 s), then kills the batch and its workers.
-void kill_batch_at(pid_t batch, const fs::path& summary, std::size_t rows) {
+std::size_t ok_rows(const std::vector<Row>& rows) {
+  return static_cast<std::size_t>(
+      std::count_if(rows.begin(), rows.end(), [](const Row& r) { return r.at("status") == "ok"; }));
+}
+
+// Waits until the summary has `ok` converted scans, then kills the batch and its workers;
+// returns the batch's exit status (it may have finished first).
+int kill_batch_at(pid_t batch, const fs::path& summary, std::size_t ok) {
   for (auto t0 = std::chrono::steady_clock::now();
        std::chrono::steady_clock::now() - t0 < seconds(300);) {
-    if (fs::exists(summary) && read_summary(summary).size() >= rows) break;
+    int status = 0;
+    if (::waitpid(batch, &status, WNOHANG) == batch) {
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    if (fs::exists(summary) && ok_rows(read_summary(summary)) >= ok) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ::kill(-batch, SIGKILL);
+  return wait_exit(batch);
 }
 
 class BatchCli : public ::testing::Test {
@@ -279,20 +298,19 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
   //    every file under its final name is whole.
   fs::remove(out / "summary.csv");  // so that the rows counted below are run 2's
   batch = start(args + " --force");
-  kill_batch_at(batch, out / "summary.csv", 3);
-  EXPECT_EQ(wait_exit(batch), 128 + SIGKILL);
+  EXPECT_EQ(kill_batch_at(batch, out / "summary.csv", 3), 128 + SIGKILL);
   rows = read_summary(out / "summary.csv");
   EXPECT_GE(rows.size(), 3u);
   EXPECT_LT(rows.size(), 12u);
   expect_only_complete_files(out);
 
-  // 3. The resumed batch killed too, two scans later: it kept what run 2 finished.
-  const std::size_t done = rows.size();
+  // 3. The resumed batch killed too, two conversions later: it kept what run 2 finished.
+  const std::size_t done = ok_rows(rows);
   batch = start(args);
-  kill_batch_at(batch, out / "summary.csv", done + 2);
-  wait_exit(batch);  // killed, or finished first on a fast machine
+  const int code = kill_batch_at(batch, out / "summary.csv", done + 2);
+  EXPECT_TRUE(code == 128 + SIGKILL || code == 6) << code;  // killed, or done first
   rows = read_summary(out / "summary.csv");
-  EXPECT_GE(rows.size(), done + 2);
+  EXPECT_GE(ok_rows(rows), done + 2);
   expect_only_complete_files(out);
 
   // 4. The rerun finishes the rest: every scan exactly once, S04 converted now, the same
