@@ -5,9 +5,12 @@
 #   tools/run-fuzz.sh [TARGET...]        TARGET: ply text obj stl reconstruct manifest (default: all)
 #   FUZZ_SECONDS=20                      time per target
 #
-# The committed seeds (tests/fuzz/corpus/<target>/) are read, never written: new
-# inputs the fuzzer finds go to $BUILD_DIR/corpus/<target>/ (out of git) and make
-# later runs start further. A crash leaves $BUILD_DIR/crashes/<target>-crash-*;
+# The committed corpus (tests/fuzz/corpus/<target>/: hand-made seeds and what earlier
+# campaigns found) is read, not written: new inputs the fuzzer finds go to
+# $BUILD_DIR/corpus/<target>/ (out of git) and make later runs start further.
+# FUZZ_MERGE=1 (a campaign, e.g. FUZZ_SECONDS=600) then adds to the committed corpus the
+# inputs that reach code it does not (libFuzzer -merge=1 counting edges only, not hit
+# counts, which keeps it small); commit what it adds. A crash leaves $BUILD_DIR/crashes/<target>-crash-*;
 # once fixed, copy it to tests/fuzz/regressions/<target>/ under a name saying what
 # it guards, so that test_fuzz_replay runs it in the normal suite.
 set -euo pipefail
@@ -39,6 +42,12 @@ for t in "${targets[@]}"; do
       -artifact_prefix="$BUILD_DIR/crashes/$t-" -print_final_stats=1 >"$log" 2>&1; then
     grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' "$log" |
       sed 's/^/   /'
+    if [ "${FUZZ_MERGE:-0}" = 1 ]; then
+      before=$(ls "tests/fuzz/corpus/$t" | wc -l)
+      "$BUILD_DIR/tests/fuzz/fuzz_$t" -merge=1 -use_counters=0 -max_len="$max_len" \
+        "tests/fuzz/corpus/$t" "$BUILD_DIR/corpus/$t" >"$BUILD_DIR/merge_$t.log" 2>&1
+      echo "   committed corpus: $before -> $(ls "tests/fuzz/corpus/$t" | wc -l) files"
+    fi
   else
     echo "   FAILED: fuzz_$t found a crash; see $log and $BUILD_DIR/crashes/"
     grep -E 'ERROR: |runtime error|SUMMARY' "$log" | head -5 | sed 's/^/   /'
