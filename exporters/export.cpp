@@ -125,7 +125,7 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
     for (Output& o : outs) {
       if (!is_mesh_format(o.format)) continue;
       if (!tess) {
-        tess = tessellate_adaptive(*input.surface, options.tolerance_mm);
+        tess = tessellate_adaptive(*input.surface, options.tolerance_mm, /*uvs=*/false);
         if (!input.selection.empty()) tess = keep_patches(*tess, input.selection);
       }
       switch (o.format) {

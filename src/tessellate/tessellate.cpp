@@ -205,7 +205,7 @@ struct PoleLines {
 // every point of the grid box's outer lines.
 Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::array<int, 2>> grid,
                                std::vector<std::array<int, 4>> sides,
-                               const std::vector<PoleLines>& lines) {
+                               const std::vector<PoleLines>& lines, bool uvs = true) {
   Tessellation out;
   const int np = static_cast<int>(surface.patches.size());
   if (np == 0) return out;
@@ -276,7 +276,7 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
   std::vector<std::pair<int, Vector3d>> point_normals;  // the patch's points: vertex, normal
   out.mesh.triangles.reserve(2 * estimate);
   out.triangle_patch.reserve(out.mesh.triangles.capacity());
-  out.triangle_uvs.reserve(out.mesh.triangles.capacity());
+  if (uvs) out.triangle_uvs.reserve(out.mesh.triangles.capacity());
 
   for (int p = 0; p < np; ++p) {
     const ControlNet& cp = surface.patches[p].cp;
@@ -407,7 +407,7 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
       if (x == y || y == z || z == x) return;
       out.mesh.triangles.push_back({x, y, z});
       out.triangle_patch.push_back(p);
-      out.triangle_uvs.push_back({ux, uy, uz});
+      if (uvs) out.triangle_uvs.push_back({ux, uy, uz});
     };
     auto grid_uv = [&](int a, int b) {
       return Vector2d(static_cast<double>(a) / nu, static_cast<double>(b) / nv);
@@ -807,7 +807,7 @@ Tessellation keep_patches(const Tessellation& tess, const std::vector<int>& patc
     for (int& v : tri) v = new_index[static_cast<std::size_t>(v)];
     out.mesh.triangles.push_back(tri);
     out.triangle_patch.push_back(tess.triangle_patch[t]);
-    out.triangle_uvs.push_back(tess.triangle_uvs[t]);
+    if (!tess.triangle_uvs.empty()) out.triangle_uvs.push_back(tess.triangle_uvs[t]);
   }
   return out;
 }
@@ -819,7 +819,8 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
                            {});
 }
 
-Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm) {
+Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm,
+                                 bool uvs) {
   const int np = static_cast<int>(surface.patches.size());
   std::vector<std::array<int, 2>> grid(static_cast<std::size_t>(np));
   std::vector<BernsteinTable> tables(2 * static_cast<std::size_t>(kMaxSideSegments) + 1);
@@ -875,7 +876,7 @@ Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tol
     lines[p] = pole_lines(surface.patches[p].cp, grid[p], deg, grid_box(grid[p], sides[p], deg),
                           chordal_tolerance_mm / kPoleSafety, tables);
   }
-  return tessellate_counts(surface, std::move(grid), std::move(sides), lines);
+  return tessellate_counts(surface, std::move(grid), std::move(sides), lines, uvs);
 }
 
 }  // namespace bodyskin

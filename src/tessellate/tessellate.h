@@ -62,9 +62,10 @@ struct Tessellation {
                                                   // (lines along a collapsed side may keep
                                                   // fewer: "Thinned lines")
   std::vector<std::array<int, 4>> side_segments;  // per patch, segments on sides 0..3
-  // Per triangle, the (u, v) in its patch of its three vertices, in the order of
-  // mesh.triangles (grid points (a / n_u, b / n_v), side points as in side_uv). A collapsed
-  // side's vertex has the (u, v) of the grid or side point the triangle uses it as.
+  // Per triangle (empty when tessellate_adaptive was asked for no uvs), the (u, v) in its
+  // patch of its three vertices, in the order of mesh.triangles (grid points (a / n_u, b / n_v),
+  // side points as in side_uv). A collapsed side's vertex has the (u, v) of the grid or side point
+  // the triangle uses it as.
   std::vector<std::array<Eigen::Vector2d, 3>> triangle_uvs;
 };
 
@@ -123,13 +124,16 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n);
 // Counts are capped at kMaxSideSegments (the tolerance is not guaranteed beyond it; a
 // 100 mm side then has 0.4 mm chords). Precondition: chordal_tolerance_mm > 0 (others,
 // and NaN, give the cap).
+// `uvs`: fill triangle_uvs (48 bytes a triangle; the exporters do without: false).
 inline constexpr int kMaxSideSegments = 256;
-Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm);
+Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm,
+                                 bool uvs = true);
 
 // The triangles of the patches in `patches` (indices into the surface, any order) and
 // only the vertices they use, in their original order: a part of the body, welded along
 // the shared sides exactly as in the whole. patch_grid and side_segments stay per patch
-// of the surface. Indices outside 0..patch_grid.size()-1 are ignored.
+// of the surface, triangle_uvs are kept if there are any. Indices outside
+// 0..patch_grid.size()-1 are ignored.
 Tessellation keep_patches(const Tessellation& tess, const std::vector<int>& patches);
 
 }  // namespace bodyskin
