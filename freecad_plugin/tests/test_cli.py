@@ -249,26 +249,24 @@ class RunnerTest(unittest.TestCase):
         with self.assertRaisesRegex(cli.BinaryNotFound, "not found"):
             cli.find_binary(env={"PATH": self.tmp}, plugin_dir=os.path.join(self.tmp, "p"))
 
+    def assert_found_beside(self, plugin_rel, binary_rel):
+        """A plugin at tmp/plugin_rel (PATH empty) finds the binary in tmp/binary_rel."""
+        plugin = os.path.join(self.tmp, *plugin_rel.split("/"))
+        bindir = os.path.join(self.tmp, *binary_rel.split("/"))
+        os.makedirs(plugin)
+        os.makedirs(bindir)
+        binary = FakeBinary(bindir, "exit 0\n")
+        self.assertEqual(cli.find_binary(env={"PATH": "/nonexistent"}, plugin_dir=plugin),
+                         binary.path)
+
     def test_find_binary_on_path_and_in_build_tree(self):
         fake = FakeBinary(self.tmp, "exit 0\n")
         self.assertEqual(cli.find_binary(env={"PATH": self.tmp}), fake.path)
-        plugin = os.path.join(self.tmp, "src", "freecad_plugin")
-        build = os.path.join(self.tmp, "src", "build-x")
-        os.makedirs(plugin)
-        os.makedirs(build)
-        built = FakeBinary(build, "exit 0\n")
-        self.assertEqual(cli.find_binary(env={"PATH": "/nonexistent"}, plugin_dir=plugin),
-                         built.path)
+        self.assert_found_beside("src/freecad_plugin", "src/build-x")
 
     def test_find_binary_in_the_install_prefix(self):
         # cmake --install: PREFIX/share/freecad/Mod/BodySkin and PREFIX/bin/bodyskin.
-        plugin = os.path.join(self.tmp, "usr", "share", "freecad", "Mod", "BodySkin")
-        bindir = os.path.join(self.tmp, "usr", "bin")
-        os.makedirs(plugin)
-        os.makedirs(bindir)
-        installed = FakeBinary(bindir, "exit 0\n")
-        self.assertEqual(cli.find_binary(env={"PATH": "/nonexistent"}, plugin_dir=plugin),
-                         installed.path)
+        self.assert_found_beside("usr/share/freecad/Mod/BodySkin", "usr/bin")
 
     def test_nonzero_exit_carries_the_error_line(self):
         fake = FakeBinary(self.tmp, """
