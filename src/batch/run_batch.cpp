@@ -15,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "core/atomic_file.h"
@@ -98,6 +99,7 @@ class Pool {
   const BatchOptions& o_;
   const ProgressCallback& on_progress_;
   std::map<std::size_t, ScanResult> results_;  // by input index
+  std::set<std::size_t> provisional_;          // results_ an earlier run left, to be redone here
   std::map<pid_t, Running> running_;
   BatchProgress progress_;
   Clock::time_point t0_ = Clock::now();
@@ -113,6 +115,7 @@ Status Pool::start(const ScanJob& job) {
   if (ec) return output_error("cannot create " + w.dir + ": " + ec.message());
   // The old result goes first, out of the summary and then off the disk: until the new
   // one is written, the scan is unfinished.
+  provisional_.erase(job.index);
   if (results_.erase(job.index) > 0) BODYSKIN_RETURN_IF_ERROR(write_summaries());
   fs::remove(fs::path(w.dir) / kResult, ec);
   for (const std::string& name : output_names(job)) fs::remove(fs::path(w.dir) / name, ec);
@@ -244,6 +247,7 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
       // names every scan whose result.json is on disk, and only those.
       if (std::optional<ScanResult> before = previous_result(job, o_)) {
         results_.emplace(job.index, std::move(*before));
+        provisional_.insert(job.index);
       }
     }
   }
@@ -272,6 +276,9 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
         r.exit_code = static_cast<int>(s.error().code);
         ++progress_.failed;
         ++progress_.done;
+        // Recorded like a worker's failure: result.json, then the summary.
+        BODYSKIN_RETURN_IF_ERROR(write_atomic((fs::path(o_.outdir) / job.id / kResult).string(),
+                                              to_json(r).dump(2) + "\n"));
         results_[job.index] = r;
         BODYSKIN_RETURN_IF_ERROR(write_summaries());
         report_progress(&results_[job.index]);
@@ -315,7 +322,11 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
   }
   BatchOutcome out;
   for (auto& [index, r] : results_) {
-    if (!r.ok()) ++out.failed;
+    if (provisional_.count(index)) {
+      ++out.not_run;
+    } else if (!r.ok()) {
+      ++out.failed;
+    }
     out.results.push_back(std::move(r));
   }
   out.skipped = progress_.skipped;

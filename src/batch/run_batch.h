@@ -43,10 +43,16 @@ struct BatchProgress {
   double elapsed_s = 0;
 };
 
+// The summary names every scan with a result on disk (its result.json): written by this
+// run, or, for a scan this run was to convert again but did not start (it was stopped),
+// the earlier run's. A scan leaves the summary when its worker starts (before its old
+// files are removed) and comes back when its result is written (just after), so a kill at
+// any moment leaves the summary naming those scans, less at most the --jobs in flight.
 struct BatchOutcome {
-  std::vector<ScanResult> results;  // input order; scans left unfinished are absent
+  std::vector<ScanResult> results;  // input order, as the summary
   std::size_t skipped = 0, failed = 0;
-  int interrupted_by = 0;  // the signal (SIGINT, SIGTERM, SIGHUP) that stopped the batch
+  std::size_t not_run = 0;  // results an earlier run left that this one did not redo
+  int interrupted_by = 0;   // the signal (SIGINT, SIGTERM, SIGHUP) that stopped the batch
 };
 
 // Called after each finished scan (with its result) and about once a second (nullptr).

@@ -202,23 +202,22 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
       best_i = i;
     }
   }
-  // The median of the heights within `half` of `centre`, and those heights. There may be
-  // none: when every point of the densest window sits at its lower edge oz[i], the first
-  // call's |oz[i] - (oz[i] + w)| can round to just above w (a fuzzed scan of 26 points,
-  // duplicates among them, found it: tests/fuzz/regressions/reconstruct).
+  // The median of the heights within `half` of `centre`, and those heights (never none:
+  // `centre` is one of them).
   const auto median_near = [&](double centre, double half) {
     std::vector<double> v;
     for (const double x : oz) {
       if (std::abs(x - centre) <= half) v.push_back(x);
     }
-    if (v.empty()) return std::make_pair(centre, v);
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return std::make_pair(v[v.size() / 2], v);
   };
-  const auto [centre, window] = median_near(oz[best_i] + kFloorWindowMm, kFloorWindowMm);
-  if (window.empty()) return out;
+  // The densest window's median, from its own points (oz is sorted). Selecting them again
+  // by |x - (oz[i] + w)| <= w could lose them all to rounding when they sit at the
+  // window's lower edge (a fuzzed scan of 26 points found it:
+  // tests/fuzz/regressions/reconstruct).
+  const double centre = oz[best_i + best_n / 2];
   auto [floor_z, near] = median_near(centre, kFloorRefineMm);
-  if (near.empty()) return out;
   for (double& x : near) x = std::abs(x - floor_z);
   std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2),
                    near.end());

@@ -107,7 +107,8 @@ int run(BatchCliOptions o) {
   if (!outcome.ok()) return report(outcome.error());
   const std::string summary = o.outdir + "/" + bo.summary_name + ".csv";
   std::printf("batch: %zu scans: %zu converted, %zu skipped (already complete), %zu failed -> %s\n",
-              jobs.size(), outcome->results.size() - outcome->failed - outcome->skipped,
+              jobs.size(),
+              outcome->results.size() - outcome->failed - outcome->skipped - outcome->not_run,
               outcome->skipped, outcome->failed, summary.c_str());
   if (outcome->interrupted_by != 0) {
     std::fprintf(stderr,
@@ -135,7 +136,8 @@ Runner add_batch_command(CLI::App& app) {
                   "Outputs per scan, comma-separated: step, igs, glb, gltf, stl, obj, or none "
                   "(report only)")
       ->capture_default_str();
-  cmd->add_option("-j,--jobs", o->jobs, "Scans at once (default: the number of cores)")
+  cmd->add_option("-j,--jobs", o->jobs,
+                  "Scans at once (default: the cores this process may run on)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--shard", o->shard,
                   "Convert only shard K of N (K/N): scans K, K+N, K+2N, ... of the input list; "

@@ -104,9 +104,9 @@ std::vector<fs::path> temp_files(const fs::path& dir) {
 
 // Every file under its final name in `out` is whole: STL and GLB sizes match their
 // headers, STEP and IGES end as their formats end, JSON files parse, the summaries hold
-// whole rows and name each scan once, the CSV and the JSONL the same scans: those with a
-// result.json.
-void expect_only_complete_files(const fs::path& out) {
+// whole rows and name each scan once, the CSV and the JSONL the same scans, each with a
+// result.json; `killed`: a kill -9 may have caught scans in flight.
+void expect_only_complete_files(const fs::path& out, bool killed) {
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file()) continue;
     const fs::path& p = e.path();
@@ -146,32 +146,49 @@ void expect_only_complete_files(const fs::path& out) {
     ASSERT_FALSE(j.is_discarded()) << line;
     jsonl.push_back(j["subject"].get<std::string>());
   }
-  EXPECT_EQ(csv, jsonl);
-  const std::set<std::string> listed(csv.begin(), csv.end());
-  EXPECT_EQ(listed.size(), csv.size()) << "a scan twice";
-  // The summary names exactly the scans with a result on disk.
+  const std::set<std::string> listed(csv.begin(), csv.end()), listed_j(jsonl.begin(), jsonl.end());
+  EXPECT_EQ(listed.size(), csv.size()) << "a scan twice in the CSV";
+  EXPECT_EQ(listed_j.size(), jsonl.size()) << "a scan twice in the JSONL";
+  // The summaries name the scans with a result on disk. After a kill, less at most the two
+  // (--jobs 2) whose worker was starting or finishing at that moment (run_batch.h,
+  // BatchOutcome), and the two files (renamed one after the other) may differ by those.
   std::set<std::string> finished;
   for (const auto& e : fs::directory_iterator(out)) {
     if (fs::exists(e.path() / "result.json")) finished.insert(e.path().filename().string());
   }
-  EXPECT_EQ(listed, finished);
+  for (const std::string& id : listed) EXPECT_TRUE(finished.count(id)) << id << ": no result";
+  for (const std::string& id : listed_j) EXPECT_TRUE(finished.count(id)) << id << ": no result";
+  if (killed) {
+    EXPECT_LE(finished.size(), listed.size() + 2);
+    EXPECT_LE(finished.size(), listed_j.size() + 2);
+  } else {
+    EXPECT_EQ(csv, jsonl);
+    EXPECT_EQ(listed, finished);
+  }
 }
 
-std::size_t ok_rows(const std::vector<Row>& rows) {
-  return static_cast<std::size_t>(
-      std::count_if(rows.begin(), rows.end(), [](const Row& r) { return r.at("status") == "ok"; }));
+// Scans of `out` whose result.json was written at or after `since`.
+std::size_t results_since(const fs::path& out, fs::file_time_type since) {
+  std::size_t n = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const auto t = fs::last_write_time(it->path() / "result.json", ec);
+    if (!ec && t >= since) ++n;
+    ec.clear();
+  }
+  return n;
 }
 
-// Waits until the summary has `ok` converted scans, then kills the batch and its workers;
+// Waits until `n` scans have finished since `since`, then kills the batch and its workers;
 // returns the batch's exit status (it may have finished first).
-int kill_batch_at(pid_t batch, const fs::path& summary, std::size_t ok) {
+int kill_batch_after(pid_t batch, const fs::path& out, fs::file_time_type since, std::size_t n) {
   for (auto t0 = std::chrono::steady_clock::now();
        std::chrono::steady_clock::now() - t0 < seconds(300);) {
     int status = 0;
     if (::waitpid(batch, &status, WNOHANG) == batch) {
       return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     }
-    if (fs::exists(summary) && ok_rows(read_summary(summary)) >= ok) break;
+    if (results_since(out, since) >= n) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ::kill(-batch, SIGKILL);
@@ -290,28 +307,27 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
   EXPECT_FALSE(fs::exists(out / "S03" / "S03.stl"));  // report only
   EXPECT_TRUE(fs::exists(out / "S03" / "report.json"));
   EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
-  expect_only_complete_files(out);
+  expect_only_complete_files(out, false);
   EXPECT_EQ(nlohmann::json::parse(slurp(out / "S04" / "result.json"))["status"], "crashed");
 
-  // 2. Everything again (--force), and a kill -9 of the batch and its workers once a few
-  //    scans are done: the summary names each finished scan once, in whole lines, and
-  //    every file under its final name is whole.
-  fs::remove(out / "summary.csv");  // so that the rows counted below are run 2's
+  // 2. Everything again (--force), and a kill -9 of the batch and its workers once three
+  //    scans are converted again: the summary names each scan once, in whole lines
+  //    (those not redone yet with run 1's result), and every file under its final name is
+  //    whole.
+  auto since = fs::file_time_type::clock::now();
   batch = start(args + " --force");
-  EXPECT_EQ(kill_batch_at(batch, out / "summary.csv", 3), 128 + SIGKILL);
-  rows = read_summary(out / "summary.csv");
-  EXPECT_GE(rows.size(), 3u);
-  EXPECT_LT(rows.size(), 12u);
-  expect_only_complete_files(out);
+  EXPECT_EQ(kill_batch_after(batch, out, since, 3), 128 + SIGKILL);
+  const std::size_t redone = results_since(out, since);
+  EXPECT_GE(redone, 3u);
+  EXPECT_LT(redone, 12u);
+  expect_only_complete_files(out, true);
 
   // 3. The resumed batch killed too, two conversions later: it kept what run 2 finished.
-  const std::size_t done = ok_rows(rows);
+  since = fs::file_time_type::clock::now();
   batch = start(args);
-  const int code = kill_batch_at(batch, out / "summary.csv", done + 2);
+  const int code = kill_batch_after(batch, out, since, 2);
   EXPECT_TRUE(code == 128 + SIGKILL || code == 6) << code;  // killed, or done first
-  rows = read_summary(out / "summary.csv");
-  EXPECT_GE(ok_rows(rows), done + 2);
-  expect_only_complete_files(out);
+  expect_only_complete_files(out, true);
 
   // 4. The rerun finishes the rest: every scan exactly once, S04 converted now, the same
   //    figures as in run 1, no temporary file anywhere.
@@ -332,7 +348,7 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
     EXPECT_GT(fs::file_size(out / "S04" / (std::string("S04") + ext)), 1000u) << ext;
   }
   EXPECT_EQ(temp_files(out), std::vector<fs::path>{});
-  expect_only_complete_files(out);
+  expect_only_complete_files(out, false);
 }
 
 TEST_F(BatchCli, JobsOneAndTwoGiveIdenticalFiguresAndGeometry) {
