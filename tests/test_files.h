@@ -6,12 +6,26 @@
 
 #include <csignal>
 #include <cstddef>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
 namespace bodyskin::test {
+
+// Sets an environment variable for the life of the object (the programs a test starts
+// inherit it), then unsets it, also when an ASSERT leaves the test early.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+};
 
 // A fresh, empty folder "<tmp>/bodyskin_<name>_<pid>".
 inline std::filesystem::path scratch_dir(const std::string& name) {

@@ -198,13 +198,14 @@ Json asset_of(const ExportInput& input, const SurfaceMeasures& m) {
   for (Segment s : kAllSegments) {
     seg[to_string(s)] = m.segment_area_mm2[static_cast<std::size_t>(index_of(s))] * 1e-6;
   }
-  return {{"version", "2.0"},
-          {"generator", "bodyskin"},
-          {"extras",
-           {{"product", input.product_name},
-            {"area_m2", m.area_mm2 * 1e-6},
-            {"volume_m3", m.volume_mm3 * 1e-9},
-            {"segment_area_m2", std::move(seg)}}}};
+  Json extras = {{"product", input.product_name}, {"area_m2", m.area_mm2 * 1e-6}};
+  if (input.selection.empty()) {
+    extras["volume_m3"] = m.volume_mm3 * 1e-9;  // a part encloses nothing
+  } else {
+    extras["patch_count"] = input.selection.size();
+  }
+  extras["segment_area_m2"] = std::move(seg);
+  return {{"version", "2.0"}, {"generator", "bodyskin"}, {"extras", std::move(extras)}};
 }
 
 Status write_glb(const std::string& path, const std::string& json,

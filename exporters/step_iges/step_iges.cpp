@@ -29,7 +29,6 @@
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
 #include <XCAFDoc_Volume.hxx>
-#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +37,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/source_date.h"
 #include "exporters/step_iges/brep.h"
 
 namespace bodyskin {
@@ -201,17 +201,13 @@ Result<TopoDS_Shape> shape_of(CadWriter::Solids& solids, const ExportInput& in, 
   return *solids.part;
 }
 
-// SOURCE_DATE_EPOCH (reproducible-builds.org) as the file's date, when it is set: the
-// same surface then gives the same bytes. UTC.
+// SOURCE_DATE_EPOCH as the file's date, when it is set (core/source_date.h; the CLI has
+// checked it, a malformed value is left to the clock here). UTC.
 std::optional<std::tm> source_date() {
-  const char* text = std::getenv("SOURCE_DATE_EPOCH");
-  if (!text || !*text) return std::nullopt;
-  char* end = nullptr;
-  const long long seconds = std::strtoll(text, &end, 10);
-  if (*end != '\0' || seconds < 0) return std::nullopt;
-  const std::time_t t = static_cast<std::time_t>(seconds);
+  const auto epoch = source_date_epoch();
+  if (!epoch.ok() || !*epoch) return std::nullopt;
   std::tm tm{};
-  if (!gmtime_r(&t, &tm)) return std::nullopt;
+  if (!gmtime_r(&**epoch, &tm)) return std::nullopt;
   return tm;
 }
 

@@ -7,6 +7,7 @@ The importer checks that the face count equals `patch_count` and refuses the fil
 it does not.
 """
 
+import contextlib
 import json
 import os
 import shutil
@@ -169,12 +170,17 @@ def import_points(doc, pts, options=None, binary=None, on_event=None, cancel=Non
                   label=None):
     """Reconstructs a Points object: its points go to a temporary .xyz scan (mm, Z up:
     the document's own frame, so the body lands on the points), removed afterwards."""
-    options = fixed_axes(options or prefs.default_options())
+    with points_scan(pts) as scan:
+        return import_scan(doc, scan, fixed_axes(options or prefs.default_options()), binary,
+                           on_event, cancel, label or pts.Label + " body", points=pts)
+
+
+@contextlib.contextmanager
+def points_scan(pts):
+    """A temporary .xyz scan of a Points object, removed on leaving the block."""
     folder = tempfile.mkdtemp(prefix="bodyskin-points-")
     try:
-        scan = write_points_scan(pts, folder)
-        return import_scan(doc, scan, options, binary, on_event, cancel,
-                           label or pts.Label + " body", points=pts)
+        yield write_points_scan(pts, folder)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 
@@ -337,14 +343,10 @@ def export_body(body, path: str, binary=None, on_event=None, cancel=None, faces=
     if patches is not None and not patches:
         raise BodySkinError("error: no faces selected")
     options = cli.Options.from_dict(json.loads(body.Options))
-    scan, scratch = _source_scan(body)
-    try:
+    with _source_scan(body) as scan:
         rec = cli.reconstruct(binary or prefs.binary(), scan, options, formats=(ext,),
                               on_event=on_event, cancel=cancel, patches=patches,
                               transform=placement_transform(body.Placement))
-    finally:
-        if scratch:
-            shutil.rmtree(scratch, ignore_errors=True)
     try:
         old = body_report(body)
         new = rec.report
@@ -352,7 +354,8 @@ def export_body(body, path: str, binary=None, on_event=None, cancel=None, faces=
                 or _rel(new.area_m2, old.area_m2) > SAME_BODY_REL_TOL
                 or _rel(new.volume_m3, old.volume_m3) > SAME_BODY_REL_TOL):
             raise BodySkinError(
-                f"error: {body.SourceScan or scan} no longer gives the imported body "
+                f"error: {body.SourceScan or 'Points object ' + body.SourcePoints.Label} no "
+                f"longer gives the imported body "
                 f"({new.patch_count} patches, {new.area_m2:.6f} m2; the body has "
                 f"{old.patch_count}, {old.area_m2:.6f} m2): the scan changed since the "
                 f"import; import it again")
@@ -368,23 +371,21 @@ def export_body(body, path: str, binary=None, on_event=None, cancel=None, faces=
     return path
 
 
+@contextlib.contextmanager
 def _source_scan(body):
-    """(scan path, scratch folder or None): the body's scan file, or for a body made from
-    a Points object, its points written anew to a scratch folder the caller removes."""
+    """The body's scan file, or for a body made from a Points object, its points written
+    anew to a temporary scan (removed on leaving the block)."""
     pts = getattr(body, "SourcePoints", None)
     if pts is not None:
-        folder = tempfile.mkdtemp(prefix="bodyskin-points-")
-        try:
-            return write_points_scan(pts, folder), folder
-        except BaseException:
-            shutil.rmtree(folder, ignore_errors=True)
-            raise
+        with points_scan(pts) as scan:
+            yield scan
+        return
     scan = body.SourceScan
     if not scan or not os.path.isfile(scan):
         if hasattr(body, "SourcePoints"):
             raise BodySkinError(f"error: the Points object {body.Label} was made from is gone")
         raise BodySkinError(f"error: the source scan of {body.Label} is gone: {scan}")
-    return scan, None
+    yield scan
 
 
 def _move_into_place(src, path):

@@ -135,6 +135,9 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
   const fs::path base = fs::path(path).parent_path();
   std::string line;
   std::getline(in, line);
+  if (std::count(line.begin(), line.end(), '"') % 2 != 0) {
+    return input_error(path + ": line 1: a quote is not closed");
+  }
   const std::vector<std::string> header = split_csv_line(line);
   static const std::set<std::string> kColumns = {"scan",       "subject_id",    "units",  "up",
                                                  "patch_size", "min_intensity", "formats"};

@@ -11,6 +11,7 @@
 #include "batch/run_batch.h"
 #include "cli/cli_util.h"
 #include "cli/commands.h"
+#include "core/source_date.h"
 
 namespace bodyskin::cli {
 
@@ -60,6 +61,8 @@ int usable_cores() {
 }
 
 int run(BatchCliOptions o) {
+  // The workers would each fail on it.
+  if (auto epoch = source_date_epoch(); !epoch.ok()) return report(epoch.error());
   auto formats = batch::parse_formats(o.formats, ',');
   if (!formats.ok()) return report(formats.error());
   batch::Shard shard;

@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "cli/debug_output.h"
 #include "core/atomic_file.h"
+#include "core/source_date.h"
 #include "exporters/export.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
@@ -171,6 +172,7 @@ int run(ReconstructCliOptions o) {
   o.exports.draco = !o.no_draco;
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
+  if (auto epoch = source_date_epoch(); !epoch.ok()) return report(epoch.error());
   if (!o.transform.empty()) {
     if (auto t = parse_transform(o.transform); !t.ok()) return report(t.error());
   }
@@ -274,7 +276,7 @@ int run(ReconstructCliOptions o) {
                 r->measures.segment_volume_mm3[index_of(s)] / kMm3PerM3);
   }
   if (!selection.empty()) {
-    std::printf("written: %zu of the patches, area %.6f m2\n", selection.size(),
+    std::printf("selection: %zu patches, area %.6f m2\n", selection.size(),
                 part.area_mm2 / kMm2PerM2);
   }
   return 0;
@@ -308,7 +310,8 @@ Runner add_reconstruct_command(CLI::App& app) {
   const std::map<std::string, IgesForm> forms = {{"faces", IgesForm::kTrimmedFaces},
                                                  {"brep", IgesForm::kBrepSolid}};
   cmd->add_option("--iges-form", o->exports.iges_form,
-                  "IGES: trimmed B-spline faces (type 144/128) or a B-rep solid (MSBO)")
+                  "IGES: trimmed B-spline faces (type 144/128) or a B-rep solid (MSBO; a "
+                  "--patches part is an open shell of its faces either way)")
       ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
       ->default_str("faces");
   cmd->add_option("--tolerance", o->exports.tolerance_mm,

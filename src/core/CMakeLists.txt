@@ -4,6 +4,7 @@ add_library(bodyskin_core STATIC
   axes.cpp
   closest_point.cpp
   patch_surface.cpp
+  source_date.cpp
   tri_mesh.cpp
 )
 target_include_directories(bodyskin_core PUBLIC ${PROJECT_SOURCE_DIR}/src)

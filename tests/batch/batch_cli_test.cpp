@@ -11,11 +11,13 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "batch/job_list.h"
+#include "test_files.h"
 
 // GCC 12 warns falsely on "literal" + std::string temporaries (-Wrestrict, bug 105329),
 // which these command lines are made of.
@@ -357,14 +359,15 @@ TEST_F(BatchCli, JobsOneAndTwoGiveIdenticalFiguresAndGeometry) {
   const fs::path a = dir_ / "jobs1", b = dir_ / "jobs2";
   // The STEP and IGES headers carry the time of writing unless SOURCE_DATE_EPOCH sets it:
   // with it, every output of every format is byte for byte the same.
-  ASSERT_EQ(::setenv("SOURCE_DATE_EPOCH", "1765000000", 1), 0);
+  std::optional<test::ScopedEnv> epoch;
+  epoch.emplace("SOURCE_DATE_EPOCH", "1765000000");
   ASSERT_EQ(
       run("batch" + inputs + " -o " + a.string() + " --formats step,igs,glb,stl --jobs 1" + kFast),
       0);
   ASSERT_EQ(
       run("batch" + inputs + " -o " + b.string() + " --formats step,igs,glb,stl --jobs 2" + kFast),
       0);
-  ::unsetenv("SOURCE_DATE_EPOCH");
+  epoch.reset();
   EXPECT_EQ(figures_of(a / "summary.csv"), figures_of(b / "summary.csv"));
   EXPECT_EQ(read_summary(a / "summary.csv").size(), 4u);
   for (int i : {1, 2, 3, 5}) {
@@ -528,6 +531,10 @@ TEST_F(BatchCli, ProgressOnATerminalQuietInLogs) {
 
 TEST_F(BatchCli, UsageAndInputErrors) {
   const std::string out = (dir_ / "out").string();
+  {
+    const test::ScopedEnv epoch("SOURCE_DATE_EPOCH", "yesterday");  // checked before any work
+    EXPECT_EQ(run("batch " + good(1).string() + " -o " + out), 2);
+  }
   EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --shard 3/2"), 2);
   EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --formats step,pdf"), 2);
   EXPECT_EQ(run("batch " + good(1).string() + " -o " + out + " --jobs 0"), 2);

@@ -12,6 +12,7 @@
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
 #include "io/scan_reader.h"
+#include "test_files.h"
 
 namespace bodyskin {
 namespace {
@@ -355,6 +356,15 @@ TEST_F(Cli, BadPatchListsAndTransformsAreUsageErrorsAndWriteNothing) {
     EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
     expect_one_error_line(r, c.says);
     EXPECT_EQ(files_in_dir(), 0u) << c.args;
+  }
+  // A malformed SOURCE_DATE_EPOCH fails the command before any work (the specification
+  // asks for it), rather than quietly dating the files by the clock.
+  for (const char* value : {"1e9", "-5", " 100", "99999999999999"}) {
+    const test::ScopedEnv epoch("SOURCE_DATE_EPOCH", value);
+    CliRun r = run(scan + out);
+    EXPECT_EQ(r.code, 2) << value << ": " << r.err;
+    expect_one_error_line(r, "SOURCE_DATE_EPOCH '");
+    EXPECT_EQ(files_in_dir(), 0u) << value;
   }
 }
 

@@ -3,7 +3,6 @@ CLI in the background, then the STEP loaded into the document in one transaction
 
 import os
 import shutil
-import tempfile
 
 import FreeCAD as App
 import FreeCADGui as Gui
@@ -20,21 +19,14 @@ def import_interactive(scan, options: cli.Options, doc=None, label=None, points=
     adds the body to `doc` (the active or a new document). Returns the body, or None
     after a failure (shown in a message box; the document is unchanged, and a document
     opened for it is closed again) or a cancel."""
-    scratch = None
-    if points is not None:
-        options = bodymod.fixed_axes(options)
-        scratch = tempfile.mkdtemp(prefix="bodyskin-points-")
-        try:
-            scan = bodymod.write_points_scan(points, scratch)
-        except (OSError, ValueError) as e:
-            shutil.rmtree(scratch, ignore_errors=True)
-            job.show_error(f"error: writing the points of {points.Label}: {e}")
-            return None
+    if points is None:
+        return _import(scan, options, doc, label, None)
     try:
-        return _import(scan, options, doc, label, points)
-    finally:
-        if scratch:
-            shutil.rmtree(scratch, ignore_errors=True)
+        with bodymod.points_scan(points) as scan:
+            return _import(scan, bodymod.fixed_axes(options), doc, label, points)
+    except (OSError, ValueError) as e:  # writing the points (the import handles its own)
+        job.show_error(f"error: writing the points of {points.Label}: {e}")
+        return None
 
 
 def _import(scan, options, doc, label, points):

@@ -377,17 +377,18 @@ TEST(WriteSelection, PartOfTheSphereIsAnOpenShellOfTheWholesFaces) {
 TEST(WriteStep, SourceDateEpochMakesTheFilesReproducible) {
   const fs::path d = scratch_dir("reproducible");
   const Sample x = sample_of(test_sphere());
-  ASSERT_EQ(::setenv("SOURCE_DATE_EPOCH", "1000000000", 1), 0);
-  for (const char* name : {"a", "b"}) {
-    ASSERT_TRUE(write_step((d / (std::string(name) + ".step")).string(), x.input(),
-                           StepSchema::kAP214, StepFaces::kPatch)
-                    .ok());
-    ASSERT_TRUE(
-        write_iges((d / (std::string(name) + ".igs")).string(), x.input(), IgesForm::kTrimmedFaces)
-            .ok());
-    if (name[0] == 'a') ::sleep(1);  // a clock-dated header would differ
+  {
+    const test::ScopedEnv epoch("SOURCE_DATE_EPOCH", "1000000000");
+    for (const char* name : {"a", "b"}) {
+      ASSERT_TRUE(write_step((d / (std::string(name) + ".step")).string(), x.input(),
+                             StepSchema::kAP214, StepFaces::kPatch)
+                      .ok());
+      ASSERT_TRUE(write_iges((d / (std::string(name) + ".igs")).string(), x.input(),
+                             IgesForm::kTrimmedFaces)
+                      .ok());
+      if (name[0] == 'a') ::sleep(1);  // a clock-dated header would differ
+    }
   }
-  ::unsetenv("SOURCE_DATE_EPOCH");
   const std::string step = slurp(d / "a.step");
   EXPECT_NE(step.find("'2001-09-09T01:46:40'"), std::string::npos);
   // The file names are in the headers: compare with the name replaced.
