@@ -87,14 +87,7 @@ struct Output {
 
 Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
                      const ExportOptions& options) {
-  const std::vector<int>& sel = input.selection;
-  for (std::size_t i = 0; i < sel.size(); ++i) {
-    if (sel[i] < 0 || static_cast<std::size_t>(sel[i]) >= input.surface->patches.size() ||
-        (i > 0 && sel[i] <= sel[i - 1])) {
-      return usage_error("the patches to write must be ascending, each once, below " +
-                         std::to_string(input.surface->patches.size()));
-    }
-  }
+  BODYSKIN_RETURN_IF_ERROR(check_selection(input));
   std::vector<Output> outs;
   for (const std::string& path : paths) {
     auto format = export_format_of(path);

@@ -32,6 +32,24 @@ struct ExportInput {
   std::vector<int> selection;
 };
 
+// kUsage unless in.selection is ascending, each index once, below the surface's patch
+// count: every writer's precondition (write_exports and the STEP/IGES writers check it;
+// the CLI checks --patches with it before it measures the part).
+inline Status check_selection(const ExportInput& in) {
+  const std::vector<int>& sel = in.selection;
+  for (std::size_t i = 0; i < sel.size(); ++i) {
+    const std::size_t n = in.surface ? in.surface->patches.size() : 0;
+    if (sel[i] < 0 || static_cast<std::size_t>(sel[i]) >= n) {
+      return usage_error("patch " + std::to_string(sel[i]) + " is not in the surface (" +
+                         (n > 0 ? "patches 0-" + std::to_string(n - 1) : "no patches") + ")");
+    }
+    if (i > 0 && sel[i] <= sel[i - 1]) {
+      return usage_error("the patches to write must be ascending, each once");
+    }
+  }
+  return ok_status();
+}
+
 enum class ExportFormat { kStep, kIges, kGlb, kGltf, kStl, kObj };
 const char* to_string(ExportFormat f);
 

@@ -86,6 +86,8 @@ Status check_input(const std::string& path, const ExportInput& in) {
   if (!in.surface || !in.measures) {
     return Error{ExitCode::kInternal, path + ": export input without a surface or measures"};
   }
+  if (Status s = check_selection(in); !s.ok())
+    return Error{s.error().code, path + ": " + s.error().message};
   return ok_status();
 }
 
@@ -164,8 +166,9 @@ Result<TopoDS_Solid>& solid_of(CadWriter::Solids& solids, const PatchSurface& su
   return *slot;
 }
 
-// What is written: the solid with `faces`, or, for a selection, the selected patches'
-// faces of the per-patch solid (its i-th face is patch i) in one open shell.
+// What is written: the solid with `faces`, or, for a selection (checked by check_input),
+// the selected patches' faces of the per-patch solid (its i-th face is patch i) in one
+// open shell.
 Result<TopoDS_Shape> shape_of(CadWriter::Solids& solids, const ExportInput& in, StepFaces faces) {
   if (in.selection.empty()) {
     const Result<TopoDS_Solid>& solid = solid_of(solids, *in.surface, faces);
@@ -184,13 +187,7 @@ Result<TopoDS_Shape> shape_of(CadWriter::Solids& solids, const ExportInput& in, 
       BRep_Builder builder;
       TopoDS_Shell shell;
       builder.MakeShell(shell);
-      for (int p : in.selection) {
-        if (p < 0 || p >= face_map.Extent()) {
-          return usage_error("patch " + std::to_string(p) + " is not in the surface (" +
-                             std::to_string(face_map.Extent()) + " patches)");
-        }
-        builder.Add(shell, TopoDS::Face(face_map(p + 1)));
-      }
+      for (int p : in.selection) builder.Add(shell, TopoDS::Face(face_map(p + 1)));
       shell.Closed(BRep_Tool::IsClosed(shell));
       solids.part = TopoDS_Shape(shell);
     } catch (const Standard_Failure& e) {

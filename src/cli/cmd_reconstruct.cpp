@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "cli/cli_util.h"
@@ -30,8 +31,8 @@ struct ReconstructCliOptions {
   ReconstructOptions pipeline;
   float min_intensity = -1;  // < 0: from the histogram
   bool verbose = false;
-  std::string patches;            // --patches: the part to write (empty: the whole body)
-  std::vector<double> transform;  // --transform: 12 numbers, rigid (empty: none)
+  std::optional<std::string> patches;  // --patches: the part to write (none: the whole body)
+  std::vector<double> transform;       // --transform: 12 numbers, rigid (empty: none)
 };
 
 // "0-99,250,7": ascending, each once. Syntax only; the range is checked against the surface.
@@ -173,10 +174,19 @@ int run(ReconstructCliOptions o) {
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
   if (auto epoch = source_date_epoch(); !epoch.ok()) return report(epoch.error());
+  std::optional<Eigen::Isometry3d> transform;
   if (!o.transform.empty()) {
-    if (auto t = parse_transform(o.transform); !t.ok()) return report(t.error());
+    auto t = parse_transform(o.transform);
+    if (!t.ok()) return report(t.error());
+    transform = *t;
   }
-  if (!o.patches.empty() && o.exports.step_faces != StepFaces::kPatch) {
+  std::vector<int> selection;  // its range is checked against the surface below
+  if (o.patches) {
+    auto p = parse_patch_list(*o.patches);
+    if (!p.ok()) return report(p.error());
+    selection = std::move(*p);
+  }
+  if (o.patches && o.exports.step_faces != StepFaces::kPatch) {
     return report(
         usage_error("--patches writes one face per patch: it cannot be combined with "
                     "--faces segment"));
@@ -198,15 +208,8 @@ int run(ReconstructCliOptions o) {
           progress.begin(stage);
       });
   if (!r.ok()) return report(Error{r.error().code, o.scan + ": " + r.error().message});
-  std::vector<int> selection;
-  if (!o.patches.empty()) {
-    selection = *parse_patch_list(o.patches);  // checked when parsed
-    const std::size_t n = r->patches.surface.patches.size();
-    if (!selection.empty() && static_cast<std::size_t>(selection.back()) >= n) {
-      return report(usage_error("--patches: patch " + std::to_string(selection.back()) +
-                                " is not in the surface (patches 0-" + std::to_string(n - 1) +
-                                ")"));
-    }
+  if (Status s = check_selection({&r->patches.surface, nullptr, "", selection}); !s.ok()) {
+    return report(usage_error("--patches: " + s.error().message));
   }
   std::fprintf(stderr, "axes: %s\n", r->axes.describe().c_str());
   if (!r->clean.report.intensity_used) {
@@ -227,17 +230,16 @@ int run(ReconstructCliOptions o) {
   const SurfaceMeasures part = measure_selection(r->patches.surface, r->measures, selection);
   if (!o.outputs.empty()) {
     PatchSurface moved;
-    if (!o.transform.empty()) {
-      const Eigen::Isometry3d t = *parse_transform(o.transform);  // checked when parsed
+    if (transform) {
       moved = r->patches.surface;
       for (Patch& p : moved.patches) {
         for (auto& row : p.cp) {
-          for (Eigen::Vector3d& q : row) q = t * q;
+          for (Eigen::Vector3d& q : row) q = *transform * q;
         }
       }
     }
     ExportInput in;
-    in.surface = o.transform.empty() ? &r->patches.surface : &moved;
+    in.surface = transform ? &moved : &r->patches.surface;
     in.measures = selection.empty() ? &r->measures : &part;
     in.selection = selection;
     in.product_name = std::filesystem::path(o.scan).stem().string();
@@ -324,11 +326,7 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_flag("--no-draco", o->no_draco, "glTF: write plain, uncompressed buffers");
   cmd->add_option("--patches", o->patches,
                   "Write only these patches (indices as in the report's patch_segments, e.g. "
-                  "0-99,250): an open surface of the same faces or triangles as the whole")
-      ->check([](const std::string& v) {
-        auto p = parse_patch_list(v);
-        return p.ok() ? std::string() : p.error().message;
-      });
+                  "0-99,250): an open surface of the same faces or triangles as the whole");
   cmd->add_option("--transform", o->transform,
                   "Move the written surface by a rigid motion: 12 numbers, the rows of a 3 x 4 "
                   "matrix [R | t] (t in mm), comma-separated; the figures are unchanged")
