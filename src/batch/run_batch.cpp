@@ -234,10 +234,10 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
   progress_.total = jobs.size();
   std::vector<const ScanJob*> pending;
   for (const ScanJob& job : jobs) {
-    ScanResult done;
-    if (!o_.force && is_complete(job, o_, done)) {
+    std::optional<ScanResult> before = previous_result(job, o_);
+    if (!o_.force && before && is_complete(job, o_, *before)) {
       remove_temp_files((fs::path(o_.outdir) / job.id).string());
-      results_.emplace(job.index, std::move(done));
+      results_.emplace(job.index, std::move(*before));
       ++progress_.skipped;
       ++progress_.done;
     } else {
@@ -245,7 +245,7 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
       // Converted again (it failed, its scan changed, or --force): until it starts, the
       // summary names it with the result an earlier run left, so that the summary always
       // names every scan whose result.json is on disk, and only those.
-      if (std::optional<ScanResult> before = previous_result(job, o_)) {
+      if (before) {
         results_.emplace(job.index, std::move(*before));
         provisional_.insert(job.index);
       }
@@ -370,20 +370,18 @@ std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions
   return std::move(*r);
 }
 
-bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& result) {
+bool is_complete(const ScanJob& job, const BatchOptions& options, const ScanResult& previous) {
+  if (!previous.ok()) return false;
   const fs::path dir = fs::path(options.outdir) / job.id;
-  std::optional<ScanResult> r = previous_result(job, options);
-  if (!r || !r->ok()) return false;
   std::error_code ec;
   const auto scan_time = fs::last_write_time(job.scan, ec);
   if (ec) return false;
-  std::vector<std::string> files = r->outputs;
+  std::vector<std::string> files = previous.outputs;
   files.push_back(kResult);
   for (const std::string& name : files) {
     const auto t = fs::last_write_time(dir / name, ec);
     if (ec || t < scan_time) return false;
   }
-  result = std::move(*r);
   return true;
 }
 

@@ -63,13 +63,13 @@ using ProgressCallback = std::function<void(const ScanResult*, const BatchProgre
 std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOptions& options);
 std::vector<std::string> output_names(const ScanJob& job);
 
-// True when OUTDIR/<id> holds a finished, ok conversion of `job` with these options whose
-// files are all present and not older than the scan. `result` receives it.
-bool is_complete(const ScanJob& job, const BatchOptions& options, ScanResult& result);
-
 // The result an earlier run recorded for `job` (its result.json), ok or not, when it was
 // made with this run's outputs and options; at this run's index and scan path.
 std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options);
+
+// True when `previous` (previous_result's) is an ok conversion whose files in OUTDIR/<id>
+// are all present and not older than the scan: the scan is skipped.
+bool is_complete(const ScanJob& job, const BatchOptions& options, const ScanResult& previous);
 
 // Removes the `*.tmp-<digits>...` files directly in `dir` (left by a killed writer).
 void remove_temp_files(const std::string& dir, const std::string& name_prefix = "");
