@@ -258,6 +258,12 @@ def face_segment(obj, face_name: str):
     return face, None
 
 
+def body_face_index(obj, face_name: str) -> int:
+    """The 0-based index in its body of sub-element "FaceN" of a body or segment object."""
+    i = int(face_name[4:]) - 1
+    return obj.BodyFaces[i] if is_segment(obj) else i
+
+
 def export_target(selection):
     """What Export writes for `selection`, a list of (object, [sub-element names]):
     (body, [0-based body face indices]) for faces picked on a body or its segment
@@ -273,8 +279,7 @@ def export_target(selection):
         target = b
         names = [n for n in subs if n.startswith("Face")]
         if names:
-            idx = [int(n[4:]) - 1 for n in names]
-            faces += [obj.BodyFaces[i] for i in idx] if is_segment(obj) else idx
+            faces += [body_face_index(obj, n) for n in names]
         elif is_segment(obj):
             faces += list(obj.BodyFaces)
     if target is None:
@@ -292,11 +297,10 @@ def selected_face_areas(selection):
             face, seg = face_segment(obj, sub)
             if face is None:
                 continue
-            i = int(sub[4:]) - 1
             if body is None:
-                key = (obj.Name, i)
+                key = (obj.Name, int(sub[4:]) - 1)
             else:  # a face picked on the body and on its segment object is one face
-                key = (body.Name, obj.BodyFaces[i] if is_segment(obj) else i)
+                key = (body.Name, body_face_index(obj, sub))
             if key in seen:
                 continue
             seen.add(key)
