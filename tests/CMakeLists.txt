@@ -1,8 +1,9 @@
 include(GoogleTest)
 
-# Tests find the shared ground-truth bodies and the bundled sample through these.
-set(BODYSKIN_SHARED_BODIES_DIR "${PROJECT_SOURCE_DIR}/../shared/data/bodies" CACHE PATH
-    "Folder of the MakeHuman ground-truth bodies (tests that need them skip when absent)")
+# Tests find the ground-truth bodies (tests/data/bodies, in the repository) and the bundled
+# sample through these. Nothing in the build reads outside the repository; a test whose data
+# is missing fails, it does not skip.
+set(BODYSKIN_BODIES_DIR "${PROJECT_SOURCE_DIR}/tests/data/bodies")
 set(BODYSKIN_SAMPLES_DIR "${PROJECT_SOURCE_DIR}/samples")
 
 # bodyskin_add_test(NAME SOURCES... LIBS...)
@@ -12,7 +13,7 @@ function(bodyskin_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main bodyskin_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # test_files.h
   target_compile_definitions(${name} PRIVATE
-    BODYSKIN_SHARED_BODIES_DIR="${BODYSKIN_SHARED_BODIES_DIR}"
+    BODYSKIN_BODIES_DIR="${BODYSKIN_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
     BODYSKIN_CLI="$<TARGET_FILE:bodyskin>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

@@ -7,6 +7,6 @@ if(benchmark_FOUND)
   target_link_libraries(bench_clean PRIVATE bodyskin_clean bodyskin_simulate bodyskin_io
                         benchmark::benchmark bodyskin_warnings)
   target_compile_definitions(bench_clean PRIVATE
-    BODYSKIN_SHARED_BODIES_DIR="${BODYSKIN_SHARED_BODIES_DIR}"
+    BODYSKIN_BODIES_DIR="${BODYSKIN_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}")
 endif()

@@ -74,10 +74,8 @@ const std::optional<TriMesh>& neutral_body() {
   return body;
 }
 
-#define REQUIRE_BODY()                                                                          \
-  if (!neutral_body())                                                                          \
-    GTEST_SKIP() << "mh_body_neutral.obj not found in " << BODYSKIN_SHARED_BODIES_DIR << " or " \
-                 << BODYSKIN_SAMPLES_DIR;                                                       \
+#define REQUIRE_BODY()                                                                         \
+  if (!neutral_body()) FAIL() << "cannot read mh_body_neutral.obj in " << BODYSKIN_BODIES_DIR; \
   static_assert(true)
 
 // How to stand the body in the scanner: scaled to `height_mm` (0: as it is), turned by

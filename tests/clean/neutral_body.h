@@ -1,6 +1,6 @@
-// The neutral MakeHuman body for the clean tests and benchmark: read from the shared
-// bodies or the bundled sample (metres, Y up), converted to mm, Z up, and stood in the
-// virtual scanner. nullopt when no copy can be read.
+// The neutral MakeHuman body for the clean tests and benchmark: read from the
+// repository's ground-truth bodies (tests/data/bodies; metres, Y up), converted to mm,
+// Z up, and stood in the virtual scanner. nullopt when it cannot be read.
 #pragma once
 
 #include <filesystem>
@@ -14,15 +14,13 @@
 namespace bodyskin {
 
 inline std::optional<TriMesh> load_neutral_body() {
-  for (const std::filesystem::path dir : {BODYSKIN_SHARED_BODIES_DIR, BODYSKIN_SAMPLES_DIR}) {
-    Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
-    if (!read.ok()) continue;
-    TriMesh mesh = std::move(read).value();
-    if (!normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok()) continue;
-    stand_in_scanner(mesh, {});
-    return mesh;
-  }
-  return std::nullopt;
+  const std::filesystem::path dir = BODYSKIN_BODIES_DIR;
+  Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
+  if (!read.ok()) return std::nullopt;
+  TriMesh mesh = std::move(read).value();
+  if (!normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok()) return std::nullopt;
+  stand_in_scanner(mesh, {});
+  return mesh;
 }
 
 }  // namespace bodyskin

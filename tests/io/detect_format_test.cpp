@@ -147,7 +147,9 @@ TEST(ReadScanRobustness, TruncatedAndCorruptedFilesNeverCrash) {
   };
   std::mt19937 rng(42);
   int reads = 0;
-  for (const auto& [name, content] : samples) {
+  for (const auto& sample : samples) {
+    const std::string& name = sample.first;  // clang 14: a lambda cannot capture a binding
+    const std::string& content = sample.second;
     auto check = [&](const std::string& bytes) {
       // A new name each time: rewriting one file in place waits for its writeback.
       const std::string p = tmp.write(std::to_string(reads) + "_" + name, bytes);

@@ -125,12 +125,9 @@ TEST(ReadMeshErrors, NotAMeshFormat) {
   EXPECT_TRUE(IsInputError(read_mesh(missing), missing, {"cannot open", "No such file"}));
 }
 
-TEST(ReadMesh, SharedMakeHumanBody) {
-  const std::filesystem::path dir = BODYSKIN_SHARED_BODIES_DIR;
-  const std::filesystem::path file = dir / "mh_body_neutral.obj";
-  if (!std::filesystem::is_directory(dir) || !std::filesystem::exists(file)) {
-    GTEST_SKIP() << "no shared bodies at " << dir;
-  }
+TEST(ReadMesh, MakeHumanBody) {
+  const std::filesystem::path file =
+      std::filesystem::path(BODYSKIN_BODIES_DIR) / "mh_body_neutral.obj";
   auto r = read_mesh(file.string());
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->vertices.size(), 13380u);

@@ -1,4 +1,4 @@
-// Landmarks and segments (src/segment): the shared MakeHuman bodies scanned by the
+// Landmarks and segments (src/segment): the ground-truth MakeHuman bodies scanned by the
 // virtual body-line scanner, checked against truths taken from the meshes themselves,
 // and each assumption of paper section 3.2 broken on purpose.
 //
@@ -157,19 +157,19 @@ Truth mesh_truth(const TriMesh& mesh) {
   return t;
 }
 
-// ---- The shared bodies -----------------------------------------------------------
+// ---- The ground-truth bodies -----------------------------------------------------------
 
 struct Body {
   TriMesh mesh;  // mm, Z up, footprint centred, lowest point at z = 0
   Truth truth;
 };
 
-const Body* shared_body(const std::string& name) {
+const Body* truth_body(const std::string& name) {
   static std::map<std::string, std::optional<Body>> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
     std::optional<Body> body;
-    const std::string path = std::string(BODYSKIN_SHARED_BODIES_DIR) + "/mh_body_" + name + ".obj";
+    const std::string path = std::string(BODYSKIN_BODIES_DIR) + "/mh_body_" + name + ".obj";
     if (std::filesystem::exists(path)) {
       auto mesh = read_mesh(path);
       if (mesh.ok() && normalize_axes(mesh->vertices, Units::kMetres, UpAxis::kY).ok()) {
@@ -185,10 +185,9 @@ const Body* shared_body(const std::string& name) {
   return it->second ? &*it->second : nullptr;
 }
 
-#define REQUIRE_BODY(var, name)        \
-  const Body* var = shared_body(name); \
-  if (!var)                            \
-  GTEST_SKIP() << "shared body " << name << " not found under " << BODYSKIN_SHARED_BODIES_DIR
+#define REQUIRE_BODY(var, name)       \
+  const Body* var = truth_body(name); \
+  if (!var) FAIL() << "cannot read body " << name << " under " << BODYSKIN_BODIES_DIR
 
 // How a body is placed and scanned.
 struct Placement {
@@ -339,7 +338,7 @@ void expect_body_segmented(const Body& body, const Placement& pl, const Scan& sc
 }
 
 void check_body(const std::string& name, const Placement& pl) {
-  const Body* body = shared_body(name);
+  const Body* body = truth_body(name);
   ASSERT_NE(body, nullptr);
   const Scan scan = scan_body(*body, pl);
   const auto seg = segment_body(scan.cloud);
@@ -349,29 +348,29 @@ void check_body(const std::string& name, const Placement& pl) {
 
 // ---- The four bodies as modelled, then placed and scanned in other ways --------------
 
-class SharedBody : public ::testing::TestWithParam<std::string> {};
+class TruthBody : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(SharedBody, LandmarksMatchTheMeshAndLabelsLieWhereTheyShould) {
+TEST_P(TruthBody, LandmarksMatchTheMeshAndLabelsLieWhereTheyShould) {
   REQUIRE_BODY(body, GetParam());
   check_body(GetParam(), {});
 }
 
-TEST_P(SharedBody, RotationsAboutTheVerticalGiveTheSameHeightsAndSides) {
+TEST_P(TruthBody, RotationsAboutTheVerticalGiveTheSameHeightsAndSides) {
   REQUIRE_BODY(body, GetParam());
   for (double deg : {45.0, 90.0, 170.0}) check_body(GetParam(), {.rotate_deg = deg, .step_mm = 10});
 }
 
-TEST_P(SharedBody, NoiseThreeMillimetres) {
+TEST_P(TruthBody, NoiseThreeMillimetres) {
   REQUIRE_BODY(body, GetParam());
   check_body(GetParam(), {.rotate_deg = 120, .noise_mm = 3, .seed = 7});
 }
 
-TEST_P(SharedBody, MissingBandAtTheFront) {
+TEST_P(TruthBody, MissingBandAtTheFront) {
   REQUIRE_BODY(body, GetParam());
   check_body(GetParam(), {.rotate_deg = 70, .noise_mm = 2, .band_mm = 100, .seed = 3});
 }
 
-INSTANTIATE_TEST_SUITE_P(Bodies, SharedBody, ::testing::Values("raw", "neutral", "female", "male"));
+INSTANTIATE_TEST_SUITE_P(Bodies, TruthBody, ::testing::Values("raw", "neutral", "female", "male"));
 
 TEST(Segment, BodyOffTheScannerAxis) {
   REQUIRE_BODY(body, "neutral");

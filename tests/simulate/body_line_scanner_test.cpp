@@ -486,23 +486,23 @@ TEST(BodyLineScanner, OptionsOutOfRangeAreUsageErrors) {
   EXPECT_TRUE(rejected(o, "working_height_mm"));
 }
 
-// The shared MakeHuman bodies (metres, Y up), with the README table's area and volume.
-struct SharedBody {
+// The ground-truth MakeHuman bodies (tests/data/bodies) (metres, Y up), with the README table's
+// area and volume.
+struct TruthBody {
   const char* file;
   double area_m2;
   double volume_m3;
 };
 
-void PrintTo(const SharedBody& body, std::ostream* os) { *os << body.file; }
+void PrintTo(const TruthBody& body, std::ostream* os) { *os << body.file; }
 
-class SharedBodies : public ::testing::TestWithParam<SharedBody> {};
+class TruthBodies : public ::testing::TestWithParam<TruthBody> {};
 
-TEST_P(SharedBodies, AreaVolumeAndScan) {
-  const SharedBody& body = GetParam();
-  const std::filesystem::path dir = BODYSKIN_SHARED_BODIES_DIR;
-  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "no folder " << dir;
+TEST_P(TruthBodies, AreaVolumeAndScan) {
+  const TruthBody& body = GetParam();
+  const std::filesystem::path dir = BODYSKIN_BODIES_DIR;
   Result<TriMesh> read = read_mesh((dir / body.file).string());
-  if (!read.ok()) GTEST_SKIP() << "read_mesh: " << read.error().message;
+  ASSERT_TRUE(read.ok()) << read.error().message;
   TriMesh mesh = std::move(read).value();
   ASSERT_TRUE(normalize_axes(mesh.vertices, Units::kMetres, UpAxis::kY).ok());
 
@@ -553,12 +553,12 @@ TEST_P(SharedBodies, AreaVolumeAndScan) {
   EXPECT_LE(exact_worst, kOnMeshMm);
 }
 
-INSTANTIATE_TEST_SUITE_P(MakeHuman, SharedBodies,
-                         ::testing::Values(SharedBody{"mh_body_raw.obj", 1.6138, 0.05490},
-                                           SharedBody{"mh_body_neutral.obj", 1.6125, 0.05491},
-                                           SharedBody{"mh_body_female.obj", 1.4647, 0.04797},
-                                           SharedBody{"mh_body_male.obj", 1.7949, 0.06332}),
-                         [](const ::testing::TestParamInfo<SharedBody>& param_info) {
+INSTANTIATE_TEST_SUITE_P(MakeHuman, TruthBodies,
+                         ::testing::Values(TruthBody{"mh_body_raw.obj", 1.6138, 0.05490},
+                                           TruthBody{"mh_body_neutral.obj", 1.6125, 0.05491},
+                                           TruthBody{"mh_body_female.obj", 1.4647, 0.04797},
+                                           TruthBody{"mh_body_male.obj", 1.7949, 0.06332}),
+                         [](const ::testing::TestParamInfo<TruthBody>& param_info) {
                            std::string name = param_info.param.file;
                            name = name.substr(8, name.size() - 12);  // mh_body_<name>.obj
                            return name;
