@@ -59,9 +59,11 @@ Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& optio
       Ids bright;
       bright.reserve(alive.size());
       for (const std::uint32_t i : alive) {
-        // A non-finite intensity says nothing: kept for the spatial stages.
+        // A reading without a valid intensity (NaN, infinite) cannot be told from a
+        // secondary reflection: dropped with them. Kept, a third of NaN intensities let a
+        // third of the secondaries through (area +5 % on the sample).
         const float v = scan.intensity[i];
-        if (std::isfinite(v) && double(v) < *threshold) {
+        if (!std::isfinite(v) || double(v) < *threshold) {
           ++report.low_intensity;
         } else {
           bright.push_back(i);

@@ -31,7 +31,7 @@ struct CleanOptions {
 
 struct CleanReport {
   std::size_t input = 0;
-  std::size_t low_intensity = 0;  // removed by stage 1
+  std::size_t low_intensity = 0;  // removed by stage 1 (below the threshold, or not finite)
   std::size_t walls = 0;          // removed by stage 2 (far from the body)
   std::size_t floor = 0;          // removed by stage 2 (the floor plane)
   std::size_t outliers = 0;       // removed by stage 3
@@ -49,9 +49,10 @@ struct CleanResult {
 
 // Precondition: `scan` is in mm, Z up (core/axes.h). Fails (kReconstruct, message
 // starting "clean: ") when the scan is empty or fewer than kMinBodyPoints are left.
-// Points with a non-finite position are counted as outliers; a non-finite intensity
-// passes stage 1. `min_intensity` is ignored when the scan has no intensity.
-// `kept` is in increasing order; body.intensity is filled when the scan has one.
+// Points with a non-finite position are counted as outliers; when stage 1 runs (a
+// threshold from the histogram of the finite intensities, or min_intensity), a non-finite
+// intensity is removed with the low ones. `min_intensity` is ignored when the scan has no
+// intensity. `kept` is in increasing order; body.intensity is filled when the scan has one.
 Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& options = {});
 
 }  // namespace bodyskin

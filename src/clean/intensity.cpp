@@ -3,7 +3,7 @@
 // easily removed by an intensity thresholding operation throughout the whole data set".
 //
 // Where the threshold comes from. Scanners write intensity in their own scale (0-1,
-// 0-255, 0-65535), so it is taken from the data: the histogram over [min, max] of the
+// 0-255, 0-65535), so it is taken from the data: the histogram over the range of the
 // values (so scaling all intensities scales the threshold and keeps the result), then
 // the deepest valley between its two main modes.
 //
@@ -19,6 +19,12 @@
 // return, whatever the mix on either side; and the depth of that valley is also the
 // test for "is there a second mode at all" (none: the stage is skipped), which Otsu
 // does not give.
+//
+// The histogram's range. Not [min, max]: one wild value (3e38 among 70,000 points, a
+// scanner's saturation code) would put every other value into the first bin and switch
+// the stage off. The range is the kRangeQuantile..(1 - kRangeQuantile) quantiles of the
+// finite values; values beyond them count in the end bins. Quantiles scale with the data,
+// so the threshold still does.
 //
 // The two main modes: the global maximum of the smoothed histogram, and the local
 // maximum separated from it by the most prominent valley (largest drop below the lower
@@ -54,6 +60,10 @@ constexpr double kMaxValleyRatio = 0.3;
 // The floor of the valley: bins within this share of the peak-to-valley drop of its
 // minimum, around the minimum. The threshold is its middle.
 constexpr double kValleyFloorTolerance = 0.05;
+// The share of values at either end left out of the histogram's range: up to 70 wild
+// values in a 70k-point scan change nothing, while both modes (secondary reflections are
+// about 40 % of a body-line scan, paper section 3.3) stay far inside it.
+constexpr double kRangeQuantile = 1e-3;
 // The body must stay: a split that would drop more than this share of the values is
 // a bright minority (a reflector, a few outliers), not secondary reflections.
 constexpr double kMaxLowFraction = 0.9;
@@ -81,22 +91,26 @@ std::vector<double> smooth(const std::vector<double>& h) {
 }  // namespace
 
 std::optional<double> intensity_valley_threshold(std::span<const float> values) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  std::size_t finite = 0;
+  std::vector<float> sorted;
+  sorted.reserve(values.size());
   for (const float v : values) {
-    if (!std::isfinite(v)) continue;
-    lo = std::min(lo, double(v));
-    hi = std::max(hi, double(v));
-    ++finite;
+    if (std::isfinite(v)) sorted.push_back(v);
   }
-  if (finite < kMinHistogramValues || !(hi > lo)) return std::nullopt;
+  const std::size_t finite = sorted.size();
+  if (finite < kMinHistogramValues) return std::nullopt;
+  const auto quantile = [&](double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * double(finite - 1));
+    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+    return double(sorted[static_cast<std::size_t>(k)]);
+  };
+  const double lo = quantile(kRangeQuantile), hi = quantile(1.0 - kRangeQuantile);
+  if (!(hi > lo)) return std::nullopt;
 
   const double width = (hi - lo) / kBins, per_width = kBins / (hi - lo);
   std::vector<double> h(kBins, 0.0);
-  for (const float v : values) {
-    if (!std::isfinite(v)) continue;
-    const int b = std::min(kBins - 1, static_cast<int>((double(v) - lo) * per_width));
-    h[static_cast<std::size_t>(b)] += 1.0;
+  for (const float v : sorted) {
+    const double x = std::clamp((double(v) - lo) * per_width, 0.0, double(kBins - 1));
+    h[static_cast<std::size_t>(x)] += 1.0;
   }
   const std::vector<double> s = smooth(h);
   const auto at = [&](int i) { return s[static_cast<std::size_t>(i)]; };
@@ -145,7 +159,7 @@ std::optional<double> intensity_valley_threshold(std::span<const float> values) 
   const double threshold = lo + 0.5 * (first + last + 1) * width;
 
   std::size_t below = 0;
-  for (const float v : values) below += std::isfinite(v) && double(v) < threshold;
+  for (const float v : sorted) below += double(v) < threshold;
   if (double(below) > kMaxLowFraction * double(finite)) return std::nullopt;
   return threshold;
 }

@@ -369,6 +369,59 @@ TEST(Clean, IntensityScaleDoesNotMatter) {
   EXPECT_EQ(r.kept, unit.kept);
 }
 
+// Issue 11, case 7: one wild intensity (a saturation code of 3e38) among the 70,000 of a
+// scan switched the threshold off (the histogram spanned [0, 3e38]): area +75 %. The range
+// is now taken from quantiles, so the same points are dropped as without it.
+TEST(Clean, OneWildIntensityDoesNotSwitchTheThresholdOff) {
+  REQUIRE_BODY();
+  const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
+  const CleanResult plain = clean_ok(scan.cloud);
+  ASSERT_TRUE(plain.report.intensity_used);
+  for (const float wild : {3e38f, -3e38f}) {
+    PointCloud cloud = scan.cloud;
+    cloud.intensity[cloud.size() / 2] = wild;
+    const CleanResult r = clean_ok(cloud);
+    ASSERT_TRUE(r.report.intensity_used) << wild;
+    EXPECT_NEAR(r.report.intensity_threshold, plain.report.intensity_threshold,
+                0.05 * plain.report.intensity_threshold)
+        << wild;
+    // The wild point itself may go either way (3e38 passes, -3e38 does not).
+    EXPECT_LE(std::max(r.report.low_intensity, plain.report.low_intensity) -
+                  std::min(r.report.low_intensity, plain.report.low_intensity),
+              1u)
+        << wild;
+  }
+}
+
+// Issue 11, case 6: NaN and infinite intensities were kept by stage 1 (a third of them
+// NaN gave area 1.669 instead of 1.596 m2): a point without a valid intensity goes with the
+// secondary reflections, and no kept point has one.
+TEST(Clean, NonFiniteIntensitiesAreDroppedByStageOne) {
+  REQUIRE_BODY();
+  const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
+  PointCloud cloud = scan.cloud;
+  std::mt19937 rng(42);
+  std::bernoulli_distribution third(1.0 / 3.0);
+  std::size_t bad = 0, low = 0;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (third(rng)) {
+      cloud.intensity[i] = (i % 3 == 0) ? inf : std::numeric_limits<float>::quiet_NaN();
+      ++bad;
+    }
+  }
+  const CleanResult r = clean_ok(cloud, stages(false, false));
+  ASSERT_TRUE(r.report.intensity_used);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    low += std::isfinite(cloud.intensity[i]) && cloud.intensity[i] < r.report.intensity_threshold;
+  }
+  EXPECT_EQ(r.report.low_intensity, low + bad);
+  for (const float v : r.body.intensity) EXPECT_TRUE(std::isfinite(v));
+  // And with the threshold given.
+  const CleanResult given = clean_ok(cloud, with_min_intensity(r.report.intensity_threshold));
+  for (const float v : given.body.intensity) EXPECT_TRUE(std::isfinite(v));
+}
+
 TEST(Clean, MinIntensityOverridesTheHistogram) {
   REQUIRE_BODY();
   const SimulatedScan scan = simulate_scan(placed_body({}), step_options(10.0));
