@@ -16,6 +16,7 @@ option(BODYSKIN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BODYSKIN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(BODYSKIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(BODYSKIN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/run-fuzz.sh)" OFF)
+option(BODYSKIN_SANITIZED "The build is instrumented (tools/sanitizer-build.sh): the tests take their smaller inputs" OFF)
 option(BODYSKIN_TBBMALLOC "Link the programs with TBB's scalable malloc (off for sanitizer builds)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

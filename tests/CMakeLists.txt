@@ -15,7 +15,8 @@ function(bodyskin_add_test name)
   target_compile_definitions(${name} PRIVATE
     BODYSKIN_BODIES_DIR="${BODYSKIN_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
-    BODYSKIN_CLI="$<TARGET_FILE:bodyskin>")
+    BODYSKIN_CLI="$<TARGET_FILE:bodyskin>"
+    BODYSKIN_SANITIZED=$<BOOL:${BODYSKIN_SANITIZED}>)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -88,9 +88,6 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
   return t;
 }
 
-constexpr double kMm2PerM2 = 1e6;
-constexpr double kMm3PerM3 = 1e9;
-
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction& r) {

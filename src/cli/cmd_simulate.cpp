@@ -34,9 +34,6 @@ struct SimulateOptions {
   bool verbose = false;
 };
 
-constexpr double kMm2PerM2 = 1e6;
-constexpr double kMm3PerM3 = 1e9;
-
 // The scan is simulated in mm, Z up; write it in the units and up axis asked for
 // (the inverse of core/axes.h apply_axes).
 void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "batch/job_list.h"
+#include "sanitized.h"
 #include "test_files.h"
 
 // GCC 12 warns falsely on "literal" + std::string temporaries (-Wrestrict, bug 105329),
@@ -451,13 +452,9 @@ TEST_F(BatchCli, ShardsThroughGnuParallelMergeToTheUnshardedSummary) {
 
 TEST_F(BatchCli, WorkerLimitsAreRecordedFailures) {
   const fs::path out = dir_ / "out";
-#if defined(__SANITIZE_ADDRESS__)
   // AddressSanitizer's shadow memory takes terabytes of address space: no --memory-limit
   // (RLIMIT_AS) admits a sanitized worker. The normal build runs this part.
-  const bool run_memory_cases = false;
-#else
-  const bool run_memory_cases = true;
-#endif
+  const bool run_memory_cases = !test::kAddressSanitizer;
   if (run_memory_cases) {
     // 64 MB of address space: the worker cannot even load its libraries (~90 MB here).
     EXPECT_EQ(run("batch " + good(1).string() + " -o " + out.string() +

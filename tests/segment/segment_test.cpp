@@ -29,6 +29,7 @@
 #include "core/axes.h"
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
+#include "sanitized.h"
 #include "simulate/body_line_scanner.h"
 
 namespace bodyskin {
@@ -370,7 +371,13 @@ TEST_P(TruthBody, MissingBandAtTheFront) {
   check_body(GetParam(), {.rotate_deg = 70, .noise_mm = 2, .band_mm = 100, .seed = 3});
 }
 
-INSTANTIATE_TEST_SUITE_P(Bodies, TruthBody, ::testing::Values("raw", "neutral", "female", "male"));
+// With small inputs (tests/sanitized.h) the neutral body stands for all four: each takes
+// the same code paths, and a scan and segmentation of one is some 25 s there.
+INSTANTIATE_TEST_SUITE_P(Bodies, TruthBody,
+                         ::testing::ValuesIn(test::small_inputs()
+                                                 ? std::vector<std::string>{"neutral"}
+                                                 : std::vector<std::string>{"raw", "neutral",
+                                                                            "female", "male"}));
 
 TEST(Segment, BodyOffTheScannerAxis) {
   REQUIRE_BODY(body, "neutral");

@@ -486,8 +486,8 @@ TEST(BodyLineScanner, OptionsOutOfRangeAreUsageErrors) {
   EXPECT_TRUE(rejected(o, "working_height_mm"));
 }
 
-// The ground-truth MakeHuman bodies (tests/data/bodies) (metres, Y up), with the README table's
-// area and volume.
+// The ground-truth MakeHuman bodies of tests/data/bodies (metres, Y up), with the area and
+// volume of their README's table.
 struct TruthBody {
   const char* file;
   double area_m2;

@@ -4,6 +4,11 @@ bodyskin_add_test(test_step_iges SOURCES step_iges_test.cpp
   LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io)
 target_include_directories(test_step_iges PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
+# FreeCAD is not instrumented: the sanitizer suite leaves these out (tools/run-sanitizers.sh),
+# so its build does not compile them.
+if(BODYSKIN_SANITIZED)
+  return()
+endif()
 find_program(BODYSKIN_FREECADCMD freecadcmd)
 bodyskin_add_test(test_step_iges_freecad SOURCES freecad_import_test.cpp
   LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io nlohmann_json::nlohmann_json)

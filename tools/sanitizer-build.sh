@@ -1,0 +1,20 @@
+# Sourced by tools/run-sanitizers.sh and tools/run-fuzz.sh: the one instrumented build both
+# use, ${BUILD_DIR:-build-asan}. clang with AddressSanitizer (and LeakSanitizer),
+# UndefinedBehaviorSanitizer and libFuzzer's coverage instrumentation (fuzzer-no-link), so
+# that the unit tests under the sanitizers and the fuzz targets come from one compilation
+# of the code instead of two (tools/run-tests.sh runs both; a build is ~5 minutes here).
+# -O1 -gline-tables-only: what the sanitizers' reports need (file:line stacks) at a
+# fraction of -O2 -g's compile time. No benchmarks, no TBB malloc (ASan brings its own).
+BUILD_DIR=${BUILD_DIR:-build-asan}
+
+configure_sanitizer_build() {
+  CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+    -DBODYSKIN_FUZZ=ON -DBODYSKIN_SANITIZED=ON -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \
+    -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+    >/dev/null
+}
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:check_initialization_order=1:strict_init_order=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
