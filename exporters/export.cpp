@@ -48,6 +48,12 @@ Result<ExportFormat> export_format_of(const std::string& path) {
                      "' (expected .step .stp .iges .igs .glb .gltf .stl .obj)");
 }
 
+std::vector<std::string> files_of_output(const std::string& path) {
+  auto format = export_format_of(path);
+  if (format.ok() && *format == ExportFormat::kGltf) return {path, gltf_buffer_path(path)};
+  return {path};
+}
+
 Status check_export_paths(const std::vector<std::string>& paths) {
   for (const std::string& path : paths) {
     auto format = export_format_of(path);
@@ -93,6 +99,12 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
     auto format = export_format_of(path);
     if (!format.ok()) return format.error();
     outs.push_back({path, *format});
+  }
+  // A tolerance too fine for the surface fails here, before any lane starts.
+  for (const Output& o : outs) {
+    if (!is_mesh_format(o.format)) continue;
+    BODYSKIN_RETURN_IF_ERROR(check_triangle_budget(*input.surface, options.tolerance_mm));
+    break;
   }
   // Three lanes, each in the order given: STEP here; IGES in a child process when STEP
   // is written too (else here); glTF, STL and OBJ on a thread, from one tessellation.

@@ -9,6 +9,7 @@
 // place only when complete: a failed write leaves no file behind (kOutput errors).
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,16 @@ struct ExportOptions {
   int draco_bits = 14;        // glTF: Draco position quantization bits
 };
 
+// The .bin buffer a .gltf output is written with: "<stem>.bin" beside it.
+inline std::string gltf_buffer_path(const std::string& gltf_path) {
+  const std::filesystem::path p(gltf_path);
+  return (p.parent_path() / (p.stem().string() + ".bin")).string();
+}
+
+// Every file writing `path` makes: the path itself, and a .gltf's buffer (above). Callers
+// check all of them against the inputs and put them in one OutputSet.
+std::vector<std::string> files_of_output(const std::string& path);
+
 // Checks before any work that every path has a known extension (kUsage) and names a
 // file in an existing, writable directory that is not itself a directory (kOutput), so
 // that a long reconstruction does not end in an error that was knowable at the start.
@@ -80,7 +91,9 @@ Status check_export_paths(const std::vector<std::string>& paths);
 // OpenCASCADE translators with process-wide state); glTF, STL and OBJ (on a thread,
 // sharing one tessellation made once). Each lane writes its outputs in the order given
 // and stops at its first failure; every output is complete or absent. Returns the first
-// failure (STEP's, then IGES's, then the mesh formats' in path order).
+// failure (STEP's, then IGES's, then the mesh formats' in path order). A mesh output whose
+// tessellation would exceed kMaxTessellationTriangles fails (kUsage) before any lane
+// starts. Inside an open OutputSet (core/atomic_file.h) nothing is put in place here.
 Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
                      const ExportOptions& options);
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/json_text.h"
 
 namespace bodyskin {
 
@@ -247,8 +248,9 @@ Status write_gltf_and_bin(const std::string& path, const std::string& bin_path,
   binf->write(bin.data(), bin.size());
   gltf->write(json);
   BODYSKIN_RETURN_IF_ERROR(binf->commit());
+  const bool bin_in_place = !binf->in_output_set();  // else the OutputSet renames both or neither
   Status s = gltf->commit();
-  if (!s.ok()) {
+  if (!s.ok() && bin_in_place) {
     std::error_code ec;
     std::filesystem::remove(bin_path, ec);
   }
@@ -340,10 +342,9 @@ Status write_gltf(const std::string& path, const Tessellation& tess, const Patch
   }
   if (!children.empty()) nodes[0]["children"] = std::move(children);
 
-  const std::filesystem::path fs_path(path);
-  const std::string bin_name = fs_path.stem().string() + ".bin";
+  const std::string bin_path = gltf_buffer_path(path);
   Json buffer = {{"byteLength", bin.bytes().size()}};
-  if (!binary) buffer["uri"] = uri_of(bin_name);
+  if (!binary) buffer["uri"] = uri_of(std::filesystem::path(bin_path).filename().string());
 
   doc["scene"] = 0;
   doc["scenes"] = Json::array({Json{{"name", input.product_name}, {"nodes", Json::array({0})}}});
@@ -355,9 +356,8 @@ Status write_gltf(const std::string& path, const Tessellation& tess, const Patch
     doc["buffers"] = Json::array({std::move(buffer)});
   }
 
-  if (binary) return write_glb(path, doc.dump(), bin.bytes());
-  return write_gltf_and_bin(path, (fs_path.parent_path() / bin_name).string(), doc.dump(1),
-                            bin.bytes());
+  if (binary) return write_glb(path, dump_json(doc), bin.bytes());
+  return write_gltf_and_bin(path, bin_path, dump_json(doc, 1), bin.bytes());
 }
 
 }  // namespace bodyskin

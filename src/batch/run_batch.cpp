@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "core/json_text.h"
 
 namespace bodyskin::batch {
 
@@ -278,7 +279,7 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
         ++progress_.done;
         // Recorded like a worker's failure: result.json, then the summary.
         BODYSKIN_RETURN_IF_ERROR(write_atomic((fs::path(o_.outdir) / job.id / kResult).string(),
-                                              to_json(r).dump(2) + "\n"));
+                                              dump_json(to_json(r), 2) + "\n"));
         results_[job.index] = r;
         BODYSKIN_RETURN_IF_ERROR(write_summaries());
         report_progress(&results_[job.index]);
@@ -299,7 +300,7 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
       }
       ScanResult r = finish(w, status);
       BODYSKIN_RETURN_IF_ERROR(
-          write_atomic((fs::path(w.dir) / kResult).string(), to_json(r).dump(2) + "\n"));
+          write_atomic((fs::path(w.dir) / kResult).string(), dump_json(to_json(r), 2) + "\n"));
       if (!r.ok()) ++progress_.failed;
       ++progress_.done;
       const std::size_t index = r.index;

@@ -2,6 +2,8 @@
 
 #include <charconv>
 
+#include "core/json_text.h"
+
 namespace bodyskin::batch {
 
 namespace {
@@ -78,7 +80,8 @@ void read_figures(const nlohmann::json& j, ScanResult& r) {
 
 }  // namespace
 
-Result<ScanResult> scan_result_from_json(const nlohmann::json& j) {
+Result<ScanResult> scan_result_from_json(const nlohmann::json& text) {
+  const nlohmann::json j = unescaped_json(text);  // as dump_json wrote it
   try {
     ScanResult r;
     r.index = j.at("index").get<std::size_t>();
@@ -167,7 +170,7 @@ std::string summary_jsonl(const std::vector<const ScanResult*>& results) {
     j["wall_ms"] = r->wall_ms;
     j["reconstruct_ms"] = reconstruct_ms(*r);
     j["timings_ms"] = r->timings_ms;
-    out += j.dump() + "\n";
+    out += dump_json(j) + "\n";
   }
   return out;
 }

@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace bodyskin::cli {
 
@@ -18,6 +20,17 @@ void add_axes_options(CLI::App& cmd, AxesOptions& opts) {
   cmd.add_option("--up", opts.up, "Input up axis: z, y or auto (the taller of y and z)")
       ->check(CLI::IsMember({"z", "y", "Z", "Y", "auto"}))
       ->capture_default_str();
+}
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || std::isfinite(v)) return std::string();
+        return "'" + text + "' is not a finite number";
+      },
+      "FINITE");
 }
 
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }

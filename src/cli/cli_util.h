@@ -22,6 +22,13 @@ struct AxesOptions {
 };
 void add_axes_options(CLI::App& cmd, AxesOptions& opts);
 
+// Every floating-point option takes this check (with its CLI11 Range, if any): NaN and
+// infinities are usage errors (exit 2). CLI11's Range lets NaN through, since every
+// comparison with NaN is false, and an option without a range takes "inf" as a value;
+// either reaches the pipeline as a size or count (--slice nan crashed, --tolerance nan
+// allocated without end). A text that is no number is left to CLI11's own conversion.
+CLI::Validator finite_number();
+
 // Stage progress on stderr, only when stderr is a terminal or --verbose is given:
 // "[simulate] reading mesh ... 12 ms".
 class Progress {

@@ -151,14 +151,17 @@ Runner add_batch_command(CLI::App& app) {
                   "goes on")
       ->check(CLI::Range(64, 1 << 20));
   cmd->add_option("--timeout", o->timeout_s, "Seconds a scan may take before it is killed")
+      ->check(finite_number())
       ->check(CLI::Range(1.0, 1e6));
   add_axes_options(*cmd, o->axes);
   cmd->add_option("--patch-size", o->patch_size_mm,
                   "Target patch edge length, mm (default: reconstruct's)")
+      ->check(finite_number())
       ->check(CLI::Range(5.0, 200.0));
   cmd->add_option("--tolerance", o->tolerance_mm,
                   "Chordal tolerance of the glTF/STL/OBJ tessellation, mm (default: "
                   "reconstruct's)")
+      ->check(finite_number())
       ->check(CLI::Range(0.001, 10.0));
   cmd->add_flag("--no-draco", o->no_draco, "glTF: write plain, uncompressed buffers");
   cmd->add_flag("-v,--verbose", o->verbose, "A line per converted scan, not only per failure");

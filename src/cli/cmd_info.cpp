@@ -8,6 +8,7 @@
 #include "cli/cli_util.h"
 #include "cli/commands.h"
 #include "core/axes.h"
+#include "core/json_text.h"
 #include "core/tri_mesh.h"
 #include "io/scan_reader.h"
 
@@ -81,7 +82,7 @@ int run(const InfoOptions& o) {
     } else {
       j["intensity"] = nullptr;
     }
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", dump_json(j, 2).c_str());
     return 0;
   }
 

@@ -13,7 +13,9 @@
 #include "cli/commands.h"
 #include "cli/debug_output.h"
 #include "core/atomic_file.h"
+#include "core/json_text.h"
 #include "core/source_date.h"
+#include "core/temp_registry.h"
 #include "exporters/export.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
@@ -169,7 +171,30 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
   return j;
 }
 
+// Every file the run writes, each named by its option for the messages: -o (and a .gltf's
+// buffer), --report, --debug-dir's files.
+std::vector<NamedOutput> outputs_of(const ReconstructCliOptions& o) {
+  std::vector<NamedOutput> out;
+  for (const std::string& path : o.outputs) {
+    for (const std::string& file : files_of_output(path)) {
+      out.push_back({file == path ? "-o" : "the buffer of -o " + path + ",", file});
+    }
+  }
+  if (!o.report.empty()) out.push_back({"--report", o.report});
+  if (!o.debug_dir.empty()) {
+    for (const std::string& file : debug_output_paths(o.debug_dir)) {
+      out.push_back({"--debug-dir", file});
+    }
+  }
+  return out;
+}
+
+int reconstruct_and_write(ReconstructCliOptions& o,
+                          const std::optional<Eigen::Isometry3d>& transform,
+                          const std::vector<int>& selection, OutputSet& outputs);
+
 int run(ReconstructCliOptions o) {
+  install_interrupt_cleanup("reconstruct");
   o.exports.draco = !o.no_draco;
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
@@ -191,6 +216,39 @@ int run(ReconstructCliOptions o) {
         usage_error("--patches writes one face per patch: it cannot be combined with "
                     "--faces segment"));
   }
+  const std::vector<NamedOutput> named = outputs_of(o);
+  if (Status s = check_distinct_outputs({o.scan}, named); !s.ok()) return report(s.error());
+  // The debug folder is made now, for its files' temporaries; removed again if the run
+  // fails and it was new.
+  bool made_debug_dir = false;
+  if (!o.debug_dir.empty()) {
+    std::error_code ec;
+    made_debug_dir = std::filesystem::create_directories(o.debug_dir, ec);
+    if (ec) {
+      return report(
+          output_error("cannot create the debug folder " + o.debug_dir + ": " + ec.message()));
+    }
+  }
+  std::vector<std::string> paths;
+  for (const NamedOutput& n : named) paths.push_back(n.path);
+  int code = 0;
+  {
+    // Each output's temporary now: an unwritable one fails before any work.
+    auto set = OutputSet::open(paths);
+    code = set.ok() ? reconstruct_and_write(o, transform, selection, **set) : report(set.error());
+  }
+  if (code != 0 && made_debug_dir) {
+    std::error_code ec;
+    std::filesystem::remove(o.debug_dir, ec);  // empty again: the set removed its files
+  }
+  return code;
+}
+
+// The pipeline and every output, written into `outputs`' temporaries and committed together
+// at the end: a failure anywhere leaves no new file and every previous one as it was.
+int reconstruct_and_write(ReconstructCliOptions& o,
+                          const std::optional<Eigen::Isometry3d>& transform,
+                          const std::vector<int>& selection, OutputSet& outputs) {
   Progress progress(o.verbose || stderr_is_terminal());
   progress.begin("read");
   auto cloud = read_scan(o.scan);
@@ -264,10 +322,11 @@ int run(ReconstructCliOptions o) {
   if (!o.report.empty()) {
     auto f = AtomicOutput::create(o.report);
     if (!f.ok()) return report(f.error());
-    f->write(rep.dump(2) + "\n");
+    f->write(dump_json(rep, 2) + "\n");
     Status s = f->commit();
     if (!s.ok()) return report(s.error());
   }
+  if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
   std::printf("patches %zu  area %.4f m2  volume %.5f m3  watertight %s  g1_max %.3g deg\n",
               r->patches.surface.patches.size(), rep["area_m2"].get<double>(),
               rep["volume_m3"].get<double>(), r->measures.watertight ? "yes" : "NO",
@@ -318,6 +377,7 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->default_str("faces");
   cmd->add_option("--tolerance", o->exports.tolerance_mm,
                   "Chordal tolerance of the glTF/STL/OBJ tessellation, mm")
+      ->check(finite_number())
       ->check(CLI::Range(0.001, 10.0))
       ->capture_default_str();
   cmd->add_option("--draco-bits", o->exports.draco_bits, "glTF: Draco position quantization bits")
@@ -331,14 +391,18 @@ Runner add_reconstruct_command(CLI::App& app) {
                   "Move the written surface by a rigid motion: 12 numbers, the rows of a 3 x 4 "
                   "matrix [R | t] (t in mm), comma-separated; the figures are unchanged")
       ->delimiter(',')
-      ->expected(12);
+      ->expected(12)
+      ->check(finite_number());
   add_axes_options(*cmd, o->axes);
   cmd->add_option("--patch-size", o->pipeline.join.patch_size_mm, "Target patch edge length, mm")
+      ->check(finite_number())
       ->check(CLI::Range(5.0, 200.0))
       ->capture_default_str();
   cmd->add_option("--min-intensity", o->min_intensity,
-                  "Drop points below this intensity (default: from the histogram)");
+                  "Drop points below this intensity (default: from the histogram)")
+      ->check(finite_number());
   cmd->add_option("--slice", o->pipeline.join.field.slice_mm, "Grid slice thickness, mm")
+      ->check(finite_number())
       ->check(CLI::Range(0.5, 50.0))
       ->capture_default_str();
   cmd->add_option("--sectors", o->pipeline.join.field.sectors, "Grid sectors per slice")

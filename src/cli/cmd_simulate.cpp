@@ -10,6 +10,8 @@
 #include "cli/commands.h"
 #include "core/atomic_file.h"
 #include "core/axes.h"
+#include "core/json_text.h"
+#include "core/temp_registry.h"
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
 #include "io/ply_writer.h"
@@ -46,9 +48,24 @@ void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {
   }
 }
 
+int simulate_and_write(SimulateOptions& o, OutputSet& outputs);
+
 int run(SimulateOptions o) {
+  install_interrupt_cleanup("simulate");
   o.scanner.walls = !o.no_walls;
   if (Status ok = check_scanner_options(o.scanner); !ok.ok()) return report(ok.error());
+  std::vector<NamedOutput> named = {{"-o", o.out}};
+  if (!o.truth.empty()) named.push_back({"--truth", o.truth});
+  if (Status s = check_distinct_outputs({o.mesh}, named); !s.ok()) return report(s.error());
+  std::vector<std::string> paths;
+  for (const NamedOutput& n : named) paths.push_back(n.path);
+  auto set = OutputSet::open(paths);  // each output's temporary before any work
+  if (!set.ok()) return report(set.error());
+  return simulate_and_write(o, **set);
+}
+
+// The scan and the truth, written into `outputs`' temporaries, committed together.
+int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
   Progress progress(o.verbose || stderr_is_terminal());
   progress.begin("reading mesh");
   auto mesh = read_mesh(o.mesh);
@@ -111,10 +128,11 @@ int run(SimulateOptions o) {
   if (!o.truth.empty()) {
     auto f = AtomicOutput::create(o.truth);
     if (!f.ok()) return report(f.error());
-    f->write(truth.dump(2) + "\n");
+    f->write(dump_json(truth, 2) + "\n");
     Status s = f->commit();
     if (!s.ok()) return report(s.error());
   }
+  if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
 
   std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(),
               mesh->vertices.size(), mesh->triangles.size(), axes->describe().c_str());
@@ -142,9 +160,11 @@ Runner add_simulate_command(CLI::App& app) {
   ScannerOptions& s = o->scanner;
   cmd->add_option("--seed", s.seed, "Random seed")->capture_default_str();
   cmd->add_option("--noise", s.noise_mm, "Range noise, mm (1 sigma along the ray)")
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--step", s.step_mm, "Slice spacing, mm")
+      ->check(finite_number())
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
   cmd->add_option("--cams", s.cameras, "Camera heads on the ring")
@@ -155,20 +175,25 @@ Runner add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--secondary", s.secondary_fraction,
                   "Share of low-intensity points from secondary reflection")
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 0.95))
       ->capture_default_str();
   cmd->add_option("--outliers", s.outlier_fraction,
                   "Share of high-intensity outliers near the body")
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
   cmd->add_flag("--no-walls", o->no_walls, "Leave out the points of the scanner's walls and floor");
   cmd->add_option("--rotate", o->rotate_deg, "Turn the body about the vertical, degrees")
+      ->check(finite_number())
       ->capture_default_str();
   cmd->add_option("--offset", o->offset, "Move the body on the floor by X,Y mm from the axis")
       ->expected(2)
       ->delimiter(',')
+      ->check(finite_number())
       ->capture_default_str();
   cmd->add_option("--height", o->height_mm, "Scale the body to this height, mm (0: as it is)")
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   cmd->add_option("--out-units", o->out_units, "Units of the written scan: mm, cm or m")

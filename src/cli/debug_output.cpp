@@ -75,12 +75,20 @@ Status write_tessellation(const std::string& path, const PatchSurface& s) {
 
 }  // namespace
 
-Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return output_error("cannot create the debug folder " + dir + ": " + ec.message());
+std::vector<std::string> debug_output_paths(const std::string& dir) {
   const std::string d = dir + "/";
-  BODYSKIN_RETURN_IF_ERROR(write_ply(d + "clean.ply", r.clean.body));
+  std::vector<std::string> paths = {d + "clean.ply"};
+  for (Segment s : kAllSegments) paths.push_back(d + "segment_" + to_string(s) + ".ply");
+  for (const char* name : {"quadmesh.obj", "control_nets.obj", "surface.obj"}) {
+    paths.push_back(d + name);
+  }
+  return paths;
+}
+
+Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
+  const std::vector<std::string> paths = debug_output_paths(dir);
+  std::size_t next = 0;
+  BODYSKIN_RETURN_IF_ERROR(write_ply(paths[next++], r.clean.body));
   for (Segment s : kAllSegments) {
     PointCloud part;
     for (std::size_t i = 0; i < r.clean.body.size(); ++i) {
@@ -88,12 +96,11 @@ Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
       part.positions.push_back(r.clean.body.positions[i]);
       if (r.clean.body.has_intensity()) part.intensity.push_back(r.clean.body.intensity[i]);
     }
-    BODYSKIN_RETURN_IF_ERROR(write_ply(d + "segment_" + to_string(s) + ".ply", part));
+    BODYSKIN_RETURN_IF_ERROR(write_ply(paths[next++], part));
   }
-  BODYSKIN_RETURN_IF_ERROR(
-      write_quadmesh(d + "quadmesh.obj", r.body_mesh.mesh, r.patches.vertices));
-  BODYSKIN_RETURN_IF_ERROR(write_control_nets(d + "control_nets.obj", r.patches.surface));
-  BODYSKIN_RETURN_IF_ERROR(write_tessellation(d + "surface.obj", r.patches.surface));
+  BODYSKIN_RETURN_IF_ERROR(write_quadmesh(paths[next++], r.body_mesh.mesh, r.patches.vertices));
+  BODYSKIN_RETURN_IF_ERROR(write_control_nets(paths[next++], r.patches.surface));
+  BODYSKIN_RETURN_IF_ERROR(write_tessellation(paths[next++], r.patches.surface));
   return ok_status();
 }
 

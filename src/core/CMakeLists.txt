@@ -1,6 +1,8 @@
 add_library(bodyskin_core STATIC
   atomic_file.cpp
   child_job.cpp
+  json_text.cpp
+  temp_registry.cpp
   axes.cpp
   closest_point.cpp
   patch_surface.cpp

@@ -1,20 +1,34 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+
+#include "core/temp_registry.h"
 
 namespace bodyskin {
 
 namespace {
 std::atomic<unsigned> g_counter{0};
+OutputSet* g_open_set = nullptr;  // the OutputSet open in this process, if any
+
 std::string describe_errno(int e) { return std::strerror(e); }
 std::string temp_name(const std::string& path) {
   return temp_prefix(path, ::getpid()) + std::to_string(g_counter.fetch_add(1));
+}
+Error too_many(const std::string& path) {
+  return output_error("cannot create " + path + ": more than " +
+                      std::to_string(kMaxRegisteredTemps) +
+                      " outputs at once, or a path longer than PATH_MAX");
+}
+const std::string* set_temp_of(const std::string& path) {
+  return g_open_set ? g_open_set->temp_of(path) : nullptr;
 }
 }  // namespace
 
@@ -23,16 +37,33 @@ std::string temp_prefix(const std::string& path, long pid) {
 }
 
 Result<AtomicOutput> AtomicOutput::create(const std::string& path) {
+  if (const std::string* tmp = set_temp_of(path)) {
+    std::FILE* f = std::fopen(tmp->c_str(), "wb");
+    if (!f) return output_error("cannot create " + path + ": " + describe_errno(errno));
+    return AtomicOutput(path, *tmp, f, -1, true);
+  }
   std::string tmp = temp_name(path);
+  const int slot = register_temp(tmp);  // before the file exists: a signal finds it either way
+  if (slot < 0) return too_many(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return output_error("cannot create " + path + ": " + describe_errno(errno));
-  return AtomicOutput(path, std::move(tmp), f);
+  if (!f) {
+    const int e = errno;
+    unregister_temp(slot);
+    return output_error("cannot create " + path + ": " + describe_errno(e));
+  }
+  return AtomicOutput(path, std::move(tmp), f, slot, false);
 }
 
 AtomicOutput::AtomicOutput(AtomicOutput&& o) noexcept
-    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), file_(o.file_), errno_(o.errno_) {
+    : path_(std::move(o.path_)),
+      tmp_(std::move(o.tmp_)),
+      file_(o.file_),
+      errno_(o.errno_),
+      slot_(o.slot_),
+      in_set_(o.in_set_) {
   o.file_ = nullptr;
   o.tmp_.clear();
+  o.slot_ = -1;
 }
 
 AtomicOutput::~AtomicOutput() { discard(); }
@@ -40,8 +71,10 @@ AtomicOutput::~AtomicOutput() { discard(); }
 void AtomicOutput::discard() {
   if (file_) std::fclose(file_);
   file_ = nullptr;
-  if (!tmp_.empty()) std::remove(tmp_.c_str());
+  if (!tmp_.empty() && !in_set_) std::remove(tmp_.c_str());
   tmp_.clear();
+  unregister_temp(slot_);
+  slot_ = -1;
 }
 
 void AtomicOutput::write(const void* data, std::size_t n) {
@@ -61,6 +94,10 @@ Status AtomicOutput::commit() {
     discard();
     return output_error("writing " + path_ + ": " + describe_errno(e));
   }
+  if (in_set_) {  // complete: the set puts it in place with the others
+    tmp_.clear();
+    return ok_status();
+  }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int e = errno;
     discard();
@@ -68,36 +105,154 @@ Status AtomicOutput::commit() {
                         describe_errno(e));
   }
   tmp_.clear();
+  unregister_temp(slot_);
+  slot_ = -1;
   return ok_status();
 }
 
 Result<AtomicPath> AtomicPath::create(const std::string& path) {
+  if (const std::string* tmp = set_temp_of(path)) return AtomicPath(path, *tmp, -1, true);
   std::string tmp = temp_name(path);
+  const int slot = register_temp(tmp);
+  if (slot < 0) return too_many(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) return output_error("cannot create " + path + ": " + describe_errno(errno));
+  if (fd < 0) {
+    const int e = errno;
+    unregister_temp(slot);
+    return output_error("cannot create " + path + ": " + describe_errno(e));
+  }
   ::close(fd);
-  return AtomicPath(path, std::move(tmp));
+  return AtomicPath(path, std::move(tmp), slot, false);
 }
 
 AtomicPath::AtomicPath(AtomicPath&& o) noexcept
-    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)) {
+    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), slot_(o.slot_), in_set_(o.in_set_) {
   o.tmp_.clear();
+  o.slot_ = -1;
 }
 
 AtomicPath::~AtomicPath() {
-  if (!tmp_.empty()) std::remove(tmp_.c_str());
+  if (!tmp_.empty() && !in_set_) std::remove(tmp_.c_str());
+  unregister_temp(slot_);
 }
 
 Status AtomicPath::commit() {
   if (tmp_.empty()) return output_error("writing " + path_ + ": output already closed");
+  if (in_set_) {
+    tmp_.clear();
+    return ok_status();
+  }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int e = errno;
     std::remove(tmp_.c_str());
     tmp_.clear();
+    unregister_temp(slot_);
+    slot_ = -1;
     return output_error("cannot move the finished file into place at " + path_ + ": " +
                         describe_errno(e));
   }
   tmp_.clear();
+  unregister_temp(slot_);
+  slot_ = -1;
+  return ok_status();
+}
+
+Result<std::unique_ptr<OutputSet>> OutputSet::open(const std::vector<std::string>& paths) {
+  if (g_open_set) return Error{ExitCode::kInternal, "OutputSet: a set is open already"};
+  std::unique_ptr<OutputSet> set(new OutputSet());
+  for (const std::string& path : paths) {
+    if (set->temp_of(path)) return usage_error(path + ": given twice as an output");
+    Entry e{path, temp_name(path), -1};
+    e.slot = register_temp(e.tmp);
+    if (e.slot < 0) return too_many(path);
+    const int fd = ::open(e.tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      const int err = errno;
+      unregister_temp(e.slot);
+      return output_error("cannot create " + path + ": " + describe_errno(err));
+    }
+    ::close(fd);
+    set->entries_.push_back(std::move(e));  // from here on the destructor removes it
+  }
+  g_open_set = set.get();
+  return set;
+}
+
+OutputSet::~OutputSet() {
+  for (const Entry& e : entries_) {
+    if (!e.tmp.empty()) std::remove(e.tmp.c_str());
+    unregister_temp(e.slot);
+  }
+  if (g_open_set == this) g_open_set = nullptr;
+}
+
+const std::string* OutputSet::temp_of(const std::string& path) const {
+  for (const Entry& e : entries_) {
+    if (e.path == path) return &e.tmp;
+  }
+  return nullptr;
+}
+
+Status OutputSet::commit_all() {
+  namespace fs = std::filesystem;
+  InterruptsBlocked blocked;
+  for (const Entry& e : entries_) {
+    const fs::path p(e.path);
+    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) return output_error(e.path + ": is a directory");
+    if (::access(dir.c_str(), W_OK) != 0) {
+      return output_error(e.path + ": directory not writable: " + dir.string());
+    }
+  }
+  std::string done;
+  for (Entry& e : entries_) {
+    if (std::rename(e.tmp.c_str(), e.path.c_str()) != 0) {
+      const int err = errno;
+      return output_error("cannot move the finished file into place at " + e.path + ": " +
+                          describe_errno(err) +
+                          (done.empty() ? std::string() : " (already in place: " + done + ")"));
+    }
+    e.tmp.clear();
+    unregister_temp(e.slot);
+    e.slot = -1;
+    done += (done.empty() ? "" : ", ") + e.path;
+  }
+  return ok_status();
+}
+
+Status check_distinct_outputs(const std::vector<std::string>& inputs,
+                              const std::vector<NamedOutput>& outputs) {
+  namespace fs = std::filesystem;
+  // Two names are one file when both exist with the same device and inode (stat follows
+  // symlinks, and hard links share the inode), or when they are the same path spelled
+  // differently ("a.stl", "./a.stl") before the file exists.
+  const auto same_file = [](const std::string& a, const std::string& b) {
+    struct stat sa {
+    }, sb{};
+    if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) {
+      return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    }
+    std::error_code ec1, ec2;
+    const fs::path ca = fs::weakly_canonical(a, ec1), cb = fs::weakly_canonical(b, ec2);
+    return !ec1 && !ec2 && ca == cb;
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const NamedOutput& o = outputs[i];
+    for (const std::string& in : inputs) {
+      if (same_file(o.path, in)) {
+        return usage_error(o.option + " " + o.path + ": is the input " + in +
+                           " (the same file, a hard link or a symlink to it): an output "
+                           "must not overwrite what is read");
+      }
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (same_file(o.path, outputs[k].path)) {
+        return usage_error(o.option + " " + o.path + ": is the same file as " + outputs[k].option +
+                           " " + outputs[k].path + ": each output needs its own file");
+      }
+    }
+  }
   return ok_status();
 }
 

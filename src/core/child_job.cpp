@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "core/atomic_file.h"
+#include "core/temp_registry.h"
 
 namespace bodyskin {
 
@@ -69,6 +70,7 @@ ChildJob::ChildJob(std::function<Status()> job, std::vector<std::string> outputs
   }
   ::close(fds[1]);
   fd_ = fds[0];
+  child_slot_ = register_child(pid_);  // an interrupt kills it before removing temporaries
 }
 
 ChildJob::~ChildJob() {
@@ -98,6 +100,8 @@ Status ChildJob::wait() {
   }
   const pid_t pid = pid_;
   pid_ = -1;
+  unregister_child(child_slot_);
+  child_slot_ = -1;
   if (msg == "0") return result_ = ok_status();
   if (!msg.empty()) {
     const auto space = msg.find(' ');

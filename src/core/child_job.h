@@ -41,6 +41,7 @@ class ChildJob {
   std::function<Status()> fallback_;
   pid_t pid_ = -1;
   int fd_ = -1;
+  int child_slot_ = -1;  // temp_registry's register_child
   Status result_ = ok_status();
 };
 

@@ -10,10 +10,24 @@
 
 namespace bodyskin::io {
 
+namespace {
+std::string file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a file";
+}
+}  // namespace
+
 Result<ByteSource> ByteSource::open(const std::string& path) {
+  // O_NONBLOCK: open() of a FIFO without a writer (or of some devices) blocks until one
+  // comes, for ever; non-blocking, it returns at once and fstat() tells what it is. Only
+  // a regular file is read, then in blocking mode again (a regular file's reads never
+  // block, but the flag must not leak into them).
   int fd;
   do {
-    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   } while (fd < 0 && errno == EINTR);
   if (fd < 0) return input_error("cannot open " + path + ": " + std::strerror(errno));
   struct stat st {};
@@ -28,7 +42,14 @@ Result<ByteSource> ByteSource::open(const std::string& path) {
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    return input_error(path + ": not a regular file");
+    return input_error(path + ": not a regular file (" + file_kind(st.st_mode) +
+                       "): a scan must be a file that can be read to its end");
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+    const int e = errno;
+    ::close(fd);
+    return input_error("cannot open " + path + ": " + std::strerror(e));
   }
   if (st.st_size <= 0) {
     ::close(fd);
@@ -56,6 +77,7 @@ ByteSource::ByteSource(ByteSource&& o) noexcept
       file_pos_(o.file_pos_),
       line_(o.line_),
       eof_(o.eof_),
+      no_lf_(o.no_lf_),
       error_(std::move(o.error_)) {
   o.fd_ = -1;
 }
@@ -75,6 +97,7 @@ void ByteSource::fill() {
     const ssize_t n = ::read(fd_, buf_.get() + end_, cap_ - end_);
     if (n > 0) {
       end_ += static_cast<std::size_t>(n);
+      no_lf_ = false;
       file_pos_ += static_cast<std::uint64_t>(n);
       return;
     }
@@ -105,21 +128,30 @@ bool ByteSource::grow(std::size_t min) {
 }
 
 bool ByteSource::next_line(std::string_view& line) {
-  std::size_t scanned = 0;  // bytes from pos_ already searched for '\n'
+  std::size_t scanned = 0;  // bytes from pos_ already searched for a line end
   for (;;) {
     const char* base = buf_.get();
-    const void* nl = std::memchr(base + pos_ + scanned, '\n', end_ - pos_ - scanned);
-    std::size_t len;
-    std::size_t next;
-    if (nl) {
-      len = static_cast<std::size_t>(static_cast<const char*>(nl) - (base + pos_));
+    const char* from = base + pos_ + scanned;
+    const char* stop = base + end_;
+    const char* lf =
+        no_lf_ ? nullptr : static_cast<const char*>(std::memchr(from, '\n', stop - from));
+    if (!lf) no_lf_ = true;  // [pos_, from) had no line end either
+    // A '\r' before the '\n' ends the line: "\r\n", or a lone '\r' (old Mac files).
+    const char* cr = static_cast<const char*>(std::memchr(from, '\r', (lf ? lf : stop) - from));
+    const bool cr_at_end = cr && cr + 1 == stop && !eof_;  // its '\n' may not be read yet
+    std::size_t len = 0, next = 0;
+    if (cr && !cr_at_end) {
+      len = static_cast<std::size_t>(cr - (base + pos_));
+      next = pos_ + len + 1 + (cr + 1 < stop && cr[1] == '\n' ? 1 : 0);
+    } else if (lf && !cr) {
+      len = static_cast<std::size_t>(lf - (base + pos_));
       next = pos_ + len + 1;
     } else if (eof_) {
       if (pos_ == end_ || failed()) return false;
       len = end_ - pos_;
       next = end_;
     } else {
-      scanned = end_ - pos_;
+      scanned = cr_at_end ? static_cast<std::size_t>(cr - (base + pos_)) : end_ - pos_;
       if (pos_ == 0 && end_ == cap_) {
         if (!grow(cap_ * 2)) {
           error_ = path_ + ": line " + std::to_string(line_ + 1) + ": line is longer than " +
@@ -132,7 +164,6 @@ bool ByteSource::next_line(std::string_view& line) {
       if (failed()) return false;
       continue;
     }
-    if (len > 0 && base[pos_ + len - 1] == '\r') --len;
     std::size_t skip_bom = 0;
     if (line_ == 0 && len >= 3 && std::memcmp(base + pos_, "\xEF\xBB\xBF", 3) == 0) skip_bom = 3;
     line = std::string_view(base + pos_ + skip_bom, len - skip_bom);
@@ -171,6 +202,7 @@ bool ByteSource::skip(std::uint64_t n) {
     return false;
   }
   pos_ = end_ = 0;
+  no_lf_ = false;
   file_pos_ = target;
   eof_ = false;
   return true;

@@ -30,7 +30,8 @@ class ByteSource {
  public:
   // Opens a regular, non-empty file. Errors (kInput):
   //   "cannot open <path>: <strerror>", "<path>: is a directory, not a file",
-  //   "<path>: not a regular file", "<path>: file is empty".
+  //   "<path>: not a regular file (a FIFO): ...", "<path>: file is empty".
+  // Never blocks in open(): a FIFO or device is refused, not waited on.
   static Result<ByteSource> open(const std::string& path);
 
   ByteSource(ByteSource&& other) noexcept;
@@ -45,7 +46,7 @@ class ByteSource {
   // Number of the line last returned by next_line (1-based; 0 before the first).
   std::uint64_t line_number() const { return line_; }
 
-  // The next line without its '\n' (and without one trailing '\r'). Returns false
+  // The next line without its end: "\n", "\r\n" or a lone "\r" (old Mac files). Returns false
   // at the end of the file, or on a read error / over-long line (then failed()).
   // A UTF-8 byte-order mark before the first line is dropped.
   // The view stays valid until the next call that reads.
@@ -77,6 +78,9 @@ class ByteSource {
   std::uint64_t file_pos_ = 0;  // bytes of the file consumed into the buffer
   std::uint64_t line_ = 0;
   bool eof_ = false;
+  // No '\n' in buf_[pos_, end_): set when a search found none, cleared when bytes come in,
+  // so that a file of lone-'\r' lines is not searched to the buffer's end for every line.
+  bool no_lf_ = false;
   std::string error_;  // full message once failed
 };
 

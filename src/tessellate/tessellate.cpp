@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <numeric>
 #include <unordered_map>
@@ -817,6 +818,42 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n) {
   return tessellate_counts(surface, std::vector<std::array<int, 2>>(surface.patches.size(), {n, n}),
                            std::vector<std::array<int, 4>>(surface.patches.size(), {n, n, n, n}),
                            {});
+}
+
+std::size_t estimate_adaptive_triangles(const PatchSurface& surface, double chordal_tolerance_mm) {
+  const std::size_t np = surface.patches.size();
+  if (np == 0) return 0;
+  const std::size_t stride = (np + kBudgetSamplePatches - 1) / kBudgetSamplePatches;
+  std::vector<BernsteinTable> tables(2 * static_cast<std::size_t>(kMaxSideSegments) + 1);
+  std::vector<Vector3d> scratch;
+  double cells = 0;
+  std::size_t sampled = 0;
+  for (std::size_t p = 0; p < np; p += stride, ++sampled) {
+    const ControlNet& cp = surface.patches[p].cp;
+    const std::array<int, 2> n = sampled_segments(
+        cp, chordal_tolerance_mm, bound_segments(cp, chordal_tolerance_mm), tables, scratch);
+    cells += static_cast<double>(n[0]) * n[1];
+  }
+  return static_cast<std::size_t>(2.0 * cells * static_cast<double>(np) /
+                                  static_cast<double>(sampled));
+}
+
+Status check_triangle_budget(const PatchSurface& surface, double chordal_tolerance_mm,
+                             std::size_t max_triangles) {
+  const std::size_t estimate = estimate_adaptive_triangles(surface, chordal_tolerance_mm);
+  if (estimate <= max_triangles) return ok_status();
+  // The counts per direction go as 1 / sqrt(tol), the triangles as 1 / tol; a tenth more
+  // for the estimate's error, rounded up to two significant digits.
+  const double fits = chordal_tolerance_mm * static_cast<double>(estimate) /
+                      static_cast<double>(max_triangles) * 1.1;
+  const double unit = std::pow(10.0, std::floor(std::log10(fits)) - 1);
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "chordal tolerance %g mm: the tessellation would have about %.3g M triangles, "
+                "more than the %.3g M allowed; a tolerance of %g mm or more fits",
+                chordal_tolerance_mm, static_cast<double>(estimate) * 1e-6,
+                static_cast<double>(max_triangles) * 1e-6, std::ceil(fits / unit) * unit);
+  return usage_error(text);
 }
 
 Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm,

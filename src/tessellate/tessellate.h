@@ -50,6 +50,7 @@
 #include <vector>
 
 #include "core/patch_surface.h"
+#include "core/result.h"
 #include "core/tri_mesh.h"
 
 namespace bodyskin {
@@ -128,6 +129,27 @@ Tessellation tessellate_uniform(const PatchSurface& surface, int n);
 inline constexpr int kMaxSideSegments = 256;
 Tessellation tessellate_adaptive(const PatchSurface& surface, double chordal_tolerance_mm,
                                  bool uvs = true);
+
+// The most triangles an adaptive tessellation may have: 10 M, 13 times the 0.76 M of the
+// sample body at the default tolerance (0.1 mm). Beyond it a run outgrows the 1 GiB memory
+// budget of bench/bench_memory.sh (a welded mesh holds about 40 bytes a triangle, and the
+// writers buffer as much again) and writes STL files of more than 500 MB; --tolerance
+// 0.001 mm on the sample asked for about 76 M (3.8 GB of STL, 7.4 GB of memory, 293 s).
+inline constexpr std::size_t kMaxTessellationTriangles = 10'000'000;
+
+// kUsage error, before any tessellating, when tessellate_adaptive(surface, tol) would make
+// more than `max_triangles`; the message gives the estimate, the limit and the smallest
+// tolerance that fits. The count is estimated from the sampled counts of an even sample of
+// kBudgetSamplePatches patches (all of them on a smaller surface), as 2 n_u n_v per patch
+// scaled to the whole, so that a tolerance far too fine fails at once (the sample body at
+// 0.001 mm: the command ends 0.5 s later than without outputs, 61 MB peak, instead of
+// running 293 s in 7.4 GB). It comes out high, as it counts no thinned lines
+// next to the poles: on the sample +8.4 % at 0.1 mm (826,525 for 762,760) and about +8 %
+// at 0.001 mm (82.3 M; the STL of 3.8 GB held 76 M); mesh_export_test checks it.
+inline constexpr int kBudgetSamplePatches = 512;
+std::size_t estimate_adaptive_triangles(const PatchSurface& surface, double chordal_tolerance_mm);
+Status check_triangle_budget(const PatchSurface& surface, double chordal_tolerance_mm,
+                             std::size_t max_triangles = kMaxTessellationTriangles);
 
 // The triangles of the patches in `patches` (indices into the surface, any order) and
 // only the vertices they use, in their original order: a part of the body, welded along

@@ -1,8 +1,10 @@
 // End-to-end tests of the bodyskin command: exit codes, error lines, outputs.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -42,10 +44,11 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  CliRun run(const std::string& args) {
+  // `program` (the bodyskin command by default) with `args`, through the shell.
+  CliRun run(const std::string& args, const std::string& program = BODYSKIN_CLI) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(BODYSKIN_CLI) + " " + args + " >" + out.string() + " 2>" +
-                            err.string() + " </dev/null";
+    const std::string cmd =
+        program + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
     const int status = std::system(cmd.c_str());
     CliRun r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -397,25 +400,204 @@ TEST_F(Cli, OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing) {
   EXPECT_EQ(r.err.find('\n', at), r.err.size() - 1) << r.err;
   EXPECT_NE(r.err.find(out, at), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(files_in_dir(), 0u);  // the outputs are written in order: the STL never started
+  EXPECT_EQ(files_in_dir(), 0u);  // no output, no temporary
 }
 
 // IGES is written in a child process while STEP is written here (exporters/export.h):
-// the child's failure comes back as the command's one error, with its exit code, and
-// the outputs of the other lanes are complete.
-TEST_F(Cli, IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing) {
-  const std::string igs = ::geteuid() == 0 ? "/sys/bodyskin_body.igs" : "/proc/bodyskin_body.igs";
+// the child's failure comes back as the command's one error, with its exit code. Here the
+// IGES file (28 MB) outgrows `ulimit -f` (40000 blocks of 512 bytes) while the STEP (16 MB) and GLB
+// (1 MB) fit: no new file is put in place, and the previous ones stay as they were (issue 11, 13
+// and 14; the command was killed by SIGXFSZ, exit 153, and left its temporaries).
+TEST_F(Cli, AnOutputFailingLateLeavesEveryPreviousOutputAsItWas) {
+  for (const char* name : {"body.step", "body.igs", "body.glb"}) {
+    std::ofstream(dir_ / name) << "previous " << name;
+  }
   CliRun r =
-      run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
-          (dir_ / "body.step").string() + " -o " + igs + " -o " + (dir_ / "body.stl").string());
-  EXPECT_EQ(r.code, 4);
+      run("-c 'ulimit -f 40000; exec " + std::string(BODYSKIN_CLI) + " reconstruct " +
+              BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " + (dir_ / "body.step").string() +
+              " -o " + (dir_ / "body.igs").string() + " -o " + (dir_ / "body.glb").string() + "'",
+          "/bin/sh");
+  EXPECT_EQ(r.code, 4) << r.err;
   const std::size_t at = r.err.find("error: ");
   ASSERT_NE(at, std::string::npos) << r.err;
   EXPECT_EQ(r.err.find('\n', at), r.err.size() - 1) << r.err;
-  EXPECT_NE(r.err.find(igs, at), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(igs));
-  EXPECT_EQ(files_in_dir(), 2u);  // body.step and body.stl, complete; no temporary file
-  EXPECT_NE(slurp(dir_ / "body.step").find("END-ISO-10303-21;"), std::string::npos);
+  EXPECT_NE(r.err.find("body.igs", at), std::string::npos) << r.err;
+  EXPECT_EQ(files_in_dir(), 3u);  // no temporary
+  for (const char* name : {"body.step", "body.igs", "body.glb"}) {
+    EXPECT_EQ(slurp(dir_ / name), std::string("previous ") + name);
+  }
+}
+
+// Issue 11, 14: --report in a missing directory was found after the surface files were
+// written (exit 4, a.stl left); every output's temporary is made before any work now.
+TEST_F(Cli, AnUnwritableReportFailsBeforeAnyWork) {
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+                 (dir_ / "a.stl").string() + " --report " + (dir_ / "no" / "r.json").string());
+  EXPECT_EQ(r.code, 4);
+  expect_one_error_line(r, "no/r.json");
+  EXPECT_EQ(r.err.find("axes:"), std::string::npos) << r.err;  // nothing was reconstructed
+  EXPECT_EQ(files_in_dir(), 0u);
+}
+
+// Issue 11, 11: every floating-point option of every subcommand refuses NaN and
+// infinities as a usage error before any work (--slice nan crashed, --tolerance nan
+// allocated 22 GB, batch --timeout nan switched the timeout off).
+TEST_F(Cli, NanAndInfinityAreUsageErrorsForEveryFloatOption) {
+  const std::string scan = std::string(BODYSKIN_SAMPLES_DIR) + "/neutral_scan.ply";
+  const std::string out = (dir_ / "out").string();
+  struct Case {
+    std::string command, option;
+  };
+  std::vector<Case> cases;
+  for (const char* opt :
+       {"--noise", "--step", "--secondary", "--outliers", "--rotate", "--height"}) {
+    cases.push_back({"simulate " + sample_mesh_ + " -o " + out + ".ply", opt});
+  }
+  for (const char* opt : {"--tolerance", "--patch-size", "--min-intensity", "--slice"}) {
+    cases.push_back({"reconstruct " + scan + " -o " + out + ".stl", opt});
+  }
+  for (const char* opt : {"--timeout", "--patch-size", "--tolerance"}) {
+    cases.push_back({"batch " + scan + " -o " + out, opt});
+  }
+  for (const Case& c : cases) {
+    for (const char* value : {"nan", "inf", "-inf", "NaN", "1e999"}) {
+      CliRun r = run(c.command + " " + c.option + " " + value);
+      EXPECT_EQ(r.code, 2) << c.command << " " << c.option << " " << value << ": " << r.err;
+      expect_one_error_line(r, "is not a finite number");
+    }
+  }
+  // The lists: --offset X,Y and --transform's twelve numbers, one of them NaN.
+  CliRun off = run("simulate " + sample_mesh_ + " -o " + out + ".ply --offset 0,nan");
+  EXPECT_EQ(off.code, 2) << off.err;
+  expect_one_error_line(off, "'nan' is not a finite number");
+  CliRun tr =
+      run("reconstruct " + scan + " -o " + out + ".stl --transform 1,0,0,0,0,1,0,0,0,0,1,inf");
+  EXPECT_EQ(tr.code, 2) << tr.err;
+  expect_one_error_line(tr, "'inf' is not a finite number");
+  EXPECT_EQ(files_in_dir(), 0u);
+}
+
+// Issue 11, 10: a file name that is not UTF-8 crashed info --json, reconstruct and
+// simulate (nlohmann type_error.316, exit 1). JSON carries each such byte as the text
+// \xHH (core/json_text.h).
+TEST_F(Cli, NonUtf8FileNamesAreEscapedInEveryJsonOutput) {
+  const fs::path scan = dir_ / "J\xf6rg.ply";
+  fs::copy_file(std::string(BODYSKIN_SAMPLES_DIR) + "/neutral_scan.ply", scan);
+  CliRun info = run("info --json '" + scan.string() + "'");
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("J\\\\xF6rg.ply"), std::string::npos) << info.out;
+  EXPECT_TRUE(nlohmann::json::accept(info.out)) << info.out;
+
+  const fs::path rep = dir_ / "J\xf6rg.json", glb = dir_ / "J\xf6rg.gltf";
+  CliRun rec = run("reconstruct '" + scan.string() + "' --report '" + rep.string() + "' -o '" +
+                   glb.string() + "'");
+  ASSERT_EQ(rec.code, 0) << rec.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(rep));
+  EXPECT_EQ(report["scan"], (dir_ / "J\\xF6rg.ply").string());
+  EXPECT_EQ(report["outputs"][0], (dir_ / "J\\xF6rg.gltf").string());
+  const nlohmann::json gltf = nlohmann::json::parse(slurp(glb));
+  EXPECT_EQ(gltf["asset"]["extras"]["product"], "J\\xF6rg");
+  EXPECT_EQ(gltf["buffers"][0]["uri"], "J%F6rg.bin");  // a URI: percent-encoded bytes
+  EXPECT_TRUE(fs::exists(dir_ / "J\xf6rg.bin"));
+
+  const fs::path truth = dir_ / "t\xf6.json";
+  CliRun sim = run("simulate " + sample_mesh_ + " -o '" + (dir_ / "s\xf6.ply").string() +
+                   "' --truth '" + truth.string() + "' --step 50");
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(truth))["scan"], (dir_ / "s\\xF6.ply").string());
+}
+
+// Issue 11, 12: a FIFO as the scan hung info and reconstruct in open().
+TEST_F(Cli, AFifoAsTheScanIsAnInputErrorNotAHang) {
+  const fs::path fifo = dir_ / "scan.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const char* cmd : {"info ", "reconstruct "}) {
+    // `timeout`: without the fix the command would wait for a writer for ever.
+    CliRun r =
+        run("-c 'exec timeout 20 " + std::string(BODYSKIN_CLI) + " " + cmd + fifo.string() + "'",
+            "/bin/sh");
+    EXPECT_EQ(r.code, 3) << cmd << r.err;
+    expect_one_error_line(r, "scan.csv: not a regular file (a FIFO)");
+  }
+}
+
+// Issue 11, 2: an output that is the input (the same path, a hard link, a symlink; -o,
+// --report, a .gltf's .bin, a --debug-dir file) is refused before any work: the .bin of
+// `-o g/scan.gltf` overwrote the scan g/scan.bin, exit 0.
+TEST_F(Cli, AnOutputThatIsTheInputIsAUsageErrorAndTheInputStays) {
+  const fs::path scan = dir_ / "scan.bin";
+  fs::copy_file(std::string(BODYSKIN_SAMPLES_DIR) + "/neutral_scan.ply", scan);
+  const std::string before = slurp(scan);
+  fs::create_hard_link(scan, dir_ / "hard.stl");
+  fs::create_symlink(scan, dir_ / "soft.json");
+  fs::create_directories(dir_ / "dbg");
+  fs::create_symlink(scan, dir_ / "dbg" / "clean.ply");
+  const std::string rec = "reconstruct " + scan.string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {" -o " + (dir_ / "scan.gltf").string(), "the buffer of -o"},
+      {" -o " + (dir_ / "hard.stl").string(), "-o " + (dir_ / "hard.stl").string()},
+      {" --report " + (dir_ / "soft.json").string(), "--report"},
+      {" --debug-dir " + (dir_ / "dbg").string(), "--debug-dir"},
+  };
+  for (const auto& [args, who] : cases) {
+    CliRun r = run(rec + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+    expect_one_error_line(r, who);
+    expect_one_error_line(r, "is the input " + scan.string());
+  }
+  CliRun sim = run("simulate " + scan.string() + " -o " + scan.string());
+  EXPECT_EQ(sim.code, 2) << sim.err;
+  expect_one_error_line(sim, "is the input");
+  EXPECT_EQ(slurp(scan), before);
+  EXPECT_EQ(files_in_dir(), 4u);  // scan.bin, its two links, dbg/
+}
+
+// Issue 11, 13: SIGTERM (or Ctrl-C) during reconstruct left its *.tmp-PID-N files. Now the
+// handler removes them, prints one error line, and the command ends by the signal.
+TEST_F(Cli, SigtermDuringReconstructRemovesTheTemporariesAndSaysSo) {
+  const fs::path err = dir_ / "stderr.txt";
+  fs::create_directories(dir_ / "out");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen(err.c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    const std::string scan = std::string(BODYSKIN_SAMPLES_DIR) + "/neutral_scan.ply";
+    ::execl(BODYSKIN_CLI, BODYSKIN_CLI, "reconstruct", scan.c_str(), "-o",
+            (dir_ / "out" / "body.step").c_str(), "-o", (dir_ / "out" / "body.igs").c_str(), "-o",
+            (dir_ / "out" / "body.stl").c_str(), nullptr);
+    ::_exit(127);
+  }
+  // The temporaries exist from the start; the signal comes during the work.
+  for (int i = 0; i < 200 && test::files_in(dir_ / "out") < 3; ++i) ::usleep(10'000);
+  ::usleep(300'000);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status);
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);  // exit status 143 in a shell
+  // Its "axes:" line may come first; the error is the one last line.
+  const std::string text = slurp(err);
+  const std::size_t at = text.find("error: ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(at == 0 || text[at - 1] == '\n', true) << text;
+  EXPECT_EQ(text.find('\n', at), text.size() - 1) << text;
+  EXPECT_NE(text.find("reconstruct: interrupted by SIGTERM", at), std::string::npos) << text;
+  ::usleep(100'000);  // the IGES child, if it had started, is gone
+  EXPECT_EQ(test::files_in(dir_ / "out"), 0u);
+}
+
+// Issue 11, 17: --tolerance 0.001 (allowed) ran 293 s, took 7.4 GB and wrote a 3.8 GB STL.
+// The tessellation's triangle count is bounded; a tolerance beyond it fails at once.
+TEST_F(Cli, ATooFineToleranceFailsEarlyAndSaysWhatFits) {
+  CliRun r =
+      run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " +
+          (dir_ / "a.stl").string() + " -o " + (dir_ / "a.step").string() + " --tolerance 0.001");
+  EXPECT_EQ(r.code, 2) << r.err;
+  const std::size_t at = r.err.find("error: ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than the 10 M allowed; a tolerance of ", at), std::string::npos)
+      << r.err;
+  EXPECT_EQ(files_in_dir(), 0u);
 }
 
 }  // namespace

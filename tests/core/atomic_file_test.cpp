@@ -128,5 +128,88 @@ TEST(AtomicPath, MissingDirectoryIsAnOutputError) {
   EXPECT_NE(p.error().message.find("No such file"), std::string::npos);
 }
 
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void put(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+// Issue 11, 14: every output is committed together, or none is.
+TEST(OutputSet, CommitAllPutsEveryOutputInPlaceTogether) {
+  const fs::path d = scratch_dir("set_commit");
+  const std::string a = (d / "a.txt").string(), b = (d / "b.txt").string();
+  {
+    auto set = OutputSet::open({a, b});
+    ASSERT_TRUE(set.ok()) << set.error().message;
+    EXPECT_EQ(files_in(d), 2u);  // both temporaries exist from the start
+    auto fa = AtomicOutput::create(a);
+    ASSERT_TRUE(fa.ok());
+    fa->write("new a");
+    ASSERT_TRUE(fa->commit().ok());
+    EXPECT_FALSE(fs::exists(a));  // complete, but not in place before commit_all
+    auto fb = AtomicPath::create(b);
+    ASSERT_TRUE(fb.ok());
+    EXPECT_EQ(fb->temp_path(), *(*set)->temp_of(b));
+    put(fb->temp_path(), "new b");
+    ASSERT_TRUE(fb->commit().ok());
+    ASSERT_TRUE((*set)->commit_all().ok());
+  }
+  EXPECT_EQ(read_all(a), "new a");
+  EXPECT_EQ(read_all(b), "new b");
+  EXPECT_EQ(files_in(d), 2u);
+}
+
+TEST(OutputSet, AFailedOutputLeavesEveryPreviousFileAsItWas) {
+  const fs::path d = scratch_dir("set_fail");
+  const std::string a = (d / "a.txt").string(), b = (d / "b.txt").string();
+  put(a, "old a");
+  put(b, "old b");
+  {
+    auto set = OutputSet::open({a, b});
+    ASSERT_TRUE(set.ok());
+    auto fa = AtomicOutput::create(a);
+    fa->write("new a");
+    ASSERT_TRUE(fa->commit().ok());  // a is done; b's writer fails: no commit_all
+    auto fb = AtomicOutput::create(b);
+    fb->write("half of b");
+  }
+  EXPECT_EQ(read_all(a), "old a");
+  EXPECT_EQ(read_all(b), "old b");
+  EXPECT_EQ(files_in(d), 2u);  // no temporary left
+}
+
+TEST(OutputSet, AnUnwritableOutputFailsAtOpenAndLeavesNothing) {
+  const fs::path d = scratch_dir("set_open");
+  auto set = OutputSet::open({(d / "a.txt").string(), (d / "missing" / "r.json").string()});
+  ASSERT_FALSE(set.ok());
+  EXPECT_EQ(set.error().code, ExitCode::kOutput);
+  EXPECT_NE(set.error().message.find("missing/r.json"), std::string::npos);
+  EXPECT_EQ(files_in(d), 0u);
+}
+
+// Issue 11, 2: an output must never be the input.
+TEST(CheckDistinctOutputs, SamePathHardLinkAndSymlinkToTheInputAreUsageErrors) {
+  const fs::path d = scratch_dir("distinct");
+  const std::string scan = (d / "scan.bin").string();
+  put(scan, "points");
+  fs::create_hard_link(scan, d / "hard.stl");
+  fs::create_symlink(scan, d / "soft.stl");
+  for (const std::string& out : {scan, (d / "." / "scan.bin").string(), (d / "hard.stl").string(),
+                                 (d / "soft.stl").string()}) {
+    Status s = check_distinct_outputs({scan}, {{"-o", (d / "new.stl").string()}, {"-o", out}});
+    ASSERT_FALSE(s.ok()) << out;
+    EXPECT_EQ(s.error().code, ExitCode::kUsage);
+    EXPECT_NE(s.error().message.find("-o " + out + ": is the input " + scan), std::string::npos)
+        << s.error().message;
+  }
+  EXPECT_TRUE(check_distinct_outputs({scan}, {{"-o", (d / "new.stl").string()}}).ok());
+  // Two outputs of one file, existing or not yet.
+  Status twice = check_distinct_outputs(
+      {scan}, {{"-o", (d / "a.stl").string()}, {"--report", (d / "." / "a.stl").string()}});
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("is the same file as -o"), std::string::npos);
+  EXPECT_EQ(read_all(scan), "points");
+}
+
 }  // namespace
 }  // namespace bodyskin

@@ -1,5 +1,6 @@
 // read_text_columns: XYZ / PTS / CSV layouts and every malformed row.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <string>
 
@@ -264,6 +265,55 @@ TEST(TextReaderErrors, HugeCountLineDoesNotAllocate) {
   EXPECT_LT(max_allocation(), std::size_t{8} << 20);
   EXPECT_TRUE(IsInputError(
       r, p, {"line 2: ", "promises 100000000000000 points but the file ends after 1"}));
+}
+
+}  // namespace
+}  // namespace bodyskin::iotest
+
+namespace bodyskin::iotest {
+namespace {
+
+// Issue 11, 17: old Mac files end each line with a lone '\r'; they read as one point.
+TEST(TextReader, CrOnlyLineEndsAreLineEnds) {
+  TempDir tmp;
+  const PointCloud want = random_cloud(500, true);
+  auto r = read_text_columns(tmp.write("mac.xyz", rows(want, " ", "\r")));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  expect_same_cloud(r.value(), want);
+}
+
+// Lone '\r', "\r\n" and '\n' mixed, a "\r\n" split across the 1 MiB chunk boundary, and
+// the line numbers of errors counted the same way.
+TEST(TextReader, MixedLineEndsAcrossChunksAndTheirLineNumbers) {
+  TempDir tmp;
+  std::string text;
+  int row = 0;
+  while (text.size() < (std::size_t{3} << 20)) {
+    static const char* kEnds[] = {"\r", "\r\n", "\n"};
+    text += std::to_string(row) + " 1 2" + kEnds[row % 3];
+    ++row;
+  }
+  auto r = read_text_columns(tmp.write("mixed.xyz", text));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), static_cast<std::size_t>(row));
+  for (int i = 0; i < row; i += 997) EXPECT_EQ(r->positions[i].x(), i);
+  auto bad = read_text_columns(tmp.write("bad.xyz", "1 2 3\r4 5 6\r\n7 x 9\r"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("line 3: column 2 (y): 'x' is not a number"),
+            std::string::npos)
+      << bad.error().message;
+}
+
+// Issue 11, 12: a FIFO without a writer hung open() for ever.
+TEST(ScanReader, FifoIsRefusedWithoutBlocking) {
+  TempDir tmp;
+  const std::string p = tmp.path("pipe.xyz");
+  ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+  auto r = read_scan(p);  // would block here before the fix
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kInput);
+  EXPECT_NE(r.error().message.find("pipe.xyz: not a regular file (a FIFO)"), std::string::npos)
+      << r.error().message;
 }
 
 }  // namespace

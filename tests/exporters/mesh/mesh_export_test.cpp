@@ -215,6 +215,29 @@ TEST_F(SampleBody, ObjReadsBackWithGroupsPerSegment) {
 
 Tessellation small_tessellation() { return tessellate_uniform(test::make_cube(10, {0, 0, 0}), 8); }
 
+// Issue 11, 17: the triangle budget. The estimate from a sample of patches is the real
+// count within 10 % (measured: 826,525 for 762,760 at 0.1 mm, +8.4 %; it counts no
+// thinned lines), and the tolerance an over-budget error suggests does fit.
+TEST_F(SampleBody, TriangleEstimateIsCloseAndTheSuggestedToleranceFits) {
+  const std::size_t real = body_->tess.mesh.triangles.size();
+  const std::size_t estimate = estimate_adaptive_triangles(body_->surface, kTolerance);
+  EXPECT_NEAR(static_cast<double>(estimate) / static_cast<double>(real), 1.0, 0.10)
+      << estimate << " vs " << real;
+  EXPECT_TRUE(check_triangle_budget(body_->surface, kTolerance).ok());
+  // A budget of half the real count: refused, with a tolerance that fits it.
+  const std::size_t budget = real / 2;
+  Status s = check_triangle_budget(body_->surface, kTolerance, budget);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ExitCode::kUsage);
+  const std::string& m = s.error().message;
+  const std::string key = "a tolerance of ";
+  ASSERT_NE(m.find(key), std::string::npos) << m;
+  const double fits = std::stod(m.substr(m.find(key) + key.size()));
+  EXPECT_GT(fits, kTolerance);
+  EXPECT_TRUE(check_triangle_budget(body_->surface, fits, budget).ok()) << m;
+  EXPECT_LE(tessellate_adaptive(body_->surface, fits, false).mesh.triangles.size(), budget) << m;
+}
+
 TEST(MeshExport, MissingDirectoryIsAnOutputErrorAndLeavesNothing) {
   const fs::path d = scratch_dir("missing");
   const Tessellation t = small_tessellation();
