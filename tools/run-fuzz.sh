@@ -2,7 +2,8 @@
 # Build the libFuzzer targets of tests/fuzz with clang (ASan + UBSan) into
 # ${BUILD_DIR:-build-fuzz} and run each for a bounded time; fails on a crash.
 #
-#   tools/run-fuzz.sh [TARGET...]        TARGET: ply text obj stl reconstruct manifest (default: all)
+#   tools/run-fuzz.sh [TARGET...]        TARGET: ply text obj stl reconstruct manifest names
+#                                        option_value (default: all)
 #   FUZZ_SECONDS=20                      time per target
 #
 # The committed corpus (tests/fuzz/corpus/<target>/: hand-made seeds and what earlier
@@ -18,7 +19,7 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-fuzz}
 FUZZ_SECONDS=${FUZZ_SECONDS:-20}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(ply text obj stl reconstruct manifest)
+[ ${#targets[@]} -gt 0 ] || targets=(ply text obj stl reconstruct manifest names option_value)
 
 CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DBODYSKIN_FUZZ=ON -DBODYSKIN_BUILD_TESTS=OFF -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \

@@ -16,6 +16,12 @@ constexpr const char* kFooter = R"(Exit codes:
   4  output error: an output file could not be written (nothing is left behind)
   5  reconstruction error: the scan is not a body the pipeline can model (the message names the stage)
   6  batch: some scans failed (each is in OUTDIR/summary.csv with its error); the others were converted
+  128+N  reconstruct, simulate: stopped by signal N (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP); the
+     temporary files are removed and no output is changed
+
+All outputs of a run are put in place together at the end, or none is. An output may not be
+the input (same path, hard link or symlink). Float options refuse nan and inf. In JSON, bytes
+of a file name that are not UTF-8 are written as the text \xHH and a backslash as two.
 
 Internal units are millimetres, Z up. Inputs give --units mm|cm|m|auto and --up z|y|auto;
 auto decides from the body's extent (a standing adult is 0.5-2.5 m tall) and says what it decided.)";

@@ -24,45 +24,33 @@ std::string unescape_non_utf8(std::string_view s);
 bool needs_escape(std::string_view s);
 
 // `j` (a nlohmann::json; a template so that core does not depend on the library) with
-// every string value and object key escaped as above.
-template <class Json>
-Json escaped_json(const Json& j) {
-  if (j.is_string()) {
-    const auto& s = j.template get_ref<const std::string&>();
-    return needs_escape(s) ? Json(escape_non_utf8(s)) : j;
-  }
+// every string value and object key s replaced by f(s).
+template <class Json, class F>
+Json map_strings(const Json& j, const F& f) {
+  if (j.is_string()) return Json(f(j.template get_ref<const std::string&>()));
   if (j.is_array()) {
     Json out = Json::array();
-    for (const auto& v : j) out.push_back(escaped_json(v));
+    for (const auto& v : j) out.push_back(map_strings(v, f));
     return out;
   }
   if (j.is_object()) {
     Json out = Json::object();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      out[needs_escape(it.key()) ? escape_non_utf8(it.key()) : it.key()] = escaped_json(it.value());
-    }
+    for (auto it = j.begin(); it != j.end(); ++it) out[f(it.key())] = map_strings(it.value(), f);
     return out;
   }
   return j;
 }
 
+// `j` with every string value and object key escaped as above.
+template <class Json>
+Json escaped_json(const Json& j) {
+  return map_strings(j, [](const std::string& s) { return escape_non_utf8(s); });
+}
+
 // The inverse of escaped_json: what was read back from JSON text dump_json wrote.
 template <class Json>
 Json unescaped_json(const Json& j) {
-  if (j.is_string()) return Json(unescape_non_utf8(j.template get_ref<const std::string&>()));
-  if (j.is_array()) {
-    Json out = Json::array();
-    for (const auto& v : j) out.push_back(unescaped_json(v));
-    return out;
-  }
-  if (j.is_object()) {
-    Json out = Json::object();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      out[unescape_non_utf8(it.key())] = unescaped_json(it.value());
-    }
-    return out;
-  }
-  return j;
+  return map_strings(j, [](const std::string& s) { return unescape_non_utf8(s); });
 }
 
 // `j` as JSON text, its strings escaped (escaped_json); `indent` as nlohmann's dump().

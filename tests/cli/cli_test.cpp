@@ -78,7 +78,8 @@ void expect_one_error_line(const CliRun& r, const std::string& needle) {
 TEST_F(Cli, HelpListsExitCodesAndSubcommands) {
   CliRun r = run("--help");
   EXPECT_EQ(r.code, 0);
-  for (const char* s : {"info", "simulate", "Exit codes", "input error", "output error"}) {
+  for (const char* s :
+       {"info", "simulate", "Exit codes", "input error", "output error", "128+N", "\\xHH"}) {
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
   }
 }

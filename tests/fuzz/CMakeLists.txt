@@ -6,16 +6,17 @@
 # build whose CMAKE_CXX_FLAGS carry -fsanitize=fuzzer-no-link,address,undefined
 # (tools/run-fuzz.sh configures build-fuzz so); the top CMakeLists adds this
 # folder for them.
-add_library(bodyskin_fuzz_targets STATIC fuzz_targets.cpp)
+# cli_util.cpp: the option checks of the bodyskin command (option_value).
+add_library(bodyskin_fuzz_targets STATIC fuzz_targets.cpp ${PROJECT_SOURCE_DIR}/src/cli/cli_util.cpp)
 target_link_libraries(bodyskin_fuzz_targets PUBLIC bodyskin_io bodyskin_reconstruct bodyskin_batch
-                      PRIVATE bodyskin_warnings)
+                      CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE bodyskin_warnings)
 target_include_directories(bodyskin_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(BODYSKIN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "BODYSKIN_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
-  foreach(target ply text obj stl reconstruct manifest)
+  foreach(target ply text obj stl reconstruct manifest names option_value)
     add_executable(fuzz_${target} fuzz_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE BODYSKIN_FUZZ_TARGET=${target})
     target_link_libraries(fuzz_${target} PRIVATE bodyskin_fuzz_targets bodyskin_warnings)

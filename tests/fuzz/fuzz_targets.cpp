@@ -3,11 +3,16 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "batch/job_list.h"
+#include "cli/cli_util.h"
+#include "core/json_text.h"
 #include "io/mesh_reader.h"
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
@@ -87,13 +92,36 @@ void manifest(const std::uint8_t* data, std::size_t size) {
   (void)batch::assign_ids(ids, explicit_ids);
 }
 
+void names(const std::uint8_t* data, std::size_t size) {
+  const std::string name(reinterpret_cast<const char*>(data), size);
+  nlohmann::json j;
+  j["scan"] = name;
+  j[name] = {name, 1};
+  const std::string text = dump_json(j);  // threw type_error.316 on such bytes
+  if (unescaped_json(nlohmann::json::parse(text)) != j) std::abort();
+  if (unescape_non_utf8(escape_non_utf8(name)) != name) std::abort();
+}
+
+void option_value(const std::uint8_t* data, std::size_t size) {
+  std::string text(reinterpret_cast<const char*>(data), size);
+  const CLI::Validator finite = cli::finite_number();
+  if (!finite(text).empty()) return;  // refused
+  // Accepted: CLI11 converts it as a double option does; a NaN or infinity must not come out.
+  double v = 0;
+  if (CLI::detail::lexical_conversion<double, double>({text}, v) && !std::isfinite(v)) {
+    std::abort();
+  }
+}
+
 const std::vector<Target>& targets() {
   static const std::vector<Target> kTargets = {{"ply", ply},
                                                {"text", text},
                                                {"obj", obj},
                                                {"stl", stl},
                                                {"reconstruct", reconstruct},
-                                               {"manifest", manifest}};
+                                               {"manifest", manifest},
+                                               {"names", names},
+                                               {"option_value", option_value}};
   return kTargets;
 }
 

@@ -23,6 +23,13 @@ void reconstruct(const std::uint8_t* data, std::size_t size);
 // A batch manifest (CSV): parse_manifest, then assign_ids.
 void manifest(const std::uint8_t* data, std::size_t size);
 
+// A file name or other user string, any bytes (issue 11, 10): its JSON text (dump_json)
+// must be valid UTF-8 that nlohmann writes, and read back to the same bytes.
+void names(const std::uint8_t* data, std::size_t size);
+// An option value as typed (issue 11, 11): the check every float option takes
+// (cli/cli_util.h, finite_number) must let no NaN or infinity through.
+void option_value(const std::uint8_t* data, std::size_t size);
+
 struct Target {
   const char* name;  // also the folder under tests/fuzz/corpus and tests/fuzz/regressions
   void (*run)(const std::uint8_t*, std::size_t);
