@@ -17,8 +17,9 @@ packages=(
   # readers of the written files in the tests: FreeCAD (freecadcmd), Node.js for the
   # Khronos glTF validator and Google's Draco decoder (npm ci, tests/exporters/js)
   freecad xvfb xauth
-  # batch: GNU parallel for the multi-host route, GNU time for peak memory in the benchmarks
-  parallel time
+  # batch: xxHash for the scan hash resume keys on, GNU parallel for the multi-host route,
+  # GNU time for peak memory in the benchmarks
+  libxxhash-dev parallel time
   # reliability: libFuzzer and the sanitizers with clang
   clang libclang-rt-14-dev
 )

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "exporters/output_files.h"
 
 namespace bodyskin {
 
@@ -340,8 +341,7 @@ Status write_gltf(const std::string& path, const Tessellation& tess, const Patch
   }
   if (!children.empty()) nodes[0]["children"] = std::move(children);
 
-  const std::filesystem::path fs_path(path);
-  const std::string bin_name = fs_path.stem().string() + ".bin";
+  const std::string bin_name = std::filesystem::path(gltf_buffer_path(path)).filename().string();
   Json buffer = {{"byteLength", bin.bytes().size()}};
   if (!binary) buffer["uri"] = uri_of(bin_name);
 
@@ -356,8 +356,7 @@ Status write_gltf(const std::string& path, const Tessellation& tess, const Patch
   }
 
   if (binary) return write_glb(path, doc.dump(), bin.bytes());
-  return write_gltf_and_bin(path, (fs_path.parent_path() / bin_name).string(), doc.dump(1),
-                            bin.bytes());
+  return write_gltf_and_bin(path, gltf_buffer_path(path), doc.dump(1), bin.bytes());
 }
 
 }  // namespace bodyskin

@@ -5,7 +5,13 @@ add_library(bodyskin_batch STATIC
   scan_result.cpp
   worker.cpp
   run_batch.cpp
+  scan_key.cpp
+  input_guard.cpp
 )
-target_include_directories(bodyskin_batch PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# xxHash (libxxhash-dev) for the scan hash that resume keys on.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+target_include_directories(bodyskin_batch PUBLIC ${PROJECT_SOURCE_DIR}/src
+                           PRIVATE ${PROJECT_SOURCE_DIR} ${XXHASH_INCLUDE_DIR})
 target_link_libraries(bodyskin_batch PUBLIC bodyskin_core nlohmann_json::nlohmann_json
-                      PRIVATE bodyskin_warnings)
+                      PRIVATE ${XXHASH_LIBRARY} bodyskin_warnings)

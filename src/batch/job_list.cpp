@@ -3,10 +3,16 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <string_view>
+
+#include "batch/outdir_layout.h"
+#include "exporters/output_files.h"
 
 namespace bodyskin::batch {
 
@@ -36,6 +42,51 @@ std::optional<double> parse_number(const std::string& s) {
   return v;
 }
 
+// A manifest's number cell: from_chars reads "nan" and "inf", which pass every range
+// check (NaN compares false), so they are refused here, before any range, as the options
+// refuse them: a usage error at the file and line.
+Result<double> manifest_number(const std::string& where, const std::string& column,
+                               const std::string& cell) {
+  const auto v = parse_number(cell);
+  if (v && !std::isfinite(*v)) {
+    return usage_error(where + column + " '" + cell + "' is not a finite number");
+  }
+  if (!v) return input_error(where + column + " '" + cell + "' is not a number");
+  return *v;
+}
+
+// UTF-8 byte order mark, which spreadsheets put at the start of a CSV they save.
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+
+std::string without_bom(std::string line) {
+  if (line.rfind(kUtf8Bom, 0) == 0) line.erase(0, kUtf8Bom.size());
+  return line;
+}
+
+// Length of the valid UTF-8 sequence at s[i] of a code point from U+00A0 up (no C1
+// controls, no overlong forms, no surrogates), or 0.
+std::size_t utf8_letter_length(const std::string& s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
+  const auto cont = [&](std::size_t k) { return i + k < s.size() && (b(k) & 0xC0) == 0x80; };
+  const unsigned char c = b(0);
+  if (c >= 0xC2 && c <= 0xDF && cont(1)) return (c == 0xC2 && b(1) < 0xA0) ? 0 : 2;
+  if (c >= 0xE0 && c <= 0xEF && cont(1) && cont(2)) {
+    if (c == 0xE0 && b(1) < 0xA0) return 0;   // overlong
+    if (c == 0xED && b(1) >= 0xA0) return 0;  // surrogates
+    return 3;
+  }
+  if (c >= 0xF0 && c <= 0xF4 && cont(1) && cont(2) && cont(3)) {
+    if (c == 0xF0 && b(1) < 0x90) return 0;   // overlong
+    if (c == 0xF4 && b(1) >= 0x90) return 0;  // beyond U+10FFFF
+    return 4;
+  }
+  return 0;
+}
+
+bool ascii_id_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+}
+
 // Is `p` inside `dir` (both made absolute and normal)?
 bool is_under(const fs::path& p, const fs::path& dir) {
   std::error_code ec;
@@ -46,15 +97,27 @@ bool is_under(const fs::path& p, const fs::path& dir) {
 
 // Ids that would clash with the batch's own files in OUTDIR.
 bool reserved_id(const std::string& id) {
-  return id.rfind("summary.", 0) == 0 || id.rfind("summary-", 0) == 0;
+  const std::string s = kSummaryStem;
+  return id.rfind(s + ".", 0) == 0 || id.rfind(s + "-", 0) == 0;
 }
 
-std::string sanitize_id(const std::string& raw) {
+// Room kept below kMaxIdBytes for the "-<n>" that makes a generated id unique.
+constexpr std::size_t kSuffixRoom = 8;
+
+// The stem made an id by the rule of invalid_id_reason: each byte it does not take becomes
+// '_', a valid UTF-8 letter is kept whole, the length is cut at a character boundary.
+std::string generated_id(const std::string& stem) {
   std::string id;
-  for (char c : raw) {
-    const bool safe =
-        std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
-    id += safe ? c : '_';
+  for (std::size_t i = 0; i < stem.size() && id.size() < kMaxIdBytes - kSuffixRoom;) {
+    const std::size_t n = utf8_letter_length(stem, i);
+    if (n > 0) {
+      if (id.size() + n > kMaxIdBytes - kSuffixRoom) break;
+      id += stem.substr(i, n);
+      i += n;
+    } else {
+      id += ascii_id_char(stem[i]) ? stem[i] : '_';
+      ++i;
+    }
   }
   if (id.empty()) id = "scan";
   if (id[0] == '.') id[0] = '_';
@@ -63,6 +126,30 @@ std::string sanitize_id(const std::string& raw) {
 }
 
 }  // namespace
+
+std::optional<std::string> invalid_id_reason(const std::string& id) {
+  if (id.empty()) return "is empty";
+  if (id.size() > kMaxIdBytes) {
+    return "is " + std::to_string(id.size()) + " bytes long, more than " +
+           std::to_string(kMaxIdBytes);
+  }
+  if (id[0] == '.') return "starts with '.'";
+  if (reserved_id(id)) return "starts as the batch's summary files do";
+  for (std::size_t i = 0; i < id.size();) {
+    if (const std::size_t n = utf8_letter_length(id, i); n > 0) {
+      i += n;
+    } else if (ascii_id_char(id[i])) {
+      ++i;
+    } else if (static_cast<unsigned char>(id[i]) < 0x80) {
+      const unsigned char c = static_cast<unsigned char>(id[i]);
+      return std::isprint(c) ? "has '" + std::string(1, id[i]) + "'"
+                             : "has the control character " + std::to_string(c);
+    } else {
+      return "is not valid UTF-8 (byte " + std::to_string(i) + ")";
+    }
+  }
+  return std::nullopt;
+}
 
 std::optional<std::string> canonical_format(const std::string& name) {
   static const std::map<std::string, std::string> kNames = {
@@ -91,7 +178,7 @@ Result<std::vector<std::string>> parse_formats(const std::string& list, char sep
   return out;
 }
 
-std::vector<std::string> split_csv_line(const std::string& line) {
+std::vector<std::string> split_csv_line(const std::string& line, char separator) {
   std::vector<std::string> fields(1);
   bool quoted = false;
   for (std::size_t i = 0; i < line.size(); ++i) {
@@ -107,7 +194,7 @@ std::vector<std::string> split_csv_line(const std::string& line) {
       }
     } else if (c == '"') {
       quoted = true;
-    } else if (c == ',') {
+    } else if (c == separator) {
       fields.emplace_back();
     } else if (c != '\r') {
       fields.back() += c;
@@ -117,15 +204,23 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   return fields;
 }
 
+std::optional<char> manifest_separator(std::string line) {
+  line = without_bom(std::move(line));
+  for (char sep : {',', ';', '\t'}) {
+    for (const std::string& f : split_csv_line(line, sep)) {
+      if (lower(f) == "scan") return sep;
+    }
+  }
+  return std::nullopt;
+}
+
 bool is_manifest(const std::string& path) {
   if (lower(fs::path(path).extension().string()) != ".csv") return false;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;  // stat only: a FIFO would block open()
   std::ifstream in(path);
   std::string line;
-  if (!std::getline(in, line)) return false;
-  for (const std::string& f : split_csv_line(line)) {
-    if (lower(f) == "scan") return true;
-  }
-  return false;
+  return std::getline(in, line) && manifest_separator(line).has_value();
 }
 
 Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanSettings& defaults,
@@ -135,10 +230,12 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
   const fs::path base = fs::path(path).parent_path();
   std::string line;
   std::getline(in, line);
+  line = without_bom(std::move(line));
   if (std::count(line.begin(), line.end(), '"') % 2 != 0) {
     return input_error(path + ": line 1: a quote is not closed");
   }
-  const std::vector<std::string> header = split_csv_line(line);
+  const char sep = manifest_separator(line).value_or(',');
+  const std::vector<std::string> header = split_csv_line(line, sep);
   static const std::set<std::string> kColumns = {"scan",       "subject_id",    "units",  "up",
                                                  "patch_size", "min_intensity", "formats"};
   std::map<std::string, std::size_t> column;
@@ -159,7 +256,7 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
     if (std::count(line.begin(), line.end(), '"') % 2 != 0) {
       return input_error(where + "a quote is not closed");
     }
-    const std::vector<std::string> f = split_csv_line(line);
+    const std::vector<std::string> f = split_csv_line(line, sep);
     if (f.size() != header.size()) {
       return input_error(where + std::to_string(f.size()) + " fields, the header has " +
                          std::to_string(header.size()));
@@ -170,10 +267,19 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
     };
     ScanJob job;
     job.settings = defaults;
+    job.origin = path + ": line " + std::to_string(line_no);
     if (cell("scan").empty()) return input_error(where + "empty scan");
     const fs::path scan(cell("scan"));
     job.scan = (scan.is_absolute() || base.empty() ? scan : base / scan).lexically_normal();
     job.id = cell("subject_id");
+    if (!job.id.empty()) {
+      if (auto why = invalid_id_reason(job.id)) {
+        return input_error(where + "subject_id '" + job.id + "' " + *why + " (an id is 1 to " +
+                           std::to_string(kMaxIdBytes) +
+                           " bytes of letters, digits, '.', '_', '-' and non-ASCII "
+                           "characters, not starting with '.')");
+      }
+    }
     explicit_ids.push_back(!job.id.empty());
     if (job.id.empty()) job.id = fs::path(job.scan).stem().string();
     if (const std::string u = lower(cell("units")); !u.empty()) {
@@ -189,18 +295,21 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
       job.settings.up = u;
     }
     if (const std::string p = cell("patch_size"); !p.empty()) {
-      const auto v = parse_number(p);
-      if (!v || *v < 5 || *v > 200) {
+      const auto v = manifest_number(where, "patch_size", p);
+      if (!v.ok() && v.error().code == ExitCode::kUsage) return v.error();  // NaN, inf
+      if (!v.ok() || *v < 5 || *v > 200) {
         return input_error(where + "patch_size '" + p + "' (a number of mm, 5 to 200)");
       }
-      job.settings.patch_size_mm = v;
+      job.settings.patch_size_mm = *v;
     }
     if (const std::string m = cell("min_intensity"); !m.empty()) {
-      const auto v = parse_number(m);
-      if (!v) return input_error(where + "min_intensity '" + m + "' is not a number");
-      job.settings.min_intensity = v;
+      const auto v = manifest_number(where, "min_intensity", m);
+      if (!v.ok()) return v.error();
+      job.settings.min_intensity = *v;
     }
-    if (const std::string fm = cell("formats"); !fm.empty()) {
+    if (std::string fm = cell("formats"); !fm.empty()) {
+      // ';' between formats; in a ';'- or tab-separated manifest the cell may use ','.
+      std::replace(fm.begin(), fm.end(), ',', ';');
       auto formats = parse_formats(fm, ';');
       if (!formats.ok()) return input_error(where + formats.error().message);
       job.settings.formats = *formats;
@@ -210,21 +319,54 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
   return jobs;
 }
 
-Result<std::vector<std::string>> assign_ids(const std::vector<std::string>& ids,
-                                            const std::vector<bool>& explicit_ids) {
-  std::vector<std::string> out;
-  std::set<std::string> used;
-  std::map<std::string, std::size_t> explicit_at;  // sanitized subject_id -> input position
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    std::string id = sanitize_id(ids[i]);
-    if (explicit_ids[i]) {
-      const auto [it, fresh] = explicit_at.emplace(id, i);
-      if (!fresh) {
-        return input_error("subject_id '" + ids[i] + "' is given twice (scans " +
-                           std::to_string(it->second + 1) + " and " + std::to_string(i + 1) +
-                           " of the list)");
+std::vector<std::string> batch_written_names(const std::string& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  const fs::path d(dir);
+  if (std::ifstream in(d / kResultName); in && fs::is_regular_file(d / kResultName, ec)) {
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object() && j.contains("outputs") && j["outputs"].is_array()) {
+      for (const auto& o : j["outputs"]) {
+        if (!o.is_string()) continue;
+        for (const std::string& f : files_of_output(o.get<std::string>())) names.push_back(f);
       }
     }
+    names.insert(names.end(), {kResultName, kLogName, kReportName});
+  }
+  for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(kLockPrefix, 0) != 0) continue;
+    const std::string summary = name.substr(std::string(kLockPrefix).size());
+    names.insert(names.end(), {summary + ".csv", summary + ".jsonl"});
+  }
+  return names;
+}
+
+Result<std::vector<std::string>> assign_ids(const std::vector<std::string>& ids,
+                                            const std::vector<bool>& explicit_ids,
+                                            const std::vector<std::string>& origins) {
+  const auto place = [&](std::size_t i) {
+    return i < origins.size() && !origins[i].empty() ? origins[i] : "scan " + std::to_string(i + 1);
+  };
+  // The given ids first: a generated one must never take one of them, whatever the order.
+  std::map<std::string, std::size_t> given;  // subject_id -> input position
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (!explicit_ids[i]) continue;
+    const auto [it, fresh] = given.emplace(ids[i], i);
+    if (!fresh) {
+      return input_error("subject_id '" + ids[i] + "' is given twice (" + place(it->second) +
+                         " and " + place(i) + ")");
+    }
+  }
+  std::vector<std::string> out;
+  std::set<std::string> used;
+  for (const auto& [id, i] : given) used.insert(id);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (explicit_ids[i]) {
+      out.push_back(ids[i]);
+      continue;
+    }
+    std::string id = generated_id(ids[i]);
     if (used.count(id)) {
       int n = 2;
       while (used.count(id + "-" + std::to_string(n))) ++n;
@@ -249,6 +391,18 @@ Result<std::vector<ScanJob>> expand_inputs(const std::vector<std::string>& input
     jobs.push_back(std::move(job));
     explicit_ids.push_back(false);
   };
+  // Per folder of a folder input, the files a batch wrote there (an earlier OUTDIR).
+  std::map<fs::path, std::set<std::string>> written;
+  const auto batch_wrote = [&](const fs::path& p) {
+    auto it = written.find(p.parent_path());
+    if (it == written.end()) {
+      const auto names = batch_written_names(p.parent_path().string());
+      it =
+          written.emplace(p.parent_path(), std::set<std::string>(names.begin(), names.end())).first;
+    }
+    const std::string name = p.filename().string();
+    return it->second.count(name) > 0 || is_temp_name(name);
+  };
   for (const std::string& input : inputs) {
     std::error_code ec;
     if (fs::is_directory(input, ec)) {
@@ -261,7 +415,7 @@ Result<std::vector<ScanJob>> expand_inputs(const std::vector<std::string>& input
         }
         if (!it->is_regular_file()) continue;
         if (!kScanExtensions.count(lower(it->path().extension().string()))) continue;
-        if (is_manifest(it->path().string())) continue;
+        if (is_manifest(it->path().string()) || batch_wrote(it->path())) continue;
         files.push_back(it->path());
       }
       if (ec) return input_error(input + ": cannot list the folder: " + ec.message());
@@ -277,9 +431,12 @@ Result<std::vector<ScanJob>> expand_inputs(const std::vector<std::string>& input
       add_scan(input);
     }
   }
-  std::vector<std::string> raw;
-  for (const ScanJob& j : jobs) raw.push_back(j.id);
-  auto ids = assign_ids(raw, explicit_ids);
+  std::vector<std::string> raw, origins;
+  for (const ScanJob& j : jobs) {
+    raw.push_back(j.id);
+    origins.push_back(j.origin);
+  }
+  auto ids = assign_ids(raw, explicit_ids, origins);
   if (!ids.ok()) return ids.error();
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     jobs[i].index = i;

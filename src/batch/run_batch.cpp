@@ -18,7 +18,9 @@
 #include <set>
 #include <thread>
 
+#include "batch/outdir_layout.h"
 #include "core/atomic_file.h"
+#include "exporters/output_files.h"
 
 namespace bodyskin::batch {
 
@@ -27,9 +29,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr const char* kReport = "report.json";
-constexpr const char* kResult = "result.json";
-constexpr const char* kLog = "log.txt";
+constexpr const char* kReport = kReportName;
+constexpr const char* kResult = kResultName;
+constexpr const char* kLog = kLogName;
 // How often the pool looks for finished workers: small against a scan (0.2 s and more).
 constexpr auto kPollInterval = std::chrono::milliseconds(10);
 
@@ -62,13 +64,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// AtomicOutput names its temporary "<path>.tmp-<pid>-<n>".
-bool is_temp_name(const std::string& name) {
-  const auto at = name.find(".tmp-");
-  return at != std::string::npos && at + 5 < name.size() &&
-         std::isdigit(static_cast<unsigned char>(name[at + 5]));
-}
-
 Status write_atomic(const std::string& path, const std::string& text) {
   auto f = AtomicOutput::create(path);
   if (!f.ok()) return f.error();
@@ -81,6 +76,7 @@ struct Running {
   std::string dir, log_tmp;
   Clock::time_point start;
   bool timed_out = false;
+  std::size_t peak_mb = 0;  // the largest address space seen (VmPeak), for out-of-memory
 };
 
 class Pool {
@@ -91,6 +87,7 @@ class Pool {
 
  private:
   Status start(const ScanJob& job);
+  void watch_memory();
   ScanResult finish(const Running& w, int wait_status);
   Status write_summaries();
   void stop_all();
@@ -98,8 +95,9 @@ class Pool {
 
   const BatchOptions& o_;
   const ProgressCallback& on_progress_;
-  std::map<std::size_t, ScanResult> results_;  // by input index
-  std::set<std::size_t> provisional_;          // results_ an earlier run left, to be redone here
+  std::map<std::size_t, ScanResult> results_;    // by input index
+  std::map<std::size_t, Result<ScanKey>> keys_;  // by input index: the scans as read now
+  std::set<std::size_t> provisional_;            // results_ an earlier run left, to be redone here
   std::map<pid_t, Running> running_;
   BatchProgress progress_;
   Clock::time_point t0_ = Clock::now();
@@ -118,9 +116,12 @@ Status Pool::start(const ScanJob& job) {
   provisional_.erase(job.index);
   if (results_.erase(job.index) > 0) BODYSKIN_RETURN_IF_ERROR(write_summaries());
   fs::remove(fs::path(w.dir) / kResult, ec);
-  for (const std::string& name : output_names(job)) fs::remove(fs::path(w.dir) / name, ec);
+  for (const std::string& name : output_files(job)) fs::remove(fs::path(w.dir) / name, ec);
   fs::remove(fs::path(w.dir) / kLog, ec);
   remove_temp_files(w.dir);
+  // A scan that cannot be read as a regular file (missing, a FIFO) fails here, before a
+  // worker could block on it.
+  if (const auto& key = keys_.at(job.index); !key.ok()) return key.error();
   w.log_tmp = (fs::path(w.dir) / kLog).string() + ".tmp-" + std::to_string(::getpid()) + "-" +
               std::to_string(log_counter_++);
   std::vector<std::string> argv = {o_.program, "reconstruct", job.scan, "--report",
@@ -149,6 +150,35 @@ bool could_not_load(const std::string& log_path) {
   return false;
 }
 
+// What a worker's log says when an allocation failed: the C++ runtime's, OpenCASCADE's
+// (Standard_OutOfMemory) and the C library's words, the pipeline's own "out of memory".
+bool log_says_out_of_memory(const std::string& log_path) {
+  static const char* const kWords[] = {"bad_alloc", "out of memory", "Out of memory", "OutOfMemory",
+                                       "annot allocate memory"};
+  std::ifstream in(log_path);
+  for (std::string line; std::getline(in, line);) {
+    for (const char* w : kWords) {
+      if (line.find(w) != std::string::npos) return true;
+    }
+  }
+  return false;
+}
+
+// A failed allocation of n bytes leaves the address space below the limit by less than n,
+// so a peak within this fraction of the limit counts as running out: the pipeline's large
+// allocations (point arrays, the tessellation, a translator's model) are each well over
+// 10 % of any limit that a worker can start under (64 MB and more, see the test).
+constexpr double kNearLimitFraction = 0.9;
+
+// VmPeak of a running process in MB (its largest address space so far), 0 when unknown.
+std::size_t vm_peak_mb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmPeak:", 0) == 0) return std::strtoull(line.c_str() + 7, nullptr, 10) >> 10;
+  }
+  return 0;
+}
+
 }  // namespace
 
 ScanResult Pool::finish(const Running& w, int wait_status) {
@@ -160,6 +190,7 @@ ScanResult Pool::finish(const Running& w, int wait_status) {
   r.wall_ms = ms_since(w.start);
   r.outputs = output_names(job);
   r.options = reconstruct_options(job, o_);
+  r.key = *keys_.at(job.index);
   const std::string log = (fs::path(w.dir) / kLog).string();
   std::error_code ec;
   fs::rename(w.log_tmp, log, ec);
@@ -177,12 +208,20 @@ ScanResult Pool::finish(const Running& w, int wait_status) {
   } else if (ex.code != 0) {
     r.status = "failed";
     r.error = last_error_line(log);
-    const std::string limit = std::to_string(o_.limits.memory_mb) + " MB";
-    if (r.error.empty() && o_.limits.memory_mb > 0 && could_not_load(log)) {
+    const std::size_t limit_mb = o_.limits.memory_mb;
+    const std::string limit = std::to_string(limit_mb) + " MB";
+    const bool near_limit = limit_mb > 0 && static_cast<double>(w.peak_mb) >=
+                                                kNearLimitFraction * static_cast<double>(limit_mb);
+    if (r.error.empty() && limit_mb > 0 && could_not_load(log)) {
       r.error = "out of memory: the worker cannot start within the memory limit (" + limit +
                 "); raise --memory-limit";
-    } else if (o_.limits.memory_mb > 0 && r.error.find("out of memory") != std::string::npos) {
-      r.error += " (memory limit " + limit + ")";
+    } else if (limit_mb > 0 && (near_limit || log_says_out_of_memory(log))) {
+      // Whichever stage ran out says it its own way ("STEP writer failed (status 3)",
+      // "std::bad_alloc"): the cause goes first, the stage's words after it.
+      const bool said_so = r.error.find("out of memory") != std::string::npos;
+      r.error = "out of memory: the worker reached " + std::to_string(w.peak_mb) + " MB of the " +
+                limit + " memory limit (--memory-limit)" +
+                (r.error.empty() || said_so ? "" : "; the worker said: " + r.error);
     }
     if (r.error.empty()) r.error = "exit code " + std::to_string(ex.code);
   } else {
@@ -193,11 +232,13 @@ ScanResult Pool::finish(const Running& w, int wait_status) {
       r.status = "failed";
       r.error = "the worker's report is unreadable: " + s.error().message;
     }
-    for (const std::string& name : r.outputs) {
-      if (r.ok() && !fs::exists(fs::path(w.dir) / name, ec)) {
+    for (const std::string& name : output_files(job)) {
+      const auto size = fs::file_size(fs::path(w.dir) / name, ec);
+      if (r.ok() && ec) {
         r.status = "failed";
         r.error = "the worker left no " + name;
       }
+      if (!ec) r.files[name] = size;
     }
   }
   // A worker that died mid-write leaves its temporary files.
@@ -225,6 +266,11 @@ void Pool::stop_all() {
   running_.clear();
 }
 
+void Pool::watch_memory() {
+  if (o_.limits.memory_mb == 0) return;
+  for (auto& [pid, w] : running_) w.peak_mb = std::max(w.peak_mb, vm_peak_mb(pid));
+}
+
 void Pool::report_progress(const ScanResult* r) {
   progress_.elapsed_s = ms_since(t0_) / 1000;
   if (on_progress_) on_progress_(r, progress_);
@@ -234,7 +280,9 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
   progress_.total = jobs.size();
   std::vector<const ScanJob*> pending;
   for (const ScanJob& job : jobs) {
-    std::optional<ScanResult> before = previous_result(job, o_);
+    const auto& key = keys_.emplace(job.index, scan_key(job.scan)).first->second;
+    std::optional<ScanResult> before =
+        key.ok() ? previous_result(job, o_, *key) : previous_result(job, o_, ScanKey{});
     if (!o_.force && before && is_complete(job, o_, *before)) {
       remove_temp_files((fs::path(o_.outdir) / job.id).string());
       results_.emplace(job.index, std::move(*before));
@@ -284,6 +332,7 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
         report_progress(&results_[job.index]);
       }
     }
+    watch_memory();
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid > 0 && running_.count(pid)) {
@@ -342,6 +391,20 @@ std::vector<std::string> output_names(const ScanJob& job) {
   return names;
 }
 
+std::vector<std::string> output_files(const ScanJob& job) {
+  std::vector<std::string> files;
+  for (const std::string& name : output_names(job)) {
+    for (const std::string& f : files_of_output(name)) files.push_back(f);
+  }
+  return files;
+}
+
+bool is_temp_name(const std::string& name) {
+  const auto at = name.find(".tmp-");
+  return at != std::string::npos && at + 5 < name.size() &&
+         std::isdigit(static_cast<unsigned char>(name[at + 5]));
+}
+
 std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOptions& options) {
   const auto number = [](double v) { return nlohmann::json(v).dump(); };
   std::vector<std::string> opts = {"--units", job.settings.units, "--up", job.settings.up};
@@ -355,12 +418,15 @@ std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOpti
   return opts;
 }
 
-std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options) {
+std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options,
+                                          const ScanKey& key) {
   std::ifstream in(fs::path(options.outdir) / job.id / kResult);
   if (!in) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   auto r = scan_result_from_json(j);
-  if (!r.ok() || r->outputs != output_names(job) ||
+  // Another scan's result (the id moved to another scan: a manifest row changed, a file
+  // sorted in before it), the same scan changed, or other options: not this job's.
+  if (!r.ok() || r->key.hash.empty() || !(r->key == key) || r->outputs != output_names(job) ||
       r->options != reconstruct_options(job, options)) {
     return std::nullopt;
   }
@@ -373,14 +439,11 @@ std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions
 bool is_complete(const ScanJob& job, const BatchOptions& options, const ScanResult& previous) {
   if (!previous.ok()) return false;
   const fs::path dir = fs::path(options.outdir) / job.id;
-  std::error_code ec;
-  const auto scan_time = fs::last_write_time(job.scan, ec);
-  if (ec) return false;
-  std::vector<std::string> files = previous.outputs;
-  files.push_back(kResult);
-  for (const std::string& name : files) {
-    const auto t = fs::last_write_time(dir / name, ec);
-    if (ec || t < scan_time) return false;
+  for (const std::string& name : output_files(job)) {
+    const auto it = previous.files.find(name);
+    std::error_code ec;
+    const auto size = fs::file_size(dir / name, ec);
+    if (it == previous.files.end() || ec || size != it->second) return false;
   }
   return true;
 }

@@ -5,9 +5,10 @@
 //   <id>/<id>.<ext>    the outputs, written by the worker (temporary name + rename)
 //   <id>/report.json   the worker's report
 //   <id>/log.txt       the worker's stdout and stderr
-//   <id>/result.json   written last: status, error, figures, options. Its presence with
-//                      status ok, current options and outputs newer than the scan is what
-//                      makes a rerun skip the scan.
+//   <id>/result.json   written last: status, error, figures, options, the scan's key
+//                      (path, size, hash) and the size of every output file. Status ok,
+//                      the same key, options and outputs, and every file there at its size
+//                      is what makes a rerun skip the scan.
 //   <summary>.csv, <summary>.jsonl   rewritten (temporary name + rename) after every finished
 //                      scan from the results held in memory, in input order: at any moment
 //                      they name every finished scan exactly once.
@@ -20,6 +21,8 @@
 #include <vector>
 
 #include "batch/job_list.h"
+#include "batch/outdir_layout.h"
+#include "batch/scan_key.h"
 #include "batch/scan_result.h"
 #include "batch/worker.h"
 #include "core/result.h"
@@ -33,8 +36,8 @@ struct BatchOptions {
   double timeout_s = 0;  // per scan; 0: none
   bool force = false;    // convert again even when complete
   std::string program = "/proc/self/exe";
-  std::vector<std::string> extra_options;  // given to every reconstruct (--tolerance ...)
-  std::string summary_name = "summary";    // "summary-K-of-N" for a shard
+  std::vector<std::string> extra_options;   // given to every reconstruct (--tolerance ...)
+  std::string summary_name = kSummaryStem;  // "summary-K-of-N" for a shard
 };
 
 // Counts so far; `elapsed_s` is since run_batch started.
@@ -61,14 +64,21 @@ using ProgressCallback = std::function<void(const ScanResult*, const BatchProgre
 // The reconstruct command line of a job (argv[0] is options.program) and the part of it
 // that the resume check compares (no paths).
 std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOptions& options);
+// The outputs asked for, as the worker is given them: report.json, "<id>.<ext>"...
 std::vector<std::string> output_names(const ScanJob& job);
+// Every file those outputs consist of in OUTDIR/<id>/: output_names and their sidecars
+// (a .gltf's .bin).
+std::vector<std::string> output_files(const ScanJob& job);
 
 // The result an earlier run recorded for `job` (its result.json), ok or not, when it was
-// made with this run's outputs and options; at this run's index and scan path.
-std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options);
+// made from the same scan (`key`: path, size, hash) with this run's outputs and options;
+// at this run's index and scan path.
+std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options,
+                                          const ScanKey& key);
 
 // True when `previous` (previous_result's) is an ok conversion whose files in OUTDIR/<id>
-// are all present and not older than the scan: the scan is skipped.
+// (output_files, sidecars included) are all present at the sizes it recorded: the scan is
+// skipped. File times play no part.
 bool is_complete(const ScanJob& job, const BatchOptions& options, const ScanResult& previous);
 
 // Removes the `*.tmp-<digits>...` files directly in `dir` (left by a killed writer).

@@ -57,6 +57,10 @@ nlohmann::json to_json(const ScanResult& r) {
   j["timings_ms"] = r.timings_ms;
   j["outputs"] = r.outputs;
   j["options"] = r.options;
+  j["scan_key"] = {{"path", r.key.path}, {"size", r.key.size}, {"xxh3_64", r.key.hash}};
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& [name, size] : r.files) files[name] = size;
+  j["files"] = files;
   return j;
 }
 
@@ -91,6 +95,17 @@ Result<ScanResult> scan_result_from_json(const nlohmann::json& j) {
     r.wall_ms = j.at("wall_ms").get<double>();
     r.outputs = j.at("outputs").get<std::vector<std::string>>();
     r.options = j.at("options").get<std::vector<std::string>>();
+    // Results written before the scan was keyed have neither: they never match a scan.
+    if (j.contains("scan_key")) {
+      const auto& k = j.at("scan_key");
+      r.key = {k.at("path").get<std::string>(), k.at("size").get<std::uintmax_t>(),
+               k.at("xxh3_64").get<std::string>()};
+    }
+    if (j.contains("files")) {
+      for (const auto& [name, size] : j.at("files").items()) {
+        r.files[name] = size.get<std::uintmax_t>();
+      }
+    }
     return r;
   } catch (const nlohmann::json::exception& e) {
     return input_error(std::string("result: ") + e.what());

@@ -4,10 +4,13 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "batch/scan_key.h"
 #include "core/result.h"
 #include "core/segments.h"
 
@@ -30,6 +33,9 @@ struct ScanResult {
   // What the scan was converted with: the resume check compares them with the rerun's.
   std::vector<std::string> outputs;  // file names in OUTDIR/<id>/, report.json first
   std::vector<std::string> options;  // reconstruct options other than paths
+  ScanKey key;                       // the scan as it was read (path, size, hash)
+  // Every file the outputs consist of (sidecars included) and its size when written.
+  std::map<std::string, std::uintmax_t> files;
 
   bool ok() const { return status == "ok"; }
 };

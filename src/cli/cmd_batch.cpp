@@ -7,7 +7,9 @@
 #include <thread>
 #include <vector>
 
+#include "batch/input_guard.h"
 #include "batch/job_list.h"
+#include "batch/outdir_layout.h"
 #include "batch/run_batch.h"
 #include "cli/cli_util.h"
 #include "cli/commands.h"
@@ -72,7 +74,8 @@ int run(BatchCliOptions o) {
     auto s = batch::parse_shard(o.shard);
     if (!s.ok()) return report(s.error());
     shard = *s;
-    bo.summary_name = "summary-" + std::to_string(shard.k) + "-of-" + std::to_string(shard.n);
+    bo.summary_name = std::string(batch::kSummaryStem) + "-" + std::to_string(shard.k) + "-of-" +
+                      std::to_string(shard.n);
   }
   batch::ScanSettings defaults;
   defaults.units = o.axes.units;
@@ -83,6 +86,9 @@ int run(BatchCliOptions o) {
   if (!all.ok()) return report(all.error());
   if (all->empty()) return report(input_error("no scans in the inputs"));
   const std::vector<batch::ScanJob> jobs = batch::select_shard(*all, shard);
+  if (Status s = batch::check_scans_are_not_outputs(*all, jobs, bo); !s.ok()) {
+    return report(s.error());
+  }
 
   bo.jobs = o.jobs > 0 ? o.jobs : usable_cores();
   bo.limits.memory_mb = o.memory_limit_mb;

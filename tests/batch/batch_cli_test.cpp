@@ -2,6 +2,7 @@
 // the whole batch and its resume, determinism across --jobs, shards through GNU parallel.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +16,8 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include "batch/job_list.h"
 #include "test_files.h"
@@ -386,20 +389,17 @@ TEST_F(BatchCli, JobsOneAndTwoGiveIdenticalFiguresAndGeometry) {
     EXPECT_EQ(ra, rb) << id;
   }
 
-  // A rerun skips complete scans (the summary is unchanged, timings too); a scan newer than
-  // its outputs is converted again, and so is every scan when the options change.
+  // A rerun skips complete scans (the summary is unchanged, timings too); other options
+  // convert again (ResumeKeysOnTheScanNotOnTimesOrOrder: a changed scan).
   const std::string formats = " --formats step,igs,glb,stl --jobs 2";
   const std::string before = slurp(b / "summary.csv");
   ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + formats + kFast), 0);
   EXPECT_EQ(slurp(b / "summary.csv"), before);
-  fs::last_write_time(good(2), fs::file_time_type::clock::now() + seconds(5));
   const auto t_stl = fs::last_write_time(b / "g1" / "g1.stl");
-  ASSERT_EQ(run("batch" + inputs + " -o " + b.string() + formats + kFast), 0);
-  EXPECT_NE(slurp(b / "summary.csv"), before);
-  EXPECT_EQ(figures_of(b / "summary.csv"), figures_of(a / "summary.csv"));
-  EXPECT_EQ(fs::last_write_time(b / "g1" / "g1.stl"), t_stl);  // skipped
-  EXPECT_GT(fs::last_write_time(b / "g2" / "g2.stl"), t_stl);  // redone
-  fs::last_write_time(good(2), fs::file_time_type::clock::now() - seconds(60));
+  ASSERT_EQ(run("batch " + good(1).string() + " -o " + b.string() + formats +
+                " --patch-size 60 --tolerance 3"),
+            0);
+  EXPECT_GT(fs::last_write_time(b / "g1" / "g1.stl"), t_stl);  // redone
 }
 
 TEST_F(BatchCli, ShardsThroughGnuParallelMergeToTheUnshardedSummary) {
@@ -482,8 +482,28 @@ TEST_F(BatchCli, WorkerLimitsAreRecordedFailures) {
     ASSERT_EQ(rows.size(), 1u);
     EXPECT_EQ(rows[0]["status"], "failed");
     EXPECT_NE(rows[0]["error"].find("out of memory"), std::string::npos) << rows[0]["error"];
-    EXPECT_NE(rows[0]["error"].find("(memory limit 112 MB)"), std::string::npos)
+    EXPECT_EQ(rows[0]["error"].rfind("out of memory: the worker reached ", 0), 0u)
         << rows[0]["error"];
+    EXPECT_NE(rows[0]["error"].find(" MB of the 112 MB memory limit (--memory-limit)"),
+              std::string::npos)
+        << rows[0]["error"];
+    // Issue 11, point 15: the sample scan at the default patch size runs out in the STEP
+    // writer, which says so its own way: at 150 MB "STEP: std::bad_alloc", at 200 MB "the
+    // STEP writer failed (status 3)" (measured here; the pipeline itself fits in both).
+    for (int limit : {150, 200}) {
+      EXPECT_EQ(run("batch " + std::string(BODYSKIN_SAMPLES_DIR) + "/neutral_scan.ply -o " +
+                    out.string() + " --formats step --memory-limit " + std::to_string(limit)),
+                6);
+      rows = read_summary(out / "summary.csv");
+      ASSERT_EQ(rows.size(), 1u);
+      const std::string e = rows[0]["error"];
+      EXPECT_EQ(e.rfind("out of memory: the worker reached ", 0), 0u) << limit << ": " << e;
+      EXPECT_NE(e.find(" MB of the " + std::to_string(limit) + " MB memory limit"),
+                std::string::npos)
+          << e;
+      EXPECT_NE(e.find("; the worker said: "), std::string::npos) << e;
+      EXPECT_NE(e.find("STEP"), std::string::npos) << e;
+    }
   }
   // At the default patch size a worker writing the four outputs takes about 4 s here;
   // with kFast's coarse patches STEP and IGES now take 1.06 s, too close to the limit.
@@ -527,6 +547,168 @@ TEST_F(BatchCli, ProgressOnATerminalQuietInLogs) {
   EXPECT_NE(slurp(out).find("batch: 3 scans: 2 converted, 0 skipped (already complete), 1 failed"),
             std::string::npos)
       << slurp(out);
+}
+
+// `bodyskin ARGS`: its exit code and stderr.
+std::pair<int, std::string> run_err(const std::string& args, const fs::path& err) {
+  const std::string cmd =
+      std::string(BODYSKIN_CLI) + " " + args + " >/dev/null 2>" + err.string() + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(err)};
+}
+
+TEST_F(BatchCli, NeverRemovesOrOverwritesAScan) {
+  // Issue 11, point 1: a folder-per-subject layout whose OUTDIR is the scans' folder. The
+  // check comes before any work, so the scans' bytes need not be scans.
+  const fs::path d = dir_ / "d";
+  fs::create_directories(d / "anna");
+  fs::create_directories(d / "ben");
+  std::ofstream(d / "anna" / "anna.stl") << "anna's scan";
+  std::ofstream(d / "ben" / "ben.stl") << "ben's scan";
+  const fs::path err = dir_ / "err.txt";
+  auto [code, text] =
+      run_err("batch " + (d / "anna/anna.stl").string() + " " + (d / "ben/ben.stl").string() +
+                  " -o " + d.string() + " --formats stl" + kFast,
+              err);
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_NE(text.find("error: " + (d / "anna/anna.stl").string() + ": this scan is " +
+                      (d / "anna/anna.stl").string() + ", which the batch would remove"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(slurp(d / "anna" / "anna.stl"), "anna's scan");
+  EXPECT_EQ(slurp(d / "ben" / "ben.stl"), "ben's scan");
+  EXPECT_FALSE(fs::exists(d / "summary.csv"));
+  // Through a relative path with "..", a hard link, and a symlink either way.
+  const fs::path scans = dir_ / "scans";
+  fs::create_directories(scans);
+  std::ofstream(scans / "carl.stl") << "carl's scan";
+  fs::create_directories(dir_ / "h" / "carl");
+  fs::create_hard_link(scans / "carl.stl", dir_ / "h" / "carl" / "carl.stl");
+  std::tie(code, text) = run_err(
+      "batch " + (scans / "carl.stl").string() + " -o " + (dir_ / "h").string() + " --formats stl",
+      err);
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_NE(text.find("is the same file (a hard link or symlink) as"), std::string::npos) << text;
+  fs::create_directories(dir_ / "l" / "dora");
+  std::ofstream(dir_ / "l" / "dora" / "dora.obj") << "dora's scan";
+  fs::create_symlink(dir_ / "l" / "dora" / "dora.obj", scans / "dora.obj");
+  std::tie(code, text) = run_err("batch " + (scans / "dora.obj").string() + " -o " +
+                                     (dir_ / "l" / "x" / "..").string() + " --formats obj",
+                                 err);
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_EQ(slurp(dir_ / "l" / "dora" / "dora.obj"), "dora's scan");
+  // A glTF's .bin sidecar and the summaries count as outputs too.
+  std::ofstream(d / "anna" / "anna.bin") << "a scan named .bin";
+  std::tie(code, text) = run_err(
+      "batch " + (d / "anna" / "anna.bin").string() + " -o " + d.string() + " --formats gltf", err);
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_EQ(slurp(d / "anna" / "anna.bin"), "a scan named .bin");
+}
+
+TEST_F(BatchCli, ResumeKeysOnTheScanNotOnTimesOrOrder) {
+  // Issue 11, point 3. Figures of each scan alone, for reference.
+  const fs::path ref = dir_ / "ref";
+  ASSERT_EQ(run("batch " + good(1).string() + " " + good(2).string() + " " + good(3).string() +
+                " -o " + ref.string() + " --formats none --jobs 2" + kFast),
+            0);
+  std::map<std::string, std::string> area_of;  // scan file name -> area
+  for (Row& r : read_summary(ref / "summary.csv")) {
+    area_of[fs::path(r["scan"]).filename().string()] = r["area_m2"];
+  }
+  ASSERT_EQ(area_of.size(), 3u);
+  // A manifest row changed from S001,g1 to S001,g2 reconverts.
+  const fs::path m = dir_ / "m.csv", out = dir_ / "out";
+  std::ofstream(m) << "scan,subject_id\n" << good(1).string() << ",S001\n";
+  ASSERT_EQ(run("batch " + m.string() + " -o " + out.string() + " --formats none" + kFast), 0);
+  std::ofstream(m) << "scan,subject_id\n" << good(2).string() << ",S001\n";
+  ASSERT_EQ(run("batch " + m.string() + " -o " + out.string() + " --formats none" + kFast), 0);
+  auto rows = read_summary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0]["scan"], good(2).string());
+  EXPECT_EQ(rows[0]["area_m2"], area_of["g2.ply"]);
+  // A folder where a scan that sorts first is added (with an old file time): every id's
+  // figures are its own scan's.
+  const fs::path f = dir_ / "folder", fout = dir_ / "fout";
+  fs::create_directories(f / "b");
+  fs::create_directories(f / "c");
+  fs::copy_file(good(1), f / "b" / "x.ply");
+  fs::copy_file(good(2), f / "c" / "x.ply");
+  ASSERT_EQ(run("batch " + f.string() + " -o " + fout.string() + " --formats none" + kFast), 0);
+  fs::create_directories(f / "a");
+  fs::copy_file(good(3), f / "a" / "x.ply");
+  fs::last_write_time(f / "a" / "x.ply", fs::file_time_type::clock::now() - std::chrono::hours(2));
+  ASSERT_EQ(run("batch " + f.string() + " -o " + fout.string() + " --formats none" + kFast), 0);
+  rows = read_summary(fout / "summary.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  const std::map<std::string, std::string> source = {
+      {"a", "g3.ply"}, {"b", "g1.ply"}, {"c", "g2.ply"}};
+  for (Row& r : rows) {
+    const std::string folder = fs::path(r["scan"]).parent_path().filename().string();
+    EXPECT_EQ(r["area_m2"], area_of[source.at(folder)]) << r["subject"] << " " << r["scan"];
+    const auto result = nlohmann::json::parse(slurp(fout / r["subject"] / "result.json"));
+    EXPECT_EQ(result["scan"], r["scan"]) << r["subject"];
+  }
+  // A scan touched (a newer time, the same bytes) is not converted again.
+  const auto t_result = fs::last_write_time(fout / "x" / "result.json");
+  fs::last_write_time(f / "b" / "x.ply", fs::file_time_type::clock::now() + seconds(5));
+  ASSERT_EQ(run("batch " + f.string() + " -o " + fout.string() + " --formats none" + kFast), 0);
+  EXPECT_EQ(fs::last_write_time(fout / "x" / "result.json"), t_result);
+  fs::last_write_time(f / "b" / "x.ply", fs::file_time_type::clock::now() - seconds(60));
+}
+
+TEST_F(BatchCli, AGltfWithoutItsBinIsNotComplete) {
+  // Issue 11, point 4.
+  const fs::path out = dir_ / "out";
+  const std::string args =
+      "batch " + good(1).string() + " -o " + out.string() + " --formats gltf" + kFast;
+  ASSERT_EQ(run(args), 0);
+  ASSERT_TRUE(fs::exists(out / "g1" / "g1.bin"));
+  const auto size = fs::file_size(out / "g1" / "g1.bin");
+  fs::remove(out / "g1" / "g1.bin");
+  ASSERT_EQ(run(args), 0);
+  ASSERT_TRUE(fs::exists(out / "g1" / "g1.bin"));
+  EXPECT_EQ(fs::file_size(out / "g1" / "g1.bin"), size);
+  // A truncated output is not complete either.
+  fs::resize_file(out / "g1" / "g1.gltf", 10);
+  ASSERT_EQ(run(args), 0);
+  EXPECT_GT(fs::file_size(out / "g1" / "g1.gltf"), 10u);
+}
+
+TEST_F(BatchCli, AFolderLeavesOutAnEarlierOutdir) {
+  // Issue 11, point 17: an earlier batch wrote into the folder; a batch of the folder to
+  // another OUTDIR takes only the scan.
+  const fs::path in = dir_ / "in";
+  fs::create_directories(in);
+  fs::copy_file(good(1), in / "g1.ply");
+  ASSERT_EQ(
+      run("batch " + in.string() + " -o " + (in / "old").string() + " --formats stl,obj" + kFast),
+      0);
+  ASSERT_TRUE(fs::exists(in / "old" / "g1" / "log.txt"));
+  ASSERT_EQ(
+      run("batch " + in.string() + " -o " + (dir_ / "new").string() + " --formats none" + kFast),
+      0);
+  const auto rows = read_summary(dir_ / "new" / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("scan"), (in / "g1.ply").string());
+}
+
+TEST_F(BatchCli, AFifoIsAFailedRowNotAHang) {
+  // Issue 11, point 12 (the batch's part): a FIFO named like a manifest.
+  const fs::path fifo = dir_ / "x.csv", out = dir_ / "out";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // timeout(1) ends a batch that blocks (exit 124): the failure this guards against.
+  const std::string cmd = "timeout 60 " + std::string(BODYSKIN_CLI) + " batch " + fifo.string() +
+                          " " + good(1).string() + " -o " + out.string() + " --formats none" +
+                          kFast + " >/dev/null 2>&1 </dev/null";
+  const int status = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 6);
+  const auto rows = read_summary(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("status"), "failed");
+  EXPECT_EQ(rows[0].at("exit_code"), "3");
+  EXPECT_NE(rows[0].at("error").find("x.csv: a FIFO, not a regular file"), std::string::npos)
+      << rows[0].at("error");
+  EXPECT_EQ(rows[1].at("status"), "ok");
 }
 
 TEST_F(BatchCli, UsageAndInputErrors) {
