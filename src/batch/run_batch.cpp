@@ -165,9 +165,11 @@ bool log_says_out_of_memory(const std::string& log_path) {
 }
 
 // A failed allocation of n bytes leaves the address space below the limit by less than n,
-// so a peak within this fraction of the limit counts as running out: the pipeline's large
-// allocations (point arrays, the tessellation, a translator's model) are each well over
-// 10 % of any limit that a worker can start under (64 MB and more, see the test).
+// and the sampled peak misses it, so a worker that fails with its peak within this fraction
+// of the limit is taken to have run out: the STEP writer that fails at a 200 MB limit
+// ("status 3", no word of memory) had reached 198 MB (WorkerLimitsAreRecordedFailures).
+// A worker failing for another reason that close to the limit is reported as out of memory
+// too, with its own error after it.
 constexpr double kNearLimitFraction = 0.9;
 
 // VmPeak of a running process in MB (its largest address space so far), 0 when unknown.
@@ -289,6 +291,12 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
       ++progress_.skipped;
       ++progress_.done;
     } else {
+      // A result.json that is not this scan's (another scan, other options) leaves the disk
+      // now, so that the summary names every result.json on disk, and only those.
+      if (!before) {
+        std::error_code ec;
+        fs::remove(fs::path(o_.outdir) / job.id / kResult, ec);
+      }
       pending.push_back(&job);
       // Converted again (it failed, its scan changed, or --force): until it starts, the
       // summary names it with the result an earlier run left, so that the summary always
