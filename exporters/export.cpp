@@ -48,12 +48,6 @@ Result<ExportFormat> export_format_of(const std::string& path) {
                      "' (expected .step .stp .iges .igs .glb .gltf .stl .obj)");
 }
 
-std::vector<std::string> files_of_output(const std::string& path) {
-  auto format = export_format_of(path);
-  if (format.ok() && *format == ExportFormat::kGltf) return {path, gltf_buffer_path(path)};
-  return {path};
-}
-
 Status check_export_paths(const std::vector<std::string>& paths) {
   for (const std::string& path : paths) {
     auto format = export_format_of(path);

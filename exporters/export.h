@@ -15,6 +15,7 @@
 
 #include "core/patch_surface.h"
 #include "core/result.h"
+#include "exporters/output_files.h"
 #include "measure/measure.h"
 
 namespace bodyskin {
@@ -71,15 +72,9 @@ struct ExportOptions {
   int draco_bits = 14;        // glTF: Draco position quantization bits
 };
 
-// The .bin buffer a .gltf output is written with: "<stem>.bin" beside it.
-inline std::string gltf_buffer_path(const std::string& gltf_path) {
-  const std::filesystem::path p(gltf_path);
-  return (p.parent_path() / (p.stem().string() + ".bin")).string();
-}
-
-// Every file writing `path` makes: the path itself, and a .gltf's buffer (above). Callers
-// check all of them against the inputs and put them in one OutputSet.
-std::vector<std::string> files_of_output(const std::string& path);
+// gltf_buffer_path and files_of_output (every file writing a path makes) are in
+// exporters/output_files.h, which the batch reads too: callers check all of them against
+// the inputs and put them in one OutputSet.
 
 // Checks before any work that every path has a known extension (kUsage) and names a
 // file in an existing, writable directory that is not itself a directory (kOutput), so

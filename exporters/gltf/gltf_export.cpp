@@ -19,6 +19,7 @@
 
 #include "core/atomic_file.h"
 #include "core/json_text.h"
+#include "exporters/output_files.h"
 
 namespace bodyskin {
 
