@@ -108,7 +108,9 @@ PointCloud sphere() {
   std::normal_distribution<double> g;
   PointCloud c;
   for (int i = 0; i < 20000; ++i) {
-    Eigen::Vector3d d(g(rng), g(rng), g(rng));
+    Eigen::Vector3d d;
+    for (int k = 0; k < 3; ++k)
+      d[k] = g(rng);  // in turn: g++ and clang evaluate arguments in other orders
     c.positions.push_back(500.0 * d.normalized() + Eigen::Vector3d(0, 0, 500));
   }
   return c;
@@ -121,7 +123,8 @@ PointCloud box() {
   const Eigen::Vector3d size(500, 300, 1700);
   PointCloud c;
   for (int i = 0; i < 30000; ++i) {
-    Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p[k] = u(rng);  // in turn, as above
     const int face = i % 6;
     p[face / 2] = face % 2;  // push one coordinate onto a face
     c.positions.push_back(p.cwiseProduct(size) - Eigen::Vector3d(250, 150, 0));
