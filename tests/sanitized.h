@@ -32,12 +32,13 @@ inline bool small_inputs() {
   return small;
 }
 
-// The sizes a test loops over (tolerances, finest last): all of them at full sizes, all but
-// the finest with small inputs, where a 0.01 mm tessellation of the test surfaces alone
-// takes minutes.
-inline std::vector<double> finest_at_full_size_only(std::initializer_list<double> finest_last) {
-  std::vector<double> v(finest_last);
-  if (small_inputs() && v.size() > 1) v.pop_back();
+// The sizes a test loops over (tolerances, coarsest first): all of them at full sizes, the
+// coarsest alone with small inputs, where the finer tessellations of the test surfaces
+// take minutes (0.01 mm) or tens of seconds (0.1 mm) and run the same code.
+inline std::vector<double> coarsest_with_small_inputs(
+    std::initializer_list<double> coarsest_first) {
+  std::vector<double> v(coarsest_first);
+  if (small_inputs() && v.size() > 1) v.resize(1);
   return v;
 }
 

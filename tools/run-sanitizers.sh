@@ -30,7 +30,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/sanitizer-build.sh
 THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)'
-LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
+LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(AnOutputFailingLateLeavesEveryPreviousOutputAsItWas|ATooFineToleranceFailsEarlyAndSaysWhatFits|ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else

@@ -256,7 +256,7 @@ TEST(TessellateAdaptive, UniformGridsAreTheEqualCountCase) {
 // taken elsewhere and prove nothing).
 TEST(TessellateAdaptive, MeetsTheChordalTolerance) {
   for (const Named& s : closed_surfaces()) {
-    for (double tol : test::finest_at_full_size_only({1.0, 0.1, 0.01})) {
+    for (double tol : test::coarsest_with_small_inputs({1.0, 0.1, 0.01})) {
       const Tessellation t = tessellate_adaptive(s.surface, tol);
       // Denser than the counts were chosen with (tessellate.h, "Sampling"): 45 points
       // more per triangle.
@@ -274,7 +274,7 @@ TEST(TessellateAdaptive, MeetsTheChordalTolerance) {
 
 TEST(TessellateAdaptive, WatertightSurfacesGiveClosedManifoldMeshes) {
   for (const Named& s : closed_surfaces()) {
-    for (double tol : test::finest_at_full_size_only({1.0, 0.05})) {
+    for (double tol : test::coarsest_with_small_inputs({1.0, 0.05})) {
       const Tessellation t = tessellate_adaptive(s.surface, tol);
       const test::MeshTopology top = test::topology(t.mesh);
       EXPECT_EQ(top.boundary_edges, 0) << s.name << " tol " << tol;
@@ -326,7 +326,7 @@ TEST(TessellateAdaptive, SideCountsAreTheLargerOfTheTwoPatches) {
   surfaces.push_back({"bulged top", bulged_cube({4}), 2});
   surfaces.push_back({"bulged top and bottom", bulged_cube({4, 5}), 2});
   for (const Named& s : surfaces) {
-    for (double tol : test::finest_at_full_size_only({1.0, 0.1, 0.01})) {
+    for (double tol : test::coarsest_with_small_inputs({1.0, 0.1, 0.01})) {
       const Tessellation t = tessellate_adaptive(s.surface, tol);
       ASSERT_EQ(t.side_segments.size(), s.surface.patches.size());
       int strips = 0;
@@ -359,7 +359,7 @@ TEST(TessellateAdaptive, StripsCloseUpAndMeetTheTolerance) {
   for (const std::vector<int>& faces : std::vector<std::vector<int>>{{4}, {4, 5}, {0, 2, 4}}) {
     const PatchSurface s = bulged_cube(faces);
     ASSERT_TRUE(measure_surface(s).watertight);
-    for (double tol : test::finest_at_full_size_only({0.5, 0.05, 0.005})) {
+    for (double tol : test::coarsest_with_small_inputs({0.5, 0.05, 0.005})) {
       const Tessellation t = tessellate_adaptive(s, tol);
       const test::MeshTopology top = test::topology(t.mesh);
       EXPECT_EQ(top.boundary_edges, 0) << faces.size() << " tol " << tol;
@@ -382,7 +382,7 @@ TEST(TessellateAdaptive, AreaAndVolumeConverge) {
   for (const Named& s : closed_surfaces()) {
     const SurfaceMeasures m = measure_surface(s.surface);
     double last_area = 1e300, last_volume = 1e300, last_tol = 0;
-    for (double tol : test::finest_at_full_size_only({1.0, 0.1, 0.01})) {
+    for (double tol : test::coarsest_with_small_inputs({1.0, 0.1, 0.01})) {
       const Tessellation t = tessellate_adaptive(s.surface, tol);
       const double ea = std::abs(mesh_area(t.mesh) - m.area_mm2);
       const double ev = std::abs(mesh_volume(t.mesh) - m.volume_mm3);
@@ -410,7 +410,7 @@ TEST(TessellateAdaptive, AreaAndVolumeConverge) {
 TEST(TessellateAdaptive, LinesNextToPolesAreThinned) {
   const std::vector<Named> all = closed_surfaces();
   for (const Named* s : {&all[3], &all[5]}) {  // polar sphere (rows), turned (rows, columns)
-    for (double tol : test::finest_at_full_size_only({0.1, 0.01})) {
+    for (double tol : test::coarsest_with_small_inputs({0.1, 0.01})) {
       const Tessellation t = tessellate_adaptive(s->surface, tol);
       int thinned = 0, poles = 0;
       for (int p = 0; p < static_cast<int>(s->surface.patches.size()); ++p) {
