@@ -15,6 +15,9 @@
 
 namespace bodyskin::clean_detail {
 
+// The median absolute deviation of a normal distribution times this is its sigma.
+inline constexpr double kMadToSigma = 1.4826;
+
 using Ids = std::vector<std::uint32_t>;
 
 // ---- Stage 1: intensity (intensity.cpp) ----------------------------------------

@@ -62,7 +62,6 @@ constexpr std::size_t kMaxSpacingScan = 1024;
 constexpr double kCollinearRatio = 0.01;
 // The refit keeps the neighbours within this many robust sigmas of the first plane.
 constexpr double kInlierSigmas = 3.0;
-constexpr double kMadToSigma = 1.4826;
 // A suspect with too few neighbours within R is judged by its nearest this many within
 // 2R: enough for a plane, few enough to keep the patch small (a patch 2R wide on an arm
 // is too curved to judge by).

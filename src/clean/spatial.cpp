@@ -79,7 +79,6 @@ constexpr double kFloorRefineMm = 10.0;
 // loss of floor points to 1e-4), and at least this far (a noiseless floor).
 constexpr double kFloorSigmas = 4.0;
 constexpr double kMinFloorBandMm = 1.5;
-constexpr double kMadToSigma = 1.4826;
 // A floor is thin, dense and wide: it has at least this many points, which are at
 // least this share of the uncovered low points, with a noise sigma at most this
 // (scanners: 1-3 mm) and spread at least this wide (bounding-box diagonal). Without a

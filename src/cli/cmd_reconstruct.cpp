@@ -18,6 +18,7 @@
 #include "core/temp_registry.h"
 #include "exporters/export.h"
 #include "io/scan_reader.h"
+#include "reconstruct/plausibility.h"
 #include "reconstruct/reconstruct.h"
 
 namespace bodyskin::cli {
@@ -92,10 +93,13 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction& r) {
+nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction& r,
+                           const std::vector<std::string>& warnings) {
   const SurfaceMeasures& m = r.measures;
   nlohmann::json j;
   j["scan"] = o.scan;
+  j["warnings"] = warnings;  // the plausibility checks' (plausibility.h); [] when none
+  j["height_m"] = plausibility_figures(r).height_mm / 1000;
   j["area_m2"] = m.area_mm2 / kMm2PerM2;
   j["volume_m3"] = m.volume_mm3 / kMm3PerM3;
   j["patch_count"] = r.patches.surface.patches.size();
@@ -276,6 +280,10 @@ int reconstruct_and_write(ReconstructCliOptions& o,
                        "makes them, cannot be told from the body");
   }
 
+  const std::vector<std::string> warnings = plausibility_warnings(plausibility_figures(*r));
+  for (const std::string& w : warnings)
+    std::fprintf(stderr, "warning: %s: %s\n", o.scan.c_str(), w.c_str());
+
   if (!o.debug_dir.empty()) {
     progress.begin("debug output");
     Status s = write_debug_outputs(o.debug_dir, *r);
@@ -305,7 +313,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     progress.end();
     if (!s.ok()) return report(s.error());
   }
-  nlohmann::json rep = make_report(o, *r);
+  nlohmann::json rep = make_report(o, *r, warnings);
   if (!selection.empty()) {
     nlohmann::json seg = nlohmann::json::object();
     for (Segment sg : kAllSegments)

@@ -837,7 +837,9 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       return Failure{std::string("crotch not found: the legs are not apart (") +
                      (legs_fused ? "never more than " + mm(min_apart) +
                                        " apart: legs together, or a long skirt"
-                                 : std::string("no two branches rise from the floor and join")) +
+                                 : std::string("a single branch rises from the floor: a leg "
+                                               "missing from the scan, or the legs together "
+                                               "(a long skirt)")) +
                      "; paper section 3.2 assumes the legs apart below the crotch)"};
     }
     const int kc = br[leg_b].death - 1;
@@ -847,6 +849,14 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
                          percent(kMinCrotchFraction) + "-" + percent(kMaxCrotchFraction) +
                          "): the legs are not apart up to the crotch",
                      frac(kc) > kMaxCrotchFraction};
+    }
+    if (arms.size() < 2 && !arm_against) {
+      // Nothing lies against the torso: the missing branch is not in the scan at all.
+      return Failure{std::string("armpits not found: ") +
+                     (arms.empty() ? "no arm leaves" : "only one arm leaves") +
+                     " the torso (an arm missing from the scan, or held against the body "
+                     "from the shoulder down; paper section 3.2 assumes both arms clear of "
+                     "the torso below the armpits)"};
     }
     if (arms.size() < 2) {
       return Failure{

@@ -41,7 +41,12 @@ if(BODYSKIN_FREECAD AND BODYSKIN_XVFB_RUN AND BODYSKIN_SYSTEM_PYTHON)
            COMMAND ${BODYSKIN_SYSTEM_PYTHON} ${BODYSKIN_PLUGIN_DIR}/tests/run_gui_test.py
                    --patch-size 50
                    --screenshot ${CMAKE_CURRENT_BINARY_DIR}/freecad_body.png)
-  set_tests_properties(freecad_plugin_gui PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600)
+  # Its own TMPDIR: the test checks that a cancelled import leaves no bodyskin-* folder in
+  # the temporary directory, and the headless tests, run beside it by ctest -j, make theirs
+  # in /tmp (a false failure seen on a clean clone).
+  set(gui_tmp ${CMAKE_CURRENT_BINARY_DIR}/tmp-gui)
+  file(MAKE_DIRECTORY ${gui_tmp})
+  set_tests_properties(freecad_plugin_gui PROPERTIES ENVIRONMENT "${env};TMPDIR=${gui_tmp}" TIMEOUT 600)
 else()
   add_test(NAME freecad_plugin_gui
            COMMAND sh -c "echo 'freecad_plugin_gui: freecad, xvfb-run or /usr/bin/python3 not found; tools/install-deps.sh installs them' >&2; exit 1")

@@ -10,6 +10,7 @@
 
 #include "core/axes.h"
 #include "io/mesh_reader.h"
+#include "reconstruct/plausibility.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
 
@@ -68,6 +69,9 @@ void expect_sound(const Result<Reconstruction>& r, double scale = 1.0) {
   const double v = neutral().volume * scale * scale * scale, a = neutral().area * scale * scale;
   EXPECT_NEAR(m.volume_mm3 / v, 1.0, kVolumeSanity);
   EXPECT_NEAR(m.area_mm2 / a, 1.0, kAreaSanity);
+  // A sound reconstruction of a real body draws no plausibility warning.
+  const std::vector<std::string> warnings = plausibility_warnings(plausibility_figures(*r));
+  EXPECT_TRUE(warnings.empty()) << testing::PrintToString(warnings);
 }
 
 const Reconstruction& baseline() {

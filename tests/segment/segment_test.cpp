@@ -664,6 +664,28 @@ TEST(SegmentFails, OnlyTheLegs) {
   EXPECT_HAS(error_of(legs), "only the legs scanned?");
 }
 
+// Issue 11: a scan without one arm or one leg (an amputee, a limb out of the field of
+// view) was reported as an arm touching the torso or legs not apart.
+TEST(SegmentFails, OneArmOrOneLegMissingFromTheScan) {
+  REQUIRE_BODY(body, "neutral");
+  const Scan scan = scan_body(*body, {.step_mm = 10});
+  const auto seg = segment_body(scan.cloud);
+  ASSERT_TRUE(seg.ok()) << seg.error().message;
+  const auto without = [&](Segment gone) {
+    PointCloud c;
+    for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+      if (seg->label[i] != gone) c.positions.push_back(scan.cloud.positions[i]);
+    }
+    return error_of(c);
+  };
+  const std::string arm = without(Segment::kLeftArm);
+  EXPECT_HAS(arm, "armpits not found: only one arm leaves the torso");
+  EXPECT_HAS(arm, "an arm missing from the scan");
+  const std::string leg = without(Segment::kRightLeg);
+  EXPECT_HAS(leg, "crotch not found");
+  EXPECT_HAS(leg, "a leg missing from the scan");
+}
+
 TEST(SegmentFails, LegsTogether) {
   // A long skirt: one column from the floor to the hips.
   EXPECT_HAS(error_of(scan_mesh(mannequin({.skirt = true}), 10)),
@@ -678,13 +700,15 @@ TEST(SegmentFails, KneesTogether) {
 
 TEST(SegmentFails, ArmsDownAgainstTheTorso) {
   EXPECT_HAS(error_of(scan_mesh(mannequin({.arm_deg = 0, .shoulder_x = 185}), 10)),
-             "armpits not found: the arms touch the torso");
+             "armpits not found: no arm leaves the torso");
 }
 
 TEST(SegmentFails, OneArmAgainstTheTorso) {
   const std::string msg = error_of(scan_mesh(mannequin({.right_arm_down = true}), 10));
-  EXPECT_HAS(msg, "armpits not found");
-  EXPECT_HAS(msg, "touches the torso");
+  // An arm against the torso from the shoulder down is no branch at all: the scan cannot
+  // tell it from an arm that is missing, and the message names both.
+  EXPECT_HAS(msg, "armpits not found: only one arm leaves the torso");
+  EXPECT_HAS(msg, "held against the body");
 }
 
 TEST(SegmentFails, ArmsDownAndLegsTogether) {
