@@ -17,6 +17,7 @@ option(BODYSKIN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(BODYSKIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(BODYSKIN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/run-fuzz.sh)" OFF)
 option(BODYSKIN_SANITIZED "The build is instrumented (tools/sanitizer-build.sh): the tests take their smaller inputs" OFF)
+option(BODYSKIN_UNITY_BUILD "Compile each target's sources as one unit: every file includes Eigen, most OpenCASCADE, CLI11 or GoogleTest, parsed once per target instead of once per file (the Release build's CPU time about halves)" ON)
 option(BODYSKIN_TBBMALLOC "Link the programs with TBB's scalable malloc (off for sanitizer builds)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -38,6 +39,7 @@ add_library(bodyskin_warnings INTERFACE)
 target_compile_options(bodyskin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion $<$<BOOL:${BODYSKIN_WARNINGS_AS_ERRORS}>:-Werror>)
 
+set(CMAKE_UNITY_BUILD ${BODYSKIN_UNITY_BUILD})
 add_subdirectory(src)
 add_subdirectory(exporters)
 add_subdirectory(freecad_plugin)

@@ -31,6 +31,13 @@ cd "$(dirname "$0")/.."
 source tools/sanitizer-build.sh
 THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)'
 LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(AnOutputFailingLateLeavesEveryPreviousOutputAsItWas|ATooFineToleranceFailsEarlyAndSaysWhatFits|ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
+# And the variations on a scanned body (placements, heights, noise, turns: 5-17 s each
+# instrumented, the simulator's ray casting most of it); one of each family stays in the
+# quick level (Bodies/TruthBody.LandmarksMatch..., Reconstruct.DefaultScanOfTheBundledBody,
+# Clean.NeutralBodyAtDefaultsStageByStage, the CleanVariants).
+LONG_TESTS+='|^Segment\.(OneAndTwoMetresTall|ThroughTheCleanStage|ContinuousHeightsAreBinned|BodyOffTheScannerAxis|SliceThicknessIsTheScannersSpacing)$'
+LONG_TESTS+='|^Bodies/TruthBody\.(RotationsAboutTheVertical|NoiseThreeMillimetres|MissingBandAtTheFront)|^SegmentFails\.(OnlyTheLegs|BodyLyingDown)$'
+LONG_TESTS+='|^Reconstruct\.(TurnedAboutTheVertical|NoiseFreeAndThreeMillimetreNoise|TwoPercentOutliers|OffTheScannerAxis|ScaledBodiesInOtherUnits)$'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else

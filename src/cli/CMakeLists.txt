@@ -12,7 +12,3 @@ target_link_libraries(bodyskin PRIVATE bodyskin_batch bodyskin_reconstruct bodys
 install(TARGETS bodyskin RUNTIME DESTINATION bin)
 target_compile_definitions(bodyskin PRIVATE BODYSKIN_VERSION="${PROJECT_VERSION}")
 set_target_properties(bodyskin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-# One translation unit: each of these files includes CLI11 (header-only, ~10 s to compile
-# per file), so compiled together they take a third of the time (tools/run-tests.sh builds
-# them twice).
-set_target_properties(bodyskin PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

@@ -8,3 +8,5 @@ bodyskin_add_test(test_io
     mesh_reader_test.cpp
     ply_writer_test.cpp
   LIBS bodyskin_io)
+# The allocation counter replaces the global operator new and delete: a unit of its own.
+set_source_files_properties(alloc_tracker.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
