@@ -18,8 +18,8 @@
 # The whole-body tests below (LONG_TESTS) run here only with SANITIZER_LONG=1
 # (tools/run-long-tests.sh): the sample body tessellated at 0.1 mm and sampled for its
 # chordal error, converted to every format through the CLI, batches of a dozen
-# conversions. Instrumented, each takes one to five minutes, and together they are most of
-# an hour; their code runs in the quick level on the test surfaces and smaller scans
+# conversions. Instrumented, each took one to six minutes in a run on a busy machine; their
+# code runs in the quick level on the test surfaces and smaller scans
 # (Tessellate*, WriteStep.*, Gltf*, Cli.*, BatchCli.* otherwise), and in full in the
 # Release suite.
 #
