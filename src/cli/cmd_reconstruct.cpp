@@ -94,12 +94,13 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction& r,
+                           const PlausibilityFigures& figures,
                            const std::vector<std::string>& warnings) {
   const SurfaceMeasures& m = r.measures;
   nlohmann::json j;
   j["scan"] = o.scan;
   j["warnings"] = warnings;  // the plausibility checks' (plausibility.h); [] when none
-  j["height_m"] = plausibility_figures(r).height_mm / 1000;
+  j["height_m"] = figures.height_mm / 1000;
   j["area_m2"] = m.area_mm2 / kMm2PerM2;
   j["volume_m3"] = m.volume_mm3 / kMm3PerM3;
   j["patch_count"] = r.patches.surface.patches.size();
@@ -280,7 +281,8 @@ int reconstruct_and_write(ReconstructCliOptions& o,
                        "makes them, cannot be told from the body");
   }
 
-  const std::vector<std::string> warnings = plausibility_warnings(plausibility_figures(*r));
+  const PlausibilityFigures figures = plausibility_figures(*r);
+  const std::vector<std::string> warnings = plausibility_warnings(figures);
   for (const std::string& w : warnings)
     std::fprintf(stderr, "warning: %s: %s\n", o.scan.c_str(), w.c_str());
 
@@ -313,7 +315,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     progress.end();
     if (!s.ok()) return report(s.error());
   }
-  nlohmann::json rep = make_report(o, *r, warnings);
+  nlohmann::json rep = make_report(o, *r, figures, warnings);
   if (!selection.empty()) {
     nlohmann::json seg = nlohmann::json::object();
     for (Segment sg : kAllSegments)
