@@ -1,12 +1,10 @@
 #include "batch/input_guard.h"
 
-#include <sys/stat.h>
-
 #include <filesystem>
 #include <map>
-#include <utility>
 
 #include "batch/outdir_layout.h"
+#include "core/atomic_file.h"
 
 namespace bodyskin::batch {
 
@@ -26,14 +24,6 @@ fs::path entry_of(const fs::path& p) {
 fs::path target_of(const fs::path& p) {
   std::error_code ec;
   return fs::weakly_canonical(fs::absolute(p, ec), ec);
-}
-
-using Inode = std::pair<dev_t, ino_t>;
-
-std::optional<Inode> inode_of(const fs::path& p) {
-  struct stat st {};
-  if (::stat(p.c_str(), &st) != 0) return std::nullopt;
-  return Inode{st.st_dev, st.st_ino};
 }
 
 struct Output {
@@ -59,11 +49,11 @@ Status check_scans_are_not_outputs(const std::vector<ScanJob>& all,
   }
   outputs.push_back({outdir / (kLockPrefix + options.summary_name), "the batch"});
   std::map<fs::path, const Output*> by_path;
-  std::map<Inode, const Output*> by_inode;
+  std::map<FileId, const Output*> by_inode;
   for (const Output& o : outputs) {
     by_path.emplace(entry_of(o.path), &o);
     by_path.emplace(target_of(o.path), &o);
-    if (auto ino = inode_of(o.path)) by_inode.emplace(*ino, &o);
+    if (auto ino = file_id(o.path)) by_inode.emplace(*ino, &o);
   }
   const fs::path outdir_entry = entry_of(outdir / "x").parent_path();
   for (const ScanJob& job : all) {
@@ -72,7 +62,7 @@ Status check_scans_are_not_outputs(const std::vector<ScanJob>& all,
     for (const fs::path& p : {entry_of(job.scan), target_of(job.scan)}) {
       if (const auto it = by_path.find(p); !hit && it != by_path.end()) hit = it->second;
     }
-    if (const auto ino = inode_of(job.scan); !hit && ino) {
+    if (const auto ino = file_id(job.scan); !hit && ino) {
       if (const auto it = by_inode.find(*ino); it != by_inode.end()) {
         hit = it->second;
         how = "is the same file (a hard link or symlink) as";

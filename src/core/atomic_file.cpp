@@ -221,6 +221,12 @@ Status OutputSet::commit_all() {
   return ok_status();
 }
 
+std::optional<FileId> file_id(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+  return FileId{static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)};
+}
+
 Status check_distinct_outputs(const std::vector<std::string>& inputs,
                               const std::vector<NamedOutput>& outputs) {
   namespace fs = std::filesystem;
@@ -228,11 +234,8 @@ Status check_distinct_outputs(const std::vector<std::string>& inputs,
   // symlinks, and hard links share the inode), or when they are the same path spelled
   // differently ("a.stl", "./a.stl") before the file exists.
   const auto same_file = [](const std::string& a, const std::string& b) {
-    struct stat sa {
-    }, sb{};
-    if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) {
-      return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-    }
+    const std::optional<FileId> ia = file_id(a), ib = file_id(b);
+    if (ia && ib) return *ia == *ib;
     std::error_code ec1, ec2;
     const fs::path ca = fs::weakly_canonical(a, ec1), cb = fs::weakly_canonical(b, ec2);
     return !ec1 && !ec2 && ca == cb;

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -121,6 +123,15 @@ class OutputSet {
   OutputSet() = default;
   std::vector<Entry> entries_;
 };
+
+// The file `path` names, as its device and inode (symlinks followed); nullopt when it does
+// not exist. Two names with the same FileId are one file: a hard link, a symlink, another
+// spelling of the path. The rule check_distinct_outputs and the batch's input guard share.
+struct FileId {
+  std::uint64_t dev = 0, ino = 0;
+  auto operator<=>(const FileId&) const = default;
+};
+std::optional<FileId> file_id(const std::string& path);
 
 // check_distinct_outputs: kUsage unless every output names its own file, and no
 // output is one of the inputs: the same path, a hard link to it (same st_dev, st_ino) or a
