@@ -18,6 +18,7 @@ option(BODYSKIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(BODYSKIN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/run-fuzz.sh)" OFF)
 option(BODYSKIN_SANITIZED "The build is instrumented (tools/sanitizer-build.sh): the tests take their smaller inputs" OFF)
 option(BODYSKIN_UNITY_BUILD "Compile each target's sources as one unit: every file includes Eigen, most OpenCASCADE, CLI11 or GoogleTest, parsed once per target instead of once per file (the Release build's CPU time about halves)" ON)
+set(BODYSKIN_TEST_COMPILE_OPTIONS "-O1" CACHE STRING "Compile options of the test programs' own sources, after the build type's; the code under test keeps the build type's -O. Their time is in the libraries they call, and -O1 compiles them in half the time of -O3 (tools/sanitizer-build.sh: no fuzzer coverage)")
 option(BODYSKIN_TBBMALLOC "Link the programs with TBB's scalable malloc (off for sanitizer builds)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

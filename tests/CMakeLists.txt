@@ -12,6 +12,7 @@ function(bodyskin_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main bodyskin_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # test_files.h
+  target_compile_options(${name} PRIVATE ${BODYSKIN_TEST_COMPILE_OPTIONS})  # after the build type's -O
   target_compile_definitions(${name} PRIVATE
     BODYSKIN_BODIES_DIR="${BODYSKIN_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
@@ -44,3 +45,11 @@ file(GLOB_RECURSE BODYSKIN_FORMATTED_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
      ${PROJECT_SOURCE_DIR}/tools/*.cpp ${PROJECT_SOURCE_DIR}/bench/*.cpp)
 add_test(NAME clang_format COMMAND ${BODYSKIN_CLANG_FORMAT} --dry-run --Werror ${BODYSKIN_FORMATTED_SOURCES})
+
+# The README's reliability table is counted from this build's test list; it must match.
+if(NOT BODYSKIN_SANITIZED)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME readme_reliability_counts
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/reliability_counts.py
+                   ${PROJECT_BINARY_DIR} --check ${PROJECT_SOURCE_DIR}/README.md)
+endif()

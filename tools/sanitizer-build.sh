@@ -4,12 +4,17 @@
 # that the unit tests under the sanitizers and the fuzz targets come from one compilation
 # of the code instead of two (tools/run-tests.sh runs both; a build is ~5 minutes here).
 # -O1 -gline-tables-only: what the sanitizers' reports need (file:line stacks) at a
-# fraction of -O2 -g's compile time. No benchmarks, no TBB malloc (ASan brings its own).
+# fraction of -O2 -g's compile time. The test programs' own sources without the fuzzer's
+# coverage (a sixth of their compile time; the fuzz targets do not link them). Not -O0:
+# inline functions and templates (Eigen's) instantiated there are COMDAT, and the linker
+# may keep a test's -O0 copy for the library code too (the simulator tests ran 10-20x
+# slower). No benchmarks, no TBB malloc (ASan brings its own).
 BUILD_DIR=${BUILD_DIR:-build-asan}
 
 configure_sanitizer_build() {
   CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+    -DBODYSKIN_TEST_COMPILE_OPTIONS="-O1;-fno-sanitize=fuzzer-no-link" \
     -DBODYSKIN_FUZZ=ON -DBODYSKIN_SANITIZED=ON -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \
     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
     >/dev/null
