@@ -6,9 +6,11 @@ include(GoogleTest)
 set(BODYSKIN_BODIES_DIR "${PROJECT_SOURCE_DIR}/tests/data/bodies")
 set(BODYSKIN_SAMPLES_DIR "${PROJECT_SOURCE_DIR}/samples")
 
-# bodyskin_add_test(NAME SOURCES... LIBS...)
+# bodyskin_add_test(NAME SOURCES... LIBS... [COST SECONDS])
+# COST: about how long each of its tests runs; ctest -j starts the costliest first, so that
+# on a fresh clone (no timings from an earlier run) the long ones do not start last.
 function(bodyskin_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "COST" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main bodyskin_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # test_files.h
@@ -18,7 +20,11 @@ function(bodyskin_add_test name)
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
     BODYSKIN_CLI="$<TARGET_FILE:bodyskin>"
     BODYSKIN_SANITIZED=$<BOOL:${BODYSKIN_SANITIZED}>)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(T_COST)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${T_COST})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(core)

@@ -29,7 +29,7 @@ if(BODYSKIN_FREECADCMD)
   # `-t` must come first (FREECAD.md).
   add_test(NAME freecad_plugin_headless
            COMMAND ${BODYSKIN_FREECADCMD} -t TestBodySkin -M ${BODYSKIN_PLUGIN_DIR})
-  set_tests_properties(freecad_plugin_headless PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600)
+  set_tests_properties(freecad_plugin_headless PROPERTIES ENVIRONMENT "${env}" TIMEOUT 600 COST 45)
 else()
   add_test(NAME freecad_plugin_headless
            COMMAND sh -c "echo 'freecad_plugin_headless: freecadcmd not found; tools/install-deps.sh installs it' >&2; exit 1")
@@ -46,7 +46,7 @@ if(BODYSKIN_FREECAD AND BODYSKIN_XVFB_RUN AND BODYSKIN_SYSTEM_PYTHON)
   # in /tmp (a false failure seen on a clean clone).
   set(gui_tmp ${CMAKE_CURRENT_BINARY_DIR}/tmp-gui)
   file(MAKE_DIRECTORY ${gui_tmp})
-  set_tests_properties(freecad_plugin_gui PROPERTIES ENVIRONMENT "${env};TMPDIR=${gui_tmp}" TIMEOUT 600)
+  set_tests_properties(freecad_plugin_gui PROPERTIES ENVIRONMENT "${env};TMPDIR=${gui_tmp}" TIMEOUT 600 COST 20)
 else()
   add_test(NAME freecad_plugin_gui
            COMMAND sh -c "echo 'freecad_plugin_gui: freecad, xvfb-run or /usr/bin/python3 not found; tools/install-deps.sh installs them' >&2; exit 1")

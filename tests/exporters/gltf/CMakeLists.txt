@@ -16,7 +16,7 @@ target_compile_definitions(write_sample_gltf PRIVATE BODYSKIN_SAMPLES_DIR="${BOD
 set(gltf_sample_dir ${CMAKE_CURRENT_BINARY_DIR}/gltf_sample)
 set(gltf_js_dir ${CMAKE_CURRENT_SOURCE_DIR}/js)
 add_test(NAME gltf_sample_write COMMAND write_sample_gltf ${gltf_sample_dir})
-set_tests_properties(gltf_sample_write PROPERTIES FIXTURES_SETUP gltf_sample)
+set_tests_properties(gltf_sample_write PROPERTIES FIXTURES_SETUP gltf_sample COST 30)  # see bodyskin_add_test
 find_program(BODYSKIN_NODE NAMES node nodejs)
 if(BODYSKIN_NODE)
   add_test(NAME gltf_node_check
@@ -28,4 +28,4 @@ else()
   add_test(NAME gltf_node_check
            COMMAND sh -c "echo 'gltf_node_check: node (Node.js) not found; tools/install-deps.sh installs it' >&2; exit 1")
 endif()
-set_tests_properties(gltf_node_check PROPERTIES FIXTURES_REQUIRED gltf_sample TIMEOUT 600)
+set_tests_properties(gltf_node_check PROPERTIES FIXTURES_REQUIRED gltf_sample TIMEOUT 600 COST 25)

@@ -1,7 +1,7 @@
 # STEP and IGES exporters: round trips through OpenCASCADE's readers, and the same files
 # imported by FreeCAD (freecadcmd, installed by tools/install-deps.sh).
 bodyskin_add_test(test_step_iges SOURCES step_iges_test.cpp
-  LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io)
+  LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io COST 20)
 target_include_directories(test_step_iges PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # FreeCAD is not instrumented: the sanitizer suite leaves these out (tools/run-sanitizers.sh),
@@ -11,7 +11,8 @@ if(BODYSKIN_SANITIZED)
 endif()
 find_program(BODYSKIN_FREECADCMD freecadcmd)
 bodyskin_add_test(test_step_iges_freecad SOURCES freecad_import_test.cpp
-  LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io nlohmann_json::nlohmann_json)
+  LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io nlohmann_json::nlohmann_json
+  COST 45)
 target_include_directories(test_step_iges_freecad PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_step_iges_freecad PRIVATE
   BODYSKIN_FREECADCMD="${BODYSKIN_FREECADCMD}"
