@@ -55,6 +55,11 @@ struct ProximityResult {
   double spacing_mm = 0;     // median distance of a point to its nearest neighbour
   double radius_mm = 0;      // neighbourhood of the plane test
   std::size_t suspects = 0;  // points tested against their neighbours' plane
+  std::size_t thinning = 1;  // the reference holds one point in this many
+  // Of the reference: the median count of neighbours within tau and within R, and the
+  // counts a point needs (fewer within tau: a suspect; fewer within R: too few for a plane).
+  std::size_t typical_neighbours = 0, typical_plane_neighbours = 0;
+  std::size_t suspect_neighbours = 0, min_plane_neighbours = 0;
 };
 
 // The tolerances of stage 3 (proximity.cpp says why each default). "spacing" is the
@@ -64,9 +69,16 @@ struct ProximityParams {
   double radius_spacings = 5.0;
   double min_suspect_mm = 6.0;  // tau = max(min_suspect_mm, suspect_spacings x spacing)
   double suspect_spacings = 1.5;
-  std::size_t min_neighbours = 5;  // for a plane
-  double min_offset_mm = 6.0;      // an outlier is farther from the plane than this...
-  double offset_sigmas = 3.5;      // ...and than this many RMS residuals of the plane
+  // A suspect has fewer than this share of the typical count of neighbours within tau
+  // (at least one).
+  double suspect_count_share = 0.1;
+  std::size_t min_neighbours = 5;  // for a plane, and at least...
+  double plane_count_share = 0.1;  // ...this share of the typical count within R
+  // A denser scan is judged against a thinned reference with about this many points
+  // within R of a typical point.
+  std::size_t plane_neighbours = 80;
+  double min_offset_mm = 6.0;  // an outlier is farther from the plane than this...
+  double offset_sigmas = 3.5;  // ...and than this many RMS residuals of the plane
 };
 
 // Points off the local surface of their neighbours. Precondition as for stage 2.

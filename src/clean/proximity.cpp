@@ -12,11 +12,23 @@
 // the neighbours describe.
 //
 // So, in two passes (the defaults are ProximityParams' in clean_stages.h):
-//   suspects   points with no other point within tau = max(6 mm, 1.5 x spacing), where
-//              spacing is the scan's median nearest-neighbour distance (5 mm at the
-//              paper's 5 mm step, 2 mm for a 1M-point scan). Most body points have one
-//              (the next slice, the next LED): they are kept at the cost of a look into
-//              their own cell. Everything farther than tau from the surface is a
+//   reference  the points are judged against the scan itself, or, when a typical
+//              point has more than 2 x 80 others within R (a dense scan: ~700 at 5M
+//              points, ~7000 at 50M), against one point in `thin` of it (picked by a
+//              hash of the id), thin chosen so that ~80 remain within R. The outliers
+//              are a fixed share of the points (the simulator's 0.3 %), so their own
+//              density grows with the scan's: at 5M points an outlier has ~4 others
+//              within 15 mm, enough to make a "surface" of their own and vouch for each
+//              other (half of them stayed, area +4 %, one leg +18 %). Thinned, a dense
+//              scan looks to both passes like one at the default density, and the
+//              plane test costs the same per point (a 49M-point scan: clean 146 s ->
+//              15 s).
+//   suspects   points with fewer than max(1, 10 % of the typical count) reference
+//              points within tau = max(6 mm, 1.5 x spacing), where spacing is the
+//              scan's median nearest-neighbour distance (5 mm at the paper's 5 mm
+//              step, 0.4-0.7 mm for 5-50M points). Most body points have them (the next
+//              slice, the next LED): they are kept at the cost of a look into their
+//              own cell. Everything farther than tau from the surface is a
 //              suspect; so are 3 % of the body points at a 5 mm step, a third at
 //              10 mm (where slices are farther apart than tau).
 //   plane test a suspect's neighbours within R = max(15 mm, 5 x spacing), excluding
@@ -26,7 +38,8 @@
 //              sigma the RMS distance of the neighbours used to their plane (noise,
 //              curvature, or both sides of a thin part such as a hand all widen it).
 //              Neighbours on a line (a single slice) give the distance to the line.
-//   too few    with fewer than 5 neighbours within R (none: isolated, an outlier) the
+//   too few    with fewer than max(5, 10 % of the typical count) neighbours within R (none:
+//   isolated, an outlier) the
 //              suspect is judged by its 8 nearest within 2R that are not suspects
 //              themselves (all points if there are not 5 such): the last points of a
 //              sparse edge, such as the lowest slice of a foot, find the surface they
@@ -39,8 +52,8 @@
 // than that stay, and are harmless to the later stages, which take medians per sector.
 // Pairs of outliers within tau of each other are not suspects and stay.
 //
-// Cost: one hashed grid with cells of side R, so all neighbours within R of a point
-// lie in its 27 cells; body points mostly stop at their own cell. O(n).
+// Cost: one hashed grid of the reference with cells of side R, so all neighbours within
+// R of a point lie in its 27 cells; body points mostly stop at their own cell. O(n).
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -57,6 +70,9 @@ namespace {
 // The spacing is the median over about this many points, evenly spread in scan order.
 constexpr std::size_t kSpacingSamples = 1000;
 constexpr std::size_t kMaxSpacingScan = 1024;
+// The typical count of neighbours within tau is counted up to this (a 1M-point scan
+// has ~30).
+constexpr std::size_t kMaxTypicalCount = 1 << 14;
 // Neighbours whose plane is a line: the middle eigenvalue below this share of the
 // largest.
 constexpr double kCollinearRatio = 0.01;
@@ -91,35 +107,43 @@ double nearest_distance(const CellGrid& grid, const std::vector<Eigen::Vector3d>
   return std::sqrt(best);
 }
 
-// Whether some other point lies within `radius` of positions[id], the k-th point of
-// the grid: its own cell first, outwards from it in input order (in a scan in
-// acquisition order, the next LEDs and cameras of the same slice), then the others.
-bool has_neighbour_within(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
-                          std::uint32_t id, std::size_t k_input, double radius) {
+// How many points of `grid` other than `id` lie within `radius` (at most the grid's
+// cell) of p = positions[id], counting up to `cap`: p's own cell first (a body point
+// mostly has its neighbours there), then the 26 around it.
+std::size_t count_within(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
+                         std::uint32_t id, double radius, std::size_t cap) {
   const Eigen::Vector3d& p = pos[id];
   const double r2 = radius * radius;
-  const std::int32_t cell = grid.cell_of_input(k_input);
-  const std::span<const std::uint32_t> own = grid.points(cell);
-  const std::size_t at = grid.rank_in_cell(k_input);
-  for (std::size_t d = 1; d < own.size(); ++d) {
-    if (at + d < own.size() && (pos[own[at + d]] - p).squaredNorm() <= r2) return true;
-    if (d <= at && (pos[own[at - d]] - p).squaredNorm() <= r2) return true;
-    if (d > at && at + d >= own.size()) break;
-  }
-  const Eigen::Vector3i& k = grid.coord(cell);
+  std::size_t found = 0;
+  const Eigen::Vector3i k = grid.coord_of(p);
+  const auto count_cell = [&](const Eigen::Vector3i& c) {
+    const std::int32_t cell = grid.find(c);
+    if (cell < 0) return false;
+    for (const std::uint32_t j : grid.points(cell)) {
+      if (j != id && (pos[j] - p).squaredNorm() <= r2 && ++found >= cap) return true;
+    }
+    return false;
+  };
+  if (count_cell(k)) return found;
   for (int dx = -1; dx <= 1; ++dx) {
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
-        const std::int32_t c = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
-        if (c < 0) continue;
-        for (const std::uint32_t j : grid.points(c)) {
-          if ((pos[j] - p).squaredNorm() <= r2) return true;
-        }
+        if ((dx != 0 || dy != 0 || dz != 0) && count_cell({k.x() + dx, k.y() + dy, k.z() + dz}))
+          return found;
       }
     }
   }
-  return false;
+  return found;
+}
+
+// splitmix64's finaliser: which points the thinned reference keeps (clean_stages.h).
+std::uint64_t thinning_hash(std::uint64_t k) {
+  k ^= k >> 30;
+  k *= 0xbf58476d1ce4e5b9ull;
+  k ^= k >> 27;
+  k *= 0x94d049bb133111ebull;
+  k ^= k >> 31;
+  return k;
 }
 
 struct PlaneFit {
@@ -164,12 +188,12 @@ double allowed_offset(const PlaneFit& fit, const ProximityParams& params) {
 // The points of `grid` other than `id` within `radius` (at most `span` cells away) of
 // positions[id], relative to it (no cancellation in the fit), into d.
 void gather(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::uint32_t id,
-            std::int32_t cell, double radius, int span, std::vector<Eigen::Vector3d>& d,
+            double radius, int span, std::vector<Eigen::Vector3d>& d,
             const std::vector<bool>* skip = nullptr) {
   const Eigen::Vector3d& p = pos[id];
   const double r2 = radius * radius;
   d.clear();
-  const Eigen::Vector3i& k = grid.coord(cell);
+  const Eigen::Vector3i k = grid.coord_of(p);
   for (int dx = -span; dx <= span; ++dx) {
     for (int dy = -span; dy <= span; ++dy) {
       for (int dz = -span; dz <= span; ++dz) {
@@ -187,10 +211,9 @@ void gather(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos, std::
 // The plane test of a suspect (see the top of the file): true when it is an outlier.
 // The grid's cells are `radius` wide. `d` is scratch space.
 bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& pos,
-                     std::uint32_t id, std::int32_t cell, double radius,
-                     const ProximityParams& params, const std::vector<bool>& suspect,
-                     std::vector<Eigen::Vector3d>& d) {
-  gather(grid, pos, id, cell, radius, 1, d);
+                     std::uint32_t id, double radius, const ProximityParams& params,
+                     const std::vector<bool>& suspect, std::vector<Eigen::Vector3d>& d) {
+  gather(grid, pos, id, radius, 1, d);
   if (d.size() < params.min_neighbours) {
     // Too few for a plane: an outlier near the edge of the sphere (or next to another
     // outlier), or the last points of a sparse edge (the lowest slice of a foot, seen
@@ -198,8 +221,8 @@ bool off_the_surface(const CellGrid& grid, const std::vector<Eigen::Vector3d>& p
     // that are not suspects themselves (so that a second outlier cannot vouch for the
     // first), or all when there are too few of those; none, and it is isolated.
     if (d.empty()) return true;
-    gather(grid, pos, id, cell, 2.0 * radius, 2, d, &suspect);
-    if (d.size() < params.min_neighbours) gather(grid, pos, id, cell, 2.0 * radius, 2, d);
+    gather(grid, pos, id, 2.0 * radius, 2, d, &suspect);
+    if (d.size() < params.min_neighbours) gather(grid, pos, id, 2.0 * radius, 2, d);
     if (d.size() < params.min_neighbours) return true;
     const std::size_t keep = std::min(d.size(), kWideNeighbours);
     std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(keep - 1), d.end(),
@@ -261,10 +284,49 @@ ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, c
   out.spacing_mm = spacing;
   out.radius_mm = radius;
 
+  // The median count of `grid`'s points within `within` of the sampled points.
+  const auto typical_count = [&](const CellGrid& g, double within) {
+    std::vector<std::size_t> counts;
+    for (std::size_t k = 0; k < alive.size(); k += stride) {
+      counts.push_back(count_within(g, positions, alive[k], within, kMaxTypicalCount));
+    }
+    std::nth_element(counts.begin(),
+                     counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2), counts.end());
+    return counts[counts.size() / 2];
+  };
+
+  // The reference the points are judged against: every point, or in a dense scan one in
+  // `thin` of them (chosen by a hash of the id, so without a pattern of the scan's
+  // order), to keep about kPlaneNeighbours within R.
+  const std::size_t thin =
+      std::max<std::size_t>(1, typical_count(grid, radius) / params.plane_neighbours);
+  out.thinning = thin;
+  if (thin > 1) {
+    Ids reference;
+    reference.reserve(alive.size() / thin + 1);
+    for (const std::uint32_t id : alive) {
+      if (thinning_hash(id) % thin == 0) reference.push_back(id);
+    }
+    grid = CellGrid(positions, reference, radius);
+  }
+
+  // The counts a point needs (clean_stages.h): within tau not to be a suspect, within R
+  // for a plane; shares of the typical counts in the reference.
+  out.typical_neighbours = typical_count(grid, suspect);
+  out.typical_plane_neighbours = typical_count(grid, radius);
+  const std::size_t wanted = std::max<std::size_t>(
+      1, static_cast<std::size_t>(params.suspect_count_share * double(out.typical_neighbours)));
+  out.suspect_neighbours = wanted;
+  ProximityParams scaled = params;
+  scaled.min_neighbours = std::max(
+      params.min_neighbours,
+      static_cast<std::size_t>(params.plane_count_share * double(out.typical_plane_neighbours)));
+  out.min_plane_neighbours = scaled.min_neighbours;
+
   // Pass 1: the suspects (by point id too, for the neighbour lookups of pass 2).
   std::vector<bool> suspect_id(positions.size(), false), suspect_k(alive.size(), false);
   for (std::size_t k = 0; k < alive.size(); ++k) {
-    if (!has_neighbour_within(grid, positions, alive[k], k, suspect)) {
+    if (count_within(grid, positions, alive[k], suspect, wanted) < wanted) {
       suspect_id[alive[k]] = suspect_k[k] = true;
       ++out.suspects;
     }
@@ -274,8 +336,8 @@ ProximityResult remove_outliers(const std::vector<Eigen::Vector3d>& positions, c
   std::vector<Eigen::Vector3d> scratch;
   for (std::size_t k = 0; k < alive.size(); ++k) {
     const std::uint32_t id = alive[k];
-    const bool outlier = suspect_k[k] && off_the_surface(grid, positions, id, grid.cell_of_input(k),
-                                                         radius, params, suspect_id, scratch);
+    const bool outlier =
+        suspect_k[k] && off_the_surface(grid, positions, id, radius, scaled, suspect_id, scratch);
     if (outlier) {
       ++out.outliers;
     } else {

@@ -28,6 +28,7 @@
 #include "core/closest_point.h"
 #include "io/mesh_reader.h"
 #include "neutral_body.h"
+#include "sanitized.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
 
@@ -347,6 +348,31 @@ INSTANTIATE_TEST_SUITE_P(NeutralBody, CleanVariants,
                            return std::string(p.param.name);
                          });
 
+// ---- Density: the tolerances hold for a scan 30-70x denser than the paper's ----
+
+// Issue 11, case 8: a 4.9M-point scan (0.5 mm step, 224 LEDs) kept half its outliers,
+// which at that density have neighbours of their own within the proximity test's radius
+// and vouched for each other (area +4 %, one leg +18 %). Regression at 2.4M points (1 mm
+// step, 224 LEDs; before the fix: outliers >15 mm removed 78.5 %, impurity 0.40 %); 0.6M
+// with small inputs.
+TEST(Clean, DenseScanMeetsTheTolerances) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  ScannerOptions o;
+  o.step_mm = test::small_inputs() ? 2.0 : 1.0;
+  o.leds = test::small_inputs() ? 112 : 224;
+  const SimulatedScan scan = simulate_scan(mesh, o);
+  const CleanResult r = clean_ok(scan.cloud);
+  const Score s = score(scan, r.kept, mesh);
+  std::cout << "[ clean    ] dense, " << scan.cloud.size() << " points: " << describe(s) << "\n";
+  EXPECT_EQ(s.removed_share(PointSource::kSecondary), 1.0);
+  EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_GE(s.removed_share(PointSource::kFloor), kMinFloorRecall);
+  EXPECT_GE(s.far_outlier_recall(), kMinFarOutlierRecallDefault);
+  EXPECT_LE(s.body_loss(), kMaxBodyLossDefault);
+  EXPECT_LE(s.impurity(), kMaxImpurityDefault);
+}
+
 // ---- Intensity ----
 
 TEST(Clean, IntensityScaleDoesNotMatter) {
@@ -662,6 +688,38 @@ TEST(CleanProximity, RemovesPointsOffAPlaneAndKeepsThePlane) {
   // The plane's 4 sigma tail at most (a point 4 mm off with neighbours at 1 mm RMS).
   EXPECT_GE(plane_kept, plane - 5);
   EXPECT_EQ(r.outliers + r.kept.size(), pos.size());
+}
+
+// Outliers are a share of the points, so a dense scan has dense outliers: a plane
+// sampled every 0.5 mm, and 0.3 % as many points scattered 10-40 mm off it (about 5 of
+// them within 15 mm of each other). They must not vouch for each other (before the fix
+// of issue 11 case 8, 287 of the 480 stayed).
+TEST(CleanProximity, OutliersOfADenseScanDoNotVouchForEachOther) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3d> pos;
+  for (int s = 0; s < 400; ++s) {
+    for (int i = 0; i < 400; ++i) pos.emplace_back(0.5 * i, noise(rng), 0.5 * s + 0.25);
+  }
+  const std::size_t plane = pos.size();
+  const auto off = static_cast<std::size_t>(0.003 * double(plane));
+  for (std::size_t k = 0; k < off; ++k) {
+    // Away from the plane's edges, where its points have half their neighbours.
+    pos.emplace_back(20 + 160 * u(rng), (u(rng) < 0.5 ? -1 : 1) * (10 + 30 * u(rng)),
+                     20 + 160 * u(rng));
+  }
+  clean_detail::Ids all(pos.size());
+  for (std::size_t i = 0; i < pos.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  const clean_detail::ProximityResult r = clean_detail::remove_outliers(pos, all);
+  std::size_t plane_kept = 0, off_kept = 0;
+  for (const std::uint32_t i : r.kept) (i < plane ? plane_kept : off_kept) += 1;
+  std::cout << "[ clean    ] dense plane: " << off_kept << " of " << off << " off it kept, "
+            << plane - plane_kept << " of " << plane << " on it removed (thinning " << r.thinning
+            << ")\n";
+  EXPECT_GT(r.thinning, 1u);
+  EXPECT_LE(off_kept, off / 50);
+  EXPECT_GE(plane_kept, plane - plane / 1000);
 }
 
 }  // namespace
