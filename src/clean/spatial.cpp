@@ -31,8 +31,9 @@
 // points per unit of horizontal area (N / (r + r0)^2, r the RMS horizontal distance of
 // its points from their centroid): a booth wall encloses the body and has a far larger
 // r, so it loses even when it has more points (it does at the simulator's defaults),
-// and a small cluster loses on N. Components lying mostly within the body's footprint
-// (its columns, 80 mm around) are kept as body too (a hand the voxels cut off), and
+// and a small cluster loses on N. Components lying mostly within 80 mm of the body's
+// voxels (in 3D: its columns would take in a strip of wall beside a hand over the whole
+// height) are kept as body too (a hand the voxels cut off), and
 // then the sparse voxels next to the kept ones (two voxels deep): the top of the head,
 // the fingers, the edges of the fan. The rest is removed as walls. A body part within
 // ~10 cm of a wall may be joined to it, and then the wall to the body: the body must
@@ -138,9 +139,10 @@ constexpr double kTakeInShare = 0.5;
 // Sparse voxels are added up to this many voxels from the kept ones.
 constexpr int kGrowSteps = 2;
 
-std::uint64_t key2(int x, int y) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
-         static_cast<std::uint32_t>(y);
+// Voxel coordinates are within +-2^20 (cell_grid.h): 21 bits each.
+std::uint64_t key3(int x, int y, int z) {
+  const auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };
+  return (u(x) << 42) | (u(y) << 21) | u(z);
 }
 
 struct Floor {
@@ -396,14 +398,19 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     return keep;
   }
 
-  // The body's footprint, grown; components mostly inside it are taken in.
-  std::unordered_set<std::uint64_t> footprint;
+  // The body's neighbourhood: its voxels grown by kFootprintDilation in every direction;
+  // components mostly inside it are taken in. Not its columns: a strip of booth wall
+  // within the columns of a hand stands there over the whole height, above the head too
+  // (issue 11, case 9: a 2.3 m body's hands 40 mm from the wall kept 915 wall points).
+  std::unordered_set<std::uint64_t> near_body;
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c] || uf.root(static_cast<std::int32_t>(c)) != body) continue;
     const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
     for (int dx = -kFootprintDilation; dx <= kFootprintDilation; ++dx) {
       for (int dy = -kFootprintDilation; dy <= kFootprintDilation; ++dy) {
-        footprint.insert(key2(k.x() + dx, k.y() + dy));
+        for (int dz = -kFootprintDilation; dz <= kFootprintDilation; ++dz) {
+          near_body.insert(key3(k.x() + dx, k.y() + dy, k.z() + dz));
+        }
       }
     }
   }
@@ -411,7 +418,7 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c]) continue;
     const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
-    if (footprint.count(key2(k.x(), k.y()))) {
+    if (near_body.count(key3(k.x(), k.y(), k.z()))) {
       inside[cell_index(uf.root(static_cast<std::int32_t>(c)))] += double(sizes[c]);
     }
   }

@@ -121,7 +121,11 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
                       {"walls", o.scanner.walls},
                       {"seed", o.scanner.seed},
                       {"rotate_deg", o.rotate_deg},
-                      {"offset_mm", o.offset}};
+                      {"offset_mm", o.offset},
+                      {"working_height_mm", scan.booth.working_height_mm},
+                      {"working_radius_mm", scan.booth.working_radius_mm},
+                      {"ring_radius_mm", scan.booth.ring_radius_mm},
+                      {"wall_radius_mm", scan.booth.wall_radius_mm}};
   if (!o.truth.empty()) {
     auto f = AtomicOutput::create(o.truth);
     if (!f.ok()) return report(f.error());
@@ -140,6 +144,14 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
       "floor %zu) -> %s (%s, %s up)\n",
       scan.cloud.size(), scan.slices, count[0], count[1], count[2], count[3], count[4],
       o.out.c_str(), o.out_units.c_str(), o.out_up.c_str());
+  const ScannerOptions& b = scan.booth;
+  if (b.working_height_mm != o.scanner.working_height_mm ||
+      b.wall_radius_mm != o.scanner.wall_radius_mm) {
+    std::printf(
+        "booth   grown to the body: slices up to %.0f mm, working radius %.0f mm, heads at "
+        "%.0f mm, wall at %.0f mm\n",
+        b.working_height_mm, b.working_radius_mm, b.ring_radius_mm, b.wall_radius_mm);
+  }
   return 0;
 }
 

@@ -26,6 +26,13 @@
 //   intensity of a body point 0.55 + 0.4 |cos(incidence)| + N(0, 0.03), clamped to
 //            [0.25, 1]: brighter when the beam meets the skin head-on.
 //
+//   booth    with fit_booth (the default) the booth grows to the body: the slices go
+//            kBoothHeadroomMm above its top, and the working circle, the ring and the
+//            wall move out together until the wall is kBoothClearanceMm beyond the
+//            farthest point of the body. The Hamamatsu booth's 2.1 m and 1 m suit the
+//            paper's subjects; a 2.3 m body in it would lose its head above the last
+//            slice and touch the wall with its hands (issue 11, case 9).
+//
 // Then the artefacts the paper's cleaning stage (section 3) removes, in its order:
 //   secondary reflections: ~40% of all points the scanner gives are low-intensity
 //            readings of secondary reflections (paper, section 3). Modelled as extra
@@ -332,11 +339,34 @@ Status check_scanner_options(const ScannerOptions& o) {
   return ok_status();
 }
 
-SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& o) {
-  assert(check_scanner_options(o).ok());
+ScannerOptions booth_for(const TriMesh& mesh, const ScannerOptions& options) {
+  ScannerOptions o = options;
+  if (!o.fit_booth) return o;
+  double top = -kInf, reach = 0.0;
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    if (!v.allFinite()) continue;
+    top = std::max(top, v.z());
+    reach = std::max(reach, v.head<2>().norm());
+  }
+  if (top + kBoothHeadroomMm > o.working_height_mm) {
+    o.working_height_mm = std::min(top + kBoothHeadroomMm, kMaxSlices * o.step_mm);
+  }
+  const double grow = reach + kBoothClearanceMm - o.wall_radius_mm;
+  if (grow > 0.0) {
+    o.working_radius_mm += grow;
+    o.ring_radius_mm += grow;
+    o.wall_radius_mm += grow;
+  }
+  return o;
+}
+
+SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options) {
+  assert(check_scanner_options(options).ok());
+  const ScannerOptions o = booth_for(mesh, options);
   const double half_angle = std::asin(o.working_radius_mm / o.ring_radius_mm);
   const std::vector<Head> heads = make_heads(o, half_angle);
   SimulatedScan scan;
+  scan.booth = o;
   scan.slices = slice_count(o);
   const std::vector<std::vector<int>> by_slice = triangles_by_slice(mesh, scan.slices, o.step_mm);
 

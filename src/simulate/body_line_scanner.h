@@ -37,11 +37,24 @@ struct ScannerOptions {
   double wall_radius_mm = 800.0;      // the booth wall behind the heads
   double working_height_mm = 2100.0;  // slices from the floor up to this height
   std::uint64_t seed = 1;
+  // Grow the booth to the body when it does not fit: the slices reach kBoothHeadroomMm
+  // above its top, and the working, ring and wall radii move out together until the
+  // wall is kBoothClearanceMm beyond its farthest point (a booth for tall people is
+  // taller and wider; the defaults fit bodies up to ~1.9 m in the A-pose, the sample
+  // body with 250 mm to spare). Off: the booth as given, a body beyond it cut off.
+  bool fit_booth = true;
   // With `walls`: chance that a ray missing the body returns a wall point, and that a
   // ray of a slice below 12 mm returns a floor point instead of its first hit.
   double wall_probability = 0.25;
   double floor_probability = 0.3;
 };
+
+inline constexpr double kBoothHeadroomMm = 100.0;
+inline constexpr double kBoothClearanceMm = 200.0;
+
+// The booth `options` scans `mesh` in: `options` itself, or with fit_booth grown to the
+// body (see fit_booth). Precondition: check_scanner_options(options).ok().
+ScannerOptions booth_for(const TriMesh& mesh, const ScannerOptions& options);
 
 // Why `options` cannot be scanned with (kUsage, naming the option), or ok: step,
 // cameras and leds positive; 0 <= working radius < ring radius <= wall radius;
@@ -58,10 +71,11 @@ struct SimulatedScan {
   std::vector<Eigen::Vector3d> ray_origin;  // per point: the camera head it came from
   std::vector<int> slice;                   // per point: slice index (z = (slice + 0.5) * step)
   int slices = 0;                           // slices measured
+  ScannerOptions booth;                     // the options scanned with (booth_for)
 };
 
 // Scan `mesh` (mm, Z up, closed; placed as given: the caller centres it) with
-// `options`. Deterministic for a given seed (the same on every standard library).
+// booth_for(mesh, options). Deterministic for a given seed (the same on every standard library).
 // Precondition: check_scanner_options(options).ok(). Output order: by slice, then
 // camera, then LED; a secondary point follows the point of the ray it came from.
 SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options);

@@ -373,6 +373,50 @@ TEST(Clean, DenseScanMeetsTheTolerances) {
   EXPECT_LE(s.impurity(), kMaxImpurityDefault);
 }
 
+// ---- Tall bodies (issue 11, case 9) ----
+
+// A 2.3 m and a 2.5 m body, each in a booth grown to it (the simulator's default):
+// before the fix the 2.3 m body stood in the 2.1 m booth, its head cut, and 915 points
+// of the wall by its hands (5 %) were kept.
+TEST(Clean, TallBodiesInABoothForTheirHeight) {
+  REQUIRE_BODY();
+  for (const double height : {2300.0, 2500.0}) {
+    SCOPED_TRACE(height);
+    const TriMesh mesh = placed_body({height, 0, 0});
+    const SimulatedScan scan = simulate_scan(mesh, ScannerOptions{});
+    const CleanResult r = clean_ok(scan.cloud);
+    const Score s = score(scan, r.kept, mesh);
+    std::cout << "[ clean    ] height " << height << ": " << describe(s) << "\n";
+    EXPECT_EQ(s.removed_share(PointSource::kSecondary), 1.0);
+    EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
+    EXPECT_GE(s.removed_share(PointSource::kFloor), kMinFloorRecall);
+    EXPECT_GE(s.far_outlier_recall(), kMinFarOutlierRecall);
+    EXPECT_LE(s.body_loss(), kMaxBodyLoss);
+    EXPECT_LE(s.impurity(), kMaxImpurity);
+    double top = 0;
+    for (const Eigen::Vector3d& p : r.body.positions) top = std::max(top, p.z());
+    EXPECT_GT(top, height - 2 * ScannerOptions{}.step_mm);  // the head is there
+  }
+}
+
+// The wall need not be far: the 2.3 m body in the 2.1 m booth (fit_booth off), its
+// fingertips 40 mm from the wall. The strips of wall in the columns of the hands were
+// taken in over the whole height (before the fix: 915 wall points kept, 94.9 % removed);
+// now what stays is next to the hands (33 points).
+TEST(Clean, WallNextToTheHandsStaysOut) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({2300, 0, 0});
+  ScannerOptions o;
+  o.fit_booth = false;
+  const SimulatedScan scan = simulate_scan(mesh, o);
+  const CleanResult r = clean_ok(scan.cloud);
+  const Score s = score(scan, r.kept, mesh);
+  std::cout << "[ clean    ] 2.3 m body in the 2.1 m booth: " << describe(s) << "\n";
+  EXPECT_GE(s.removed_share(PointSource::kWall), kMinWallRecall);
+  EXPECT_LE(s.body_loss(), kMaxBodyLoss);
+  EXPECT_LE(s.impurity(), kMaxImpurity);
+}
+
 // ---- Intensity ----
 
 TEST(Clean, IntensityScaleDoesNotMatter) {

@@ -171,6 +171,29 @@ TEST(Reconstruct, ScaledBodiesInOtherUnits) {
   }
 }
 
+// Issue 11, case 9: a 2.3 m and a 2.5 m body in a booth grown to them (the simulator's
+// default). Before the fix the 2.3 m body came out 13.72 m2 and 0.704 m3 (truth 3.10 m2,
+// 0.146 m3): its head was above the booth's slices, and the wall by its hands was kept.
+// Units given: the booth's headroom makes the 2.5 m body's scan 2.6 m tall, beyond what
+// the units guess accepts (core/axes.h).
+TEST(Reconstruct, TallBodiesInABoothForTheirHeight) {
+  for (double height : {2300.0, 2500.0}) {
+    SCOPED_TRACE(height);
+    TriMesh mesh = neutral().mesh;
+    stand_in_scanner(mesh, {0, 0, 0, height});
+    SimulatedScan scan = simulate_scan(mesh, {});
+    ReconstructOptions options;
+    options.units = Units::kMillimetres;
+    auto r = reconstruct(std::move(scan.cloud), options);
+    const double scale = height / bounds_of(neutral().mesh.vertices).extent().z();
+    expect_sound(r, scale);
+    if (!r.ok()) continue;
+    const double left = r->measures.segment_area_mm2[index_of(Segment::kLeftLeg)];
+    const double right = r->measures.segment_area_mm2[index_of(Segment::kRightLeg)];
+    EXPECT_NEAR(left / right, 1.0, 0.05);
+  }
+}
+
 TEST(Reconstruct, EmptyScanIsAClearError) {
   auto r = reconstruct(PointCloud{}, {});
   ASSERT_FALSE(r.ok());

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -18,6 +19,7 @@
 #include "core/axes.h"
 #include "io/mesh_reader.h"
 #include "scan_oracles.h"
+#include "simulate/placement.h"
 
 namespace bodyskin {
 namespace {
@@ -563,6 +565,50 @@ INSTANTIATE_TEST_SUITE_P(MakeHuman, TruthBodies,
                            name = name.substr(8, name.size() - 12);  // mh_body_<name>.obj
                            return name;
                          });
+
+// Issue 11, case 9: a body taller or wider than the booth. With the default fit_booth
+// the slices reach over its head and the wall stands kBoothClearanceMm beyond its
+// farthest point (before: a 2.3 m body lost everything above 2.1 m, and its fingertips
+// were 40 mm from the wall); the sample body's booth is the default one; without
+// fit_booth the booth is as given.
+TEST(BodyLineScanner, BoothGrowsToATallBody) {
+  const std::filesystem::path dir = BODYSKIN_BODIES_DIR;
+  Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  TriMesh sample = std::move(read).value();
+  ASSERT_TRUE(normalize_axes(sample.vertices, Units::kMetres, UpAxis::kY).ok());
+  stand_in_scanner(sample, {});
+  const ScannerOptions defaults;
+  const SimulatedScan at_defaults = simulate_scan(sample, defaults);
+  EXPECT_EQ(at_defaults.booth.working_height_mm, defaults.working_height_mm);
+  EXPECT_EQ(at_defaults.booth.wall_radius_mm, defaults.wall_radius_mm);
+
+  for (const double height : {2300.0, 2500.0}) {
+    SCOPED_TRACE(height);
+    TriMesh mesh = sample;
+    stand_in_scanner(mesh, {0, 0, 0, height});
+    double reach = 0;
+    for (const Eigen::Vector3d& v : mesh.vertices) reach = std::max(reach, v.head<2>().norm());
+    const SimulatedScan scan = simulate_scan(mesh, defaults);
+    double top = 0, nearest_wall = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+      const Eigen::Vector3d& p = scan.cloud.positions[i];
+      if (scan.source[i] == PointSource::kBody) top = std::max(top, p.z());
+      if (scan.source[i] == PointSource::kWall)
+        nearest_wall = std::min(nearest_wall, p.head<2>().norm());
+    }
+    EXPECT_GT(top, height - defaults.step_mm);
+    EXPECT_GE(nearest_wall, reach + kBoothClearanceMm - kNoiseSigmas * defaults.noise_mm);
+    EXPECT_GE(scan.booth.working_height_mm, height + kBoothHeadroomMm);
+    EXPECT_TRUE(check_scanner_options(scan.booth).ok());
+
+    ScannerOptions as_given = defaults;
+    as_given.fit_booth = false;
+    const SimulatedScan cut = simulate_scan(mesh, as_given);
+    EXPECT_EQ(cut.booth.working_height_mm, defaults.working_height_mm);
+    EXPECT_EQ(cut.slices, at_defaults.slices);
+  }
+}
 
 }  // namespace
 }  // namespace bodyskin
