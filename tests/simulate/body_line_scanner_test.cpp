@@ -182,6 +182,7 @@ TEST(BodyLineScanner, SliceSpacingAndPointsPerSlice) {
   o.cameras = 6;
   o.leds = 20;
   o.working_height_mm = 1000.0;
+  o.fit_booth = false;  // the slices as given, though the cylinder reaches 1040 mm
   // (k + 0.5) * 7 <= 1000 for k = 0 .. 142.
   constexpr int kSlices = 143;
   const int rays_per_slice = o.cameras * o.leds;
