@@ -37,6 +37,9 @@ CATEGORIES = [
      r"^Clean\.(NonFinite|OneWild|StagesThatRemove|TooFew|Empty|Degenerate)|^CleanIntensity\."
      r"|^SegmentFails\.|^Plausibility\.|^Reconstruct\.(BoxIsNot|SphereIsNot|EmptyScan)"
      r"|^Cli\.ReconstructOfANonBody"),
+    ("Dense and tall scans: outliers and walls removed at any density, booths for 2.5 m",
+     r"^Clean\.(DenseScan|TallBodies|WallNextToTheHands)|^CleanProximity\.OutliersOfADense"
+     r"|^Reconstruct\.TallBodies|^BodyLineScanner\.BoothGrows"),
     ("Fuzz targets: seeds and found crashes replayed", r"^Targets/FuzzReplay\."),
 ]
 
