@@ -107,7 +107,7 @@ Result<AxesDecision> decide_axes(const std::vector<Eigen::Vector3d>& points, Uni
     bool found = false;
     for (Units u : {Units::kMillimetres, Units::kCentimetres, Units::kMetres}) {
       const double h_mm = d.height_in_units * millimetres_per_unit(u);
-      if (h_mm >= kMinBodyHeightMm && h_mm <= kMaxBodyHeightMm) {
+      if (h_mm >= kMinScanExtentMm && h_mm <= kMaxScanExtentMm) {
         d.units = u;
         found = true;
         break;
@@ -117,8 +117,10 @@ Result<AxesDecision> decide_axes(const std::vector<Eigen::Vector3d>& points, Uni
       char buf[256];
       std::snprintf(buf, sizeof buf,
                     "cannot tell the units: the extent along the up axis (%s) is %.6g, which is "
-                    "no standing body's height (0.5-2.5 m) in mm, cm or m; give --units",
-                    to_string(d.up), d.height_in_units);
+                    "no scan of a standing body (%.3g-%.3g m: a body 0.5-2.5 m tall plus booth "
+                    "headroom) in mm, cm or m; give --units",
+                    to_string(d.up), d.height_in_units, kMinScanExtentMm / 1000.0,
+                    kMaxScanExtentMm / 1000.0);
       return input_error(buf);
     }
   } else {

@@ -23,10 +23,20 @@ const char* to_string(Units u);                           // "mm" "cm" "m" "auto
 const char* to_string(UpAxis u);                          // "z" "y" "auto"
 double millimetres_per_unit(Units u);                     // Precondition: u != kAuto
 
-// A standing adult is 0.5-2.5 m tall (DESIGN.md); "auto" looks for the unit in
-// which the extent along the up axis falls in that range.
+// A standing adult is 0.5-2.5 m tall (DESIGN.md; the plausibility warnings for the
+// body itself use this range).
 inline constexpr double kMinBodyHeightMm = 500.0;
 inline constexpr double kMaxBodyHeightMm = 2500.0;
+// "auto" looks for the unit in which the extent of the scan along the up axis falls
+// in [kMinScanExtentMm, kMaxScanExtentMm]: a body plus what a booth adds to it (the
+// floor, up to kMaxHeadroomMm of headroom above the head; the simulator leaves
+// 100 mm). The range must stay narrower than a factor 10 (max/min = 6 here) so that
+// mm, cm and m cannot both fit one extent.
+inline constexpr double kMaxHeadroomMm = 500.0;
+inline constexpr double kMinScanExtentMm = kMinBodyHeightMm;
+inline constexpr double kMaxScanExtentMm = kMaxBodyHeightMm + kMaxHeadroomMm;
+static_assert(kMaxScanExtentMm < 10.0 * kMinScanExtentMm,
+              "the accepted extents of two units 10x apart must not overlap");
 // Extents are taken between these quantiles so that a few stray points (outliers,
 // a far wall) do not decide the units or the up axis.
 inline constexpr double kExtentLowQuantile = 0.001;
@@ -44,7 +54,7 @@ struct AxesDecision {
 };
 
 // Decide units and up axis for `points` (input coordinates). Fails (kInput) on an
-// empty cloud, and when "auto" units find no unit giving a body height in range.
+// empty cloud, and when "auto" units find no unit giving a scan extent in range.
 Result<AxesDecision> decide_axes(const std::vector<Eigen::Vector3d>& points, Units units,
                                  UpAxis up);
 

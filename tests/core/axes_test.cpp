@@ -44,6 +44,40 @@ TEST(Axes, DetectsEachUnitFromHeight) {
   }
 }
 
+// A 2.5 m body scanned with booth headroom (the simulator leaves 100 mm) is 2.6 m
+// tall: still detected in each unit, and told apart from the neighbouring units.
+TEST(Axes, ScanOfATallBodyWithHeadroomIsDetected) {
+  std::mt19937 rng(42);
+  const std::pair<double, Units> cases[] = {
+      {2600, Units::kMillimetres}, {260, Units::kCentimetres}, {2.6, Units::kMetres},
+      {2950, Units::kMillimetres}, {295, Units::kCentimetres}, {2.95, Units::kMetres},
+      {510, Units::kMillimetres},  {51, Units::kCentimetres},  {0.51, Units::kMetres}};
+  for (const auto& [h, u] : cases) {
+    // box_body's extent is a little under h (quantiles): scale it to h (near, not at,
+    // the ends of the range).
+    auto pts = box_body(h, 2, rng);
+    const double e = robust_extent(pts, 2);
+    for (auto& p : pts) p *= h / e;
+    auto d = decide_axes(pts, Units::kAuto, UpAxis::kZ);
+    ASSERT_TRUE(d.ok()) << h;
+    EXPECT_EQ(d->units, u) << h;
+  }
+}
+
+TEST(Axes, ExtentRangesOfTheUnitsDoNotOverlap) {
+  // Each extent in mm fits at most one unit: mm, cm and m are 10x apart.
+  static_assert(kMaxScanExtentMm < 10.0 * kMinScanExtentMm);
+  EXPECT_GE(kMaxScanExtentMm, kMaxBodyHeightMm + 100.0);  // the simulator's headroom
+  EXPECT_EQ(kMinScanExtentMm, kMinBodyHeightMm);
+  std::mt19937 rng(42);
+  for (double h : {3.2, 32.0, 320.0, 3200.0, 0.45, 4.5, 45.0, 450.0}) {
+    auto pts = box_body(h, 2, rng);
+    const double e = robust_extent(pts, 2);
+    for (auto& p : pts) p *= h / e;
+    EXPECT_FALSE(decide_axes(pts, Units::kAuto, UpAxis::kZ).ok()) << h;
+  }
+}
+
 TEST(Axes, RobustToAFewStrayPoints) {
   std::mt19937 rng(42);
   auto pts = box_body(1.7, 2, rng);
