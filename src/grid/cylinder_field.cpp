@@ -16,6 +16,16 @@ constexpr std::size_t kMinSlicePoints = 8;
 constexpr double kMinFilledShare = 0.25;
 // Sector count from the data: points per sector in a typical slice, and the fewest.
 constexpr double kPointsPerSector = 0.6;
+// A slice's extents (its frame) leave out this share of its points at each end, so that
+// the outliers a dense scan keeps (a share of its points) do not widen them: none in a
+// slice of fewer than 200 points (every slice of the default scan), 25 of 5,000 at
+// 0.1 mm slices; on a round section it moves an extent by 0.05 % of the radius.
+constexpr double kExtentTrimShare = 0.005;
+// A sector holding fewer points than this share of the slice's mean per sector is empty
+// (filled from its neighbours like an occluded one): a lone outlier must not set a
+// radius where a dense scan saw nothing. At least one point: with the default scan's
+// 0.6-5 points per sector every non-empty sector counts, as before.
+constexpr double kMinSectorShare = 0.25;
 constexpr int kMinSectors = 16;
 // Median of |a - b| for two independent N(0, sigma^2) samples, in sigma: 0.6745 sqrt(2).
 constexpr double kPairMedianToSigma = 0.9539;
@@ -27,6 +37,17 @@ constexpr double kNoiseForOnePass = 1.5;
 constexpr double kNoiseForTwoPasses = 3.5;
 // Frames are smoothed along the medial axis over this many slices either side.
 constexpr int kFrameSmoothing = 3;
+
+// The smallest and largest of v after leaving out `trim` values at each end (v reordered).
+std::pair<double, double> trimmed_extent(std::vector<double>& v, std::size_t trim) {
+  trim = std::min(trim, (v.size() - 1) / 2);
+  const auto lo = v.begin() + static_cast<std::ptrdiff_t>(trim);
+  const auto hi = v.end() - 1 - static_cast<std::ptrdiff_t>(trim);
+  std::nth_element(v.begin(), lo, v.end());
+  const double a = *lo;
+  std::nth_element(lo, hi, v.end());
+  return {a, *hi};
+}
 
 double wrap01(double s) {
   s -= std::floor(s);
@@ -160,15 +181,16 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
   // core half-length from the difference of the extents.
   std::vector<Frame> raw(n);
   std::vector<bool> has(n, false);
+  std::vector<double> ea, fa;
   int with_data = 0;
   for (int k = 0; k < n; ++k) {
     if (slice[k].size() < kMinSlicePoints) continue;
-    double emin = 1e300, emax = -1e300, fmin = 1e300, fmax = -1e300;
-    for (const auto& q : slice[k]) {
-      const double a = q.dot(f.e_), b = q.dot(f.f_);
-      emin = std::min(emin, a), emax = std::max(emax, a);
-      fmin = std::min(fmin, b), fmax = std::max(fmax, b);
-    }
+    ea.clear(), fa.clear();
+    for (const auto& q : slice[k]) ea.push_back(q.dot(f.e_)), fa.push_back(q.dot(f.f_));
+    const auto trim =
+        static_cast<std::size_t>(kExtentTrimShare * static_cast<double>(slice[k].size()));
+    const auto [emin, emax] = trimmed_extent(ea, trim);
+    const auto [fmin, fmax] = trimmed_extent(fa, trim);
     const double ce = 0.5 * (emin + emax), cf = 0.5 * (fmin + fmax);
     raw[k].centre = ce * f.e_ + cf * f.f_;
     const double we = 0.5 * (emax - emin), wf = 0.5 * (fmax - fmin);
@@ -228,10 +250,12 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
       to_capsule(cap, d.dot(f.e_), d.dot(f.f_), &sigma, &r);
       bins[std::min(K - 1, static_cast<int>(sigma * K))].push_back(r);
     }
+    const auto min_count = std::max<std::size_t>(
+        1, static_cast<std::size_t>(kMinSectorShare * static_cast<double>(slice[k].size()) / K));
     int nf = 0;
     for (int s = 0; s < K; ++s) {
       auto& b = bins[s];
-      if (b.empty()) continue;
+      if (b.size() < min_count) continue;
       // Independent pairs of the sector's radii, in the order the points came (before
       // nth_element reorders them): |r_a - r_b| of two normal samples has median
       // 0.954 sigma whatever the sector's size, where a deviation from the sector's own

@@ -159,6 +159,34 @@ TEST(CylinderField, OcclusionGapIsFilledSmoothly) {
   EXPECT_NEAR(p.head<2>().norm(), 80.0, 0.2);
 }
 
+TEST(CylinderField, OutliersOfADenseScanSetNeitherFrameNorRadius) {
+  // A dense scan keeps a share of its outliers (the cleaner removes ~97 %): here one in
+  // 200 points, 5-40 mm off the skin at any angle, also in a 46 degree occlusion gap.
+  // A 0.1 mm-slice scan of the sample body measured +6 % area and legs 3 % apart when
+  // a slice's extents and a sector's radius took them in.
+  std::mt19937 rng(7);
+  auto pts = elliptic_cylinder(80, 80, 0, 300, 0.5, 400, 0.0, {0, 0}, rng);
+  std::erase_if(pts, [](const Eigen::Vector3d& p) {
+    const double t = std::atan2(p.y(), p.x());
+    return t > 0.3 && t < 1.1;
+  });
+  std::uniform_real_distribution<double> angle(-kPi, kPi), off(5, 40), z(0, 300);
+  const std::size_t outliers = pts.size() / 200;
+  for (std::size_t i = 0; i < outliers; ++i) {
+    const double t = angle(rng), r = 80 + off(rng);
+    pts.push_back(Eigen::Vector3d(r * std::cos(t), r * std::sin(t), z(rng)));
+  }
+  auto f = CylinderField::build(pts, 0, 300, {}, noiseless(), "test");
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  for (double zz : {52.5, 150.0, 247.5}) {
+    EXPECT_NEAR(f->centre(zz).head<2>().norm(), 0.0, 0.5) << zz;
+    for (int i = 0; i < 64; ++i) {
+      const Eigen::Vector3d p = f->eval(i / 64.0, zz);
+      EXPECT_NEAR(p.head<2>().norm(), 80.0, 0.5) << "z " << zz << " sigma " << i / 64.0;
+    }
+  }
+}
+
 TEST(CylinderField, NoiseIsMeasuredAndSetsTheSmoothing) {
   for (double noise : {0.5, 3.0}) {
     std::mt19937 rng(42);

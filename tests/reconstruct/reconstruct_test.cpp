@@ -127,6 +127,22 @@ TEST(Reconstruct, TurnedAboutTheVertical) {
   }
 }
 
+// Slices every 0.1 mm (3.5 M points): the ~3 % of the outliers the cleaner keeps were
+// enough to widen the grid's slice frames and set the radius of sectors that saw no
+// skin (before: area +6.9 % against the default scan, legs 0.3395 and 0.3481 m2).
+TEST(Reconstruct, ThinSlicesOfADenseScan) {
+  ScannerOptions s;
+  s.step_mm = 0.1;
+  auto r = scan_and_reconstruct({}, s);
+  expect_sound(r);
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(r->measures.area_mm2 / baseline().measures.area_mm2, 1.0, kInvariance);
+  EXPECT_NEAR(r->measures.volume_mm3 / baseline().measures.volume_mm3, 1.0, kInvariance);
+  const double left = r->measures.segment_area_mm2[index_of(Segment::kLeftLeg)];
+  const double right = r->measures.segment_area_mm2[index_of(Segment::kRightLeg)];
+  EXPECT_NEAR(left / right, 1.0, 0.01);
+}
+
 TEST(Reconstruct, OffTheScannerAxis) {
   auto r = scan_and_reconstruct({0, 120, -80, 0}, {});
   expect_sound(r);
