@@ -9,6 +9,8 @@ packages=(
   cmake g++ make
   # core and CLI
   libeigen3-dev libcli11-dev nlohmann-json3-dev
+  # the PCD reader's binary_compressed (LZF)
+  liblzf-dev
   # tests and benchmarks, and the format check
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # exporters: OpenCASCADE 7.6 (its CMake targets also link libtbb), tinygltf, Draco

@@ -4,7 +4,7 @@
 # tools/sanitizer-build.sh (clang, ASan + UBSan, ${BUILD_DIR:-build-asan}), the one the
 # sanitizer suite uses: after tools/run-sanitizers.sh nothing is compiled again.
 #
-#   tools/run-fuzz.sh [TARGET...]        TARGET: ply text obj stl reconstruct manifest names
+#   tools/run-fuzz.sh [TARGET...]        TARGET: ply pcd text obj stl reconstruct manifest names
 #                                        option_value (default: all)
 #   FUZZ_SECONDS=20                      time per target
 #
@@ -23,7 +23,7 @@ source tools/sanitizer-build.sh
 export ASAN_OPTIONS=detect_leaks=1
 FUZZ_SECONDS=${FUZZ_SECONDS:-20}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(ply text obj stl reconstruct manifest names option_value)
+[ ${#targets[@]} -gt 0 ] || targets=(ply pcd text obj stl reconstruct manifest names option_value)
 
 configure_sanitizer_build
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target "${targets[@]/#/fuzz_}"

@@ -21,7 +21,7 @@ PATCH_SIZE_RANGE_MM = (5.0, 200.0)  # the CLI's --patch-size range
 DEFAULT_PATCH_SIZE_MM = 25.0  # the CLI's default
 
 # Every scan format the CLI reads (bodyskin reconstruct --help, SCAN).
-SCAN_EXTENSIONS = (".ply", ".xyz", ".asc", ".pts", ".csv", ".txt", ".obj", ".stl")
+SCAN_EXTENSIONS = (".ply", ".pcd", ".xyz", ".asc", ".pts", ".csv", ".txt", ".obj", ".stl")
 # Every format the CLI writes (-o), by extension.
 OUTPUT_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".glb", ".gltf", ".stl", ".obj")
 

@@ -27,5 +27,5 @@ def file_filter() -> str:
     """A Qt file-dialog filter of every scan format the CLI reads."""
     from .cli import SCAN_EXTENSIONS
     pats = " ".join("*" + e for e in SCAN_EXTENSIONS)
-    return f"Body scans ({pats});;PLY (*.ply);;Point columns (*.xyz *.asc *.pts *.csv *.txt);;" \
-           f"OBJ (*.obj);;STL (*.stl);;All files (*)"
+    return f"Body scans ({pats});;PLY (*.ply);;PCD (*.pcd);;" \
+           f"Point columns (*.xyz *.asc *.pts *.csv *.txt);;OBJ (*.obj);;STL (*.stl);;All files (*)"

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // The extensions the scan readers take (io/detect_format.cpp).
-const std::set<std::string> kScanExtensions = {".ply", ".xyz", ".asc", ".pts",
+const std::set<std::string> kScanExtensions = {".ply", ".pcd", ".xyz", ".asc", ".pts",
                                                ".csv", ".txt", ".obj", ".stl"};
 
 std::string lower(std::string s) {

@@ -59,7 +59,7 @@ std::optional<char> manifest_separator(std::string line);
 bool is_manifest(const std::string& path);
 
 // Expands the inputs in order: a scan file is one job; a folder gives every regular file
-// the scan readers take (.ply .xyz .asc .pts .csv .txt .obj .stl, recursively, sorted by
+// the scan readers take (.ply .pcd .xyz .asc .pts .csv .txt .obj .stl, recursively, sorted by
 // path) except manifests, files under `outdir`, and what a batch wrote into any other
 // folder (see batch_written_names); a manifest gives one job per row. Ids are assigned and
 // made unique (see assign_ids). Errors: a missing input, a malformed manifest (kInput, file

@@ -54,7 +54,9 @@ IntensityStats intensity_stats(std::vector<float> v) {
 int run(const InfoOptions& o) {
   auto format = detect_scan_format(o.scan);
   if (!format.ok()) return report(format.error());
-  auto cloud = read_scan(o.scan, *format);
+  PcdStats pcd;  // PCD only: the organization and the NaN points dropped
+  const bool is_pcd = *format == ScanFormat::kPcd;
+  auto cloud = is_pcd ? read_pcd(o.scan, &pcd) : read_scan(o.scan, *format);
   if (!cloud.ok()) return report(cloud.error());
   auto axes = normalize_axes(cloud->positions, o.axes.parsed_units(), o.axes.parsed_up());
   if (!axes.ok()) return report(Error{axes.error().code, o.scan + ": " + axes.error().message});
@@ -66,6 +68,13 @@ int run(const InfoOptions& o) {
     j["scan"] = o.scan;
     j["format"] = to_string(*format);
     j["points"] = cloud->size();
+    if (is_pcd) {
+      j["pcd"] = {{"data", pcd.data},
+                  {"width", pcd.width},
+                  {"height", pcd.height},
+                  {"points_in_file", pcd.points_in_file},
+                  {"non_finite_dropped", pcd.non_finite}};
+    }
     j["units_in"] = to_string(axes->units);
     j["up_in"] = to_string(axes->up);
     j["units_detected"] = axes->units_detected;
@@ -89,6 +98,13 @@ int run(const InfoOptions& o) {
   std::printf("scan        %s\n", o.scan.c_str());
   std::printf("format      %s\n", to_string(*format));
   std::printf("points      %zu\n", cloud->size());
+  if (is_pcd) {
+    std::printf("pcd         DATA %s, %s %llu x %llu; %llu non-finite points dropped\n",
+                pcd.data.c_str(), pcd.height > 1 ? "organized" : "unorganized",
+                static_cast<unsigned long long>(pcd.width),
+                static_cast<unsigned long long>(pcd.height),
+                static_cast<unsigned long long>(pcd.non_finite));
+  }
   std::printf("axes        %s\n", axes->describe().c_str());
   std::printf("bounds mm   x [%.1f, %.1f]  y [%.1f, %.1f]  z [%.1f, %.1f]  (Z up)\n", b.min.x(),
               b.max.x(), b.min.y(), b.max.y(), b.min.z(), b.max.z());
@@ -118,7 +134,8 @@ Runner add_info_command(CLI::App& app) {
   auto o = std::make_shared<InfoOptions>();
   CLI::App* cmd =
       app.add_subcommand("info", "Describe a scan: points, bounds, units, up axis, intensity");
-  cmd->add_option("SCAN", o->scan, "Scan file: PLY, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")->required();
+  cmd->add_option("SCAN", o->scan, "Scan file: PLY, PCD, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")
+      ->required();
   add_axes_options(*cmd, o->axes);
   cmd->add_flag("--json", o->json, "Print one JSON object instead of the table");
   return [o] { return run(*o); };

@@ -356,7 +356,8 @@ Runner add_reconstruct_command(CLI::App& app) {
   auto o = std::make_shared<ReconstructCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "reconstruct", "Scan to a watertight, G1 surface of bicubic patches, measured");
-  cmd->add_option("SCAN", o->scan, "Scan file: PLY, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")->required();
+  cmd->add_option("SCAN", o->scan, "Scan file: PLY, PCD, XYZ/ASC/PTS/CSV/TXT, OBJ or STL")
+      ->required();
   cmd->add_option("-o,--output", o->outputs,
                   "Write the surface here; repeat for several. Format by extension: .step/.stp, "
                   ".iges/.igs (exact B-spline faces), .glb/.gltf (Draco-compressed), .stl, .obj");

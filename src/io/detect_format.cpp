@@ -3,6 +3,8 @@
 //
 // By content, in this order:
 //   "ply" first line                         -> PLY
+//   "# .PCD" first line, or a first meaningful line starting with VERSION, FIELDS or
+//   COLUMNS (the PCD header's keywords)      -> PCD
 //   size == 84 + 50 * count (uint32 at 80)   -> STL (binary, whatever its header says)
 //   starts with "solid"                      -> STL (ascii or binary: see stl_is_binary)
 //   text whose first meaningful line starts with an OBJ keyword (v, vn, vt, f, o, g,
@@ -10,8 +12,8 @@
 //   text whose first meaningful line starts with "facet" -> STL
 //   text whose first meaningful line starts with a number -> text columns
 // Otherwise (a header line of names, or binary bytes) the extension decides:
-// .ply .stl .obj as named, .xyz .asc .pts .csv .txt (and any other, for text) ->
-// text columns; binary content with no PLY/STL extension is an error.
+// .ply .pcd .stl .obj as named, .xyz .asc .pts .csv .txt (and any other, for text) ->
+// text columns; binary content with no PLY/PCD/STL extension is an error.
 #include <algorithm>
 #include <cstring>
 #include <string>
@@ -34,6 +36,8 @@ const char* to_string(ScanFormat f) {
       return "obj";
     case ScanFormat::kStl:
       return "stl";
+    case ScanFormat::kPcd:
+      return "pcd";
   }
   return "unknown";
 }
@@ -44,6 +48,7 @@ constexpr std::size_t kHead = 4096;
 
 ScanFormat by_extension(const std::string& ext) {
   if (ext == ".ply") return ScanFormat::kPly;
+  if (ext == ".pcd") return ScanFormat::kPcd;
   if (ext == ".stl") return ScanFormat::kStl;
   if (ext == ".obj") return ScanFormat::kObj;
   if (ext == ".xyz" || ext == ".asc" || ext == ".pts" || ext == ".csv" || ext == ".txt")
@@ -72,6 +77,11 @@ bool is_obj_keyword(std::string_view t) {
          t == "mtllib" || t == "usemtl";
 }
 
+// The keywords a PCD header starts with (the "# .PCD v0.7" comment is optional).
+bool is_pcd_keyword(std::string_view t) {
+  return t == "VERSION" || t == "FIELDS" || t == "COLUMNS";
+}
+
 }  // namespace
 
 Result<ScanFormat> detect_scan_format(const std::string& path) {
@@ -91,6 +101,7 @@ Result<ScanFormat> detect_scan_format(const std::string& path) {
       (hv.size() == 3 || hv[3] == '\n' || io::is_space(hv[3]))) {
     return ScanFormat::kPly;
   }
+  if (hv.substr(0, 6) == "# .PCD" || is_pcd_keyword(first_token(hv))) return ScanFormat::kPcd;
   if (io::stl_binary_size_matches(head, n, src.size())) return ScanFormat::kStl;
   {
     std::size_t i = 0;
@@ -107,10 +118,10 @@ Result<ScanFormat> detect_scan_format(const std::string& path) {
     // A header of names, or something unknown: the extension decides.
     return ext == ScanFormat::kAuto ? ScanFormat::kText : ext;
   }
-  if (ext == ScanFormat::kPly || ext == ScanFormat::kStl) return ext;
+  if (ext == ScanFormat::kPly || ext == ScanFormat::kPcd || ext == ScanFormat::kStl) return ext;
   return io::offset_error(path, 0,
-                          "unrecognised scan format: binary content that is neither PLY nor STL "
-                          "(supported: .ply .xyz .asc .pts .csv .txt .obj .stl)");
+                          "unrecognised scan format: binary content that is neither PLY, PCD nor "
+                          "STL (supported: .ply .pcd .xyz .asc .pts .csv .txt .obj .stl)");
 }
 
 Result<PointCloud> read_scan(const std::string& path, ScanFormat format) {
@@ -128,6 +139,8 @@ Result<PointCloud> read_scan(const std::string& path, ScanFormat format) {
       return read_obj_points(path);
     case ScanFormat::kStl:
       return read_stl_points(path);
+    case ScanFormat::kPcd:
+      return read_pcd(path);
     case ScanFormat::kAuto:
       break;
   }

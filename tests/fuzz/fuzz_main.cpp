@@ -1,5 +1,5 @@
 // libFuzzer entry point; built once per target with BODYSKIN_FUZZ_TARGET set to
-// one of the functions of fuzz_targets.h (ply, text, obj, stl, reconstruct).
+// one of the functions of fuzz_targets.h (ply, pcd, text, obj, stl, reconstruct, ...).
 #include <cstddef>
 #include <cstdint>
 

@@ -57,6 +57,12 @@ void ply(const std::uint8_t* data, std::size_t size) {
   (void)read_ply(f.path());
 }
 
+void pcd(const std::uint8_t* data, std::size_t size) {
+  const MemFile f(data, size);
+  PcdStats stats;
+  (void)read_pcd(f.path(), &stats);
+}
+
 void text(const std::uint8_t* data, std::size_t size) {
   const MemFile f(data, size);
   (void)read_text_columns(f.path());
@@ -114,14 +120,10 @@ void option_value(const std::uint8_t* data, std::size_t size) {
 }
 
 const std::vector<Target>& targets() {
-  static const std::vector<Target> kTargets = {{"ply", ply},
-                                               {"text", text},
-                                               {"obj", obj},
-                                               {"stl", stl},
-                                               {"reconstruct", reconstruct},
-                                               {"manifest", manifest},
-                                               {"names", names},
-                                               {"option_value", option_value}};
+  static const std::vector<Target> kTargets = {
+      {"ply", ply},           {"pcd", pcd},     {"text", text},
+      {"obj", obj},           {"stl", stl},     {"reconstruct", reconstruct},
+      {"manifest", manifest}, {"names", names}, {"option_value", option_value}};
   return kTargets;
 }
 

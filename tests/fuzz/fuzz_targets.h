@@ -14,6 +14,7 @@
 namespace bodyskin::fuzz {
 
 void ply(const std::uint8_t* data, std::size_t size);
+void pcd(const std::uint8_t* data, std::size_t size);  // read_pcd (LZF through liblzf)
 void text(const std::uint8_t* data, std::size_t size);
 void obj(const std::uint8_t* data, std::size_t size);  // read_obj_points and read_mesh
 void stl(const std::uint8_t* data, std::size_t size);  // read_stl_points and read_mesh

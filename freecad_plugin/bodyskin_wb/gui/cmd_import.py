@@ -7,7 +7,7 @@ class ImportScanCommand:
     def GetResources(self):
         return {"Pixmap": icon("BodySkin_Import.svg"),
                 "MenuText": "Import body scan...",
-                "ToolTip": "Reconstruct a whole-body scan (PLY, XYZ/ASC/PTS/CSV/TXT, OBJ, STL) "
+                "ToolTip": "Reconstruct a whole-body scan (PLY, PCD, XYZ/ASC/PTS/CSV/TXT, OBJ, STL) "
                            "with bodyskin and load it as a solid grouped by segment"}
 
     def IsActive(self):
