@@ -17,7 +17,7 @@ CATEGORIES = [
      r"^Cases/Corpus\..*/(files|gen)_"),
     ("Bad batch manifests (corpus)", r"^Cases/Corpus\..*/manifest"),
     ("Readers' errors: truncated, corrupt, huge counts, unknown formats",
-     r"^(PlyReaderErrors|TextReaderErrors|StlPointsErrors|ObjPointsErrors|ReadMeshErrors"
+     r"^(PlyReaderErrors|PcdReaderErrors|TextReaderErrors|StlPointsErrors|ObjPointsErrors|ReadMeshErrors"
      r"|ReadScanRobustness)\.|^DetectFormat\.(UnknownBinary|MissingDirectory|UnreadableFile)"),
     ("No file destroyed: outputs never an input, written whole and together",
      r"^(AtomicOutput|AtomicPath|OutputSet|ChildJob)\.|^Cli\.(AnOutput|AnUnwritable|OutputIn)"
