@@ -17,7 +17,7 @@ CATEGORIES = [
      r"^Cases/Corpus\..*/(files|gen)_"),
     ("Bad batch manifests (corpus)", r"^Cases/Corpus\..*/manifest"),
     ("Readers' errors: truncated, corrupt, huge counts, unknown formats",
-     r"^(PlyReaderErrors|TextReaderErrors|StlPointsErrors|ObjPointsErrors|ReadMeshErrors"
+     r"^(PlyReaderErrors|PcdReaderErrors|TextReaderErrors|StlPointsErrors|ObjPointsErrors|ReadMeshErrors"
      r"|ReadScanRobustness)\.|^DetectFormat\.(UnknownBinary|MissingDirectory|UnreadableFile)"),
     ("No file destroyed: outputs never an input, written whole and together",
      r"^(AtomicOutput|AtomicPath|OutputSet|ChildJob)\.|^Cli\.(AnOutput|AnUnwritable|OutputIn)"
@@ -39,7 +39,8 @@ CATEGORIES = [
      r"|^Cli\.ReconstructOfANonBody"),
     ("Dense and tall scans: outliers and walls removed at any density, booths for 2.5 m",
      r"^Clean\.(DenseScan|TallBodies|WallNextToTheHands)|^CleanProximity\.OutliersOfADense"
-     r"|^Reconstruct\.TallBodies|^BodyLineScanner\.BoothGrows"),
+     r"|^Reconstruct\.(TallBodies|ThinSlicesOfADense)|^BodyLineScanner\.BoothGrows"
+     r"|^CylinderField\.OutliersOfADense"),
     ("Fuzz targets: seeds and found crashes replayed", r"^Targets/FuzzReplay\."),
 ]
 
