@@ -44,7 +44,9 @@ set(CMAKE_UNITY_BUILD ${BODYSKIN_UNITY_BUILD})
 add_subdirectory(src)
 add_subdirectory(exporters)
 add_subdirectory(freecad_plugin)
-add_subdirectory(tools)
+if(NOT BODYSKIN_SANITIZED)  # the measuring programs are not run instrumented
+  add_subdirectory(tools)
+endif()
 
 if(BODYSKIN_BUILD_TESTS)
   enable_testing()

@@ -23,7 +23,7 @@ packages=(
   # GNU time for peak memory in the benchmarks
   libxxhash-dev parallel time
   # reliability: libFuzzer and the sanitizers with clang
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev lld
 )
 # Node.js and npm: Debian's packages unless a Node.js with npm is already installed
 # (e.g. from NodeSource, whose nodejs package conflicts with Debian's npm).

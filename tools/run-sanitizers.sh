@@ -21,7 +21,10 @@
 # conversions. Instrumented, each took one to six minutes in a run on a busy machine; their
 # code runs in the quick level on the test surfaces and smaller scans
 # (Tessellate*, WriteStep.*, Gltf*, Cli.*, BatchCli.* otherwise), and in full in the
-# Release suite.
+# Release suite. Two CLI tests are long only here, as the quick level's fuzz targets run
+# their code under the same sanitizers: Cli.NanAndInfinity... (40 runs of the CLI with bad
+# option values: fuzz_option_value) and Cli.NonUtf8FileNames... (fuzz_names); 29 s of the
+# level's CPU.
 #
 #   SANITIZER_LONG=1                         run LONG_TESTS too
 #   SANITIZER_TESTS_EXCLUDE=regex            replaces the default exclusion
@@ -30,7 +33,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/sanitizer-build.sh
 THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)'
-LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(AnOutputFailingLateLeavesEveryPreviousOutputAsItWas|ATooFineToleranceFailsEarlyAndSaysWhatFits|ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
+LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInfinityAreUsageErrorsForEveryFloatOption|NonUtf8FileNamesAreEscapedInEveryJsonOutput|AnOutputFailingLateLeavesEveryPreviousOutputAsItWas|ATooFineToleranceFailsEarlyAndSaysWhatFits|ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
 # And the variations on a scanned body (placements, heights, noise, turns: 5-17 s each
 # instrumented, the simulator's ray casting most of it); one of each family stays in the
 # quick level (Bodies/TruthBody.LandmarksMatch..., Reconstruct.DefaultScanOfTheBundledBody,

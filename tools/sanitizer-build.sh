@@ -8,7 +8,8 @@
 # coverage (a sixth of their compile time; the fuzz targets do not link them). Not -O0:
 # inline functions and templates (Eigen's) instantiated there are COMDAT, and the linker
 # may keep a test's -O0 copy for the library code too (the simulator tests ran 10-20x
-# slower). No benchmarks, no TBB malloc (ASan brings its own).
+# slower). Linked by lld (a third of GNU ld's time on these binaries). No benchmarks, no
+# tools (tools/evaluate_bodies), no TBB malloc (ASan brings its own).
 BUILD_DIR=${BUILD_DIR:-build-asan}
 
 configure_sanitizer_build() {
@@ -17,6 +18,7 @@ configure_sanitizer_build() {
     -DBODYSKIN_TEST_COMPILE_OPTIONS="-O1;-fno-sanitize=fuzzer-no-link" \
     -DBODYSKIN_FUZZ=ON -DBODYSKIN_SANITIZED=ON -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \
     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fuse-ld=lld" \
     >/dev/null
 }
 

@@ -11,6 +11,10 @@ add_library(bodyskin_fuzz_targets STATIC fuzz_targets.cpp ${PROJECT_SOURCE_DIR}/
 target_link_libraries(bodyskin_fuzz_targets PUBLIC bodyskin_io bodyskin_reconstruct bodyskin_batch
                       CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE bodyskin_warnings)
 target_include_directories(bodyskin_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Test code, compiled as the tests are, except where it is fuzzed (it needs its coverage).
+if(NOT BODYSKIN_FUZZ)
+  target_compile_options(bodyskin_fuzz_targets PRIVATE ${BODYSKIN_TEST_COMPILE_OPTIONS})
+endif()
 
 if(BODYSKIN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

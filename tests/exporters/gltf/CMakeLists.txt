@@ -12,6 +12,7 @@ add_executable(write_sample_gltf write_sample_gltf.cpp)
 target_link_libraries(write_sample_gltf PRIVATE bodyskin_gltf bodyskin_reconstruct bodyskin_io
                       bodyskin_warnings)
 target_compile_definitions(write_sample_gltf PRIVATE BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}")
+target_compile_options(write_sample_gltf PRIVATE ${BODYSKIN_TEST_COMPILE_OPTIONS})
 
 set(gltf_sample_dir ${CMAKE_CURRENT_BINARY_DIR}/gltf_sample)
 set(gltf_js_dir ${CMAKE_CURRENT_SOURCE_DIR}/js)
