@@ -13,15 +13,8 @@ std::uint64_t pack(const Eigen::Vector3i& c) {
   return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
 }
 
-// splitmix64's finaliser: neighbouring cells land in unrelated slots.
-std::uint64_t mix(std::uint64_t k) {
-  k ^= k >> 30;
-  k *= 0xbf58476d1ce4e5b9ull;
-  k ^= k >> 27;
-  k *= 0x94d049bb133111ebull;
-  k ^= k >> 31;
-  return k;
-}
+// Neighbouring cells land in unrelated slots.
+std::uint64_t mix(std::uint64_t k) { return splitmix64_mix(k); }
 
 // floor(v * inv_cell), clamped (without a libm call: this is the hot loop of every
 // grid build).

@@ -16,6 +16,17 @@
 
 namespace bodyskin::clean_detail {
 
+// splitmix64's finaliser: a cheap, well-mixed 64-bit hash (the grid's cell slots, and
+// which points a thinned reference keeps).
+inline std::uint64_t splitmix64_mix(std::uint64_t k) {
+  k ^= k >> 30;
+  k *= 0xbf58476d1ce4e5b9ull;
+  k ^= k >> 27;
+  k *= 0x94d049bb133111ebull;
+  k ^= k >> 31;
+  return k;
+}
+
 class CellGrid {
  public:
   // Index positions[ids[k]] for every k. Preconditions: cell_mm > 0; the positions

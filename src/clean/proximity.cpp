@@ -136,15 +136,8 @@ std::size_t count_within(const CellGrid& grid, const std::vector<Eigen::Vector3d
   return found;
 }
 
-// splitmix64's finaliser: which points the thinned reference keeps (clean_stages.h).
-std::uint64_t thinning_hash(std::uint64_t k) {
-  k ^= k >> 30;
-  k *= 0xbf58476d1ce4e5b9ull;
-  k ^= k >> 27;
-  k *= 0x94d049bb133111ebull;
-  k ^= k >> 31;
-  return k;
-}
+// Which points the thinned reference keeps (clean_stages.h).
+std::uint64_t thinning_hash(std::uint64_t k) { return splitmix64_mix(k); }
 
 struct PlaneFit {
   double offset;  // of the suspect (the origin) from the plane, or from the line
