@@ -99,6 +99,9 @@ constexpr int kSpacingSampleSlices = 32;
 constexpr int kSpacingMaxScan = 64;
 // Linkage across up to this many empty slices (a slice lost to cleaning).
 constexpr int kMaxSliceGap = 3;
+// Share of a slice's mean points per cell below which a cell links to no other (issue 11
+// case 8: at 49 M points the kept outliers joined the thighs 25 mm below the crotch).
+constexpr double kMinLinkShare = 0.1;
 // Bridging of pieces that never join the body (step 4).
 constexpr double kBridgeMm = 30.0;
 constexpr double kBridgeGaps = 3.0;
@@ -428,10 +431,19 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   UnionFind uf(t.cells.size());
   for (int k = 0; k < slices; ++k) {
     const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+    // A cell holding fewer than kMinLinkShare of the slice's mean per cell links nothing:
+    // the outliers a dense scan keeps (a share of its points) would otherwise chain two
+    // limbs across their gap. One point at the default density, as before.
+    const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
+    const int min_points =
+        std::max(1, static_cast<int>(kMinLinkShare * points / std::max(1, c1 - c0)));
+    const auto links = [&](const Cell& x) { return x.end - x.first >= min_points; };
     for (int c = c0; c < c1; ++c) {
       const Cell& a = t.cells[c];
+      if (!links(a)) continue;
       for_near_cells(t, k, a.ix, a.iy, [&](int d) {
-        if (d > c && uf.find(c) != uf.find(d) && any_close(a, t.cells[d])) uf.unite_into(c, d);
+        if (d > c && links(t.cells[d]) && uf.find(c) != uf.find(d) && any_close(a, t.cells[d]))
+          uf.unite_into(c, d);
       });
     }
     const auto base = static_cast<int>(t.clusters.size());
