@@ -280,6 +280,7 @@ struct Cell {
   std::int32_t ix, iy;
   int first, end;
   int cluster;
+  bool sparse = false;  // fewer points than kMinLinkShare of its slice's mean: links none
 };
 constexpr int kCellReach = 2;
 // Cross-slice links keep a table of the cluster pairs found while it has at most this
@@ -431,18 +432,20 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   UnionFind uf(t.cells.size());
   for (int k = 0; k < slices; ++k) {
     const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
-    // A cell holding fewer than kMinLinkShare of the slice's mean per cell links nothing:
-    // the outliers a dense scan keeps (a share of its points) would otherwise chain two
-    // limbs across their gap. One point at the default density, as before.
+    // A cell holding fewer than kMinLinkShare of the slice's mean per cell (rounded up)
+    // links nothing, here or to the slice below: the outliers a dense scan keeps (a share
+    // of its points, one here and one there) would otherwise chain two limbs across their
+    // gap. One point while the mean is ten or less (the default density), as before.
     const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
     const int min_points =
-        std::max(1, static_cast<int>(kMinLinkShare * points / std::max(1, c1 - c0)));
-    const auto links = [&](const Cell& x) { return x.end - x.first >= min_points; };
+        std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
+    for (int c = c0; c < c1; ++c)
+      t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
     for (int c = c0; c < c1; ++c) {
       const Cell& a = t.cells[c];
-      if (!links(a)) continue;
+      if (a.sparse) continue;
       for_near_cells(t, k, a.ix, a.iy, [&](int d) {
-        if (d > c && links(t.cells[d]) && uf.find(c) != uf.find(d) && any_close(a, t.cells[d]))
+        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) && any_close(a, t.cells[d]))
           uf.unite_into(c, d);
       });
     }
@@ -505,8 +508,10 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
       linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
       for (int c = c0; c < c1; ++c) {
         const Cell& a = t.cells[c];
+        if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
         for_near_cells(t, below, a.ix, a.iy, [&](int d) {
           const Cell& b = t.cells[d];
+          if (b.sparse) return;
           const std::pair<int, int> link(a.cluster, b.cluster);
           char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) *
                                             static_cast<std::size_t>(nb) +

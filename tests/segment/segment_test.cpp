@@ -23,6 +23,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "clean/clean.h"
@@ -418,6 +419,66 @@ TEST(Segment, ContinuousHeightsAreBinned) {
   EXPECT_NEAR(seg->landmarks.crotch.z(), body->truth.crotch, kCrotchTolMm + 5);
   EXPECT_NEAR(seg->landmarks.left_armpit.z(), body->truth.left_armpit, kArmpitTolMm + 5);
   EXPECT_NEAR(seg->landmarks.right_armpit.z(), body->truth.right_armpit, kArmpitTolMm + 5);
+}
+
+TEST(Segment, StrayPointsOfADenseScanDoNotJoinTheThighs) {
+  // Issue 11 case 8: of a 49 M-point scan the cleaner keeps a share of the outliers, single
+  // points scattered through the gap between the thighs, and they chained the legs into
+  // one part below the crotch. Here a dense scan (0.5 mm levels, 128 rays a head; 0.8 M
+  // points, binned at 5 mm as their heights are jittered) and in each 5 mm bin up to
+  // 150 mm below the crotch a row of single points 8 mm apart (under the 10 mm linkage
+  // gap) from one thigh's inner face to the other's: 173 points, 0.02 % of the scan.
+  // Linked, they put the crotch at the lowest row (637 mm); a cell of a tenth of its
+  // slice's mean or less links none, within its slice or to the one below.
+  REQUIRE_BODY(body, "neutral");
+  ScannerOptions o = clean_options({.step_mm = 0.5});
+  o.leds = 128;
+  PointCloud dense = simulate_scan(body->mesh, o).cloud;
+  // Heights off the scanner's levels, as another scanner's: binned at 5 mm.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
+  for (auto& q : dense.positions) q.z() += jitter(rng);
+  // Per 5 mm below the crotch: the thighs' inner faces (the points nearest x = 0 on
+  // either side, within 30 mm of the legs' mean y).
+  struct Gap {
+    double y = 0, left = 1e9, right = -1e9, left_y = 0, right_y = 0;
+    int n = 0;
+  };
+  std::map<int, Gap> gaps;
+  const auto bin = [](double z) { return static_cast<int>(std::floor(z / 5)); };
+  for (const auto& q : dense.positions) {
+    if (q.z() > body->truth.crotch - 150 && q.z() < body->truth.crotch - 10 &&
+        std::abs(q.x()) < 200) {
+      gaps[bin(q.z())].y += q.y();
+      ++gaps[bin(q.z())].n;
+    }
+  }
+  for (auto& [k, g] : gaps) g.y /= g.n;
+  for (const auto& q : dense.positions) {
+    auto it = gaps.find(bin(q.z()));
+    if (it == gaps.end() || std::abs(q.y() - it->second.y) > 30) continue;
+    Gap& g = it->second;
+    if (q.x() > 0 && q.x() < g.left) std::tie(g.left, g.left_y) = std::pair(q.x(), q.y());
+    if (q.x() < 0 && q.x() > g.right) std::tie(g.right, g.right_y) = std::pair(q.x(), q.y());
+  }
+  std::size_t stray = 0;
+  const std::size_t scanned = dense.size();
+  for (const auto& [k, g] : gaps) {
+    if (g.left > 1e8 || g.right < -1e8) continue;
+    const Eigen::Vector2d a(g.right, g.right_y), b(g.left, g.left_y);
+    const int n = static_cast<int>(std::ceil((b - a).norm() / 8));
+    for (int i = 1; i < n; ++i, ++stray) {
+      const Eigen::Vector2d p = a + (b - a) * i / n;
+      dense.positions.emplace_back(p.x(), p.y(), 5 * k + 2.5);
+    }
+  }
+  ASSERT_GT(stray, 20u);
+  ASSERT_LT(stray, scanned / 1000);
+  const auto seg = segment_body(dense);
+  ASSERT_TRUE(seg.ok()) << seg.error().message;
+  EXPECT_NEAR(seg->landmarks.crotch.z(), body->truth.crotch, kCrotchTolMm);
+  EXPECT_GT(seg->landmarks.left_foot.x(), 0.0);
+  EXPECT_LT(seg->landmarks.right_foot.x(), 0.0);
 }
 
 TEST(Segment, ThroughTheCleanStage) {
