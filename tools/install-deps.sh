@@ -5,8 +5,9 @@
 set -euo pipefail
 
 packages=(
-  # toolchain
-  cmake g++ make
+  # toolchain (Ninja: its one queue keeps both cores busy, where make waits for a
+  # target's libraries before it compiles the target's own sources)
+  cmake g++ make ninja-build
   # core and CLI
   libeigen3-dev libcli11-dev nlohmann-json3-dev
   # the PCD reader's binary_compressed (LZF)

@@ -13,7 +13,9 @@
 BUILD_DIR=${BUILD_DIR:-build-asan}
 
 configure_sanitizer_build() {
-  CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  local generator=()  # Ninja for a new build directory (tools/build.sh)
+  [ -f "$BUILD_DIR/CMakeCache.txt" ] || generator=(-G Ninja)
+  CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$BUILD_DIR" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
     -DBODYSKIN_TEST_COMPILE_OPTIONS="-O1;-fno-sanitize=fuzzer-no-link" \
     -DBODYSKIN_FUZZ=ON -DBODYSKIN_SANITIZED=ON -DBODYSKIN_BUILD_BENCH=OFF -DBODYSKIN_TBBMALLOC=OFF \
