@@ -18,10 +18,13 @@ struct SampleSurface {
 };
 
 // Throws when the sample cannot be read or reconstructed (the test then fails with it).
-inline SampleSurface reconstruct_sample() {
+// `patch_size_mm` > 0 overrides the default 25 mm (50 mm: about a quarter of the patches).
+inline SampleSurface reconstruct_sample(double patch_size_mm = 0) {
   auto scan = read_scan(BODYSKIN_SAMPLES_DIR "/neutral_scan.ply");
   if (!scan.ok()) throw std::runtime_error(scan.error().message);
-  auto rec = reconstruct(std::move(scan).value(), {});
+  ReconstructOptions options;
+  if (patch_size_mm > 0) options.join.patch_size_mm = patch_size_mm;
+  auto rec = reconstruct(std::move(scan).value(), options);
   if (!rec.ok()) throw std::runtime_error(rec.error().message);
   return {std::move(rec->patches.surface), rec->measures};
 }

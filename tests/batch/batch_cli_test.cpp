@@ -203,19 +203,14 @@ int kill_batch_after(pid_t batch, const fs::path& out, fs::file_time_type since,
 
 class BatchCli : public ::testing::Test {
  protected:
-  // Nine good scans of the sample body (seeds and turns differ) and three bad ones.
+  // Up to nine good scans of the sample body (seeds and turns differ; each simulated when a
+  // test first asks for it: every test runs in a process of its own, and most need one or
+  // two) and three bad ones.
   static void SetUpTestSuite() {
     data_ = fs::temp_directory_path() / ("bodyskin_batch_" + std::to_string(::getpid()));
     fs::remove_all(data_);
     fs::create_directories(data_ / "scans");
     fs::create_directories(data_ / "bad");
-    for (int i = 1; i <= kGoodScans; ++i) {
-      const fs::path scan = data_ / "scans" / ("g" + std::to_string(i) + ".ply");
-      ASSERT_EQ(run("simulate " + std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj -o " +
-                    scan.string() + " --seed " + std::to_string(i) + " --rotate " +
-                    std::to_string(37 * i)),
-                0);
-    }
     std::ofstream(data_ / "bad" / "empty.ply");
     std::ofstream(data_ / "bad" / "garbage.xyz") << "this is not\na point cloud\n";
     // A box of points: read fine, but not a body.
@@ -231,7 +226,17 @@ class BatchCli : public ::testing::Test {
     fs::create_directories(dir_);
   }
 
-  static fs::path good(int i) { return data_ / "scans" / ("g" + std::to_string(i) + ".ply"); }
+  static fs::path good(int i) {
+    EXPECT_TRUE(i >= 1 && i <= kGoodScans) << i;
+    const fs::path scan = data_ / "scans" / ("g" + std::to_string(i) + ".ply");
+    if (!fs::exists(scan)) {
+      EXPECT_EQ(run("simulate " + std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj -o " +
+                    scan.string() + " --seed " + std::to_string(i) + " --rotate " +
+                    std::to_string(37 * i)),
+                0);
+    }
+    return scan;
+  }
 
   static inline fs::path data_;
   fs::path dir_;

@@ -425,13 +425,21 @@ class SampleBody : public ::testing::Test {
 Sample* SampleBody::body_ = nullptr;
 fs::path* SampleBody::dir_ = nullptr;
 
+// The default schema (AP214) on the body as converted; the other two on the body at 50 mm
+// patches, a quarter of the faces: the schema changes the file's header and product
+// entities, not the geometry (WriteStep.SphereEverySchemaReadsBackAsTheSameSolid), and
+// OCCT's reader took 14 s a schema on the full body.
 TEST_F(SampleBody, StepPerPatchEverySchema) {
   ASSERT_TRUE(body_);
+  test::SampleSurface coarse = test::reconstruct_sample(50);
+  const Sample coarse_body{std::move(coarse.surface), coarse.measures};
+  ASSERT_LT(coarse_body.surface.patches.size(), body_->surface.patches.size() / 3);
   for (std::size_t k = 0; k < kSchemas.size(); ++k) {
+    const Sample& b = kSchemas[k] == StepSchema::kAP214 ? *body_ : coarse_body;
     const std::string path = (*dir_ / ("body" + std::to_string(k) + ".step")).string();
-    const Status st = write_step(path, body_->input(), kSchemas[k], StepFaces::kPatch);
+    const Status st = write_step(path, b.input(), kSchemas[k], StepFaces::kPatch);
     ASSERT_TRUE(st.ok()) << st.error().message;
-    expect_solid(read_step(path), body_->measures, static_cast<int>(body_->surface.patches.size()));
+    expect_solid(read_step(path), b.measures, static_cast<int>(b.surface.patches.size()));
   }
 }
 
