@@ -16,7 +16,7 @@ from typing import Callable, List, Optional
 from .report import Report, read_report
 
 UNITS = ("auto", "mm", "cm", "m")
-UP_AXES = ("auto", "z", "y")
+UP_AXES = ("auto", "z", "y", "-y", "-z")
 PATCH_SIZE_RANGE_MM = (5.0, 200.0)  # the CLI's --patch-size range
 DEFAULT_PATCH_SIZE_MM = 25.0  # the CLI's default
 

@@ -289,8 +289,8 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
       job.settings.units = u;
     }
     if (const std::string u = lower(cell("up")); !u.empty()) {
-      if (u != "z" && u != "y" && u != "auto") {
-        return input_error(where + "up '" + u + "' (take z, y or auto)");
+      if (u != "z" && u != "y" && u != "-y" && u != "-z" && u != "auto") {
+        return input_error(where + "up '" + u + "' (take z, y, -y, -z or auto)");
       }
       job.settings.up = u;
     }

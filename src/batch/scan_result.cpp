@@ -49,6 +49,7 @@ nlohmann::json to_json(const ScanResult& r) {
   j["volume_m3"] = r.volume_m3;
   j["patch_count"] = r.patch_count;
   j["watertight"] = r.watertight;
+  j["warnings"] = r.warnings;
   nlohmann::json seg = nlohmann::json::object();
   for (Segment s : kAllSegments) {
     seg[to_string(s)] = {{"area_m2", r.segment_area_m2[index_of(s)]},
@@ -80,6 +81,9 @@ void read_figures(const nlohmann::json& j, ScanResult& r) {
     r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
   }
   r.timings_ms = j.at("timings_ms");
+  // Reports and results written before warnings were kept have none.
+  r.warnings = j.contains("warnings") ? j.at("warnings").get<std::vector<std::string>>()
+                                      : std::vector<std::string>{};
 }
 
 }  // namespace
@@ -135,7 +139,7 @@ std::string summary_csv(const std::vector<const ScanResult*>& results) {
   };
   for (Segment s : kAllSegments) add(std::string(to_string(s)) + "_area_m2");
   for (Segment s : kAllSegments) add(std::string(to_string(s)) + "_volume_m3");
-  out += ",wall_ms,reconstruct_ms\n";
+  out += ",warnings,wall_ms,reconstruct_ms\n";
   for (const ScanResult* r : results) {
     out += std::to_string(r->index);
     add(csv_field(r->id));
@@ -153,6 +157,12 @@ std::string summary_csv(const std::vector<const ScanResult*>& results) {
     } else {
       out += std::string(4 + 2 * kSegmentCount, ',');
     }
+    std::string warnings;  // "; " between the sentences
+    for (const std::string& w : r->warnings) {
+      if (!warnings.empty()) warnings += "; ";
+      warnings += w;
+    }
+    add(csv_field(warnings));
     add(number(r->wall_ms));
     add(number(reconstruct_ms(*r)));
     out += '\n';
@@ -182,6 +192,7 @@ std::string summary_jsonl(const std::vector<const ScanResult*>& results) {
       }
       j["segments"] = seg;
     }
+    j["warnings"] = r->warnings;
     j["wall_ms"] = r->wall_ms;
     j["reconstruct_ms"] = reconstruct_ms(*r);
     j["timings_ms"] = r->timings_ms;

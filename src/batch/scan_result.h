@@ -27,6 +27,7 @@ struct ScanResult {
   std::size_t patch_count = 0;
   bool watertight = false;
   std::array<double, kSegmentCount> segment_area_m2{}, segment_volume_m3{};
+  std::vector<std::string> warnings;  // the report's (plausibility, coverage)
   // Not deterministic: left out when runs are compared.
   double wall_ms = 0;                                    // the worker's wall time
   nlohmann::json timings_ms = nlohmann::json::object();  // the report's stage timings

@@ -113,6 +113,10 @@ constexpr double kVoxelMm = 40.0;
 constexpr double kTypicalVoxelQuantile = 0.9;
 constexpr double kCoreShareOfTypical = 0.3;
 constexpr std::size_t kMinCoreCount = 2;
+// The typical count is also taken per height band of this many voxels (200 mm), and the
+// lower of the two applies (issue 13: a scan sliced every 2.5 mm on the feet and coarser
+// above had a typical count set by the feet, and every thigh voxel fell below 30 % of it).
+constexpr int kBandVoxels = 5;
 // r0 of the body score N / (r + r0)^2: keeps tight clusters of a few points from
 // winning on density alone.
 constexpr double kCompactnessMm = 100.0;
@@ -299,23 +303,43 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   const std::size_t cells = grid.cell_count();
   const auto cell_index = [](std::int32_t c) { return static_cast<std::size_t>(c); };
 
-  // Core threshold from the point-weighted distribution of voxel counts.
+  // Core threshold from the point-weighted distribution of voxel counts: of the whole
+  // scan, or of the voxels' height band where that is lower (density varying with height).
   std::vector<std::size_t> sizes(cells);
   for (std::size_t c = 0; c < cells; ++c) sizes[c] = grid.size(static_cast<std::int32_t>(c));
-  std::vector<std::size_t> sorted = sizes;
-  std::sort(sorted.begin(), sorted.end());
-  std::size_t typical = sorted.back(), seen = 0;
-  for (const std::size_t s : sorted) {
-    seen += s;
-    if (double(seen) >= kTypicalVoxelQuantile * double(ids.size())) {
-      typical = s;
-      break;
+  const auto typical_of = [](std::vector<std::size_t> v) {
+    std::size_t total = 0;
+    for (const std::size_t s : v) total += s;
+    std::sort(v.begin(), v.end());
+    std::size_t seen = 0;
+    for (const std::size_t s : v) {
+      seen += s;
+      if (double(seen) >= kTypicalVoxelQuantile * double(total)) return s;
     }
+    return v.empty() ? std::size_t{0} : v.back();
+  };
+  const std::size_t typical = typical_of(sizes);
+  int zlo = std::numeric_limits<int>::max(), zhi = std::numeric_limits<int>::min();
+  for (std::size_t c = 0; c < cells; ++c) {
+    zlo = std::min(zlo, grid.coord(static_cast<std::int32_t>(c)).z());
+    zhi = std::max(zhi, grid.coord(static_cast<std::int32_t>(c)).z());
   }
-  const std::size_t core_min = std::max(
-      kMinCoreCount, static_cast<std::size_t>(std::ceil(kCoreShareOfTypical * double(typical))));
+  const auto band_of = [&](std::size_t c) {
+    return static_cast<std::size_t>((grid.coord(static_cast<std::int32_t>(c)).z() - zlo) /
+                                    kBandVoxels);
+  };
+  const std::size_t bands =
+      cells == 0 ? 0 : static_cast<std::size_t>((zhi - zlo) / kBandVoxels) + 1;
+  std::vector<std::vector<std::size_t>> band_sizes(bands);
+  for (std::size_t c = 0; c < cells; ++c) band_sizes[band_of(c)].push_back(sizes[c]);
+  std::vector<std::size_t> band_min(bands);
+  for (std::size_t b = 0; b < bands; ++b) {
+    const std::size_t t = std::min(typical, typical_of(band_sizes[b]));
+    band_min[b] = std::max(kMinCoreCount,
+                           static_cast<std::size_t>(std::ceil(kCoreShareOfTypical * double(t))));
+  }
   std::vector<bool> core(cells);
-  for (std::size_t c = 0; c < cells; ++c) core[c] = sizes[c] >= core_min;
+  for (std::size_t c = 0; c < cells; ++c) core[c] = sizes[c] >= band_min[band_of(c)];
 
   const auto for_neighbours = [&](std::int32_t c, auto&& f) {
     const Eigen::Vector3i& k = grid.coord(c);

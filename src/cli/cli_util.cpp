@@ -17,8 +17,11 @@ void add_axes_options(CLI::App& cmd, AxesOptions& opts) {
   cmd.add_option("--units", opts.units, "Input units: mm, cm, m or auto (from the body's height)")
       ->check(CLI::IsMember({"mm", "cm", "m", "auto"}))
       ->capture_default_str();
-  cmd.add_option("--up", opts.up, "Input up axis: z, y or auto (the taller of y and z)")
-      ->check(CLI::IsMember({"z", "y", "Z", "Y", "auto"}))
+  cmd.add_option("--up", opts.up,
+                 "Input up axis: z, y, -y (depth cameras: y down), -z or auto (the taller of y "
+                 "and z, a room's floor and walls set aside; the floor, when found, tells the "
+                 "sign)")
+      ->check(CLI::IsMember({"z", "y", "-y", "-z", "Z", "Y", "-Y", "-Z", "auto"}))
       ->capture_default_str();
 }
 

@@ -25,7 +25,7 @@ struct BatchCliOptions {
   std::size_t jobs = 0;  // 0: one per core
   std::size_t memory_limit_mb = 0;
   double timeout_s = 0;
-  bool force = false, no_draco = false, verbose = false;
+  bool force = false, no_draco = false, verbose = false, require_complete = false;
   AxesOptions axes;
   double patch_size_mm = 0, tolerance_mm = 0;  // 0: reconstruct's default
 };
@@ -99,6 +99,7 @@ int run(BatchCliOptions o) {
                             {"--tolerance", nlohmann::json(o.tolerance_mm).dump()});
   }
   if (o.no_draco) bo.extra_options.push_back("--no-draco");
+  if (o.require_complete) bo.extra_options.push_back("--require-complete");
 
   const bool terminal = stderr_is_terminal();
   auto outcome =
@@ -170,6 +171,8 @@ Runner add_batch_command(CLI::App& app) {
       ->check(finite_number())
       ->check(CLI::Range(0.001, 10.0));
   cmd->add_flag("--no-draco", o->no_draco, "glTF: write plain, uncompressed buffers");
+  cmd->add_flag("--require-complete", o->require_complete,
+                "A scan missing a large region (see reconstruct --require-complete) fails");
   cmd->add_flag("-v,--verbose", o->verbose, "A line per converted scan, not only per failure");
   return [o] { return run(*o); };
 }

@@ -79,6 +79,10 @@ int run(const InfoOptions& o) {
     j["up_in"] = to_string(axes->up);
     j["units_detected"] = axes->units_detected;
     j["up_detected"] = axes->up_detected;
+    j["up_planes"] = {{"planes", axes->planes},
+                      {"share", axes->plane_share},
+                      {"floor_found", axes->floor_found},
+                      {"floor_tilt_deg", axes->floor_tilt_deg}};
     j["bounds_mm"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}},
                       {"max", {b.max.x(), b.max.y(), b.max.z()}}};
     j["height_mm"] = axes->height_in_units * millimetres_per_unit(axes->units);

@@ -34,6 +34,7 @@ struct ReconstructCliOptions {
   ReconstructOptions pipeline;
   float min_intensity = -1;  // < 0: from the histogram
   bool verbose = false;
+  bool require_complete = false;       // --require-complete: coverage warnings are errors
   std::optional<std::string> patches;  // --patches: the part to write (none: the whole body)
   std::vector<double> transform;       // --transform: 12 numbers, rigid (empty: none)
 };
@@ -124,6 +125,23 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
                          {"smooth_passes", g.smooth_passes}};
   }
   j["segments"] = seg;
+  // What the scan measured of each segment (measure/coverage.h).
+  const Coverage& cv = r.coverage;
+  nlohmann::json cseg = nlohmann::json::object();
+  for (Segment s : kAllSegments) {
+    const SegmentCoverage& c = cv.segments[index_of(s)];
+    const MissingRegion& g = c.largest_missing;
+    cseg[to_string(s)] = {{"fraction", c.fraction},
+                          {"missing_regions", c.missing_regions},
+                          {"largest_missing",
+                           {{"degrees", g.degrees},
+                            {"height_mm", g.height_mm},
+                            {"area_mm2", g.area_mm2},
+                            {"patches", g.patches}}}};
+  }
+  j["coverage"] = {{"fraction", cv.fraction},
+                   {"segments", cseg},
+                   {"patches_without_data", cv.patches_without_data}};
   // The segment of every patch, in patch order: the face order of the per-patch STEP and
   // IGES files, so that receivers can group the faces by segment.
   nlohmann::json patch_segments = nlohmann::json::array();
@@ -133,6 +151,10 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
   j["up_in"] = to_string(r.axes.up);
   j["units_detected"] = r.axes.units_detected;
   j["up_detected"] = r.axes.up_detected;
+  j["up_planes"] = {{"planes", r.axes.planes},
+                    {"share", r.axes.plane_share},
+                    {"floor_found", r.axes.floor_found},
+                    {"floor_tilt_deg", r.axes.floor_tilt_deg}};
   j["input_points"] = r.input_points;
   j["body_points"] = r.clean.body.size();
   const CleanReport& c = r.clean.report;
@@ -282,7 +304,12 @@ int reconstruct_and_write(ReconstructCliOptions& o,
   }
 
   const PlausibilityFigures figures = plausibility_figures(*r);
-  const std::vector<std::string> warnings = plausibility_warnings(figures);
+  std::vector<std::string> warnings = plausibility_warnings(figures);
+  const std::vector<std::string> incomplete = coverage_warnings(r->coverage, o.pipeline.coverage);
+  if (o.require_complete && !incomplete.empty()) {
+    return report(reconstruct_error(o.scan + ": --require-complete: " + incomplete.front()));
+  }
+  warnings.insert(warnings.end(), incomplete.begin(), incomplete.end());
   for (const std::string& w : warnings)
     std::fprintf(stderr, "warning: %s: %s\n", o.scan.c_str(), w.c_str());
 
@@ -339,9 +366,15 @@ int reconstruct_and_write(ReconstructCliOptions& o,
               rep["volume_m3"].get<double>(), r->measures.watertight ? "yes" : "NO",
               r->measures.g1_max_deg);
   for (Segment s : kAllSegments) {
-    std::printf("  %-10s %.4f m2  %.5f m3\n", to_string(s),
+    const SegmentCoverage& c = r->coverage.segments[index_of(s)];
+    std::printf("  %-10s %.4f m2  %.5f m3  coverage %3.0f%%", to_string(s),
                 r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2,
-                r->measures.segment_volume_mm3[index_of(s)] / kMm3PerM3);
+                r->measures.segment_volume_mm3[index_of(s)] / kMm3PerM3, 100 * c.fraction);
+    if (c.largest_missing.patches > 0) {
+      std::printf("  largest gap %.0f deg x %.0f mm", c.largest_missing.degrees,
+                  c.largest_missing.height_mm);
+    }
+    std::printf("\n");
   }
   if (!selection.empty()) {
     std::printf("selection: %zu patches, area %.6f m2\n", selection.size(),
@@ -420,6 +453,9 @@ Runner add_reconstruct_command(CLI::App& app) {
                   "Grid mean-filter passes (-1: from the measured noise)")
       ->check(CLI::Range(-1, 20))
       ->capture_default_str();
+  cmd->add_flag("--require-complete", o->require_complete,
+                "Fail (exit 5) when the scan misses a region of the torso or a leg over 90 deg "
+                "x 100 mm (a capture from one side), instead of warning");
   cmd->add_option("--debug-dir", o->debug_dir, "Write every stage's output (PLY, OBJ) here");
   cmd->add_flag("-v,--verbose", o->verbose,
                 "Progress per stage even when stderr is not a terminal");

@@ -16,6 +16,7 @@
 #include "io/mesh_reader.h"
 #include "io/ply_writer.h"
 #include "simulate/body_line_scanner.h"
+#include "simulate/depth_camera.h"
 #include "simulate/placement.h"
 
 namespace bodyskin::cli {
@@ -34,6 +35,8 @@ struct SimulateOptions {
   bool no_walls = false;
   bool ascii = false;
   bool verbose = false;
+  int depth_views = 0;  // --depth-camera: views of a depth camera instead of the booth
+  double depth_pitch_deg = 0;
 };
 
 // The scan is simulated in mm, Z up; write it in the units and up axis asked for
@@ -41,7 +44,21 @@ struct SimulateOptions {
 void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {
   const double s = 1.0 / millimetres_per_unit(units);
   for (auto& p : cloud.positions) {
-    p = up == UpAxis::kY ? Eigen::Vector3d(p.x(), p.z(), -p.y()) * s : Eigen::Vector3d(p * s);
+    switch (up) {
+      case UpAxis::kY:
+        p = Eigen::Vector3d(p.x(), p.z(), -p.y()) * s;
+        break;
+      case UpAxis::kMinusY:
+        p = Eigen::Vector3d(p.x(), -p.z(), p.y()) * s;
+        break;
+      case UpAxis::kMinusZ:
+        p = Eigen::Vector3d(p.x(), -p.y(), -p.z()) * s;
+        break;
+      case UpAxis::kZ:
+      case UpAxis::kAuto:
+        p *= s;
+        break;
+    }
   }
 }
 
@@ -80,6 +97,66 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
     std::fprintf(stderr,
                  "warning: %s: the triangles face inwards (negative volume); using |volume|\n",
                  o.mesh.c_str());
+  }
+
+  if (o.depth_views > 0) {
+    // A depth camera's capture, written as such cameras write it (depth_camera.h).
+    DepthCameraOptions d;
+    d.views = o.depth_views;
+    d.noise_mm = o.scanner.noise_mm;
+    d.room = !o.no_walls;
+    d.pitch_deg = o.depth_pitch_deg;
+    d.seed = o.scanner.seed;
+    progress.begin("capturing");
+    const DepthCapture cap = simulate_depth_capture(*mesh, d);
+    progress.end();
+    progress.begin("writing scan");
+    Status written = write_ply(o.out, cap.cloud,
+                               o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
+    progress.end();
+    if (!written.ok()) return report(written.error());
+    nlohmann::json truth = {
+        {"mesh", o.mesh},
+        {"scan", o.out},
+        {"area_m2", area_mm2 / kMm2PerM2},
+        {"volume_m3", std::abs(volume_mm3) / kMm3PerM3},
+        {"height_m", height_mm / 1000.0},
+        {"units_in", to_string(axes->units)},
+        {"up_in", to_string(axes->up)},
+        {"scan_units", "m"},
+        {"scan_up", "-y"},
+        {"points", cap.cloud.size()},
+        {"points_by_source", {{"body", cap.body_points}, {"room", cap.room_points}}},
+        {"depth_camera",
+         {{"views", d.views},
+          {"width", d.width},
+          {"height", d.height},
+          {"fov_x_deg", d.fov_x_deg},
+          {"distance_mm", d.distance_mm},
+          {"camera_height_mm", d.camera_height_mm},
+          {"pitch_deg", d.pitch_deg},
+          {"noise_mm_at_1m", d.noise_mm},
+          {"room", d.room},
+          {"wall_behind_mm", d.wall_behind_mm},
+          {"seed", d.seed}}}};
+    if (!o.truth.empty()) {
+      auto f = AtomicOutput::create(o.truth);
+      if (!f.ok()) return report(f.error());
+      f->write(dump_json(truth, 2) + "\n");
+      Status s = f->commit();
+      if (!s.ok()) return report(s.error());
+    }
+    if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
+    std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(),
+                mesh->vertices.size(), mesh->triangles.size(), axes->describe().c_str());
+    std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
+                std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+    std::printf(
+        "scan    %zu points from %d depth view%s (body %zu, room %zu) -> %s (m, x right, "
+        "y down, z forward: -y up)\n",
+        cap.cloud.size(), d.views, d.views == 1 ? "" : "s", cap.body_points, cap.room_points,
+        o.out.c_str());
+    return 0;
   }
 
   progress.begin("scanning");
@@ -208,8 +285,19 @@ Runner add_simulate_command(CLI::App& app) {
   cmd->add_option("--out-units", o->out_units, "Units of the written scan: mm, cm or m")
       ->check(CLI::IsMember({"mm", "cm", "m"}))
       ->capture_default_str();
-  cmd->add_option("--out-up", o->out_up, "Up axis of the written scan: z or y")
-      ->check(CLI::IsMember({"z", "y"}))
+  cmd->add_option("--out-up", o->out_up, "Up axis of the written scan: z, y, -y or -z")
+      ->check(CLI::IsMember({"z", "y", "-y", "-z"}))
+      ->capture_default_str();
+  cmd->add_option("--depth-camera", o->depth_views,
+                  "Capture with a depth camera from this many views about the body (1: the "
+                  "front only) in a room (a wall behind, the floor; --no-walls: none), written "
+                  "as such cameras write it: metres, x right, y down, z forward; the booth's "
+                  "options, --out-units and --out-up do not apply")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--depth-pitch", o->depth_pitch_deg,
+                  "--depth-camera: tilt the camera down by this many degrees")
+      ->check(finite_number())
+      ->check(CLI::Range(-45.0, 45.0))
       ->capture_default_str();
   cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
   cmd->add_option("--truth", o->truth,

@@ -69,6 +69,7 @@ Result<Reconstruction> reconstruct(PointCloud scan, const ReconstructOptions& o,
 
   timer.begin("measure");
   r.measures = measure_surface(r.patches.surface, o.measure);
+  r.coverage = measure_coverage(r.body_mesh.mesh, r.clean.body.positions, o.coverage);
   timer.end();
   return r;
 }

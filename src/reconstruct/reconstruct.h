@@ -13,6 +13,7 @@
 #include "core/point_cloud.h"
 #include "core/result.h"
 #include "join/body_mesh.h"
+#include "measure/coverage.h"
 #include "measure/measure.h"
 #include "patch/hermite_patches.h"
 #include "segment/segment.h"
@@ -26,6 +27,7 @@ struct ReconstructOptions {
   SegmentOptions segment;
   JoinOptions join;
   MeasureOptions measure;
+  CoverageOptions coverage;
 };
 
 struct Reconstruction {
@@ -36,6 +38,7 @@ struct Reconstruction {
   BodyMesh body_mesh;         // the joined quad mesh
   PatchResult patches;        // the surface
   SurfaceMeasures measures;
+  Coverage coverage;  // of the quad mesh (= patches) by the body points
   std::vector<std::pair<std::string, double>> timings_ms;  // stage -> ms, in order
 };
 

@@ -72,6 +72,10 @@ void expect_sound(const Result<Reconstruction>& r, double scale = 1.0) {
   // A sound reconstruction of a real body draws no plausibility warning.
   const std::vector<std::string> warnings = plausibility_warnings(plausibility_figures(*r));
   EXPECT_TRUE(warnings.empty()) << testing::PrintToString(warnings);
+  // Nor a coverage warning: a complete scan, however sparse, misses no large region.
+  const std::vector<std::string> incomplete = coverage_warnings(r->coverage);
+  EXPECT_TRUE(incomplete.empty()) << testing::PrintToString(incomplete);
+  EXPECT_GT(r->coverage.fraction, 0.9);
 }
 
 const Reconstruction& baseline() {
@@ -166,6 +170,46 @@ TEST(Reconstruct, HundredMillimetreBandMissingOnOneSide) {
   ASSERT_LT(cut.size(), scan.cloud.size());
   auto r = reconstruct(std::move(cut), {});
   expect_sound(r);
+}
+
+// Issue 13: a capture of the front only was reconstructed, "watertight", 43 L, with no
+// warning; the grid's data_coverage could not tell it from a complete sparse scan. Here
+// the back of the legs and the torso (100 degrees about the body's axis, from the knees
+// to below the armpits) has no data: said, with the region's size. (Missing at every
+// height, the arms' backs too, the segmentation fails: "armpits not found".)
+TEST(Reconstruct, ScanMissingTheBackIsSaidIncomplete) {
+  const Reconstruction& full = baseline();
+  TriMesh mesh = neutral().mesh;
+  SimulatedScan scan = simulate_scan(mesh, {});
+  const Bounds b = bounds_of(mesh.vertices);
+  const Eigen::Vector2d axis(0.5 * (b.min.x() + b.max.x()), 0.5 * (b.min.y() + b.max.y()));
+  PointCloud front;
+  for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+    const Eigen::Vector3d& p = scan.cloud.positions[i];
+    const Eigen::Vector2d d = p.head<2>() - axis;  // the subject faces -y
+    const bool back = d.y() > 0 && std::abs(std::atan2(d.x(), d.y())) < 50 * std::numbers::pi / 180;
+    if (back && p.z() > 450 && p.z() < 1150) continue;
+    front.positions.push_back(p);
+    front.intensity.push_back(scan.cloud.intensity[i]);
+  }
+  auto r = reconstruct(std::move(front), {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const std::vector<std::string> w = coverage_warnings(r->coverage);
+  ASSERT_EQ(w.size(), 3u) << testing::PrintToString(w);  // the torso and both legs
+  EXPECT_NE(w[0].find("the torso misses a region of"), std::string::npos) << w[0];
+  for (Segment s : {Segment::kTorso, Segment::kLeftLeg, Segment::kRightLeg}) {
+    const SegmentCoverage& c = r->coverage.segments[index_of(s)];
+    const SegmentCoverage& whole = full.coverage.segments[index_of(s)];
+    SCOPED_TRACE(to_string(s));
+    EXPECT_GT(c.largest_missing.degrees, 90.0);
+    // The cut spans 335 mm of the legs (to the crotch) and 365 mm of the torso; quads at its
+    // ends are measured by the points beside them.
+    EXPECT_GT(c.largest_missing.height_mm, 150.0);
+    EXPECT_LT(c.fraction, whole.fraction - 0.1);
+    EXPECT_GT(whole.fraction, 0.97);
+    EXPECT_LT(whole.largest_missing.degrees, 90.0);
+  }
+  EXPECT_FALSE(r->coverage.patches_without_data.empty());
 }
 
 TEST(Reconstruct, ScaledBodiesInOtherUnits) {
