@@ -35,8 +35,9 @@ CATEGORIES = [
     ("File names that are not UTF-8", r"^JsonText\.|^Cli\.NonUtf8"),
     ("Wrong figures refused or warned: intensities, non-bodies, plausibility",
      r"^Clean\.(NonFinite|OneWild|StagesThatRemove|TooFew|Empty|Degenerate)|^CleanIntensity\."
-     r"|^SegmentFails\.|^Plausibility\.|^Reconstruct\.(BoxIsNot|SphereIsNot|EmptyScan)"
-     r"|^Cli\.ReconstructOfANonBody"),
+     r"|^SegmentFails\.|^Plausibility\.|^Reconstruct\.(BoxIsNot|SphereIsNot|EmptyScan)"),
+    ("Failed runs leave evidence: the report's error and figures, the stages' debug files",
+     r"^(FailedRun|ReconstructFailure)\."),
     ("Dense and tall scans: outliers and walls removed at any density, booths for 2.5 m",
      r"^Clean\.(DenseScan|TallBodies|WallNextToTheHands)|^CleanProximity\.OutliersOfADense"
      r"|^Reconstruct\.(TallBodies|ThinSlicesOfADense)|^BodyLineScanner\.BoothGrows"

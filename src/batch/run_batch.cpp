@@ -227,6 +227,9 @@ ScanResult Pool::finish(const Running& w, int wait_status) {
                 (r.error.empty() || said_so ? "" : "; the worker said: " + r.error);
     }
     if (r.error.empty()) r.error = "exit code " + std::to_string(ex.code);
+    // The worker's report of a failed run (cmd_reconstruct.cpp) names the stage.
+    std::ifstream in(fs::path(w.dir) / kReport);
+    take_failure_figures(nlohmann::json::parse(in, nullptr, false), r);
   } else {
     r.status = "ok";
     std::ifstream in(fs::path(w.dir) / kReport);
@@ -331,6 +334,7 @@ Result<BatchOutcome> Pool::run(const std::vector<ScanJob>& jobs) {
         r.status = "failed";
         r.error = s.error().message;
         r.exit_code = static_cast<int>(s.error().code);
+        if (s.error().code == ExitCode::kInput) r.stage = "read";  // not a regular file
         ++progress_.failed;
         ++progress_.done;
         // Recorded like a worker's failure: result.json, then the summary.

@@ -45,6 +45,7 @@ nlohmann::json to_json(const ScanResult& r) {
   j["status"] = r.status;
   j["error"] = r.error;
   j["exit_code"] = r.exit_code;
+  j["stage"] = r.stage;
   j["area_m2"] = r.area_m2;
   j["volume_m3"] = r.volume_m3;
   j["patch_count"] = r.patch_count;
@@ -94,6 +95,7 @@ Result<ScanResult> scan_result_from_json(const nlohmann::json& text) {
     r.status = j.at("status").get<std::string>();
     r.error = j.at("error").get<std::string>();
     r.exit_code = j.at("exit_code").get<int>();
+    r.stage = j.value("stage", "");  // results written before it was kept have none
     read_figures(j, r);
     r.wall_ms = j.at("wall_ms").get<double>();
     r.outputs = j.at("outputs").get<std::vector<std::string>>();
@@ -124,10 +126,25 @@ Status take_report_figures(const nlohmann::json& report, ScanResult& r) {
   }
 }
 
+void take_failure_figures(const nlohmann::json& report, ScanResult& r) {
+  if (!report.is_object()) return;
+  const auto error = report.find("error");
+  if (error != report.end() && error->is_object()) {
+    const auto stage = error->find("stage");
+    if (stage != error->end() && stage->is_string()) r.stage = stage->get<std::string>();
+  }
+  const auto timings = report.find("timings_ms");
+  if (timings != report.end() && timings->is_object()) {
+    for (const auto& [name, ms] : timings->items()) {
+      if (ms.is_number()) r.timings_ms[name] = ms;
+    }
+  }
+}
+
 std::string summary_csv(const std::vector<const ScanResult*>& results) {
   // Fields appended one by one: GCC 12 warns (-Wrestrict, bug 105329) on "," + std::string.
   std::string out =
-      "index,subject,scan,status,exit_code,error,area_m2,volume_m3,patch_count,"
+      "index,subject,scan,status,exit_code,error,stage,area_m2,volume_m3,patch_count,"
       "watertight";
   const auto add = [&out](const std::string& field) {
     out += ',';
@@ -143,6 +160,7 @@ std::string summary_csv(const std::vector<const ScanResult*>& results) {
     add(r->status);
     add(std::to_string(r->exit_code));
     add(csv_field(r->error));
+    add(csv_field(r->stage));
     if (r->ok()) {
       add(number(r->area_m2));
       add(number(r->volume_m3));
@@ -170,6 +188,7 @@ std::string summary_jsonl(const std::vector<const ScanResult*>& results) {
     j["status"] = r->status;
     j["exit_code"] = r->exit_code;
     j["error"] = r->error;
+    j["stage"] = r->stage;
     if (r->ok()) {
       j["area_m2"] = r->area_m2;
       j["volume_m3"] = r->volume_m3;

@@ -22,6 +22,10 @@ struct ScanResult {
   std::size_t index = 0;  // position in the whole input list
   std::string id, scan, status, error;
   int exit_code = 0;  // the worker's exit code, or 128 + signal
+  // The stage that failed, from the worker's report (its `error.stage`: read, axes, clean,
+  // segment, grid+join, patch, write), or "read" when the batch could not read the scan;
+  // "" when ok, or when no report says (a crash, a timeout).
+  std::string stage;
   // Figures of the report, when status is "ok".
   double area_m2 = 0, volume_m3 = 0;
   std::size_t patch_count = 0;
@@ -45,6 +49,10 @@ Result<ScanResult> scan_result_from_json(const nlohmann::json& j);
 
 // Copies the figures of a reconstruct report (its JSON) into `r`; kInput when one is missing.
 Status take_report_figures(const nlohmann::json& report, ScanResult& r);
+
+// From a failed run's report (its JSON, or anything else: then nothing is taken): the
+// stage that failed and the timings of the stages that ran.
+void take_failure_figures(const nlohmann::json& report, ScanResult& r);
 
 // The summaries, one row per result in the order given (callers pass input order).
 // CSV: header + rows; "index" is the first column and the first key of every JSONL object,

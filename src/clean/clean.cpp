@@ -1,5 +1,5 @@
-// clean_scan: the three stages of paper section 3.3 in its order (clean_stages.h,
-// one file each), and the report.
+// clean_points: the three stages of paper section 3.3 in its order (clean_stages.h,
+// one file each), and the report; clean_scan: those and the check that a body is left.
 #include "clean/clean.h"
 
 #include <algorithm>
@@ -20,7 +20,7 @@ bool finite(const Eigen::Vector3d& p) {
 
 }  // namespace
 
-Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& options) {
+Result<CleanResult> clean_points(const PointCloud& scan, const CleanOptions& options) {
   if (scan.empty()) return reconstruct_error("clean: the scan is empty");
   const std::size_t n = scan.size();
   if (n > std::numeric_limits<std::uint32_t>::max()) {
@@ -93,15 +93,6 @@ Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& optio
   }
 
   report.kept = alive.size();
-  if (alive.size() < kMinBodyPoints) {
-    return reconstruct_error(
-        "clean: only " + std::to_string(alive.size()) + " of " + std::to_string(n) +
-        " points are left (" + std::to_string(report.low_intensity) + " low intensity, " +
-        std::to_string(report.walls) + " walls, " + std::to_string(report.floor) + " floor, " +
-        std::to_string(report.outliers) + " outliers); a body needs at least " +
-        std::to_string(kMinBodyPoints));
-  }
-
   out.kept = std::move(alive);
   out.body.positions.reserve(out.kept.size());
   if (scan.has_intensity()) out.body.intensity.reserve(out.kept.size());
@@ -111,8 +102,25 @@ Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& optio
     if (has_intensity) out.body.intensity.push_back(scan.intensity[i]);
     lowest = std::min(lowest, scan.positions[i].z());
   }
-  if (!floor_found) report.floor_z_mm = lowest;
+  if (!floor_found && !out.kept.empty()) report.floor_z_mm = lowest;
   return out;
+}
+
+Status check_body_points(const CleanReport& report) {
+  if (report.kept >= kMinBodyPoints) return ok_status();
+  return reconstruct_error(
+      "clean: only " + std::to_string(report.kept) + " of " + std::to_string(report.input) +
+      " points are left (" + std::to_string(report.low_intensity) + " low intensity, " +
+      std::to_string(report.walls) + " walls, " + std::to_string(report.floor) + " floor, " +
+      std::to_string(report.outliers) + " outliers); a body needs at least " +
+      std::to_string(kMinBodyPoints));
+}
+
+Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& options) {
+  auto cleaned = clean_points(scan, options);
+  if (!cleaned.ok()) return cleaned.error();
+  BODYSKIN_RETURN_IF_ERROR(check_body_points(cleaned->report));
+  return cleaned;
 }
 
 }  // namespace bodyskin

@@ -53,6 +53,17 @@ struct CleanResult {
 // threshold from the histogram of the finite intensities, or min_intensity), a non-finite
 // intensity is removed with the low ones. `min_intensity` is ignored when the scan has no
 // intensity. `kept` is in increasing order; body.intensity is filled when the scan has one.
+// = clean_points, then check_body_points.
 Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& options = {});
+
+// The three stages without the final check: the result however few points are left
+// (report.kept may be below kMinBodyPoints), for a failed run to show what each stage
+// removed and what was kept. Fails (kReconstruct) only as clean_scan does before any
+// stage: an empty scan, more than 2^32 points.
+Result<CleanResult> clean_points(const PointCloud& scan, const CleanOptions& options = {});
+
+// kReconstruct ("clean: only K of N points are left (...): a body needs at least 500")
+// when report.kept < kMinBodyPoints.
+Status check_body_points(const CleanReport& report);
 
 }  // namespace bodyskin

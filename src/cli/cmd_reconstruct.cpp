@@ -93,84 +93,152 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction& r,
-                           const PlausibilityFigures& figures,
-                           const std::vector<std::string>& warnings) {
-  const SurfaceMeasures& m = r.measures;
+// The figures of every stage `run` ran, as far as it got: all of them when it succeeded
+// (the success path adds the plausibility warnings and the height); a failed run's report
+// is these and its `error` (README, "Report"). `run` is null when the scan was not read.
+nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun* run) {
   nlohmann::json j;
   j["scan"] = o.scan;
-  j["warnings"] = warnings;  // the plausibility checks' (plausibility.h); [] when none
-  j["height_m"] = figures.height_mm / 1000;
-  j["area_m2"] = m.area_mm2 / kMm2PerM2;
-  j["volume_m3"] = m.volume_mm3 / kMm3PerM3;
-  j["patch_count"] = r.patches.surface.patches.size();
-  j["watertight"] = m.watertight;
-  j["g1_max_deg"] = m.g1_max_deg;
-  j["pole_max_deg"] = m.pole_max_deg;  // largest angle between the limit normals at a pole
-  j["shared_edges"] = m.shared_edges;
-  j["cusp_edges"] = m.cusp_edges;
-  j["degenerate_sides"] = m.degenerate_sides;
-  j["open_sides"] = m.open_sides;
-  j["mismatched_edges"] = m.mismatched_edges;
-  nlohmann::json seg = nlohmann::json::object();
-  for (Segment s : kAllSegments) {
-    const auto& g = r.body_mesh.grid[index_of(s)];
-    seg[to_string(s)] = {{"area_m2", m.segment_area_mm2[index_of(s)] / kMm2PerM2},
-                         {"volume_m3", m.segment_volume_mm3[index_of(s)] / kMm3PerM3},
-                         {"grid_rows", g.rows},
-                         {"grid_columns", g.columns},
-                         {"data_coverage", g.filled_fraction},
-                         {"noise_mm", g.noise_mm},
-                         {"smooth_passes", g.smooth_passes}};
-  }
-  j["segments"] = seg;
-  // The segment of every patch, in patch order: the face order of the per-patch STEP and
-  // IGES files, so that receivers can group the faces by segment.
-  nlohmann::json patch_segments = nlohmann::json::array();
-  for (const Patch& p : r.patches.surface.patches) patch_segments.push_back(to_string(p.segment));
-  j["patch_segments"] = patch_segments;
-  j["units_in"] = to_string(r.axes.units);
-  j["up_in"] = to_string(r.axes.up);
-  j["units_detected"] = r.axes.units_detected;
-  j["up_detected"] = r.axes.up_detected;
-  j["input_points"] = r.input_points;
-  j["body_points"] = r.clean.body.size();
-  const CleanReport& c = r.clean.report;
-  j["clean"] = {{"low_intensity", c.low_intensity},
-                {"walls", c.walls},
-                {"floor", c.floor},
-                {"outliers", c.outliers},
-                {"kept", c.kept},
-                {"intensity_used", c.intensity_used},
-                {"intensity_threshold", c.intensity_threshold},
-                {"floor_z_mm", c.floor_z_mm}};
-  const Landmarks& l = r.segmentation.landmarks;
-  j["landmarks_mm"] = {{"head_top", vec(l.head_top)},
-                       {"c7", vec(l.c7)},
-                       {"left_armpit", vec(l.left_armpit)},
-                       {"right_armpit", vec(l.right_armpit)},
-                       {"crotch", vec(l.crotch)},
-                       {"left_hand", vec(l.left_hand)},
-                       {"right_hand", vec(l.right_hand)},
-                       {"left_foot", vec(l.left_foot)},
-                       {"right_foot", vec(l.right_foot)},
-                       {"forward", vec(l.forward)},
-                       {"left", vec(l.left)}};
-  j["facing_found"] = l.facing_found;
-  const PatchStats& ps = r.patches.stats;
-  j["mesh"] = {{"extraordinary_vertices", ps.extraordinary_vertices},
-               {"poles", ps.poles},
-               {"crease_vertices", ps.crease_vertices},
-               {"moved_spoke_ends", ps.moved_spoke_ends},
-               {"max_spoke_move_mm", ps.max_spoke_move_mm},
-               {"crotch_seam_edges", r.body_mesh.crotch_seam_edges},
-               {"armpit_seam_edges", r.body_mesh.armpit_seam_edges}};
+  j["warnings"] = nlohmann::json::array();  // the plausibility checks' (plausibility.h)
   j["patch_size_mm"] = o.pipeline.join.patch_size_mm;
   j["outputs"] = o.outputs;
-  nlohmann::json t = nlohmann::json::object();
-  for (const auto& [stage, ms] : r.timings_ms) t[stage] = ms;
-  j["timings_ms"] = t;
+  j["timings_ms"] = nlohmann::json::object();
+  if (!run) return j;
+  using enum PipelineStage;
+  const Reconstruction& r = run->result;
+  j["input_points"] = r.input_points;
+  if (run->completed(kAxes)) {
+    j["units_in"] = to_string(r.axes.units);
+    j["up_in"] = to_string(r.axes.up);
+    j["units_detected"] = r.axes.units_detected;
+    j["up_detected"] = r.axes.up_detected;
+  }
+  if (run->ran(kClean)) {  // a failed clean's counts too: what each step removed
+    j["body_points"] = r.clean.body.size();
+    const CleanReport& c = r.clean.report;
+    j["clean"] = {{"low_intensity", c.low_intensity},
+                  {"walls", c.walls},
+                  {"floor", c.floor},
+                  {"outliers", c.outliers},
+                  {"kept", c.kept},
+                  {"intensity_used", c.intensity_used},
+                  {"intensity_threshold", c.intensity_threshold},
+                  {"floor_z_mm", c.floor_z_mm}};
+  }
+  if (run->ran(kSegment)) {  // a failed segmentation's slices and clusters too
+    const SegmentFigures& f = r.segment_figures;
+    j["segmentation"] = {
+        {"height_mm", f.height_mm}, {"span_mm", f.span_mm},   {"slices", f.slices},
+        {"slice_mm", f.slice_mm},   {"gap_mm", f.gap_mm},     {"clusterings", f.clusterings},
+        {"clusters", f.clusters},   {"branches", f.branches}, {"long_branches", f.long_branches}};
+  }
+  if (run->completed(kSegment)) {
+    const Landmarks& l = r.segmentation.landmarks;
+    j["landmarks_mm"] = {{"head_top", vec(l.head_top)},
+                         {"c7", vec(l.c7)},
+                         {"left_armpit", vec(l.left_armpit)},
+                         {"right_armpit", vec(l.right_armpit)},
+                         {"crotch", vec(l.crotch)},
+                         {"left_hand", vec(l.left_hand)},
+                         {"right_hand", vec(l.right_hand)},
+                         {"left_foot", vec(l.left_foot)},
+                         {"right_foot", vec(l.right_foot)},
+                         {"forward", vec(l.forward)},
+                         {"left", vec(l.left)}};
+    j["facing_found"] = l.facing_found;
+  }
+  if (run->completed(kGridJoin)) {
+    const SurfaceMeasures& m = r.measures;
+    const bool measured = run->completed(kMeasure);
+    nlohmann::json seg = nlohmann::json::object();
+    for (Segment s : kAllSegments) {
+      const auto& g = r.body_mesh.grid[index_of(s)];
+      seg[to_string(s)] = {{"grid_rows", g.rows},
+                           {"grid_columns", g.columns},
+                           {"data_coverage", g.filled_fraction},
+                           {"noise_mm", g.noise_mm},
+                           {"smooth_passes", g.smooth_passes}};
+      if (measured) {
+        seg[to_string(s)]["area_m2"] = m.segment_area_mm2[index_of(s)] / kMm2PerM2;
+        seg[to_string(s)]["volume_m3"] = m.segment_volume_mm3[index_of(s)] / kMm3PerM3;
+      }
+    }
+    j["segments"] = seg;
+    j["mesh"] = {{"crotch_seam_edges", r.body_mesh.crotch_seam_edges},
+                 {"armpit_seam_edges", r.body_mesh.armpit_seam_edges}};
+  }
+  if (run->completed(kPatch)) {
+    const PatchStats& ps = r.patches.stats;
+    j["mesh"].update({{"extraordinary_vertices", ps.extraordinary_vertices},
+                      {"poles", ps.poles},
+                      {"crease_vertices", ps.crease_vertices},
+                      {"moved_spoke_ends", ps.moved_spoke_ends},
+                      {"max_spoke_move_mm", ps.max_spoke_move_mm}});
+    j["patch_count"] = r.patches.surface.patches.size();
+    // The segment of every patch, in patch order: the face order of the per-patch STEP and
+    // IGES files, so that receivers can group the faces by segment.
+    nlohmann::json patch_segments = nlohmann::json::array();
+    for (const Patch& p : r.patches.surface.patches) patch_segments.push_back(to_string(p.segment));
+    j["patch_segments"] = patch_segments;
+  }
+  if (run->completed(kMeasure)) {
+    const SurfaceMeasures& m = r.measures;
+    j["area_m2"] = m.area_mm2 / kMm2PerM2;
+    j["volume_m3"] = m.volume_mm3 / kMm3PerM3;
+    j["watertight"] = m.watertight;
+    j["g1_max_deg"] = m.g1_max_deg;
+    j["pole_max_deg"] = m.pole_max_deg;  // largest angle between the limit normals at a pole
+    j["shared_edges"] = m.shared_edges;
+    j["cusp_edges"] = m.cusp_edges;
+    j["degenerate_sides"] = m.degenerate_sides;
+    j["open_sides"] = m.open_sides;
+    j["mismatched_edges"] = m.mismatched_edges;
+  }
+  for (const auto& [stage, ms] : r.timings_ms) j["timings_ms"][stage] = ms;
   return j;
+}
+
+Status write_report(const std::string& path, const nlohmann::json& rep) {
+  auto f = AtomicOutput::create(path);
+  if (!f.ok()) return f.error();
+  f->write(dump_json(rep, 2) + "\n");
+  return f->commit();
+}
+
+// What a failed run leaves: its report and the debug files of the stages that ran.
+struct Evidence {
+  nlohmann::json report;           // make_report's, without the error
+  std::vector<std::string> debug;  // the debug files written, to be put in place with it
+  std::string lost;                // why some of them could not be written ("": all were)
+};
+
+// The evidence of a failed run (README, "Report"): the report with its `error` {stage,
+// message, exit_code} and no outputs, and the debug files written, put in place without
+// the other outputs, whose temporaries the set removes: every previous -o file stays as it
+// was, and an earlier report is replaced (the report is the record of this run). Prints
+// the error line and returns its exit code, also when the evidence cannot be written
+// (the line then says why).
+int fail_with_evidence(const ReconstructCliOptions& o, OutputSet& outputs, Evidence ev,
+                       const std::string& stage, const Error& e) {
+  std::vector<std::string> keep = std::move(ev.debug);
+  if (!o.report.empty()) {
+    ev.report["error"] = {
+        {"stage", stage}, {"message", e.message}, {"exit_code", static_cast<int>(e.code)}};
+    ev.report["outputs"] = nlohmann::json::array();  // none was written
+    if (Status s = write_report(o.report, ev.report); s.ok()) {
+      keep.push_back(o.report);
+    } else {
+      ev.lost = s.error().message;
+    }
+  }
+  if (!keep.empty()) {
+    if (Status s = outputs.commit_only(keep); !s.ok()) ev.lost = s.error().message;
+  }
+  if (ev.lost.empty()) return report(e);
+  return report(Error{e.code, e.message +
+                                  " (the failed run's report or debug files were not "
+                                  "written: " +
+                                  ev.lost + ")"});
 }
 
 // Every file the run writes, each named by its option for the messages: -o (and a .gltf's
@@ -239,15 +307,18 @@ int run(ReconstructCliOptions o) {
     auto set = OutputSet::open(paths);
     code = set.ok() ? reconstruct_and_write(o, transform, selection, **set) : report(set.error());
   }
-  if (code != 0 && made_debug_dir) {
-    std::error_code ec;
-    std::filesystem::remove(o.debug_dir, ec);  // empty again: the set removed its files
+  // A new debug folder that holds nothing after a failure (the set removed its files, and no
+  // stage's files were kept) goes again.
+  std::error_code ec;
+  if (code != 0 && made_debug_dir && std::filesystem::is_empty(o.debug_dir, ec)) {
+    std::filesystem::remove(o.debug_dir, ec);
   }
   return code;
 }
 
 // The pipeline and every output, written into `outputs`' temporaries and committed together
-// at the end: a failure anywhere leaves no new file and every previous one as it was.
+// at the end: a failure anywhere leaves no new file and every previous one as it was, but
+// for the evidence of a failure after the work began (fail_with_evidence).
 int reconstruct_and_write(ReconstructCliOptions& o,
                           const std::optional<Eigen::Isometry3d>& transform,
                           const std::vector<int>& selection, OutputSet& outputs) {
@@ -255,19 +326,36 @@ int reconstruct_and_write(ReconstructCliOptions& o,
   progress.begin("read");
   auto cloud = read_scan(o.scan);
   progress.end();
-  if (!cloud.ok()) return report(cloud.error());
+  if (!cloud.ok()) {
+    return fail_with_evidence(o, outputs, {make_report(o, nullptr), {}, ""}, "read", cloud.error());
+  }
   const bool has_intensity = cloud->has_intensity();
   o.pipeline.units = o.axes.parsed_units();
   o.pipeline.up = o.axes.parsed_up();
   if (o.min_intensity >= 0) o.pipeline.clean.min_intensity = o.min_intensity;
-  auto r =
-      reconstruct(std::move(*cloud), o.pipeline, [&](const std::string& stage, bool done, double) {
-        if (done)
-          progress.end();
-        else
-          progress.begin(stage);
-      });
-  if (!r.ok()) return report(Error{r.error().code, o.scan + ": " + r.error().message});
+  const StageCallback show = [&](const std::string& stage, bool done, double) {
+    if (done) {
+      progress.end();
+    } else {
+      progress.begin(stage);
+    }
+  };
+  const ReconstructRun run = run_reconstruction(std::move(*cloud), o.pipeline, show);
+  if (!run.ok()) {
+    Evidence ev{make_report(o, &run), {}, ""};
+    if (!o.debug_dir.empty()) {
+      auto written = write_debug_outputs(o.debug_dir, run);
+      if (written.ok()) {
+        ev.debug = std::move(*written);
+      } else {
+        ev.lost = written.error().message;
+      }
+    }
+    const Error& e = run.failure->error;
+    return fail_with_evidence(o, outputs, std::move(ev), to_string(run.failure->stage),
+                              Error{e.code, o.scan + ": " + e.message});
+  }
+  const Reconstruction* r = &run.result;
   if (Status s = check_selection({&r->patches.surface, nullptr, "", selection}); !s.ok()) {
     return report(usage_error("--patches: " + s.error().message));
   }
@@ -286,13 +374,31 @@ int reconstruct_and_write(ReconstructCliOptions& o,
   for (const std::string& w : warnings)
     std::fprintf(stderr, "warning: %s: %s\n", o.scan.c_str(), w.c_str());
 
+  const SurfaceMeasures part = measure_selection(r->patches.surface, r->measures, selection);
+  nlohmann::json rep = make_report(o, &run);
+  rep["warnings"] = warnings;  // [] when none
+  rep["height_m"] = figures.height_mm / 1000;
+  if (!selection.empty()) {
+    nlohmann::json seg = nlohmann::json::object();
+    for (Segment sg : kAllSegments)
+      seg[to_string(sg)] = part.segment_area_mm2[index_of(sg)] / kMm2PerM2;
+    rep["selection"] = {{"patches", selection},
+                        {"patch_count", selection.size()},
+                        {"area_m2", part.area_mm2 / kMm2PerM2},
+                        {"segment_area_m2", seg}};
+  }
+  if (!o.transform.empty()) rep["transform"] = o.transform;
+
+  std::vector<std::string> debug_files;
   if (!o.debug_dir.empty()) {
     progress.begin("debug output");
-    Status s = write_debug_outputs(o.debug_dir, *r);
+    auto written = write_debug_outputs(o.debug_dir, run);
     progress.end();
-    if (!s.ok()) return report(s.error());
+    if (!written.ok()) {
+      return fail_with_evidence(o, outputs, {rep, {}, ""}, "write", written.error());
+    }
+    debug_files = std::move(*written);
   }
-  const SurfaceMeasures part = measure_selection(r->patches.surface, r->measures, selection);
   if (!o.outputs.empty()) {
     PatchSurface moved;
     if (transform) {
@@ -313,25 +419,10 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     progress.begin("write " + names);
     Status s = write_exports(o.outputs, in, o.exports);
     progress.end();
-    if (!s.ok()) return report(s.error());
+    if (!s.ok()) return fail_with_evidence(o, outputs, {rep, debug_files, ""}, "write", s.error());
   }
-  nlohmann::json rep = make_report(o, *r, figures, warnings);
-  if (!selection.empty()) {
-    nlohmann::json seg = nlohmann::json::object();
-    for (Segment sg : kAllSegments)
-      seg[to_string(sg)] = part.segment_area_mm2[index_of(sg)] / kMm2PerM2;
-    rep["selection"] = {{"patches", selection},
-                        {"patch_count", selection.size()},
-                        {"area_m2", part.area_mm2 / kMm2PerM2},
-                        {"segment_area_m2", seg}};
-  }
-  if (!o.transform.empty()) rep["transform"] = o.transform;
   if (!o.report.empty()) {
-    auto f = AtomicOutput::create(o.report);
-    if (!f.ok()) return report(f.error());
-    f->write(dump_json(rep, 2) + "\n");
-    Status s = f->commit();
-    if (!s.ok()) return report(s.error());
+    if (Status s = write_report(o.report, rep); !s.ok()) return report(s.error());
   }
   if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
   std::printf("patches %zu  area %.4f m2  volume %.5f m3  watertight %s  g1_max %.3g deg\n",
@@ -361,7 +452,8 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("-o,--output", o->outputs,
                   "Write the surface here; repeat for several. Format by extension: .step/.stp, "
                   ".iges/.igs (exact B-spline faces), .glb/.gltf (Draco-compressed), .stl, .obj");
-  cmd->add_option("--report", o->report, "Write the figures as one JSON object");
+  cmd->add_option("--report", o->report,
+                  "Write the figures as one JSON object; a failed run's too, with its error");
   const std::map<std::string, StepSchema> schemas = {
       {"ap214", StepSchema::kAP214}, {"ap242", StepSchema::kAP242}, {"ap203", StepSchema::kAP203}};
   cmd->add_option("--step-schema", o->exports.step_schema, "STEP application protocol")
@@ -420,7 +512,9 @@ Runner add_reconstruct_command(CLI::App& app) {
                   "Grid mean-filter passes (-1: from the measured noise)")
       ->check(CLI::Range(-1, 20))
       ->capture_default_str();
-  cmd->add_option("--debug-dir", o->debug_dir, "Write every stage's output (PLY, OBJ) here");
+  cmd->add_option("--debug-dir", o->debug_dir,
+                  "Write every stage's output (PLY, OBJ) here; after a failure, those of the "
+                  "stages that ran");
   cmd->add_flag("-v,--verbose", o->verbose,
                 "Progress per stage even when stderr is not a terminal");
   return [o] { return run(*o); };

@@ -85,10 +85,21 @@ std::vector<std::string> debug_output_paths(const std::string& dir) {
   return paths;
 }
 
-Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
+Result<std::vector<std::string>> write_debug_outputs(const std::string& dir,
+                                                     const ReconstructRun& run) {
+  const Reconstruction& r = run.result;
   const std::vector<std::string> paths = debug_output_paths(dir);
-  std::size_t next = 0;
-  BODYSKIN_RETURN_IF_ERROR(write_ply(paths[next++], r.clean.body));
+  std::vector<std::string> written;
+  // Writes the next file of `paths` with `write(path)`.
+  const auto next = [&](auto&& write) -> Status {
+    const std::string& path = paths[written.size()];
+    BODYSKIN_RETURN_IF_ERROR(write(path));
+    written.push_back(path);
+    return ok_status();
+  };
+  if (!run.ran(PipelineStage::kClean)) return written;
+  BODYSKIN_RETURN_IF_ERROR(next([&](const std::string& p) { return write_ply(p, r.clean.body); }));
+  if (!run.completed(PipelineStage::kSegment)) return written;
   for (Segment s : kAllSegments) {
     PointCloud part;
     for (std::size_t i = 0; i < r.clean.body.size(); ++i) {
@@ -96,12 +107,21 @@ Status write_debug_outputs(const std::string& dir, const Reconstruction& r) {
       part.positions.push_back(r.clean.body.positions[i]);
       if (r.clean.body.has_intensity()) part.intensity.push_back(r.clean.body.intensity[i]);
     }
-    BODYSKIN_RETURN_IF_ERROR(write_ply(paths[next++], part));
+    BODYSKIN_RETURN_IF_ERROR(next([&](const std::string& p) { return write_ply(p, part); }));
   }
-  BODYSKIN_RETURN_IF_ERROR(write_quadmesh(paths[next++], r.body_mesh.mesh, r.patches.vertices));
-  BODYSKIN_RETURN_IF_ERROR(write_control_nets(paths[next++], r.patches.surface));
-  BODYSKIN_RETURN_IF_ERROR(write_tessellation(paths[next++], r.patches.surface));
-  return ok_status();
+  if (!run.completed(PipelineStage::kGridJoin)) return written;
+  // The vertices after spoke placement, or as joined when patch failed.
+  const bool patched = run.completed(PipelineStage::kPatch);
+  BODYSKIN_RETURN_IF_ERROR(next([&](const std::string& p) {
+    return write_quadmesh(p, r.body_mesh.mesh,
+                          patched ? r.patches.vertices : r.body_mesh.mesh.vertices);
+  }));
+  if (!patched) return written;
+  BODYSKIN_RETURN_IF_ERROR(
+      next([&](const std::string& p) { return write_control_nets(p, r.patches.surface); }));
+  BODYSKIN_RETURN_IF_ERROR(
+      next([&](const std::string& p) { return write_tessellation(p, r.patches.surface); }));
+  return written;
 }
 
 }  // namespace bodyskin::cli

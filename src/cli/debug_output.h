@@ -9,15 +9,18 @@
 
 namespace bodyskin::cli {
 
-// Writes into `dir` (created if missing): clean.ply (body points), segment_<name>.ply
-// (the points of each segment), quadmesh.obj (the joined quad mesh, one group per
-// segment), control_nets.obj (every patch's 4 x 4 control net), surface.obj (the
-// patches tessellated 8 x 8).
+// Writes into `dir` the files of the stages `run` ran: clean.ply (the points clean kept,
+// also the few it kept when it failed), segment_<name>.ply (the points of each segment)
+// once segment succeeded, quadmesh.obj (the joined quad mesh, one group per segment) once
+// grid+join did, control_nets.obj (every patch's 4 x 4 control net) and surface.obj (the
+// patches tessellated 8 x 8) once patch did. Returns the paths written, in the order of
+// debug_output_paths (all of them when the run succeeded).
 // Precondition: `dir` exists (the caller makes it before any work, with the files'
 // temporaries: debug_output_paths).
-Status write_debug_outputs(const std::string& dir, const Reconstruction& r);
+Result<std::vector<std::string>> write_debug_outputs(const std::string& dir,
+                                                     const ReconstructRun& run);
 
-// The files write_debug_outputs writes into `dir`, in that order.
+// Every file write_debug_outputs may write into `dir`, in its order.
 std::vector<std::string> debug_output_paths(const std::string& dir);
 
 }  // namespace bodyskin::cli

@@ -19,8 +19,10 @@ constexpr const char* kFooter = R"(Exit codes:
   128+N  reconstruct, simulate: stopped by signal N (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP); the
      temporary files are removed and no output is changed
 
-All outputs of a run are put in place together at the end, or none is. An output may not be
-the input (same path, hard link or symlink). Float options refuse nan and inf. In JSON, bytes
+All outputs of a run are put in place together at the end, or none is: a run that fails
+after the work began leaves only its --report (with the error and the figures up to the stage
+that failed) and the --debug-dir files of the stages that ran. An output may not be the input
+(same path, hard link or symlink). Float options refuse nan and inf. In JSON, bytes
 of a file name that are not UTF-8 are written as the text \xHH and a backslash as two.
 
 Internal units are millimetres, Z up. Inputs give --units mm|cm|m|auto and --up z|y|auto;

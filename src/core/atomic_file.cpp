@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
@@ -194,9 +195,29 @@ const std::string* OutputSet::temp_of(const std::string& path) const {
 }
 
 Status OutputSet::commit_all() {
+  std::vector<Entry*> all;
+  for (Entry& e : entries_) all.push_back(&e);
+  return commit_entries(all);
+}
+
+Status OutputSet::commit_only(const std::vector<std::string>& paths) {
+  std::vector<Entry*> some;
+  for (const std::string& path : paths) {
+    const auto it = std::find_if(entries_.begin(), entries_.end(),
+                                 [&](const Entry& e) { return e.path == path && !e.tmp.empty(); });
+    if (it == entries_.end()) {
+      return Error{ExitCode::kInternal, "OutputSet: " + path + " is not an output of this run"};
+    }
+    some.push_back(&*it);
+  }
+  return commit_entries(some);
+}
+
+Status OutputSet::commit_entries(const std::vector<Entry*>& entries) {
   namespace fs = std::filesystem;
   InterruptsBlocked blocked;
-  for (const Entry& e : entries_) {
+  for (const Entry* entry : entries) {
+    const Entry& e = *entry;
     const fs::path p(e.path);
     const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
     std::error_code ec;
@@ -206,7 +227,8 @@ Status OutputSet::commit_all() {
     }
   }
   std::string done;
-  for (Entry& e : entries_) {
+  for (Entry* entry : entries) {
+    Entry& e = *entry;
     if (std::rename(e.tmp.c_str(), e.path.c_str()) != 0) {
       const int err = errno;
       return output_error("cannot move the finished file into place at " + e.path + ": " +

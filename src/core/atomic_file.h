@@ -115,12 +115,18 @@ class OutputSet {
   // with the paths already in place.
   Status commit_all();
 
+  // The same for `paths` alone (each one of the set's; written by now): a failed run's
+  // evidence, its report and the debug files of the stages that ran. The other
+  // temporaries stay, for the destructor to remove: their previous files stay as they were.
+  Status commit_only(const std::vector<std::string>& paths);
+
  private:
   struct Entry {
     std::string path, tmp;
     int slot = -1;
   };
   OutputSet() = default;
+  Status commit_entries(const std::vector<Entry*>& entries);
   std::vector<Entry> entries_;
 };
 

@@ -664,7 +664,11 @@ struct Split {
 
 }  // namespace
 
-Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options) {
+Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options,
+                                  SegmentFigures* figures) {
+  SegmentFigures unused;
+  SegmentFigures& fig = figures ? *figures : unused;
+  fig = {};
   const auto& p = body.positions;
   if (p.empty()) return fail("the cloud is empty: no body points to find landmarks on");
   if (p.size() < kMinPoints) {
@@ -691,6 +695,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       span = std::max(span, robust_extent(proj, 0));
     }
   }
+  fig.height_mm = height;
+  fig.span_mm = span;
   if (height < kMinBodyHeightMm) {
     std::string msg = "not a standing human: the cloud is only " + mm(height) +
                       " tall (a standing body is " + mm(kMinBodyHeightMm) + " to " +
@@ -710,6 +716,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   Slicing slicing = make_slices(p, options.slice_mm);
   const int slices = slicing.count;
   const double step = slicing.step;
+  fig.slices = slices;
+  fig.slice_mm = step;
   const int bottom = 0;  // slice 0 holds the lowest point
   const int top = slices - 1;
   const int h_slices = top - bottom + 1;
@@ -911,6 +919,14 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
       main_branch = find_main();
     }
     const std::optional<Failure> failure = classify();
+    fig.gap_mm = t.gap;
+    ++fig.clusterings;
+    fig.clusters = t.clusters.size();
+    fig.branches = br.size();
+    fig.long_branches = 0;
+    for (int b = 0; b < static_cast<int>(br.size()); ++b) {
+      if (significant(b)) ++fig.long_branches;
+    }
     if (!failure) break;
     if (!failure->retry || options.gap_mm > 0 || gap >= kMaxGapMm) return fail(failure->message);
     gap = std::min(kMaxGapMm, kGapGrowth * gap);

@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <vector>
 
 #include "core/point_cloud.h"
@@ -84,7 +85,22 @@ struct Segmentation {
   std::array<SliceRange, kSegmentCount> range{};  // by index_of(Segment)
 };
 
-// Precondition: `body` is cleaned (clean/clean.h), mm, Z up. O(n log n).
-Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options = {});
+// What segment_body measured on its way, as far as it got: on success, and on failure the
+// figures a failed run reports (reconstruct.h). Zero where it did not get to.
+struct SegmentFigures {
+  double height_mm = 0, span_mm = 0;  // robust extents: vertical, widest horizontal
+  int slices = 0;
+  double slice_mm = 0;
+  double gap_mm = 0;              // the in-slice linkage gap of the last clustering
+  int clusterings = 0;            // clusterings run (each a wider gap, when the body fell apart)
+  std::size_t clusters = 0;       // in all slices, at the last gap
+  std::size_t branches = 0;       // of the merge tree at the last gap, short ones included
+  std::size_t long_branches = 0;  // those long enough to be a limb, a torso or a part
+};
+
+// Precondition: `body` is cleaned (clean/clean.h), mm, Z up. O(n log n). `figures`, when
+// given, is filled as far as the function gets, also when it fails.
+Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options = {},
+                                  SegmentFigures* figures = nullptr);
 
 }  // namespace bodyskin

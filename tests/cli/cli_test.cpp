@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/axes.h"
@@ -67,6 +68,9 @@ class Cli : public ::testing::Test {
   fs::path dir_;
   const std::string sample_mesh_ = std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj";
 };
+
+// The first line of `text`.
+std::string line_of(const std::string& text) { return text.substr(0, text.find('\n')); }
 
 // An error is exactly one line on stderr, starting "error: ".
 void expect_one_error_line(const CliRun& r, const std::string& needle) {
@@ -210,31 +214,182 @@ TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
   }
 }
 
-TEST_F(Cli, ReconstructOfANonBodyIsAReconstructionErrorAndWritesNoReport) {
-  // A tall box: units and axes are found, segmentation says it is no body.
-  const fs::path box = dir_ / "box.stl", scan = dir_ / "box.ply", rep = dir_ / "r.json";
-  {
-    std::ofstream o(box);
-    o << "solid box\n";
-    const double lo[3] = {-200, -150, 0}, hi[3] = {200, 150, 1700};
-    auto v = [&](int i) {
-      return std::to_string(i & 1 ? hi[0] : lo[0]) + " " + std::to_string(i & 2 ? hi[1] : lo[1]) +
-             " " + std::to_string(i & 4 ? hi[2] : lo[2]);
-    };
-    const int tris[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-    for (const auto& t : tris) {
-      o << "facet normal 0 0 0\nouter loop\n";
-      for (int k = 0; k < 3; ++k) o << "vertex " << v(t[k]) << "\n";
-      o << "endloop\nendfacet\n";
+// ---------------------------------------------------------------- failed runs
+
+// Issue 13, 7: a failed run wrote nothing, so nobody could see what was removed or why. Its
+// report now has `error` and every figure known up to the stage that failed, and
+// --debug-dir the files of the stages that ran; still no surface file.
+class FailedRun : public Cli {
+ protected:
+  // A 0.4 x 0.3 x 1.7 m box, scanned by the simulator: units and axes are found, clean
+  // keeps its faces, segmentation says it is no body.
+  fs::path box_scan() {
+    const fs::path box = dir_ / "box.stl", scan = dir_ / "box.ply";
+    {
+      std::ofstream o(box);
+      o << "solid box\n";
+      const double lo[3] = {-200, -150, 0}, hi[3] = {200, 150, 1700};
+      auto v = [&](int i) {
+        return std::to_string(i & 1 ? hi[0] : lo[0]) + " " + std::to_string(i & 2 ? hi[1] : lo[1]) +
+               " " + std::to_string(i & 4 ? hi[2] : lo[2]);
+      };
+      const int tris[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                               {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+      for (const auto& t : tris) {
+        o << "facet normal 0 0 0\nouter loop\n";
+        for (int k = 0; k < 3; ++k) o << "vertex " << v(t[k]) << "\n";
+        o << "endloop\nendfacet\n";
+      }
+      o << "endsolid box\n";
     }
-    o << "endsolid box\n";
+    EXPECT_EQ(run("simulate " + box.string() + " --units mm --up z -o " + scan.string()).code, 0);
+    fs::remove(box);
+    return scan;
   }
-  ASSERT_EQ(run("simulate " + box.string() + " --units mm --up z -o " + scan.string()).code, 0);
-  CliRun r = run("reconstruct " + scan.string() + " --report " + rep.string());
+
+  // The report's error says what the error line says, with the stage and the exit code.
+  static nlohmann::json expect_error(const fs::path& report, const CliRun& r,
+                                     const std::string& stage) {
+    auto j = nlohmann::json::parse(slurp(report));  // not const: a missing key reads as null
+    EXPECT_EQ("error: " + j["error"]["message"].get<std::string>(), line_of(r.err));
+    EXPECT_EQ(j["error"]["stage"], stage);
+    EXPECT_EQ(j["error"]["exit_code"].get<int>(), r.code);
+    EXPECT_EQ(j["outputs"], nlohmann::json::array());  // none written
+    return j;
+  }
+
+  // The names in `d` (no temporaries among them).
+  static std::set<std::string> names_in(const fs::path& d) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(d)) names.insert(e.path().filename().string());
+    return names;
+  }
+
+  // The stages of the report's timings.
+  static std::set<std::string> timed_stages(const nlohmann::json& report) {
+    std::set<std::string> stages;
+    for (const auto& [stage, ms] : report.at("timings_ms").items()) stages.insert(stage);
+    return stages;
+  }
+};
+
+// Clean fails: every point of the bundled scan is below --min-intensity 0.98 but a few. The
+// report has the input, the axes and what each cleaning step removed; the debug folder the
+// points clean kept; a report of an earlier run is replaced, an earlier surface is not.
+TEST_F(FailedRun, InCleanTheReportHasTheCountsOfEveryStepAndTheSurfaceStays) {
+  const fs::path rep = dir_ / "r.json", stl = dir_ / "body.stl", dbg = dir_ / "debug";
+  std::ofstream(rep) << "the previous run's report";
+  std::ofstream(stl) << "the previous run's surface";
+  CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR +
+                 "/neutral_scan.ply --min-intensity 0.98 -o " + stl.string() + " --report " +
+                 rep.string() + " --debug-dir " + dbg.string());
   EXPECT_EQ(r.code, 5);
-  expect_one_error_line(r, "segment: ");
-  EXPECT_FALSE(fs::exists(rep));
+  expect_one_error_line(r, "neutral_scan.ply: clean: only ");
+  auto j = expect_error(rep, r, "clean");
+  EXPECT_EQ(slurp(stl), "the previous run's surface");
+  EXPECT_EQ(names_in(dir_), (std::set<std::string>{"r.json", "body.stl", "debug"}));
+  EXPECT_EQ(names_in(dbg), std::set<std::string>{"clean.ply"});
+
+  const auto truth =
+      nlohmann::json::parse(slurp(fs::path(BODYSKIN_SAMPLES_DIR) / "neutral_truth.json"));
+  const std::size_t input = j["input_points"].get<std::size_t>();
+  EXPECT_EQ(input, truth["points"].get<std::size_t>());
+  EXPECT_EQ(j["units_in"], "mm");
+  EXPECT_EQ(j["up_in"], "z");
+  const auto& c = j["clean"];
+  EXPECT_TRUE(c["intensity_used"].get<bool>());
+  EXPECT_FLOAT_EQ(c["intensity_threshold"].get<float>(), 0.98f);
+  const std::size_t kept = c["kept"].get<std::size_t>();
+  EXPECT_EQ(c["low_intensity"].get<std::size_t>() + c["walls"].get<std::size_t>() +
+                c["floor"].get<std::size_t>() + c["outliers"].get<std::size_t>() + kept,
+            input);
+  EXPECT_GT(c["low_intensity"].get<std::size_t>(), input / 2);
+  EXPECT_LT(kept, 500u);  // kMinBodyPoints
+  EXPECT_EQ(j["body_points"].get<std::size_t>(), kept);
+  EXPECT_NE(line_of(r.err).find("only " + std::to_string(kept) + " of " + std::to_string(input)),
+            std::string::npos);
+  EXPECT_EQ(timed_stages(j), (std::set<std::string>{"axes", "clean"}));
+  for (const char* k : {"segmentation", "landmarks_mm", "segments", "area_m2", "patch_count"}) {
+    EXPECT_FALSE(j.contains(k)) << k;  // no stage got that far
+  }
+  // The points clean kept, as the report counts them.
+  if (kept > 0) {
+    auto points = read_scan((dbg / "clean.ply").string());
+    ASSERT_TRUE(points.ok()) << points.error().message;
+    EXPECT_EQ(points->size(), kept);
+  }
+}
+
+// Segment fails: a box is no body. The report has clean's counts and the slices and
+// clusters segmentation went through; the debug folder the cleaned points, no segment.
+TEST_F(FailedRun, InSegmentTheReportHasTheSlicesAndClustersAndNoSurfaceIsWritten) {
+  const fs::path scan = box_scan(), rep = dir_ / "r.json", dbg = dir_ / "debug";
+  CliRun r = run("reconstruct " + scan.string() + " -o " + (dir_ / "box.step").string() + " -o " +
+                 (dir_ / "box.stl").string() + " --report " + rep.string() + " --debug-dir " +
+                 dbg.string());
+  EXPECT_EQ(r.code, 5);
+  expect_one_error_line(r, "box.ply: segment: not a standing human: the scan never branches");
+  auto j = expect_error(rep, r, "segment");
+  EXPECT_EQ(names_in(dir_), (std::set<std::string>{"box.ply", "r.json", "debug"}));
+  EXPECT_EQ(names_in(dbg), std::set<std::string>{"clean.ply"});
+
+  const std::size_t body = j["body_points"].get<std::size_t>();
+  EXPECT_GT(body, 500u);
+  EXPECT_EQ(j["clean"]["kept"].get<std::size_t>(), body);
+  auto points = read_scan((dbg / "clean.ply").string());
+  ASSERT_TRUE(points.ok()) << points.error().message;
+  EXPECT_EQ(points->size(), body);
+  const auto& s = j["segmentation"];
+  EXPECT_NEAR(s["height_mm"].get<double>(), 1700, 50);
+  EXPECT_NEAR(s["slice_mm"].get<double>(), 5, 1e-6);  // the simulator's step
+  EXPECT_NEAR(s["slices"].get<double>() * s["slice_mm"].get<double>(), 1700, 50);
+  EXPECT_GT(s["gap_mm"].get<double>(), 0);
+  EXPECT_GE(s["clusterings"].get<int>(), 1);
+  EXPECT_GE(s["clusters"].get<int>(), s["slices"].get<int>() / 2);
+  EXPECT_EQ(s["long_branches"].get<int>(), 1);  // one solid: it never branches
+  EXPECT_EQ(timed_stages(j), (std::set<std::string>{"axes", "clean", "segment"}));
+  for (const char* k : {"landmarks_mm", "segments", "area_m2", "patch_count"}) {
+    EXPECT_FALSE(j.contains(k)) << k;
+  }
+}
+
+// An input error before any stage: the report has the error and the scan's path, nothing
+// else is known; a debug folder the run made goes again, empty.
+TEST_F(FailedRun, AnUnreadableScanWritesAReportWithTheInputError) {
+  const fs::path scan = dir_ / "bad.xyz", rep = dir_ / "r.json";
+  std::ofstream(scan) << "1 2 3\n4 5 abc\n";
+  CliRun r = run("reconstruct " + scan.string() + " -o " + (dir_ / "a.stl").string() +
+                 " --report " + rep.string() + " --debug-dir " + (dir_ / "debug").string());
+  EXPECT_EQ(r.code, 3);
+  expect_one_error_line(r, "bad.xyz: line 2: column 3 (z): 'abc' is not a number");
+  auto j = expect_error(rep, r, "read");
+  EXPECT_EQ(j["scan"], scan.string());
+  EXPECT_FALSE(j.contains("input_points"));
+  EXPECT_EQ(names_in(dir_), (std::set<std::string>{"bad.xyz", "r.json"}));
+}
+
+// An export that fails after the work (a file-size limit the STL outgrows, the report fits):
+// the report is the whole of the run's, with the error; the STL is not written.
+TEST_F(FailedRun, AFailedExportWritesTheWholeReportWithTheError) {
+  const fs::path rep = dir_ / "r.json", stl = dir_ / "body.stl";
+  CliRun r = run("-c 'ulimit -f 2000; exec " + std::string(BODYSKIN_CLI) + " reconstruct " +
+                     BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply -o " + stl.string() + " --report " +
+                     rep.string() + "'",
+                 "/bin/sh");
+  EXPECT_EQ(r.code, 4) << r.err;
+  const std::size_t at = r.err.find("error: ");  // after the "axes:" line
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("body.stl", at), std::string::npos) << r.err;
+  EXPECT_EQ(names_in(dir_), std::set<std::string>{"r.json"});
+  auto j = nlohmann::json::parse(slurp(rep));
+  EXPECT_EQ("error: " + j["error"]["message"].get<std::string>() + "\n", r.err.substr(at));
+  EXPECT_EQ(j["error"]["stage"], "write");
+  EXPECT_EQ(j["error"]["exit_code"], 4);
+  EXPECT_EQ(j["outputs"], nlohmann::json::array());
+  EXPECT_TRUE(j["watertight"].get<bool>());
+  EXPECT_GT(j["area_m2"].get<double>(), 1.5);
+  EXPECT_EQ(timed_stages(j),
+            (std::set<std::string>{"axes", "clean", "segment", "grid+join", "patch", "measure"}));
 }
 
 TEST_F(Cli, ReconstructWarnsWhenTheScanHasNoIntensity) {
@@ -343,7 +498,9 @@ TEST_F(Cli, ReconstructWritesAPartOfTheBodyMovedByATransform) {
 
 TEST_F(Cli, BadPatchListsAndTransformsAreUsageErrorsAndWriteNothing) {
   const std::string scan = std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply";
-  const std::string out = " -o " + (dir_ / "x.stl").string();
+  // A usage error writes no report, also after the work (--patches beyond the surface).
+  const std::string out =
+      " -o " + (dir_ / "x.stl").string() + " --report " + (dir_ / "r.json").string();
   struct Case {
     const char* args;
     const char* says;

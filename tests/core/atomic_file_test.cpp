@@ -178,6 +178,36 @@ TEST(OutputSet, AFailedOutputLeavesEveryPreviousFileAsItWas) {
   EXPECT_EQ(files_in(d), 2u);  // no temporary left
 }
 
+// Issue 13, 7: a failed run puts its report (and debug files) in place alone; every other
+// output stays as it was.
+TEST(OutputSet, CommitOnlyPutsThoseInPlaceAndTheOthersStayAsTheyWere) {
+  const fs::path d = scratch_dir("set_only");
+  const std::string a = (d / "a.txt").string(), b = (d / "b.txt").string(),
+                    r = (d / "r.json").string();
+  put(a, "old a");
+  put(r, "old report");
+  {
+    auto set = OutputSet::open({a, b, r});
+    ASSERT_TRUE(set.ok()) << set.error().message;
+    for (const std::string& path : {a, r}) {
+      auto f = AtomicOutput::create(path);
+      ASSERT_TRUE(f.ok());
+      f->write("new " + fs::path(path).filename().string());
+      ASSERT_TRUE(f->commit().ok());
+    }
+    Status stranger = (*set)->commit_only({(d / "c.txt").string()});
+    ASSERT_FALSE(stranger.ok());
+    EXPECT_EQ(stranger.error().code, ExitCode::kInternal);
+    ASSERT_TRUE((*set)->commit_only({r}).ok());
+    EXPECT_EQ(read_all(r), "new r.json");
+    EXPECT_FALSE((*set)->commit_only({r}).ok());  // in place already: not the set's now
+  }
+  EXPECT_EQ(read_all(a), "old a");
+  EXPECT_FALSE(fs::exists(b));
+  EXPECT_EQ(read_all(r), "new r.json");
+  EXPECT_EQ(files_in(d), 2u);  // no temporary left
+}
+
 TEST(OutputSet, AnUnwritableOutputFailsAtOpenAndLeavesNothing) {
   const fs::path d = scratch_dir("set_open");
   auto set = OutputSet::open({(d / "a.txt").string(), (d / "missing" / "r.json").string()});

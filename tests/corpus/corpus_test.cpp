@@ -265,7 +265,23 @@ TEST_P(Corpus, FailsWithItsOwnErrorAndNoOutput) {
                          (outdir / "out.stl").string() + " --report " +
                          (outdir / "r.json").string() + quiet);
   expect_one_error("reconstruct", code, c.code, slurp(err), c.needle);
-  EXPECT_TRUE(fs::is_empty(outdir)) << "output left behind in " << outdir;
+  // Nothing but the report, the run's record: its error, with the stage that failed.
+  for (const auto& e : fs::directory_iterator(outdir)) {
+    EXPECT_EQ(e.path().filename(), "r.json") << "output left behind: " << e.path();
+  }
+  const auto report = nlohmann::json::parse(slurp(outdir / "r.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object()) << "no report in " << outdir;
+  const nlohmann::json error = report.value("error", nlohmann::json::object());
+  ASSERT_TRUE(error.is_object()) << report;
+  EXPECT_EQ(error.value("exit_code", -1), c.code) << report;
+  EXPECT_NE(error.value("message", "").find(c.needle), std::string::npos) << report;
+  const std::string stage = error.value("stage", "");
+  EXPECT_TRUE(stage == "read" || stage == "axes" || stage == "clean" || stage == "segment")
+      << report;
+  for (const char* named : {"clean", "segment"}) {  // the stages that say their name
+    if (c.needle.rfind(std::string(named) + ": ", 0) == 0) EXPECT_EQ(stage, named) << report;
+  }
+  EXPECT_EQ(report.value("outputs", nlohmann::json()), nlohmann::json::array()) << report;
 
   if (c.code == 3) {  // a reader's error: `info` reads the scan the same way
     code = run_command(cli + " info '" + input.string() + "'" + quiet);
@@ -284,6 +300,7 @@ TEST_P(Corpus, FailsWithItsOwnErrorAndNoOutput) {
   EXPECT_EQ(row.value("status", ""), "failed") << summary;
   EXPECT_EQ(row.value("exit_code", -1), c.code) << summary;
   EXPECT_NE(row.value("error", "").find(c.needle), std::string::npos) << summary;
+  EXPECT_EQ(row.value("stage", ""), stage) << summary;  // from the worker's report
   for (const auto& e : fs::recursive_directory_iterator(batch_out)) {
     const std::string ext = e.path().extension().string();
     EXPECT_TRUE(ext != ".stl" && e.path().filename().string().find(".tmp-") == std::string::npos)

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <set>
 
 #include "core/axes.h"
 #include "io/mesh_reader.h"
@@ -274,6 +276,93 @@ TEST(Reconstruct, BoxIsNotABody) {
   EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
   EXPECT_EQ(r.error().message.rfind("segment: ", 0), 0u) << r.error().message;
   EXPECT_NE(r.error().message.find("a block"), std::string::npos) << r.error().message;
+}
+
+// ---- Issue 13, 7: a failed run keeps what its stages measured (the report and
+// --debug-dir of the command show it); before, a failure returned its message only.
+
+std::vector<std::string> stage_names(const Reconstruction& r) {
+  std::vector<std::string> names;
+  for (const auto& [stage, ms] : r.timings_ms) names.push_back(stage);
+  return names;
+}
+
+TEST(ReconstructFailure, CleanKeepsItsCountsAndThePointsItKept) {
+  // 300 points on a 1.7 m column: the units and axes are found, and however many clean
+  // keeps, they are fewer than a body has.
+  PointCloud column;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> turn(0, 2 * std::numbers::pi), up(0, 1700);
+  for (int i = 0; i < 300; ++i) {
+    const double a = turn(rng);
+    column.positions.emplace_back(150 * std::cos(a), 150 * std::sin(a), up(rng));
+  }
+  const ReconstructRun run = run_reconstruction(column, {});
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.failure->stage, PipelineStage::kClean);
+  EXPECT_EQ(run.failure->error.code, ExitCode::kReconstruct);
+  EXPECT_EQ(run.failure->error.message.rfind("clean: only ", 0), 0u) << run.failure->error.message;
+  EXPECT_TRUE(run.completed(PipelineStage::kAxes));
+  EXPECT_TRUE(run.ran(PipelineStage::kClean));
+  EXPECT_FALSE(run.completed(PipelineStage::kClean));
+  EXPECT_FALSE(run.ran(PipelineStage::kSegment));
+
+  const Reconstruction& r = run.result;
+  EXPECT_EQ(r.input_points, 300u);
+  EXPECT_EQ(r.axes.units, Units::kMillimetres);
+  EXPECT_TRUE(r.axes.units_detected);
+  const CleanReport& c = r.clean.report;
+  EXPECT_EQ(c.input, 300u);
+  EXPECT_EQ(c.low_intensity + c.walls + c.floor + c.outliers + c.kept, 300u);
+  EXPECT_EQ(r.clean.body.size(), c.kept);
+  EXPECT_EQ(r.clean.kept.size(), c.kept);
+  EXPECT_EQ(stage_names(r), (std::vector<std::string>{"axes", "clean"}));
+  EXPECT_EQ(r.segment_figures.slices, 0);
+  // reconstruct() says the same.
+  auto same = reconstruct(column, {});
+  ASSERT_FALSE(same.ok());
+  EXPECT_EQ(same.error().message, run.failure->error.message);
+}
+
+TEST(ReconstructFailure, SegmentKeepsTheCleanPointsAndItsSlicesAndClusters) {
+  SimulatedScan scan = simulate_scan(box_mesh({-200, -150, 0}, {200, 150, 1700}), {});
+  ReconstructOptions o;
+  o.units = Units::kMillimetres;
+  o.up = UpAxis::kZ;
+  const ReconstructRun run = run_reconstruction(std::move(scan.cloud), o);
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.failure->stage, PipelineStage::kSegment);
+  EXPECT_EQ(run.failure->error.message.rfind("segment: ", 0), 0u) << run.failure->error.message;
+  const Reconstruction& r = run.result;
+  EXPECT_GE(r.clean.body.size(), kMinBodyPoints);
+  EXPECT_EQ(r.clean.report.kept, r.clean.body.size());
+  const SegmentFigures& f = r.segment_figures;
+  EXPECT_NEAR(f.height_mm, 1700, 50);
+  EXPECT_NEAR(f.span_mm, 500, 100);  // about the box's diagonal
+  EXPECT_NEAR(f.slice_mm, 5, 1e-6);  // the scanner's step
+  EXPECT_NEAR(f.slices * f.slice_mm, 1700, 50);
+  EXPECT_GT(f.gap_mm, 0);
+  EXPECT_GE(f.clusterings, 1);
+  EXPECT_GE(f.clusters, static_cast<std::size_t>(f.slices) / 2);
+  EXPECT_GE(f.branches, f.long_branches);
+  EXPECT_EQ(f.long_branches, 1u);  // one solid: it never branches
+  EXPECT_TRUE(r.segmentation.label.empty());
+  EXPECT_TRUE(r.body_mesh.mesh.quads.empty());
+  EXPECT_EQ(stage_names(r), (std::vector<std::string>{"axes", "clean", "segment"}));
+}
+
+// The success path is the same run: every stage, and the segment figures agree with the
+// segmentation's own.
+TEST(ReconstructFailure, NoneOnASoundScanAndTheSegmentFiguresAgree) {
+  const Reconstruction& r = baseline();
+  EXPECT_EQ(stage_names(r), (std::vector<std::string>{"axes", "clean", "segment", "grid+join",
+                                                      "patch", "measure"}));
+  const SegmentFigures& f = r.segment_figures;
+  EXPECT_EQ(f.slices, r.segmentation.slices);
+  EXPECT_EQ(f.slice_mm, r.segmentation.slice_mm);
+  EXPECT_EQ(f.gap_mm, r.segmentation.gap_mm);
+  // A leg, two arms and the branch of the other leg, the torso and the head.
+  EXPECT_GE(f.long_branches, 4u);
 }
 
 }  // namespace
