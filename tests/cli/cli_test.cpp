@@ -273,7 +273,7 @@ class FailedRun : public Cli {
   }
 };
 
-// Clean fails: every point of the bundled scan is below --min-intensity 0.98 but a few. The
+// Clean fails: every point of the bundled scan is below --min-intensity 0.975 but a few. The
 // report has the input, the axes and what each cleaning step removed; the debug folder the
 // points clean kept; a report of an earlier run is replaced, an earlier surface is not.
 TEST_F(FailedRun, InCleanTheReportHasTheCountsOfEveryStepAndTheSurfaceStays) {
@@ -281,7 +281,7 @@ TEST_F(FailedRun, InCleanTheReportHasTheCountsOfEveryStepAndTheSurfaceStays) {
   std::ofstream(rep) << "the previous run's report";
   std::ofstream(stl) << "the previous run's surface";
   CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR +
-                 "/neutral_scan.ply --min-intensity 0.98 -o " + stl.string() + " --report " +
+                 "/neutral_scan.ply --min-intensity 0.975 -o " + stl.string() + " --report " +
                  rep.string() + " --debug-dir " + dbg.string());
   EXPECT_EQ(r.code, 5);
   expect_one_error_line(r, "neutral_scan.ply: clean: only ");
@@ -298,13 +298,15 @@ TEST_F(FailedRun, InCleanTheReportHasTheCountsOfEveryStepAndTheSurfaceStays) {
   EXPECT_EQ(j["up_in"], "z");
   const auto& c = j["clean"];
   EXPECT_TRUE(c["intensity_used"].get<bool>());
-  EXPECT_FLOAT_EQ(c["intensity_threshold"].get<float>(), 0.98f);
+  EXPECT_FLOAT_EQ(c["intensity_threshold"].get<float>(), 0.975f);
   const std::size_t kept = c["kept"].get<std::size_t>();
   EXPECT_EQ(c["low_intensity"].get<std::size_t>() + c["walls"].get<std::size_t>() +
                 c["floor"].get<std::size_t>() + c["outliers"].get<std::size_t>() + kept,
             input);
   EXPECT_GT(c["low_intensity"].get<std::size_t>(), input / 2);
-  EXPECT_LT(kept, 500u);  // kMinBodyPoints
+  EXPECT_LT(kept, 500u);                         // kMinBodyPoints
+  EXPECT_GT(kept, 0u);                           // 56 of this scan
+  EXPECT_GT(c["walls"].get<std::size_t>(), 0u);  // the walls step too had points to take
   EXPECT_EQ(j["body_points"].get<std::size_t>(), kept);
   EXPECT_NE(line_of(r.err).find("only " + std::to_string(kept) + " of " + std::to_string(input)),
             std::string::npos);
@@ -313,11 +315,9 @@ TEST_F(FailedRun, InCleanTheReportHasTheCountsOfEveryStepAndTheSurfaceStays) {
     EXPECT_FALSE(j.contains(k)) << k;  // no stage got that far
   }
   // The points clean kept, as the report counts them.
-  if (kept > 0) {
-    auto points = read_scan((dbg / "clean.ply").string());
-    ASSERT_TRUE(points.ok()) << points.error().message;
-    EXPECT_EQ(points->size(), kept);
-  }
+  auto points = read_scan((dbg / "clean.ply").string());
+  ASSERT_TRUE(points.ok()) << points.error().message;
+  EXPECT_EQ(points->size(), kept);
 }
 
 // Segment fails: a box is no body. The report has clean's counts and the slices and

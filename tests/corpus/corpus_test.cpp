@@ -279,7 +279,9 @@ TEST_P(Corpus, FailsWithItsOwnErrorAndNoOutput) {
   EXPECT_TRUE(stage == "read" || stage == "axes" || stage == "clean" || stage == "segment")
       << report;
   for (const char* named : {"clean", "segment"}) {  // the stages that say their name
-    if (c.needle.rfind(std::string(named) + ": ", 0) == 0) EXPECT_EQ(stage, named) << report;
+    if (c.needle.rfind(std::string(named) + ": ", 0) == 0) {
+      EXPECT_EQ(stage, named) << report;
+    }
   }
   EXPECT_EQ(report.value("outputs", nlohmann::json()), nlohmann::json::array()) << report;
 
