@@ -41,6 +41,9 @@ LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInf
 LONG_TESTS+='|^Segment\.(OneAndTwoMetresTall|ThroughTheCleanStage|ContinuousHeightsAreBinned|BodyOffTheScannerAxis|SliceThicknessIsTheScannersSpacing)$'
 LONG_TESTS+='|^Bodies/TruthBody\.(RotationsAboutTheVertical|NoiseThreeMillimetres|MissingBandAtTheFront)|^SegmentFails\.(OnlyTheLegs|BodyLyingDown)$'
 LONG_TESTS+='|^Reconstruct\.(ThinSlicesOfADenseScan|TurnedAboutTheVertical|NoiseFreeAndThreeMillimetreNoise|TwoPercentOutliers|OffTheScannerAxis|ScaledBodiesInOtherUnits)$'
+# The sample body reconstructed and tessellated for an STL that outgrows a file-size limit,
+# as Cli.AnOutputFailingLate...; the other FailedRun tests stop before the surface.
+LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else
