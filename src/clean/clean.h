@@ -62,7 +62,7 @@ Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& optio
 // stage: an empty scan, more than 2^32 points.
 Result<CleanResult> clean_points(const PointCloud& scan, const CleanOptions& options = {});
 
-// kReconstruct ("clean: only K of N points are left (...): a body needs at least 500")
+// kReconstruct ("clean: only K of N points are left (...); a body needs at least 500")
 // when report.kept < kMinBodyPoints.
 Status check_body_points(const CleanReport& report);
 
