@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(simulate)
+add_subdirectory(sample)
 add_subdirectory(clean)
 add_subdirectory(segment)
 add_subdirectory(grid)

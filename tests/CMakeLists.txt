@@ -1,10 +1,11 @@
 include(GoogleTest)
 
-# Tests find the ground-truth bodies (tests/data/bodies, in the repository) and the bundled
-# sample through these. Nothing in the build reads outside the repository; a test whose data
+# Tests find the ground-truth bodies (tests/data/bodies, in the repository), the scanner-like
+# meshes made from them (tests/data/meshes) and the bundled sample through these. Nothing in the build reads outside the repository; a test whose data
 # is missing fails, it does not skip.
 set(BODYSKIN_BODIES_DIR "${PROJECT_SOURCE_DIR}/tests/data/bodies")
 set(BODYSKIN_SAMPLES_DIR "${PROJECT_SOURCE_DIR}/samples")
+set(BODYSKIN_MESHES_DIR "${PROJECT_SOURCE_DIR}/tests/data/meshes")
 
 # bodyskin_add_test(NAME SOURCES... LIBS... [COST SECONDS])
 # COST: about how long each of its tests runs; ctest -j starts the costliest first, so that
@@ -18,6 +19,7 @@ function(bodyskin_add_test name)
   target_compile_definitions(${name} PRIVATE
     BODYSKIN_BODIES_DIR="${BODYSKIN_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
+    BODYSKIN_MESHES_DIR="${BODYSKIN_MESHES_DIR}"
     BODYSKIN_CLI="$<TARGET_FILE:bodyskin>"
     BODYSKIN_SANITIZED=$<BOOL:${BODYSKIN_SANITIZED}>)
   if(T_COST)
@@ -30,6 +32,7 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(simulate)
+add_subdirectory(sample)
 add_subdirectory(clean)
 add_subdirectory(segment)
 add_subdirectory(grid)

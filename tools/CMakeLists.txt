@@ -4,3 +4,25 @@ target_link_libraries(evaluate_bodies PRIVATE bodyskin_reconstruct bodyskin_tess
                       bodyskin_io bodyskin_core nlohmann_json::nlohmann_json)
 target_compile_definitions(evaluate_bodies PRIVATE
   BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies")
+
+# The mesh inputs of issue 13 against their own area and volume.
+add_executable(evaluate_meshes evaluate_meshes.cpp)
+target_link_libraries(evaluate_meshes PRIVATE bodyskin_reconstruct bodyskin_io bodyskin_core)
+target_compile_definitions(evaluate_meshes PRIVATE
+  BODYSKIN_DEFAULT_MESHES_DIR="${PROJECT_SOURCE_DIR}/tests/data/meshes")
+
+# The generator of tests/data/meshes: meshoptimizer's simplifier (Debian's
+# libmeshoptimizer-dev, tools/install-deps.sh) is a dependency of this tool alone, never of
+# the library, the CLI or the tests, which read the committed files. Without it the tool is
+# not built.
+find_package(meshoptimizer CONFIG QUIET)
+if(TARGET meshoptimizer::meshoptimizer)
+  add_executable(make_scanner_meshes make_scanner_meshes.cpp)
+  target_link_libraries(make_scanner_meshes PRIVATE bodyskin_sample bodyskin_io bodyskin_core
+                        meshoptimizer::meshoptimizer)
+  target_compile_definitions(make_scanner_meshes PRIVATE
+    BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies"
+    BODYSKIN_DEFAULT_MESHES_DIR="${PROJECT_SOURCE_DIR}/tests/data/meshes")
+else()
+  message(STATUS "meshoptimizer not found (libmeshoptimizer-dev): tools/make_scanner_meshes is not built")
+endif()

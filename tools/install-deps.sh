@@ -12,6 +12,8 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev
   # the PCD reader's binary_compressed (LZF)
   liblzf-dev
+  # tools/make_scanner_meshes only (the test meshes' simplifier; never linked into bodyskin)
+  libmeshoptimizer-dev
   # tests and benchmarks, and the format check
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # exporters: OpenCASCADE 7.6 (its CMake targets also link libtbb), tinygltf, Draco

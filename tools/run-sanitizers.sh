@@ -41,6 +41,8 @@ LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInf
 LONG_TESTS+='|^Segment\.(OneAndTwoMetresTall|ThroughTheCleanStage|ContinuousHeightsAreBinned|BodyOffTheScannerAxis|SliceThicknessIsTheScannersSpacing)$'
 LONG_TESTS+='|^Bodies/TruthBody\.(RotationsAboutTheVertical|NoiseThreeMillimetres|MissingBandAtTheFront)|^SegmentFails\.(OnlyTheLegs|BodyLyingDown)$'
 LONG_TESTS+='|^Reconstruct\.(ThinSlicesOfADenseScan|TurnedAboutTheVertical|NoiseFreeAndThreeMillimetreNoise|TwoPercentOutliers|OffTheScannerAxis|ScaledBodiesInOtherUnits)$'
+# The scanner-like meshes (issue 13), ~250k samples each: MeshInput.DecimatedNeutral... stays.
+LONG_TESTS+='|^ScannerMeshes/ScannerMesh\.'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else

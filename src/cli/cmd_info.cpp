@@ -11,6 +11,8 @@
 #include "core/json_text.h"
 #include "core/tri_mesh.h"
 #include "io/scan_reader.h"
+#include "reconstruct/reconstruct.h"
+#include "sample/surface_sample.h"
 
 namespace bodyskin::cli {
 
@@ -51,6 +53,41 @@ IntensityStats intensity_stats(std::vector<float> v) {
   return s;
 }
 
+// A mesh's topology, area and volume (the units of its positions), and what reconstruct
+// makes of it: its surface sampled at the default spacing (reconstruct.h).
+struct MeshFigures {
+  bool mesh = false;
+  std::size_t triangles = 0;
+  SurfaceEdges edges;
+  double area = 0, volume = 0;
+  double spacing_mm = 0;
+  std::size_t samples = 0;  // about
+};
+
+MeshFigures mesh_figures(PointCloud& cloud) {
+  MeshFigures f;
+  if (!cloud.has_faces()) return f;
+  f.mesh = true;
+  f.triangles = cloud.triangles.size();
+  f.edges = surface_edges(cloud.triangles);
+  TriMesh mesh{std::move(cloud.positions), std::move(cloud.triangles)};
+  f.area = mesh_area(mesh);
+  f.volume = mesh_volume(mesh);
+  cloud.positions = std::move(mesh.vertices);
+  cloud.triangles = std::move(mesh.triangles);
+  f.spacing_mm = mesh_sample_spacing(ReconstructOptions{});
+  f.samples = static_cast<std::size_t>(
+      std::min(static_cast<double>(kMaxSurfaceSamples), f.area / (f.spacing_mm * f.spacing_mm)));
+  return f;
+}
+
+std::string describe_edges(const SurfaceEdges& e) {
+  if (e.closed() && e.manifold()) return "closed";
+  if (e.closed()) return "closed (" + std::to_string(e.non_manifold) + " pinched edges)";
+  return "open: " + std::to_string(e.open) + " border, " + std::to_string(e.non_manifold) +
+         " non-manifold and " + std::to_string(e.misoriented) + " misoriented edges";
+}
+
 int run(const InfoOptions& o) {
   auto format = detect_scan_format(o.scan);
   if (!format.ok()) return report(format.error());
@@ -62,12 +99,27 @@ int run(const InfoOptions& o) {
   if (!axes.ok()) return report(Error{axes.error().code, o.scan + ": " + axes.error().message});
   const Bounds b = bounds_of(cloud->positions);
   const IntensityStats st = intensity_stats(cloud->intensity);
+  const MeshFigures mesh = mesh_figures(*cloud);  // mm: after the axes
 
   if (o.json) {
     nlohmann::json j;
     j["scan"] = o.scan;
     j["format"] = to_string(*format);
     j["points"] = cloud->size();
+    if (mesh.mesh) {
+      j["mesh"] = {
+          {"triangles", mesh.triangles},
+          {"closed", mesh.edges.closed()},
+          {"open_edges", mesh.edges.open},
+          {"non_manifold_edges", mesh.edges.non_manifold},
+          {"misoriented_edges", mesh.edges.misoriented},
+          {"area_m2", mesh.area / kMm2PerM2},
+          {"volume_m3", mesh.edges.closed() ? nlohmann::json(mesh.volume / kMm3PerM3) : nullptr},
+          {"reconstruct_samples", mesh.samples},
+          {"sample_spacing_mm", mesh.spacing_mm}};
+    } else {
+      j["mesh"] = nullptr;
+    }
     if (is_pcd) {
       j["pcd"] = {{"data", pcd.data},
                   {"width", pcd.width},
@@ -98,6 +150,13 @@ int run(const InfoOptions& o) {
   std::printf("scan        %s\n", o.scan.c_str());
   std::printf("format      %s\n", to_string(*format));
   std::printf("points      %zu\n", cloud->size());
+  if (mesh.mesh) {
+    std::printf("mesh        %zu triangles, %s; area %.4f m2", mesh.triangles,
+                describe_edges(mesh.edges).c_str(), mesh.area / kMm2PerM2);
+    if (mesh.edges.closed()) std::printf(", volume %.5f m3", mesh.volume / kMm3PerM3);
+    std::printf("\n            reconstruct samples its surface: about %zu points %.2g mm apart\n",
+                mesh.samples, mesh.spacing_mm);
+  }
   if (is_pcd) {
     std::printf("pcd         DATA %s, %s %llu x %llu; %llu non-finite points dropped\n",
                 pcd.data.c_str(), pcd.height > 1 ? "organized" : "unorganized",

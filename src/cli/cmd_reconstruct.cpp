@@ -34,6 +34,7 @@ struct ReconstructCliOptions {
   ReconstructOptions pipeline;
   float min_intensity = -1;  // < 0: from the histogram
   bool verbose = false;
+  bool vertices_only = false;          // --vertices-only: a mesh's faces ignored
   std::optional<std::string> patches;  // --patches: the part to write (none: the whole body)
   std::vector<double> transform;       // --transform: 12 numbers, rigid (empty: none)
 };
@@ -93,6 +94,43 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// The report's `input`: a point cloud, or a mesh whose surface was sampled.
+nlohmann::json input_json(const MeshInput& m) {
+  if (!m.sampled) return {{"kind", "points"}};
+  const bool closed = m.edges.closed();
+  return {{"kind", "mesh"},
+          {"vertices", m.vertices},
+          {"triangles", m.triangles},
+          {"closed", closed},
+          {"open_edges", m.edges.open},
+          {"non_manifold_edges", m.edges.non_manifold},
+          {"misoriented_edges", m.edges.misoriented},
+          {"degenerate_triangles", m.degenerate},
+          {"area_m2", m.area_mm2 / kMm2PerM2},
+          {"volume_m3", closed ? nlohmann::json(m.volume_mm3 / kMm3PerM3) : nlohmann::json()},
+          {"sampled_points", m.samples},
+          {"sample_spacing_mm", m.spacing_mm},
+          {"clean_skipped", m.clean_skipped}};
+}
+
+// One line for stderr: what a mesh input became.
+std::string describe_mesh_input(const MeshInput& m) {
+  const SurfaceEdges& e = m.edges;
+  const std::string topology =
+      !e.closed() ? "open (" + std::to_string(e.open) + " border, " +
+                        std::to_string(e.misoriented) + " misoriented edges)"
+      : e.manifold() ? std::string("closed")
+                     : "closed (" + std::to_string(e.non_manifold) + " pinched edges)";
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "mesh of %zu vertices, %zu triangles, %s, %.4f m2; its surface sampled with %zu "
+                "points %.2g mm apart%s",
+                m.vertices, m.triangles, topology.c_str(), m.area_mm2 / kMm2PerM2, m.samples,
+                m.spacing_mm,
+                m.clean_skipped ? "; not cleaned (a closed surface has no booth in it)" : "");
+  return buf;
+}
+
 nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction& r,
                            const PlausibilityFigures& figures,
                            const std::vector<std::string>& warnings) {
@@ -135,6 +173,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const Reconstruction&
   j["up_detected"] = r.axes.up_detected;
   j["input_points"] = r.input_points;
   j["body_points"] = r.clean.body.size();
+  j["input"] = input_json(r.mesh_input);
   const CleanReport& c = r.clean.report;
   j["clean"] = {{"low_intensity", c.low_intensity},
                 {"walls", c.walls},
@@ -260,6 +299,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
   o.pipeline.units = o.axes.parsed_units();
   o.pipeline.up = o.axes.parsed_up();
   if (o.min_intensity >= 0) o.pipeline.clean.min_intensity = o.min_intensity;
+  o.pipeline.sample.use_faces = !o.vertices_only;
   auto r =
       reconstruct(std::move(*cloud), o.pipeline, [&](const std::string& stage, bool done, double) {
         if (done)
@@ -272,7 +312,9 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     return report(usage_error("--patches: " + s.error().message));
   }
   std::fprintf(stderr, "axes: %s\n", r->axes.describe().c_str());
-  if (!r->clean.report.intensity_used) {
+  if (r->mesh_input.sampled)
+    std::fprintf(stderr, "input: %s\n", describe_mesh_input(r->mesh_input).c_str());
+  if (!r->clean.report.intensity_used && !r->mesh_input.sampled) {
     std::fprintf(stderr, "warning: %s: no intensity threshold was applied: %s\n", o.scan.c_str(),
                  has_intensity
                      ? "the intensity histogram has no clear valley; give --min-intensity "
@@ -402,6 +444,9 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->expected(12)
       ->check(finite_number());
   add_axes_options(*cmd, o->axes);
+  cmd->add_flag("--vertices-only", o->vertices_only,
+                "A mesh (OBJ, STL, PLY with faces): reconstruct from its vertices alone, not "
+                "from points sampled on its surface");
   cmd->add_option("--patch-size", o->pipeline.join.patch_size_mm, "Target patch edge length, mm")
       ->check(finite_number())
       ->check(CLI::Range(5.0, 200.0))

@@ -2,6 +2,7 @@
 // only) and read_mesh (points and faces).
 #include <climits>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,9 @@ Status parse_obj(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
   const std::string& path = src.path();
   std::string_view line;
   std::vector<int> corners;
+  // A face before any vertex: an error, unless the file turns out to have no vertex at all,
+  // which is the error to name then.
+  std::optional<Error> face_before_vertices;
   while (src.next_line(line)) {
     Tokenizer tk(line);
     std::string_view kw;
@@ -77,6 +81,16 @@ Status parse_obj(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
     }
     if (kw == "f" && triangles != nullptr) {
       const std::uint64_t ln = src.line_number();
+      if (vertices.empty()) {
+        std::string_view tok;
+        int idx = 0;
+        if (!face_before_vertices) {
+          face_before_vertices = line_error(
+              path, ln,
+              tk.next(tok) ? corner_index(tok, 0, idx) : "face has 0 corners, needs at least 3");
+        }
+        continue;
+      }
       corners.clear();
       std::string_view tok;
       while (tk.next(tok)) {
@@ -101,6 +115,7 @@ Status parse_obj(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
   if (vertices.empty()) {
     return line_error(path, src.line_number(), "no vertices: an OBJ scan needs 'v x y z' lines");
   }
+  if (face_before_vertices) return *face_before_vertices;
   return ok_status();
 }
 
@@ -110,7 +125,7 @@ Result<PointCloud> read_obj_points(const std::string& path) {
   auto opened = io::ByteSource::open(path);
   if (!opened.ok()) return opened.error();
   PointCloud cloud;
-  Status st = io::parse_obj(opened.value(), cloud.positions, nullptr);
+  Status st = io::parse_obj(opened.value(), cloud.positions, &cloud.triangles);
   if (!st.ok()) return st.error();
   return cloud;
 }

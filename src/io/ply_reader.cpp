@@ -1,10 +1,14 @@
 // read_ply: ascii, binary_little_endian and binary_big_endian PLY, streamed.
 //
 // The header is read as lines; the body is read element by element up to and
-// including `vertex` (elements before it are skipped, those after it never read).
+// including `vertex`, or, when a `face` element with a vertex_indices (vertex_index) list
+// follows it, up to and including that face element (the faces of a mesh; polygons
+// fan-triangulated). Elements before them are skipped, those after them never read, and a
+// face element before the vertex element is skipped like any other.
 // Binary records of fixed size are checked against the file size before anything
 // is allocated, so a header promising 10^11 vertices fails at once.
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -578,12 +582,109 @@ Status read_binary_vertices(ByteSource& src, const Element& el, const VertexLayo
   return ok_status();
 }
 
+// Where the faces are: the element and its index list (read_ply finds them).
+struct FaceLayout {
+  std::size_t element = 0;
+  int indices = -1;  // property index; -1: no faces
+};
+
+// The index list of a face element, or -1.
+int face_index_property(const Element& el) {
+  if (el.name != "face") return -1;
+  for (std::size_t i = 0; i < el.props.size(); ++i) {
+    const Property& p = el.props[i];
+    if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+      return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// One face's corners into triangles (a fan from the first corner); the corners are checked.
+std::string add_face(const std::vector<double>& corners, std::uint64_t face, std::size_t nverts,
+                     std::vector<std::array<int, 3>>& triangles) {
+  if (corners.size() < 3) {
+    return "face " + std::to_string(face) + " has " + std::to_string(corners.size()) +
+           (corners.size() == 1 ? " corner" : " corners") + ", needs at least 3";
+  }
+  for (std::size_t k = 0; k < corners.size(); ++k) {
+    const double v = corners[k];
+    // Also below 2^31: TriMesh and PointCloud index with int.
+    const double limit = std::min(static_cast<double>(nverts), 2147483648.0);
+    if (!(v >= 0 && v < limit) || v != std::floor(v)) {
+      std::string shown = std::isfinite(v) ? std::to_string(static_cast<long long>(v)) : "?";
+      return "face " + std::to_string(face) + ": corner " + std::to_string(k) +
+             " refers to vertex " + shown + " but the file has " + items(nverts, "vertex");
+    }
+  }
+  for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
+    triangles.push_back({static_cast<int>(corners[0]), static_cast<int>(corners[k]),
+                         static_cast<int>(corners[k + 1])});
+  }
+  return {};
+}
+
+// The face element of a binary body, item by item (lists have no fixed size).
+template <bool kSwap>
+Status read_binary_faces(ByteSource& src, const Element& el, int index_prop, std::size_t nverts,
+                         std::vector<std::array<int, 3>>& triangles) {
+  const std::string& path = src.path();
+  const std::uint64_t min_rec = std::max<std::uint64_t>(el.min_record_size(), 1);
+  triangles.reserve(static_cast<std::size_t>(
+      std::min<std::uint64_t>(el.count, (src.size() - src.offset()) / min_rec)));
+  std::vector<double> corners;
+  for (std::uint64_t i = 0; i < el.count; ++i) {
+    const std::uint64_t item_start = src.offset();
+    const auto truncated = [&](const std::string& what) -> Status {
+      if (src.failed()) return src.error();
+      return offset_error(path, item_start,
+                          "face " + std::to_string(i) + " of " + std::to_string(el.count) +
+                              " is truncated" + what + ": " + ends_at(src));
+    };
+    for (std::size_t pi = 0; pi < el.props.size(); ++pi) {
+      const Property& p = el.props[pi];
+      const std::size_t cs = type_size(p.list ? p.count_type : p.type);
+      if (!src.require(cs)) return truncated("");
+      if (!p.list) {
+        src.consume(cs);
+        continue;
+      }
+      std::uint64_t n = 0;
+      if (!load_count<kSwap>(src.data(), p.count_type, n)) {
+        return offset_error(
+            path, src.offset(),
+            "face " + std::to_string(i) + ": negative list count for '" + p.name + "'");
+      }
+      src.consume(cs);
+      const std::size_t es = type_size(p.type);
+      if (static_cast<int>(pi) != index_prop) {
+        if (!src.skip(n * es)) return truncated(" (its list '" + p.name + "')");
+        continue;
+      }
+      if (n > (src.size() - src.offset()) / es) return truncated(" (its list '" + p.name + "')");
+      corners.clear();
+      for (std::uint64_t k = 0; k < n; ++k) {
+        if (!src.require(es)) return truncated(" (its list '" + p.name + "')");
+        corners.push_back(load_as_double<kSwap>(src.data(), p.type));
+        src.consume(es);
+      }
+      if (std::string problem = add_face(corners, i, nverts, triangles); !problem.empty())
+        return offset_error(path, item_start, problem);
+    }
+  }
+  return ok_status();
+}
+
 template <bool kSwap>
 Status read_binary_body(ByteSource& src, const Header& h, std::size_t vi, const VertexLayout& lay,
-                        PointCloud& cloud) {
+                        const FaceLayout& faces, PointCloud& cloud) {
   for (std::size_t e = 0; e < vi; ++e)
     BODYSKIN_RETURN_IF_ERROR(skip_binary_element<kSwap>(src, h.elements[e]));
-  return read_binary_vertices<kSwap>(src, h.elements[vi], lay, cloud);
+  BODYSKIN_RETURN_IF_ERROR(read_binary_vertices<kSwap>(src, h.elements[vi], lay, cloud));
+  if (faces.indices < 0) return ok_status();
+  for (std::size_t e = vi + 1; e < faces.element; ++e)
+    BODYSKIN_RETURN_IF_ERROR(skip_binary_element<kSwap>(src, h.elements[e]));
+  return read_binary_faces<kSwap>(src, h.elements[faces.element], faces.indices,
+                                  cloud.positions.size(), cloud.triangles);
 }
 
 // ---- ascii ----------------------------------------------------------------
@@ -596,22 +697,103 @@ bool next_data_line(ByteSource& src, std::string_view& line) {
   return false;
 }
 
-Status read_ascii_body(ByteSource& src, const Header& h, std::size_t vi, const VertexLayout& lay,
-                       PointCloud& cloud) {
-  const std::string& path = src.path();
+// Skips the lines of elements [first, last).
+Status skip_ascii_elements(ByteSource& src, const Header& h, std::size_t first, std::size_t last) {
   std::string_view line;
-  for (std::size_t e = 0; e < vi; ++e) {
+  for (std::size_t e = first; e < last; ++e) {
     const Element& el = h.elements[e];
     for (std::uint64_t i = 0; i < el.count; ++i) {
       if (!next_data_line(src, line)) {
         if (src.failed()) return src.error();
-        return line_error(path, src.line_number(),
+        return line_error(src.path(), src.line_number(),
                           "header promises " + items(el.count, el.name) +
                               " but the file ends after " + std::to_string(i));
       }
     }
   }
-  const Element& el = h.elements[vi];
+  return ok_status();
+}
+
+// The face element of an ascii body: one face per line.
+Status read_ascii_faces(ByteSource& src, const Element& el, int index_prop, std::size_t nverts,
+                        std::vector<std::array<int, 3>>& triangles) {
+  const std::string& path = src.path();
+  triangles.reserve(
+      static_cast<std::size_t>(std::min<std::uint64_t>(el.count, (src.size() - src.offset()) / 8)));
+  std::string_view line, tok;
+  std::vector<double> corners;
+  for (std::uint64_t i = 0; i < el.count; ++i) {
+    if (!next_data_line(src, line)) {
+      if (src.failed()) return src.error();
+      return line_error(path, src.line_number(),
+                        "header promises " + std::to_string(el.count) +
+                            " faces but the file has only " + std::to_string(i) + " face lines");
+    }
+    const std::uint64_t ln = src.line_number();
+    Tokenizer tk(line);
+    int column = 0;
+    auto missing = [&](const std::string& what) {
+      return line_error(
+          path, ln, "face " + std::to_string(i) + " has too few values: " + what + " is missing");
+    };
+    for (std::size_t pi = 0; pi < el.props.size(); ++pi) {
+      const Property& p = el.props[pi];
+      if (!tk.next(tok))
+        return missing((p.list ? "the count of list '" : "property '") + p.name + "'");
+      ++column;
+      if (!p.list) continue;
+      std::uint64_t n = 0;
+      if (parse_number(tok, n) != NumStatus::kOk) {
+        return line_error(path, ln,
+                          "column " + std::to_string(column) + " (list count of '" + p.name +
+                              "'): " + quoted(tok) + " is not a whole number");
+      }
+      const bool indices = static_cast<int>(pi) == index_prop;
+      if (indices) corners.clear();
+      for (std::uint64_t j = 0; j < n; ++j) {
+        if (!tk.next(tok))
+          return missing("entry " + std::to_string(j) + " of list '" + p.name + "'");
+        ++column;
+        if (!indices) continue;
+        long long v = 0;
+        if (parse_number(tok, v) != NumStatus::kOk) {
+          return line_error(path, ln,
+                            "column " + std::to_string(column) + " (list '" + p.name +
+                                "'): " + quoted(tok) + " is not a vertex index");
+        }
+        corners.push_back(static_cast<double>(v));
+      }
+      if (indices) {
+        if (std::string problem = add_face(corners, i, nverts, triangles); !problem.empty())
+          return line_error(path, ln, problem);
+      }
+    }
+    if (tk.next(tok)) {
+      return line_error(path, ln,
+                        "face " + std::to_string(i) + " has more values than the header's " +
+                            std::to_string(el.props.size()) + " properties");
+    }
+  }
+  return ok_status();
+}
+
+Status read_ascii_vertices(ByteSource& src, const Element& el, const VertexLayout& lay,
+                           PointCloud& cloud);
+
+Status read_ascii_body(ByteSource& src, const Header& h, std::size_t vi, const VertexLayout& lay,
+                       const FaceLayout& faces, PointCloud& cloud) {
+  BODYSKIN_RETURN_IF_ERROR(skip_ascii_elements(src, h, 0, vi));
+  BODYSKIN_RETURN_IF_ERROR(read_ascii_vertices(src, h.elements[vi], lay, cloud));
+  if (faces.indices < 0) return ok_status();
+  BODYSKIN_RETURN_IF_ERROR(skip_ascii_elements(src, h, vi + 1, faces.element));
+  return read_ascii_faces(src, h.elements[faces.element], faces.indices, cloud.positions.size(),
+                          cloud.triangles);
+}
+
+Status read_ascii_vertices(ByteSource& src, const Element& el, const VertexLayout& lay,
+                           PointCloud& cloud) {
+  const std::string& path = src.path();
+  std::string_view line;
   const bool want_i = lay.intensity >= 0;
   const std::uint64_t cap = std::min<std::uint64_t>(el.count, src.size() / 6);
   cloud.positions.reserve(static_cast<std::size_t>(cap));
@@ -723,18 +905,32 @@ Result<PointCloud> read_ply(const std::string& path) {
                       "element 'vertex' has 0 vertices: the scan has no points");
   }
 
+  // The faces: the first face element after the vertices, when it has an index list.
+  FaceLayout faces;
+  for (std::size_t e = vi + 1; e < h.elements.size(); ++e) {
+    if (h.elements[e].name != "face") continue;
+    faces.element = e;
+    faces.indices = face_index_property(h.elements[e]);
+    if (faces.indices >= 0 && !is_integer(h.elements[e].props[faces.indices].type)) {
+      return line_error(path, h.elements[e].line,
+                        "face property '" + h.elements[e].props[faces.indices].name +
+                            "' has non-integer entries (vertex indices are whole numbers)");
+    }
+    break;
+  }
+
   PointCloud cloud;
   Status st = ok_status();
   constexpr bool kBigHost = std::endian::native == std::endian::big;
   switch (h.encoding) {
     case Encoding::kAscii:
-      st = read_ascii_body(src, h, vi, layout.value(), cloud);
+      st = read_ascii_body(src, h, vi, layout.value(), faces, cloud);
       break;
     case Encoding::kBinaryLE:
-      st = read_binary_body<kBigHost>(src, h, vi, layout.value(), cloud);
+      st = read_binary_body<kBigHost>(src, h, vi, layout.value(), faces, cloud);
       break;
     case Encoding::kBinaryBE:
-      st = read_binary_body<!kBigHost>(src, h, vi, layout.value(), cloud);
+      st = read_binary_body<!kBigHost>(src, h, vi, layout.value(), faces, cloud);
       break;
   }
   if (!st.ok()) return st.error();

@@ -18,10 +18,10 @@ namespace bodyskin {
 
 enum class ScanFormat {
   kAuto,  // by content, the extension breaking ties
-  kPly,   // ascii, binary_little_endian, binary_big_endian
+  kPly,   // ascii, binary_little_endian, binary_big_endian; a `face` element as faces
   kText,  // XYZ / ASC / PTS / CSV / TXT columns
-  kObj,   // `v` lines; faces ignored
-  kStl,   // ascii or binary; vertices deduplicated
+  kObj,   // `v` lines, and `f` lines as faces
+  kStl,   // ascii or binary; vertices deduplicated, facets as faces
   kPcd,   // PCL's Point Cloud Data: ascii, binary, binary_compressed (LZF)
 };
 

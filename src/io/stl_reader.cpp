@@ -269,7 +269,7 @@ Result<PointCloud> read_stl_points(const std::string& path) {
   auto opened = io::ByteSource::open(path);
   if (!opened.ok()) return opened.error();
   PointCloud cloud;
-  Status st = io::parse_stl(opened.value(), cloud.positions, nullptr);
+  Status st = io::parse_stl(opened.value(), cloud.positions, &cloud.triangles);
   if (!st.ok()) return st.error();
   return cloud;
 }

@@ -1,5 +1,8 @@
 // The whole pipeline of DESIGN.md from a scan to a measured PatchSurface:
-// axes -> clean -> landmarks + segment -> grid + join -> patch -> measure.
+// axes -> [sample] -> clean -> landmarks + segment -> grid + join -> patch -> measure.
+// A scan with faces (a mesh: PointCloud::triangles) is a surface: after the axes its
+// surface is sampled uniformly by area (sample/surface_sample.h) and the samples go on
+// in place of its vertices.
 #pragma once
 
 #include <functional>
@@ -15,22 +18,55 @@
 #include "join/body_mesh.h"
 #include "measure/measure.h"
 #include "patch/hermite_patches.h"
+#include "sample/surface_sample.h"
 #include "segment/segment.h"
 
 namespace bodyskin {
 
+// How a mesh's surface is sampled. The spacing follows what the later stages resolve: the
+// grid's slices (join.field.slice_mm) and the patches (join.patch_size_mm).
+struct MeshSampleOptions {
+  bool use_faces = true;  // false: a mesh is read as its vertices alone (before issue 13)
+  // Mean spacing of the samples, mm; 0: the smaller of kSpacingPerSlice x the grid's slice
+  // thickness and kSpacingPerPatch x the patch size (2.5 mm at the defaults).
+  double spacing_mm = 0;
+  std::size_t max_points = kMaxSurfaceSamples;
+  std::uint64_t seed = 1;
+  // A closed mesh is the body's own surface: nothing of the scanner's booth can be in
+  // it, and the clean stage's filters (walls, floor, outliers: designed for the clouds of
+  // a scanner) are skipped. An open mesh (holes, or several pieces) is cleaned like a
+  // cloud, as is every mesh with this false.
+  bool skip_clean_when_closed = true;
+};
+
 struct ReconstructOptions {
   Units units = Units::kAuto;
   UpAxis up = UpAxis::kAuto;
+  MeshSampleOptions sample;
   CleanOptions clean;
   SegmentOptions segment;
   JoinOptions join;
   MeasureOptions measure;
 };
 
+// What the reconstruction saw of a mesh input (all zero for a point cloud).
+struct MeshInput {
+  bool sampled = false;      // the scan had faces and its surface was sampled
+  std::size_t vertices = 0;  // = input_points
+  std::size_t triangles = 0;
+  SurfaceEdges edges;
+  double area_mm2 = 0;         // of the triangles (mm, after the axes stage)
+  double volume_mm3 = 0;       // enclosed; meaningful when edges.closed()
+  std::size_t samples = 0;     // points sampled (the clean stage's input)
+  double spacing_mm = 0;       // their mean spacing
+  std::size_t degenerate = 0;  // triangles of zero area
+  bool clean_skipped = false;  // closed: the clean stage kept every sample
+};
+
 struct Reconstruction {
   AxesDecision axes;
-  std::size_t input_points = 0;
+  std::size_t input_points = 0;  // points (a mesh: vertices) as read
+  MeshInput mesh_input;
   CleanResult clean;          // the body points (mm, Z up) and what was removed
   Segmentation segmentation;  // per body point
   BodyMesh body_mesh;         // the joined quad mesh
@@ -38,6 +74,9 @@ struct Reconstruction {
   SurfaceMeasures measures;
   std::vector<std::pair<std::string, double>> timings_ms;  // stage -> ms, in order
 };
+
+// The mean spacing a mesh input is sampled at under `options`, mm (MeshSampleOptions).
+double mesh_sample_spacing(const ReconstructOptions& options);
 
 // Called when each stage starts ("clean", "segment", ...) and ends.
 using StageCallback = std::function<void(const std::string& stage, bool done, double ms)>;

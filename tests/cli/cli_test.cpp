@@ -258,6 +258,46 @@ TEST_F(Cli, ReconstructWarnsWhenTheScanHasNoIntensity) {
   EXPECT_NE(r.err.find("has no intensity"), std::string::npos) << r.err;
 }
 
+// Issue 13: a mesh is reconstructed from its surface, and the report, stderr and `info`
+// say so: how many points were sampled, and the mesh's own figures.
+TEST_F(Cli, ReconstructOfAMeshSamplesItsSurfaceAndSaysSo) {
+  const std::string mesh = std::string(BODYSKIN_MESHES_DIR) + "/mh_neutral_10k.ply";
+  const fs::path rep = dir_ / "report.json";
+  CliRun r = run("reconstruct " + mesh + " --report " + rep.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("input: mesh of 9999 vertices, 19994 triangles, closed"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("no intensity"), std::string::npos) << r.err;  // a surface has none
+  const auto j = nlohmann::json::parse(slurp(rep));
+  EXPECT_EQ(j["input_points"].get<int>(), 9999);
+  const auto& in = j["input"];
+  EXPECT_EQ(in["kind"], "mesh");
+  EXPECT_EQ(in["triangles"].get<int>(), 19994);
+  EXPECT_TRUE(in["closed"].get<bool>());
+  EXPECT_TRUE(in["clean_skipped"].get<bool>());
+  EXPECT_EQ(in["sample_spacing_mm"].get<double>(), 2.5);
+  const double area = in["area_m2"].get<double>();
+  // About area / spacing^2 points, every one of them kept.
+  EXPECT_NEAR(in["sampled_points"].get<double>(), area * 1e6 / 6.25, 0.01 * area * 1e6 / 6.25);
+  EXPECT_EQ(j["body_points"], in["sampled_points"]);
+  EXPECT_NEAR(j["area_m2"].get<double>() / area, 1.0, 0.015);
+  EXPECT_NEAR(j["volume_m3"].get<double>() / in["volume_m3"].get<double>(), 1.0, 0.01);
+
+  CliRun info = run("info --json " + mesh);
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto i = nlohmann::json::parse(info.out);
+  EXPECT_EQ(i["points"].get<int>(), 9999);
+  EXPECT_EQ(i["mesh"]["triangles"].get<int>(), 19994);
+  EXPECT_TRUE(i["mesh"]["closed"].get<bool>());
+  EXPECT_DOUBLE_EQ(i["mesh"]["area_m2"].get<double>(), area);
+  EXPECT_DOUBLE_EQ(i["mesh"]["volume_m3"].get<double>(), in["volume_m3"].get<double>());
+  CliRun text = run("info " + mesh);
+  EXPECT_NE(text.out.find("mesh        19994 triangles, closed"), std::string::npos) << text.out;
+  // A point cloud says it is one, and has no mesh.
+  CliRun points = run(std::string("info --json ") + BODYSKIN_SAMPLES_DIR + "/neutral_scan.ply");
+  EXPECT_TRUE(nlohmann::json::parse(points.out)["mesh"].is_null());
+}
+
 TEST_F(Cli, ReconstructOfAMissingScanIsAnInputError) {
   CliRun r = run("reconstruct " + (dir_ / "none.ply").string());
   EXPECT_EQ(r.code, 3);

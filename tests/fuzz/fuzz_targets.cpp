@@ -84,7 +84,9 @@ void reconstruct(const std::uint8_t* data, std::size_t size) {
   const MemFile f(data, size);
   auto cloud = read_scan(f.path());
   if (!cloud.ok() || cloud->size() > kMaxReconstructPoints) return;
-  (void)bodyskin::reconstruct(std::move(*cloud), ReconstructOptions{});
+  ReconstructOptions options;
+  options.sample.max_points = kMaxReconstructPoints;  // a mesh's surface: as many samples at most
+  (void)bodyskin::reconstruct(std::move(*cloud), options);
 }
 
 // Batch manifests: the CSV parser, the per-row options and the ids.

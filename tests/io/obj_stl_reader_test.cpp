@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "core/tri_mesh.h"
 #include "io/scan_reader.h"
 #include "io_test_util.h"
 
@@ -156,6 +157,56 @@ TEST(StlPoints, CubeHasEightCorners) {
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_EQ(r->size(), 8u);
   }
+}
+
+// Issue 13: a mesh is a surface. The facets come back as faces over the deduplicated
+// corners, in the file's order and orientation, through read_scan too.
+TEST(StlPoints, FacetsAreFacesOverTheCorners) {
+  TempDir tmp;
+  const std::vector<Triangle> tris = cube_triangles();
+  for (const std::string& content : {binary_stl(tris), ascii_stl(tris)}) {
+    auto r = read_scan(tmp.write("cube.stl", content));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_EQ(r->triangles.size(), tris.size());
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(r->positions[r->triangles[t][k]], tris[t][k]);
+    }
+    const TriMesh m{r->positions, r->triangles};
+    EXPECT_DOUBLE_EQ(mesh_area(m), 6.0);
+    EXPECT_DOUBLE_EQ(mesh_volume(m), 1.0);
+  }
+}
+
+TEST(ObjPoints, FaceLinesAreFacesPolygonsFanTriangulated) {
+  TempDir tmp;
+  std::string s;
+  for (const auto& v : cube_vertices())
+    s += "v " + g17(v.x()) + " " + g17(v.y()) + " " + g17(v.z()) + "\n";
+  s += "vt 0 0\nvn 0 0 1\n";
+  for (const auto& q : cube_quads()) {
+    // Mixed corner forms; negative (relative) indices on the last quad.
+    s += "f " + std::to_string(q[0] + 1) + "/1 " + std::to_string(q[1] + 1) + "//1 " +
+         std::to_string(q[2] + 1) + "/1/1 " + std::to_string(q[3] - 8) + "\n";
+  }
+  auto r = read_scan(tmp.write("cube.obj", s));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->size(), 8u);
+  ASSERT_EQ(r->triangles.size(), 12u);
+  const auto quads = cube_quads();
+  for (std::size_t q = 0; q < quads.size(); ++q) {
+    EXPECT_EQ(r->triangles[2 * q], (std::array<int, 3>{quads[q][0], quads[q][1], quads[q][2]}));
+    EXPECT_EQ(r->triangles[2 * q + 1], (std::array<int, 3>{quads[q][0], quads[q][2], quads[q][3]}));
+  }
+  const TriMesh m{r->positions, r->triangles};
+  EXPECT_DOUBLE_EQ(mesh_volume(m), 1.0);
+}
+
+TEST(ObjPoints, VerticesAloneAreNoMesh) {
+  TempDir tmp;
+  auto r = read_scan(tmp.write("points.obj", "v 1 2 3\nv 4 5 6\nv 7 8 10\n"));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->size(), 3u);
+  EXPECT_FALSE(r->has_faces());
 }
 
 TEST(StlPoints, BitwiseDedupKeepsMinusZeroApart) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/tri_mesh.h"
 #include "io/scan_reader.h"
 #include "io_test_util.h"
 
@@ -224,7 +225,8 @@ TEST(PlyReader, SkipsElementsBeforeAndAfterAndListProperties) {
       for (std::size_t k = 0; k < i % 3; ++k) b.value("float", 0.25);
       b.value("float", want.intensity[i]).value("double", -1).end_record();
     }
-    // element face 2 after: never read; a truncated list here must not matter.
+    // element edge 2 after: never read (no face element follows it); a truncated list
+    // here must not matter.
     b.value("uchar", 3).value("int", 0).value("int", 1).end_record();
     const std::string p = tmp.write(
         ext_for(e),
@@ -233,11 +235,168 @@ TEST(PlyReader, SkipsElementsBeforeAndAfterAndListProperties) {
                "element face 3\nproperty list uchar int vertex_indices\nproperty uchar flag\n"
                "element vertex 50\nproperty double x\nproperty double y\nproperty double z\n"
                "property list ushort float tags\nproperty float quality\nproperty double extra\n"
-               "element face 2\nproperty list uchar int vertex_indices\n") +
+               "element edge 2\nproperty list uchar int vertex_indices\n") +
             b.str());
     auto r = read_ply(p);
     ASSERT_TRUE(r.ok()) << r.error().message;
     expect_same_cloud(r.value(), want);
+    EXPECT_FALSE(r->has_faces());  // the face element before the vertices is skipped
+  }
+}
+
+// ---- faces ------------------------------------------------------------------
+
+// The unit cube as PLY: its 8 corners, an element between vertices and faces, the 6 quads
+// with other properties around the index list (`list_type` its count and entry types), and
+// a truncated element after the faces (never read).
+std::string cube_ply(Enc e, const std::string& list_type = "uchar int") {
+  Body b(e);
+  for (const auto& v : cube_vertices())
+    b.value("float", v.x()).value("float", v.y()).value("float", v.z()).end_record();
+  b.value("float", 0.5).end_record();  // element camera 1
+  const std::string count_type = list_type.substr(0, list_type.find(' '));
+  const std::string index_type = list_type.substr(list_type.find(' ') + 1);
+  for (const auto& q : cube_quads()) {
+    b.value("uchar", 7);                                            // flag
+    b.value("uchar", 2).value("float", 0.25).value("float", 0.75);  // texcoord list
+    b.value(count_type, 4);
+    for (int i : q) b.value(index_type, i);
+    b.value("double", -1).end_record();  // quality
+  }
+  b.value("uchar", 3).value("int", 0).end_record();  // element edge: truncated
+  return header(e,
+                "element vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+                "element camera 1\nproperty float focal\n"
+                "element face 6\nproperty uchar flag\nproperty list uchar float texcoord\n"
+                "property list " +
+                    list_type +
+                    " vertex_indices\nproperty double quality\n"
+                    "element edge 5\nproperty list uchar int vertex_indices\n") +
+         b.str();
+}
+
+TEST(PlyReader, FaceElementAfterTheVerticesIsReadPolygonsFanTriangulated) {
+  TempDir tmp;
+  for (Enc e : kAllEncodings) {
+    for (const std::string list : {"uchar int", "uchar uint", "ushort ushort", "int uchar"}) {
+      SCOPED_TRACE(std::string(format_name(e)) + " " + list);
+      const std::string p = tmp.write(ext_for(e), cube_ply(e, list));
+      auto r = read_ply(p);
+      ASSERT_TRUE(r.ok()) << r.error().message;
+      ASSERT_EQ(r->size(), 8u);
+      ASSERT_EQ(r->triangles.size(), 12u);
+      const auto quads = cube_quads();
+      for (std::size_t q = 0; q < quads.size(); ++q) {
+        const auto& c = quads[q];
+        EXPECT_EQ(r->triangles[2 * q], (std::array<int, 3>{c[0], c[1], c[2]}));
+        EXPECT_EQ(r->triangles[2 * q + 1], (std::array<int, 3>{c[0], c[2], c[3]}));
+      }
+      const TriMesh m{r->positions, r->triangles};
+      EXPECT_DOUBLE_EQ(mesh_area(m), 6.0);
+      EXPECT_DOUBLE_EQ(mesh_volume(m), 1.0);
+    }
+  }
+}
+
+TEST(PlyReader, AFaceElementWithoutVertexIndicesIsNoMesh) {
+  TempDir tmp;
+  for (Enc e : kAllEncodings) {
+    SCOPED_TRACE(format_name(e));
+    Body b(e);
+    b.value("float", 1).value("float", 2).value("float", 3).end_record();
+    b.value("uchar", 3).value("int", 0).value("int", 0).value("int", 0).end_record();
+    const std::string p = tmp.write(
+        ext_for(e), header(e,
+                           "element vertex 1\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1\nproperty list uchar int idx\n") +
+                        b.str());
+    auto r = read_ply(p);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->size(), 1u);
+    EXPECT_FALSE(r->has_faces());
+  }
+}
+
+// A cube whose first face's corners are `corners` (a list of `type`).
+std::string cube_with_bad_face(Enc e, const std::string& type, std::vector<double> corners) {
+  Body b(e);
+  for (const auto& v : cube_vertices())
+    b.value("float", v.x()).value("float", v.y()).value("float", v.z()).end_record();
+  b.value("uchar", static_cast<double>(corners.size()));
+  for (double c : corners) b.value(type, c);
+  b.end_record();
+  b.value("uchar", 3).value(type, 0).value(type, 1).value(type, 2).end_record();
+  return header(e,
+                "element vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+                "element face 2\nproperty list uchar " +
+                    type + " vertex_indices\n") +
+         b.str();
+}
+
+TEST(PlyReaderErrors, FaceIndexOutOfRange) {
+  TempDir tmp;
+  for (Enc e : kAllEncodings) {
+    SCOPED_TRACE(format_name(e));
+    const std::string p = tmp.write(ext_for(e), cube_with_bad_face(e, "int", {0, 1, 8}));
+    EXPECT_TRUE(IsInputError(read_ply(p), p,
+                             {e == Enc::kAscii ? "line 19: " : "byte offset ",
+                              "face 0: corner 2 refers to vertex 8 but the file has 8 vertices"}));
+    const std::string n = tmp.write("neg_" + ext_for(e), cube_with_bad_face(e, "int", {0, -1, 2}));
+    EXPECT_TRUE(IsInputError(read_ply(n), n, {"face 0: corner 1 refers to vertex -1"}));
+  }
+}
+
+TEST(PlyReaderErrors, FaceWithTooFewCorners) {
+  TempDir tmp;
+  for (Enc e : kAllEncodings) {
+    SCOPED_TRACE(format_name(e));
+    const std::string p = tmp.write(ext_for(e), cube_with_bad_face(e, "int", {0, 1}));
+    EXPECT_TRUE(IsInputError(read_ply(p), p, {"face 0 has 2 corners, needs at least 3"}));
+  }
+}
+
+TEST(PlyReaderErrors, FloatFaceIndices) {
+  TempDir tmp;
+  const std::string p =
+      tmp.write(ext_for(Enc::kLE), cube_with_bad_face(Enc::kLE, "float", {0, 1, 2}));
+  EXPECT_TRUE(IsInputError(read_ply(p), p,
+                           {"line 8: ", "face property 'vertex_indices' has non-integer entries"}));
+}
+
+TEST(PlyReaderErrors, TruncatedFaces) {
+  TempDir tmp;
+  for (Enc e : kAllEncodings) {
+    SCOPED_TRACE(format_name(e));
+    std::string s = cube_with_bad_face(e, "int", {0, 1, 2});
+    // Cut inside the second face: its last index is gone.
+    s.resize(s.size() - (e == Enc::kAscii ? 2 : 4));
+    const std::string p = tmp.write(ext_for(e), s);
+    if (e == Enc::kAscii) {
+      EXPECT_TRUE(IsInputError(read_ply(p), p,
+                               {"line 20: ",
+                                "face 1 has too few values: entry 2 of list "
+                                "'vertex_indices' is missing"}));
+    } else {
+      EXPECT_TRUE(IsInputError(read_ply(p), p,
+                               {"face 1 of 2 is truncated (its list 'vertex_indices')",
+                                "the file ends at byte offset"}));
+    }
+  }
+}
+
+TEST(PlyReaderErrors, HugeFaceCountAfterVerticesFailsFast) {
+  TempDir tmp;
+  for (Enc e : {Enc::kLE, Enc::kAscii}) {
+    SCOPED_TRACE(format_name(e));
+    std::string s = cube_with_bad_face(e, "int", {0, 1, 2});
+    const std::string from = "element face 2\n", to = "element face 1000000000000\n";
+    s.replace(s.find(from), from.size(), to);
+    const std::string p = tmp.write(ext_for(e), s);
+    reset_max_allocation();
+    auto r = read_ply(p);
+    EXPECT_LT(max_allocation(), std::size_t{8} << 20);
+    EXPECT_TRUE(IsInputError(
+        r, p, {e == Enc::kAscii ? "only 2 face lines" : "face 2 of 1000000000000 is truncated"}));
   }
 }
 

@@ -1,1 +1,1 @@
-bodyskin_add_test(test_reconstruct SOURCES reconstruct_test.cpp plausibility_test.cpp LIBS bodyskin_reconstruct bodyskin_simulate bodyskin_io)
+bodyskin_add_test(test_reconstruct SOURCES reconstruct_test.cpp plausibility_test.cpp mesh_input_test.cpp LIBS bodyskin_reconstruct bodyskin_simulate bodyskin_io)

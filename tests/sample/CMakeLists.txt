@@ -1,0 +1,1 @@
+bodyskin_add_test(test_sample SOURCES surface_sample_test.cpp LIBS bodyskin_sample)
