@@ -57,10 +57,10 @@ SurfaceSample sample_surface(std::span<const Eigen::Vector3d> vertices,
   };
   for (const auto& t : triangles) {
     const double ai = area_of(t);
-    if (ai > 0) {
+    if (ai > 0 && std::isfinite(ai)) {
       out.area += ai;
     } else {
-      ++out.degenerate;  // zero, or not a number
+      ++out.degenerate;  // zero, or not a number (corners at infinity)
     }
   }
   double spacing = options.spacing;
@@ -73,7 +73,7 @@ SurfaceSample sample_surface(std::span<const Eigen::Vector3d> vertices,
 
   for (std::size_t i = 0; i < triangles.size(); ++i) {
     const double ai = area_of(triangles[i]);
-    if (!(ai > 0)) continue;
+    if (!(ai > 0 && std::isfinite(ai))) continue;
     const double expected = ai * density;
     const std::uint64_t h = mix(options.seed ^ mix(i));
     auto n = static_cast<std::size_t>(expected);

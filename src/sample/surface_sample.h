@@ -45,7 +45,7 @@ struct SurfaceSample {
   std::vector<Eigen::Vector3d> points;
   double area = 0;             // of the triangles, vertex units squared
   double spacing = 0;          // used: options.spacing, or coarser when max_points bound it
-  std::size_t degenerate = 0;  // triangles of zero area (or with a repeated corner): no samples
+  std::size_t degenerate = 0;  // triangles of zero (or no finite) area: no samples
 };
 
 // Samples the triangles uniformly by area: about area / spacing^2 points in all, each
