@@ -32,10 +32,12 @@ struct MeshSampleOptions {
   double spacing_mm = 0;
   std::size_t max_points = kMaxSurfaceSamples;
   std::uint64_t seed = 1;
-  // A closed mesh is the body's own surface: nothing of the scanner's booth can be in
-  // it, and the clean stage's filters (walls, floor, outliers: designed for the clouds of
-  // a scanner) are skipped. An open mesh (holes, or several pieces) is cleaned like a
-  // cloud, as is every mesh with this false.
+  // A closed mesh (surface_edges) is taken for the body's own surface: nothing of the
+  // scanner's booth is in it, and the clean stage's filters (walls, floor, outliers:
+  // designed for the clouds of a scanner) are skipped; on the test meshes they removed no
+  // sample. An open mesh (holes, flipped triangles) is cleaned like a cloud, as is every
+  // mesh with this false. (Closed pieces beside the body, say a closed floor slab, are not
+  // told apart: the mesh counts as closed.)
   bool skip_clean_when_closed = true;
 };
 
