@@ -44,6 +44,8 @@ LONG_TESTS+='|^Reconstruct\.(ThinSlicesOfADenseScan|TurnedAboutTheVertical|Noise
 # The sample body reconstructed and tessellated for an STL that outgrows a file-size limit,
 # as Cli.AnOutputFailingLate...; the other FailedRun tests stop before the surface.
 LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'
+# The scanner-like meshes (issue 13), ~250k samples each: MeshInput.DecimatedNeutral... stays.
+LONG_TESTS+='|^ScannerMeshes/ScannerMesh\.'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else

@@ -1,10 +1,22 @@
 #include "reconstruct/reconstruct.h"
 
+#include <algorithm>
 #include <chrono>
+#include <string>
+
+#include "core/tri_mesh.h"
 
 namespace bodyskin {
 
 namespace {
+
+// The samples' mean spacing against what the later stages resolve. The grid takes the
+// median radius of each (slice, sector) cell: 5 mm slices and up to 64 sectors, 2.5 mm
+// wide round a wrist of 160 mm, 15 mm round a torso; at 2.5 mm spacing a wrist cell holds
+// about two samples, a torso cell twelve. The patches (25 mm) are ten spacings long.
+// (tools/evaluate_meshes measures the effect of the spacing.)
+constexpr double kSpacingPerSlice = 0.5;
+constexpr double kSpacingPerPatch = 0.1;
 
 class StageTimer {
  public:
@@ -38,8 +50,48 @@ Status decide_axes_step(PointCloud& scan, const ReconstructOptions& o, Reconstru
   return ok_status();
 }
 
-Status clean_step(const PointCloud& scan, const ReconstructOptions& o, Reconstruction& r) {
-  auto cleaned = clean_points(scan, o.clean);
+// Replaces the mesh `scan` (mm, Z up) by points sampled on its surface; says what it saw
+// in `info`. Its vertices stay the points when the triangles have no area at all.
+Status sample_mesh(PointCloud& scan, const ReconstructOptions& o, MeshInput& info) {
+  const std::size_t n = scan.positions.size();
+  for (std::size_t i = 0; i < scan.triangles.size(); ++i) {
+    for (const int v : scan.triangles[i]) {
+      if (v < 0 || static_cast<std::size_t>(v) >= n) {
+        return reconstruct_error("sample: triangle " + std::to_string(i) + " refers to vertex " +
+                                 std::to_string(v) + " of " + std::to_string(n));
+      }
+    }
+  }
+  TriMesh mesh{std::move(scan.positions), std::move(scan.triangles)};
+  info.sampled = true;
+  info.vertices = mesh.vertices.size();
+  info.triangles = mesh.triangles.size();
+  info.edges = surface_edges(mesh.triangles);
+  info.volume_mm3 = mesh_volume(mesh);
+  SurfaceSampleOptions so;
+  so.spacing = mesh_sample_spacing(o);
+  so.max_points = o.sample.max_points;
+  so.seed = o.sample.seed;
+  SurfaceSample s = sample_surface(mesh.vertices, mesh.triangles, so);
+  info.area_mm2 = s.area;
+  info.spacing_mm = s.spacing;
+  info.degenerate = s.degenerate;
+  scan.intensity.clear();  // a vertex's intensity says nothing of the points between them
+  if (s.points.empty()) {
+    scan.positions = std::move(mesh.vertices);
+  } else {
+    scan.positions = std::move(s.points);
+  }
+  info.samples = scan.positions.size();
+  info.clean_skipped = o.sample.skip_clean_when_closed && info.edges.closed();
+  return ok_status();
+}
+
+Status clean_step(PointCloud& scan, const ReconstructOptions& o, Reconstruction& r) {
+  scan.triangles.clear();  // faces unused (use_faces false) are not the clean stage's
+  CleanOptions clean = o.clean;
+  if (r.mesh_input.clean_skipped) clean.spatial = clean.proximity = false;
+  auto cleaned = clean_points(scan, clean);
   if (!cleaned.ok()) return cleaned.error();
   r.clean = std::move(*cleaned);  // kept when too few are left: what a failed run shows
   return check_body_points(r.clean.report);
@@ -74,10 +126,18 @@ Status measure_step(const ReconstructOptions& o, Reconstruction& r) {
 
 }  // namespace
 
+double mesh_sample_spacing(const ReconstructOptions& o) {
+  if (o.sample.spacing_mm > 0) return o.sample.spacing_mm;
+  return std::min(kSpacingPerSlice * o.join.field.slice_mm,
+                  kSpacingPerPatch * o.join.patch_size_mm);
+}
+
 const char* to_string(PipelineStage stage) {
   switch (stage) {
     case PipelineStage::kAxes:
       return "axes";
+    case PipelineStage::kSample:
+      return "sample";
     case PipelineStage::kClean:
       return "clean";
     case PipelineStage::kSegment:
@@ -97,21 +157,29 @@ ReconstructRun run_reconstruction(PointCloud scan, const ReconstructOptions& o,
   ReconstructRun run;
   Reconstruction& r = run.result;
   r.input_points = scan.size();
-  const std::pair<PipelineStage, std::function<Status()>> steps[] = {
-      {PipelineStage::kAxes, [&] { return decide_axes_step(scan, o, r); }},
-      {PipelineStage::kClean, [&] { return clean_step(scan, o, r); }},
-      {PipelineStage::kSegment, [&] { return segment_step(o, r); }},
-      {PipelineStage::kGridJoin, [&] { return grid_join_step(o, r); }},
-      {PipelineStage::kPatch, [&] { return patch_step(r); }},
-      {PipelineStage::kMeasure, [&] { return measure_step(o, r); }},
+  struct Step {
+    PipelineStage stage;
+    bool runs;  // the sample stage only for a mesh (a scan with faces)
+    std::function<Status()> step;
+  };
+  const Step steps[] = {
+      {PipelineStage::kAxes, true, [&] { return decide_axes_step(scan, o, r); }},
+      {PipelineStage::kSample, scan.has_faces() && o.sample.use_faces,
+       [&] { return sample_mesh(scan, o, r.mesh_input); }},
+      {PipelineStage::kClean, true, [&] { return clean_step(scan, o, r); }},
+      {PipelineStage::kSegment, true, [&] { return segment_step(o, r); }},
+      {PipelineStage::kGridJoin, true, [&] { return grid_join_step(o, r); }},
+      {PipelineStage::kPatch, true, [&] { return patch_step(r); }},
+      {PipelineStage::kMeasure, true, [&] { return measure_step(o, r); }},
   };
   StageTimer timer(r, on_stage);
-  for (const auto& [stage, step] : steps) {
-    timer.begin(stage);
-    Status s = step();
+  for (const Step& st : steps) {
+    if (!st.runs) continue;
+    timer.begin(st.stage);
+    Status s = st.step();
     timer.end();
     if (!s.ok()) {
-      run.failure = StageFailure{stage, s.error()};
+      run.failure = StageFailure{st.stage, s.error()};
       break;
     }
   }

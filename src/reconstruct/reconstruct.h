@@ -1,5 +1,8 @@
 // The whole pipeline of DESIGN.md from a scan to a measured PatchSurface:
-// axes -> clean -> landmarks + segment -> grid + join -> patch -> measure.
+// axes -> [sample] -> clean -> landmarks + segment -> grid + join -> patch -> measure.
+// A scan with faces (a mesh: PointCloud::triangles) is a surface: after the axes its
+// surface is sampled uniformly by area (sample/surface_sample.h) and the samples go on
+// in place of its vertices.
 #pragma once
 
 #include <functional>
@@ -17,13 +20,33 @@
 #include "measure/coverage.h"
 #include "measure/measure.h"
 #include "patch/hermite_patches.h"
+#include "sample/surface_sample.h"
 #include "segment/segment.h"
 
 namespace bodyskin {
 
+// How a mesh's surface is sampled. The spacing follows what the later stages resolve: the
+// grid's slices (join.field.slice_mm) and the patches (join.patch_size_mm).
+struct MeshSampleOptions {
+  bool use_faces = true;  // false: a mesh is read as its vertices alone (before issue 13)
+  // Mean spacing of the samples, mm; 0: the smaller of kSpacingPerSlice x the grid's slice
+  // thickness and kSpacingPerPatch x the patch size (2.5 mm at the defaults).
+  double spacing_mm = 0;
+  std::size_t max_points = kMaxSurfaceSamples;
+  std::uint64_t seed = 1;
+  // A closed mesh (surface_edges) is taken for the body's own surface: nothing of the
+  // scanner's booth is in it, and the clean stage's filters (walls, floor, outliers:
+  // designed for the clouds of a scanner) are skipped; on the test meshes they removed no
+  // sample. An open mesh (holes, flipped triangles) is cleaned like a cloud, as is every
+  // mesh with this false. (Closed pieces beside the body, say a closed floor slab, are not
+  // told apart: the mesh counts as closed.)
+  bool skip_clean_when_closed = true;
+};
+
 struct ReconstructOptions {
   Units units = Units::kAuto;
   UpAxis up = UpAxis::kAuto;
+  MeshSampleOptions sample;
   CleanOptions clean;
   SegmentOptions segment;
   JoinOptions join;
@@ -31,15 +54,30 @@ struct ReconstructOptions {
   CoverageOptions coverage;
 };
 
+// What the reconstruction saw of a mesh input (all zero for a point cloud).
+struct MeshInput {
+  bool sampled = false;      // the scan had faces and its surface was sampled
+  std::size_t vertices = 0;  // = input_points
+  std::size_t triangles = 0;
+  SurfaceEdges edges;
+  double area_mm2 = 0;         // of the triangles (mm, after the axes stage)
+  double volume_mm3 = 0;       // enclosed; meaningful when edges.closed()
+  std::size_t samples = 0;     // points sampled (the clean stage's input)
+  double spacing_mm = 0;       // their mean spacing
+  std::size_t degenerate = 0;  // triangles of zero area
+  bool clean_skipped = false;  // closed: the clean stage kept every sample
+};
+
 // The stages, in the order they run.
-enum class PipelineStage { kAxes, kClean, kSegment, kGridJoin, kPatch, kMeasure };
-// "axes", "clean", "segment", "grid+join", "patch", "measure": the names of timings_ms, of
-// the stage callback and of a failed run's report (`error.stage`).
+enum class PipelineStage { kAxes, kSample, kClean, kSegment, kGridJoin, kPatch, kMeasure };
+// "axes", "sample" (a mesh input only), "clean", "segment", "grid+join", "patch", "measure": the
+// names of timings_ms, of the stage callback and of a failed run's report (`error.stage`).
 const char* to_string(PipelineStage stage);
 
 struct Reconstruction {
   AxesDecision axes;
-  std::size_t input_points = 0;
+  std::size_t input_points = 0;  // points (a mesh: vertices) as read
+  MeshInput mesh_input;
   CleanResult clean;               // the body points (mm, Z up) and what was removed
   SegmentFigures segment_figures;  // the slices and clusters segment_body went through
   Segmentation segmentation;       // per body point
@@ -69,6 +107,9 @@ struct ReconstructRun {
   // Whether `stage` ran to its end.
   bool completed(PipelineStage stage) const { return !failure || stage < failure->stage; }
 };
+
+// The mean spacing a mesh input is sampled at under `options`, mm (MeshSampleOptions).
+double mesh_sample_spacing(const ReconstructOptions& options);
 
 // Called when each stage starts ("clean", "segment", ...) and ends.
 using StageCallback = std::function<void(const std::string& stage, bool done, double ms)>;
