@@ -14,18 +14,11 @@
 #include <span>
 #include <vector>
 
+#include "core/hash.h"
+
 namespace bodyskin::clean_detail {
 
-// splitmix64's finaliser: a cheap, well-mixed 64-bit hash (the grid's cell slots, and
-// which points a thinned reference keeps).
-inline std::uint64_t splitmix64_mix(std::uint64_t k) {
-  k ^= k >> 30;
-  k *= 0xbf58476d1ce4e5b9ull;
-  k ^= k >> 27;
-  k *= 0x94d049bb133111ebull;
-  k ^= k >> 31;
-  return k;
-}
+using bodyskin::splitmix64_mix;  // core/hash.h: the cell slots, thinned references
 
 class CellGrid {
  public:

@@ -62,6 +62,26 @@ void to_output_axes(PointCloud& cloud, Units units, UpAxis up) {
   }
 }
 
+// The truth (when asked for) written, then every output committed together.
+Status commit_with_truth(const SimulateOptions& o, const nlohmann::json& truth,
+                         OutputSet& outputs) {
+  if (!o.truth.empty()) {
+    auto f = AtomicOutput::create(o.truth);
+    if (!f.ok()) return f.error();
+    f->write(dump_json(truth, 2) + "\n");
+    if (Status s = f->commit(); !s.ok()) return s;
+  }
+  return outputs.commit_all();
+}
+
+void print_mesh_and_truth(const SimulateOptions& o, const TriMesh& mesh, const AxesDecision& axes,
+                          double area_mm2, double volume_mm3, double height_mm) {
+  std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(), mesh.vertices.size(),
+              mesh.triangles.size(), axes.describe().c_str());
+  std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
+              std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+}
+
 int simulate_and_write(SimulateOptions& o, OutputSet& outputs);
 
 int run(SimulateOptions o) {
@@ -139,18 +159,8 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
           {"room", d.room},
           {"wall_behind_mm", d.wall_behind_mm},
           {"seed", d.seed}}}};
-    if (!o.truth.empty()) {
-      auto f = AtomicOutput::create(o.truth);
-      if (!f.ok()) return report(f.error());
-      f->write(dump_json(truth, 2) + "\n");
-      Status s = f->commit();
-      if (!s.ok()) return report(s.error());
-    }
-    if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
-    std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(),
-                mesh->vertices.size(), mesh->triangles.size(), axes->describe().c_str());
-    std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
-                std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+    if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
+    print_mesh_and_truth(o, *mesh, *axes, area_mm2, volume_mm3, height_mm);
     std::printf(
         "scan    %zu points from %d depth view%s (body %zu, room %zu) -> %s (m, x right, "
         "y down, z forward: -y up)\n",
@@ -203,19 +213,8 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
                       {"working_radius_mm", scan.booth.working_radius_mm},
                       {"ring_radius_mm", scan.booth.ring_radius_mm},
                       {"wall_radius_mm", scan.booth.wall_radius_mm}};
-  if (!o.truth.empty()) {
-    auto f = AtomicOutput::create(o.truth);
-    if (!f.ok()) return report(f.error());
-    f->write(dump_json(truth, 2) + "\n");
-    Status s = f->commit();
-    if (!s.ok()) return report(s.error());
-  }
-  if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
-
-  std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(),
-              mesh->vertices.size(), mesh->triangles.size(), axes->describe().c_str());
-  std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
-              std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+  if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
+  print_mesh_and_truth(o, *mesh, *axes, area_mm2, volume_mm3, height_mm);
   std::printf(
       "scan    %zu points in %d slices (body %zu, secondary %zu, outliers %zu, walls %zu, "
       "floor %zu) -> %s (%s, %s up)\n",

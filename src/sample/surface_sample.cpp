@@ -16,6 +16,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "core/hash.h"
+
 namespace bodyskin {
 namespace {
 
@@ -23,16 +25,8 @@ namespace {
 constexpr double kR2a = 0.7548776662466927;
 constexpr double kR2b = 0.5698402909980532;
 
-// splitmix64's finaliser: a cheap, well-mixed 64-bit hash.
-std::uint64_t mix(std::uint64_t k) {
-  k += 0x9e3779b97f4a7c15ull;
-  k ^= k >> 30;
-  k *= 0xbf58476d1ce4e5b9ull;
-  k ^= k >> 27;
-  k *= 0x94d049bb133111ebull;
-  k ^= k >> 31;
-  return k;
-}
+// splitmix64: its increment, then its finaliser (core/hash.h).
+std::uint64_t mix(std::uint64_t k) { return splitmix64_mix(k + 0x9e3779b97f4a7c15ull); }
 
 // A double in [0, 1) from the top 53 bits.
 double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
