@@ -1,0 +1,302 @@
+// Steps 2 and 3 of segment_body: the clusters of each slice and the links between slices.
+//
+// Clusters: in each slice the points are grouped by exact single linkage in 2D with a gap
+// g scaled to the scan's point spacing (initial_gap): a leg, an arm or the torso is one
+// cluster, two limbs further apart than g are two. The points are binned into grid cells
+// of side g / sqrt(2), so that a cell's points are one cluster and a pair closer than g
+// lies in cells at most kCellReach apart; cells are linked by any pair of their points
+// closer than g.
+//
+// Links: a cluster is linked to the clusters of the slice below that have a point closer
+// than g to one of its points; a small cap with nothing close below (the top of the head,
+// whose slices shrink fast) is linked to the cluster below whose disc holds its centroid.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "segment/segment_steps.h"
+
+namespace bodyskin::segment_steps {
+namespace {
+
+// Gap of the in-slice single linkage: a few point spacings, so that a contour seen by
+// one head only (its rays ~30 mm apart) still links up through the slices, while
+// limbs further apart than that stay apart. The virtual body-line scanner's p90
+// spacing is 14 mm, so g = 24 mm. At most kGapPerHeight of the height, so that on a
+// small body the gap stays small against the limbs (the thighs of a 1 m body are
+// ~20 mm apart 30 mm below the crotch).
+constexpr double kGapPerSpacing = 1.7;
+constexpr double kGapPerHeight = 0.022;
+constexpr double kMinGapMm = 10.0;  // below this sensor noise (up to 3 mm) splits contours
+constexpr double kMaxGapMm = 60.0;  // above this the arms would join the torso early
+// While the scan falls apart into big parts, the gap grows by this factor.
+constexpr double kGapGrowth = 1.25;
+// Slices sampled for the spacing estimate; neighbours looked at per point there.
+constexpr int kSpacingSampleSlices = 32;
+constexpr int kSpacingMaxScan = 64;
+// Share of a slice's mean points per cell below which a cell links to no other (issue 11
+// case 8: at 49 M points the kept outliers joined the thighs 25 mm below the crotch).
+constexpr double kMinLinkShare = 0.1;
+
+constexpr std::int64_t kKeyRow = 4294967296LL, kKeyBias = 2147483648LL;
+Key make_key(std::int64_t ix, std::int64_t iy) { return ix * kKeyRow + (iy + kKeyBias); }
+std::int32_t cell_coord(double v, double cell) {
+  return static_cast<std::int32_t>(std::floor(std::clamp(v / cell, -1e9, 1e9)));
+}
+constexpr int kCellReach = 2;
+// Cross-slice links keep a table of the cluster pairs found while it has at most this
+// many entries.
+constexpr std::int64_t kMaxLinkTable = 1 << 16;
+
+// Calls f(cell index) for each cell of slice k in the 5 x 5 block around (ix, iy).
+template <class F>
+void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& f) {
+  const auto first = t.cells.begin() + t.slice_first_cell[k];
+  const auto last = t.cells.begin() + t.slice_first_cell[k + 1];
+  for (std::int64_t dx = -kCellReach; dx <= kCellReach; ++dx) {
+    // The corner cells of the block are at least g away: cells are g / sqrt(2) wide.
+    const std::int64_t reach = std::abs(dx) == kCellReach ? kCellReach - 1 : kCellReach;
+    const Key lo = make_key(ix + dx, iy - reach), hi = make_key(ix + dx, iy + reach);
+    auto it = std::lower_bound(first, last, lo, [](const Cell& c, Key v) { return c.key < v; });
+    for (; it != last && it->key <= hi; ++it) f(static_cast<int>(it - t.cells.begin()));
+  }
+}
+
+// Whether a point of cell a and one of cell b are closer than sqrt(g2).
+bool any_close(const Tree& t, const Cell& a, const Cell& b, double g2) {
+  for (int i = a.first; i < a.end; ++i) {
+    for (int j = b.first; j < b.end; ++j) {
+      if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
+    }
+  }
+  return false;
+}
+
+// The points by slice (counting sort), then each slice's points sorted by cell; the cells.
+void sort_into_cells(Tree& t, const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
+  const int slices = s.count;
+  t.slice_first_point.assign(static_cast<std::size_t>(slices) + 1, 0);
+  for (int k : s.index) ++t.slice_first_point[static_cast<std::size_t>(k) + 1];
+  for (int k = 0; k < slices; ++k) t.slice_first_point[k + 1] += t.slice_first_point[k];
+  t.pt_index.resize(p.size());  // by slice here; by slice, then cell below
+  {
+    std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
+    for (std::size_t i = 0; i < p.size(); ++i) t.pt_index[next[s.index[i]]++] = static_cast<int>(i);
+  }
+  const double side = t.gap / std::numbers::sqrt2 * (1.0 - 1e-9);
+
+  t.pts.resize(p.size());
+  t.pt_cluster.assign(p.size(), -1);
+  t.slice_first_cell.assign(static_cast<std::size_t>(slices) + 1, 0);
+  t.cells.reserve(p.size());  // at most one per point; only the pages used are touched
+  std::vector<std::pair<Key, int>> keyed;
+  for (int k = 0; k < slices; ++k) {
+    const int f0 = t.slice_first_point[k], f1 = t.slice_first_point[k + 1];
+    keyed.clear();
+    for (int i = f0; i < f1; ++i) {
+      const auto& q = p[t.pt_index[i]];
+      keyed.emplace_back(make_key(cell_coord(q.x(), side), cell_coord(q.y(), side)), t.pt_index[i]);
+    }
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t a = 0; a < keyed.size(); ++a) {
+      const auto at = static_cast<int>(static_cast<std::size_t>(f0) + a);
+      t.pts[at] = p[keyed[a].second].head<2>().cast<float>();
+      t.pt_index[at] = keyed[a].second;
+      if (a == 0 || keyed[a].first != keyed[a - 1].first) {
+        const Key key = keyed[a].first;
+        t.cells.push_back(
+            {key, cell_coord(t.pt(at).x(), side), cell_coord(t.pt(at).y(), side), at, at + 1, -1});
+      } else {
+        t.cells.back().end = at + 1;
+      }
+    }
+    t.slice_first_cell[k + 1] = static_cast<int>(t.cells.size());
+  }
+}
+
+// Clusters: exact single linkage of each slice's points, on the cells: two cells are
+// linked by any pair of their points closer than g. Each cluster's count, centroid and
+// radius.
+void cluster_cells(Tree& t) {
+  const int slices = static_cast<int>(t.slice_first_cell.size()) - 1;
+  const double g = t.gap, g2 = g * g;
+  t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
+  UnionFind uf(t.cells.size());
+  for (int k = 0; k < slices; ++k) {
+    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+    // A cell holding fewer than kMinLinkShare of the slice's mean per cell (rounded up)
+    // links nothing, here or to the slice below: the outliers a dense scan keeps (a share
+    // of its points, one here and one there) would otherwise chain two limbs across their
+    // gap. One point while the mean is ten or less (the default density), as before.
+    const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
+    const int min_points =
+        std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
+    for (int c = c0; c < c1; ++c)
+      t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
+    for (int c = c0; c < c1; ++c) {
+      const Cell& a = t.cells[c];
+      if (a.sparse) continue;
+      for_near_cells(t, k, a.ix, a.iy, [&](int d) {
+        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) &&
+            any_close(t, a, t.cells[d], g2))
+          uf.unite_into(c, d);
+      });
+    }
+    const auto base = static_cast<int>(t.clusters.size());
+    for (int c = c0; c < c1; ++c) {
+      Cell& cell = t.cells[c];
+      const int r = uf.find(c);
+      if (t.cells[r].cluster < 0) {
+        t.cells[r].cluster = static_cast<int>(t.clusters.size());
+        t.clusters.emplace_back();
+        t.clusters.back().slice = k;
+      }
+      cell.cluster = t.cells[r].cluster;
+      Cluster& cl = t.clusters[cell.cluster];
+      for (int i = cell.first; i < cell.end; ++i) {
+        t.pt_cluster[i] = cell.cluster;
+        ++cl.count;
+        cl.centroid += t.pt(i);
+      }
+    }
+    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
+      t.clusters[i].centroid /= t.clusters[i].count;
+    }
+    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
+      Cluster& cl = t.clusters[t.pt_cluster[i]];
+      cl.radius += (t.pt(i) - cl.centroid).norm();
+    }
+    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
+      t.clusters[i].radius /= t.clusters[i].count;
+    }
+    t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
+  }
+}
+
+// Points of each cluster (CSR over positions in pts).
+void list_cluster_points(Tree& t) {
+  const std::size_t n = t.pts.size(), nc = t.clusters.size();
+  t.cluster_first_point.assign(nc + 1, 0);
+  for (int c : t.pt_cluster) ++t.cluster_first_point[static_cast<std::size_t>(c) + 1];
+  for (std::size_t c = 0; c < nc; ++c) t.cluster_first_point[c + 1] += t.cluster_first_point[c];
+  t.cluster_points.resize(n);
+  std::vector<int> next(t.cluster_first_point.begin(), t.cluster_first_point.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
+}
+
+// 3. Links of each slice's clusters to those of the previous non-empty slice.
+void link_slices(Tree& t) {
+  const int slices = t.slices();
+  const double g2 = t.gap * t.gap;
+  std::vector<std::pair<int, int>> here;
+  std::vector<char> has_link, linked;
+  int below = -1;
+  for (int k = 0; k < slices; ++k) {
+    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+    if (c0 == c1) continue;
+    if (below >= 0 && k - below <= kMaxSliceGap) {
+      here.clear();
+      // Each pair of clusters needs one close pair of points: once linked, their
+      // other cells are not compared (a table of the pairs found, or a sorted list
+      // when the slices hold very many clusters).
+      const int q0 = t.slice_first_cluster[k], nq = t.slice_first_cluster[k + 1] - q0;
+      const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
+      const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
+      linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
+      for (int c = c0; c < c1; ++c) {
+        const Cell& a = t.cells[c];
+        if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
+        for_near_cells(t, below, a.ix, a.iy, [&](int d) {
+          const Cell& b = t.cells[d];
+          if (b.sparse) return;
+          const std::pair<int, int> link(a.cluster, b.cluster);
+          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) *
+                                            static_cast<std::size_t>(nb) +
+                                        static_cast<std::size_t>(b.cluster - b0)]
+                              : nullptr;
+          if (known ? *known : (!here.empty() && here.back() == link)) return;
+          if (!any_close(t, a, b, g2)) return;
+          here.push_back(link);
+          if (known) *known = 1;
+        });
+      }
+      std::sort(here.begin(), here.end());
+      here.erase(std::unique(here.begin(), here.end()), here.end());
+      // Caps: inside the disc of a cluster below.
+      const int q1 = q0 + nq;
+      has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
+      for (const auto& l : here) has_link[l.first - q0] = 1;
+      for (int c = q0; c < q1; ++c) {
+        if (has_link[c - q0]) continue;
+        for (int d = t.slice_first_cluster[below]; d < t.slice_first_cluster[below + 1]; ++d) {
+          if ((t.clusters[c].centroid - t.clusters[d].centroid).norm() < t.clusters[d].radius) {
+            here.emplace_back(c, d);
+          }
+        }
+      }
+      t.links.insert(t.links.end(), here.begin(), here.end());
+    }
+    below = k;
+  }
+  std::sort(t.links.begin(), t.links.end());
+  t.links.erase(std::unique(t.links.begin(), t.links.end()), t.links.end());
+}
+
+}  // namespace
+
+double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
+  const int stride = std::max(1, s.count / kSpacingSampleSlices);
+  std::vector<std::vector<Eigen::Vector2d>> sample(static_cast<std::size_t>(s.count / stride + 1));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (s.index[i] % stride == 0)
+      sample[static_cast<std::size_t>(s.index[i] / stride)].push_back(p[i].head<2>());
+  }
+  std::vector<double> nn;
+  for (auto& q : sample) {
+    if (q.size() < 2) continue;
+    std::sort(q.begin(), q.end(), [](const auto& a, const auto& b) { return a.x() < b.x(); });
+    const auto m = static_cast<int>(q.size());
+    for (int i = 0; i < m; ++i) {
+      double best = kInf;
+      for (int j = i + 1; j < m && j <= i + kSpacingMaxScan && q[j].x() - q[i].x() < best; ++j) {
+        best = std::min(best, (q[j] - q[i]).norm());
+      }
+      for (int j = i - 1; j >= 0 && j >= i - kSpacingMaxScan && q[i].x() - q[j].x() < best; --j) {
+        best = std::min(best, (q[j] - q[i]).norm());
+      }
+      if (std::isfinite(best)) nn.push_back(best);
+    }
+  }
+  if (nn.empty()) return kMinGapMm / kGapPerSpacing;
+  const auto at = static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(nn.size() - 1));
+  std::nth_element(nn.begin(), nn.begin() + at, nn.end());
+  return nn[static_cast<std::size_t>(at)];
+}
+
+double initial_gap(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double height) {
+  return std::clamp(std::min(kGapPerSpacing * spacing_p90(p, s), kGapPerHeight * height), kMinGapMm,
+                    kMaxGapMm);
+}
+
+std::optional<double> wider_gap(double gap) {
+  if (gap >= kMaxGapMm) return std::nullopt;
+  return std::min(kMaxGapMm, kGapGrowth * gap);
+}
+
+Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap) {
+  Tree t;
+  t.gap = gap;
+  sort_into_cells(t, p, s);
+  cluster_cells(t);
+  list_cluster_points(t);
+  link_slices(t);
+  return t;
+}
+
+}  // namespace bodyskin::segment_steps

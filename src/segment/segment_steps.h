@@ -1,0 +1,309 @@
+// The steps of segment_body, one function each, over plain structs: segment.cpp runs them
+// in order (its head describes the method); each step's .cpp has its details. Private to
+// src/segment and its tests: not installed, not included by other modules.
+//
+//   step                 file            functions                     result
+//   1. slices            slices.cpp      make_slices                   Slicing
+//   2./3. clusters       clusters.cpp    initial_gap, build_clusters   Tree: cells, clusters, links
+//   4. merge tree        merge_tree.cpp  sweep, bridge, build_tree     Tree::branches
+//      limbs             limbs.cpp       find_limbs, resolve_parts     Limbs or a failure; Parts
+//   5. refinement        refine.cpp      refine_split, refine_cuts     Split, Cuts
+//   6. facing, landmarks landmarks.cpp   find_facing, lowest_end, ...  Facing, End
+//   7. labels            labels.cpp      label_points                  Labels
+//
+// "An index into pts" below is a position in Tree::pts (points sorted by slice, then grid
+// cell); Tree::pt_index maps it back to the input point.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/segments.h"
+#include "segment/segment.h"
+
+namespace bodyskin::segment_steps {
+
+// ---- Shared by several steps ---------------------------------------------------------
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+// Linkage across up to this many empty slices (a slice lost to cleaning); a loose
+// fragment looks this many slices up and down for a labelled neighbour.
+inline constexpr int kMaxSliceGap = 3;
+// Closest-pair searches look at no more than this many points per side.
+inline constexpr std::size_t kMaxPairPoints = 2000;
+
+// For messages: "123 mm", "45%" (of a share).
+std::string mm(double v);
+std::string percent(double v);
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n = 0) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) {
+    while (parent[a] != a) {
+      parent[a] = parent[parent[a]];
+      a = parent[a];
+    }
+    return a;
+  }
+  // b's root joins a's root.
+  void unite_into(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[b] = a;
+  }
+};
+
+// v / |v|; (1, 0) for the zero vector.
+inline Eigen::Vector2d unit2(const Eigen::Vector2d& v) {
+  const double n = v.norm();
+  return n > 0 ? Eigen::Vector2d(v / n) : Eigen::Vector2d(1, 0);
+}
+
+// The body's robust height (z) and its largest robust horizontal extent (mm).
+struct Extent {
+  double height = 0, span = 0;
+};
+
+// ---- 1. Slices (slices.cpp) ------------------------------------------------------------
+
+struct Slicing {
+  std::vector<int> index;   // per point: its slice, 0 = the one with the lowest point
+  int count = 0;            // number of slices (the highest index + 1)
+  double z0 = 0, step = 0;  // slice k is centred at z0 + k * step (mm)
+  double z(int k) const { return z0 + k * step; }
+  // Share of the body's height (counted in slices) below slice k.
+  double fraction(int k) const { return static_cast<double>(k) / count; }
+};
+
+// Slices of `slice_mm` when it is > 0; else the scan's own levels when its z values take
+// discrete levels (their median spacing, slice k centred on the k-th level above the
+// lowest point), else slices of kDefaultSliceMm from the lowest point up.
+// Precondition: `p` not empty, finite.
+Slicing make_slices(const std::vector<Eigen::Vector3d>& p, double slice_mm);
+
+// ---- 2./3. Clusters and links (clusters.cpp) -------------------------------------------
+
+using Key = std::int64_t;  // a grid cell's (ix, iy), ordered by ix, then iy
+
+// A grid cell of side g / sqrt(2) in one slice, so that its points are all closer
+// than g to each other and belong to one cluster; its points are [first, end) of
+// Tree::pts. A pair closer than g lies in cells at most 2 apart.
+struct Cell {
+  Key key;
+  std::int32_t ix, iy;
+  int first, end;
+  int cluster;
+  bool sparse = false;  // fewer points than kMinLinkShare of its slice's mean: links none
+};
+
+struct Cluster {
+  int slice = 0;
+  int count = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  double radius = 0;  // mean distance of its points from the centroid
+  int branch = -1;    // the branch it belongs to when its slice is swept
+};
+
+struct Branch {
+  int birth = 0;    // slice
+  int death = -1;   // slice of the cluster where it joined an elder; -1: alive
+  int parent = -1;  // the elder it died into
+  int top = 0;      // highest slice of its own clusters
+  std::int64_t points = 0;
+};
+
+struct Tree {
+  double gap = 0;
+  // Points sorted by slice, then cell key: position (2D; float halves the memory the
+  // sweep touches, and 1e-4 mm is plenty to cluster with), input index, cluster.
+  std::vector<Eigen::Vector2f> pts;
+  std::vector<int> pt_index, pt_cluster;
+  std::vector<int> slice_first_point;  // CSR into pts, by slice
+  std::vector<Cell> cells;             // by slice, then key
+  std::vector<int> slice_first_cell;
+  std::vector<Cluster> clusters;  // by slice
+  std::vector<int> slice_first_cluster;
+  std::vector<int> cluster_first_point;  // CSR into pts (points of a cluster, via cluster_points)
+  std::vector<int> cluster_points;
+  std::vector<std::pair<int, int>> links;  // (cluster, cluster below), sorted
+  std::vector<Branch> branches;
+
+  int slices() const { return static_cast<int>(slice_first_cluster.size()) - 1; }
+  Eigen::Vector2d pt(int i) const { return pts[static_cast<std::size_t>(i)].cast<double>(); }
+  // Positions (2D, indices into pts) of cluster c's points.
+  auto points(int c) const {
+    return std::pair(cluster_points.begin() + cluster_first_point[c],
+                     cluster_points.begin() + cluster_first_point[c + 1]);
+  }
+};
+
+// 90th percentile of in-slice nearest-neighbour distances (mm) on a sample of slices.
+double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s);
+// The in-slice gap to start from (mm): a few point spacings, at most a share of the height.
+double initial_gap(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double height);
+// The next, wider gap to try when the scan falls apart at `gap`; none once at the widest.
+std::optional<double> wider_gap(double gap);
+
+// Steps 2 and 3 with gap `gap` (mm): the points by slice and cell, the clusters of each
+// slice (exact single linkage) and the links between clusters of neighbouring slices.
+// No branches yet (sweep).
+Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap);
+
+// ---- 4. The merge tree (merge_tree.cpp) ------------------------------------------------
+
+// The merge tree of t.clusters along t.links, from the floor up: t.branches and each
+// cluster's branch. Needs clusters (slice, count), slice_first_cluster and links only.
+void sweep(Tree& t);
+// The alive branch with the most points; -1 when there is none.
+int find_main(const Tree& t);
+// Links each top cluster of a branch that never joins `main_branch` to the nearest cluster
+// a little above it (kBridgeMm, closer than kBridgeGaps * gap). Returns whether it added
+// one; sweep again then. `step`: slice thickness, mm.
+bool bridge(Tree& t, int main_branch, double step);
+// Steps 2-4 at `gap`: build_clusters, sweep, and up to kBridgeRounds of bridge and sweep.
+Tree build_tree(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap);
+
+// Closest pair (squared 2D distance) between two sets of indices into pts.
+struct Pair {
+  double d2 = kInf;
+  int a = -1, b = -1;
+};
+// Each side is thinned to at most about `max_points` (every n-th point) first.
+template <class ItA, class ItB>
+Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1,
+                  std::size_t max_points = kMaxPairPoints) {
+  Pair best;
+  const auto na = static_cast<std::size_t>(a1 - a0), nb = static_cast<std::size_t>(b1 - b0);
+  const auto sa = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, na / max_points));
+  const auto sb = static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, nb / max_points));
+  for (auto i = a0; i < a1; i += std::min(sa, a1 - i)) {
+    for (auto j = b0; j < b1; j += std::min(sb, b1 - j)) {
+      const double d2 = (t.pt(*i) - t.pt(*j)).squaredNorm();
+      if (d2 < best.d2) best = {d2, *i, *j};
+    }
+  }
+  return best;
+}
+
+// The centroid (2D) of a set of indices into pts; zero for none.
+Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v);
+
+// ---- The limbs in the tree (limbs.cpp) -------------------------------------------------
+
+// Branches of the tree: the elder one goes on from its leg as the torso and the head.
+struct Limbs {
+  int main = -1;
+  int leg = -1;                        // the other leg: dies into main at the crotch
+  std::array<int, 2> arms = {-1, -1};  // die into main at the armpits; the longer-lived first
+};
+
+// Why the tree is not a standing human's, and whether a wider gap may mend it (a body
+// whose slices fell apart).
+struct LimbFailure {
+  std::string message;  // without the "segment: " prefix
+  bool retry = false;
+};
+
+// `limbs` is valid when `failure` is empty.
+struct LimbSearch {
+  Limbs limbs;
+  std::optional<LimbFailure> failure;
+};
+
+// Finds the legs and arms among t.branches (after sweep). `points`: the body's point count.
+LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const Extent& extent);
+
+// Steps 5-7 see the tree through its limbs: each branch resolved to the limb it folds into.
+struct Parts {
+  const std::vector<Eigen::Vector3d>& p;  // the body's points, mm
+  const Slicing& slicing;
+  const Tree& tree;
+  Limbs limbs;
+  std::vector<int> of_branch;  // per branch: limbs.main, .leg, .arms[i], or -1 (a loose fragment)
+
+  int of_cluster(int c) const { return of_branch[tree.clusters[c].branch]; }
+  // Indices into pts of slice k's points whose cluster resolves to `part`.
+  std::vector<int> slice_points(int k, int part) const;
+  // The input point (3D) of an index into pts.
+  const Eigen::Vector3d& point(int i) const { return p[tree.pt_index[i]]; }
+};
+
+// Precondition: every one of `limbs` is a branch of `t` (find_limbs succeeded).
+Parts resolve_parts(const std::vector<Eigen::Vector3d>& p, const Slicing& s, const Tree& t,
+                    const Limbs& limbs);
+
+// ---- 5. Refinement (refine.cpp) --------------------------------------------------------
+
+struct Split {
+  int slice = 0;          // highest slice where the two limbs are apart
+  Eigen::Vector3d point;  // midpoint of their closest pair there
+  Eigen::Vector2d axis;   // unit, from the elder's side to the younger's
+  std::vector<Eigen::Vector2d>
+      line_point;                // per climbed slice slice0+1..slice: a point of the line
+  int slice0 = 0;                // where the tree had them merge, minus one
+  double along = 0, across = 0;  // half-sizes of the box around the gap that is looked at
+};
+
+// Where the branch `young` (the leg or an arm) really leaves the main branch.
+Split refine_split(const Parts& parts, int young);
+
+// ---- 6. Facing and 7. landmarks (landmarks.cpp) ----------------------------------------
+
+// A limb's end: its lowest slice and the centroid of its points there, z the lowest (the
+// top of the head: the highest slice, z the highest).
+struct End {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  int slice = 0;
+};
+
+struct Facing {
+  Eigen::Vector2d forward = {0, -1};  // unit, horizontal: the way the subject faces
+  bool found = false;                 // false: forward is the -Y convention (segment.cpp)
+  bool arm0_left = false;             // limbs.arms[0] is the subject's left arm
+  bool main_left = false;             // the main branch's leg is the left leg
+  End main_foot, leg_foot;            // of the main branch's leg and of limbs.leg
+};
+
+// The lowest end of `part`.
+End lowest_end(const Parts& parts, int part);
+// Lateral axis from the arms, its sign from the feet (kReferenceHeightMm scaled to `height`).
+Facing find_facing(const Parts& parts, double height);
+// The highest slice of the main branch, the centroid of its points there, z the highest.
+End head_top(const Parts& parts);
+// C7: the base of the neck between torso_top and head_top_slice, its rearmost point near
+// the middle.
+End find_c7(const Parts& parts, const Eigen::Vector2d& forward, int torso_top, int head_top_slice);
+
+// ---- 7. Labels (labels.cpp) ------------------------------------------------------------
+
+// Where the limbs leave the main branch, by the subject's sides.
+struct Cuts {
+  Split crotch, left_armpit, right_armpit;
+  int left_arm = -1, right_arm = -1;                                     // branches
+  Segment main_leg = Segment::kLeftLeg, other_leg = Segment::kRightLeg;  // of main, of limbs.leg
+  int torso_top = 0;  // min(left_armpit.slice, right_armpit.slice)
+};
+
+// The three splits (refine_split), the arms and legs by side (refine.cpp).
+Cuts refine_cuts(const Parts& parts, const Facing& facing);
+
+struct Labels {
+  std::vector<Segment> label;                        // per input point
+  std::array<SliceRange, kSegmentCount> range = {};  // by index_of(Segment)
+};
+
+// The cuts of segment.h: by cluster, loose fragments by their nearest labelled neighbour,
+// and the climbed slices of each split point by point.
+Labels label_points(const Parts& parts, const Cuts& cuts);
+
+}  // namespace bodyskin::segment_steps
