@@ -185,11 +185,12 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const Extent extent = measure_extent(p);
   BODYSKIN_RETURN_IF_ERROR(check_standing(extent));
 
+  // 1. Slices.
   Slicing slicing = make_slices(p, options.slice_mm);
 
-  // Steps 2-4, then the limbs in the tree; while big parts stay apart, with a wider gap
-  // (the points of this scan are further apart than their nearest-neighbour spacing
-  // tells: a flat face seen by one head at a time).
+  // 2.-4. Clusters, links and the merge tree, then the limbs in the tree; while big
+  // parts stay apart, with a wider gap (the points of this scan are further apart than
+  // their nearest-neighbour spacing tells: a flat face seen by one head at a time).
   double gap = options.gap_mm > 0 ? options.gap_mm : initial_gap(p, slicing, extent.height);
   Tree tree;
   Limbs limbs;
@@ -205,6 +206,8 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     gap = *wider;
   }
 
+  // 5.-7. On the tree seen through its limbs: facing (which arm and leg is left), the
+  // refined crotch and armpits, labels and landmarks.
   const Parts parts = resolve_parts(p, slicing, tree, limbs);
   const Facing facing = find_facing(parts, extent.height);
   const Cuts cuts = refine_cuts(parts, facing);

@@ -35,7 +35,8 @@ namespace bodyskin::segment_steps {
 // ---- Shared by several steps ---------------------------------------------------------
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
-// Linkage across up to this many empty slices (a slice lost to cleaning); a loose
+// A slice links to the previous non-empty slice when that is at most this many slices
+// below: across up to kMaxSliceGap - 1 empty slices (a slice lost to cleaning). A loose
 // fragment looks this many slices up and down for a labelled neighbour.
 inline constexpr int kMaxSliceGap = 3;
 // Closest-pair searches look at no more than this many points per side.
