@@ -67,187 +67,6 @@ void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& 
   }
 }
 
-// Whether a point of cell a and one of cell b are closer than sqrt(g2).
-bool any_close(const Tree& t, const Cell& a, const Cell& b, double g2) {
-  for (int i = a.first; i < a.end; ++i) {
-    for (int j = b.first; j < b.end; ++j) {
-      if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
-    }
-  }
-  return false;
-}
-
-// The points by slice (counting sort), then each slice's points sorted by cell; the cells.
-void sort_into_cells(Tree& t, const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
-  const int slices = s.count;
-  t.slice_first_point.assign(static_cast<std::size_t>(slices) + 1, 0);
-  for (int k : s.index) ++t.slice_first_point[static_cast<std::size_t>(k) + 1];
-  for (int k = 0; k < slices; ++k) t.slice_first_point[k + 1] += t.slice_first_point[k];
-  t.pt_index.resize(p.size());  // by slice here; by slice, then cell below
-  {
-    std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
-    for (std::size_t i = 0; i < p.size(); ++i) t.pt_index[next[s.index[i]]++] = static_cast<int>(i);
-  }
-  const double side = t.gap / std::numbers::sqrt2 * (1.0 - 1e-9);
-
-  t.pts.resize(p.size());
-  t.pt_cluster.assign(p.size(), -1);
-  t.slice_first_cell.assign(static_cast<std::size_t>(slices) + 1, 0);
-  t.cells.reserve(p.size());  // at most one per point; only the pages used are touched
-  std::vector<std::pair<Key, int>> keyed;
-  for (int k = 0; k < slices; ++k) {
-    const int f0 = t.slice_first_point[k], f1 = t.slice_first_point[k + 1];
-    keyed.clear();
-    for (int i = f0; i < f1; ++i) {
-      const auto& q = p[t.pt_index[i]];
-      keyed.emplace_back(make_key(cell_coord(q.x(), side), cell_coord(q.y(), side)), t.pt_index[i]);
-    }
-    std::sort(keyed.begin(), keyed.end());
-    for (std::size_t a = 0; a < keyed.size(); ++a) {
-      const auto at = static_cast<int>(static_cast<std::size_t>(f0) + a);
-      t.pts[at] = p[keyed[a].second].head<2>().cast<float>();
-      t.pt_index[at] = keyed[a].second;
-      if (a == 0 || keyed[a].first != keyed[a - 1].first) {
-        const Key key = keyed[a].first;
-        t.cells.push_back(
-            {key, cell_coord(t.pt(at).x(), side), cell_coord(t.pt(at).y(), side), at, at + 1, -1});
-      } else {
-        t.cells.back().end = at + 1;
-      }
-    }
-    t.slice_first_cell[k + 1] = static_cast<int>(t.cells.size());
-  }
-}
-
-// Clusters: exact single linkage of each slice's points, on the cells: two cells are
-// linked by any pair of their points closer than g. Each cluster's count, centroid and
-// radius.
-void cluster_cells(Tree& t) {
-  const int slices = static_cast<int>(t.slice_first_cell.size()) - 1;
-  const double g = t.gap, g2 = g * g;
-  t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
-  UnionFind uf(t.cells.size());
-  for (int k = 0; k < slices; ++k) {
-    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
-    // A cell holding fewer than kMinLinkShare of the slice's mean per cell (rounded up)
-    // links nothing, here or to the slice below: the outliers a dense scan keeps (a share
-    // of its points, one here and one there) would otherwise chain two limbs across their
-    // gap. One point while the mean is ten or less (the default density), as before.
-    const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
-    const int min_points =
-        std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
-    for (int c = c0; c < c1; ++c)
-      t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
-    for (int c = c0; c < c1; ++c) {
-      const Cell& a = t.cells[c];
-      if (a.sparse) continue;
-      for_near_cells(t, k, a.ix, a.iy, [&](int d) {
-        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) &&
-            any_close(t, a, t.cells[d], g2))
-          uf.unite_into(c, d);
-      });
-    }
-    const auto base = static_cast<int>(t.clusters.size());
-    for (int c = c0; c < c1; ++c) {
-      Cell& cell = t.cells[c];
-      const int r = uf.find(c);
-      if (t.cells[r].cluster < 0) {
-        t.cells[r].cluster = static_cast<int>(t.clusters.size());
-        t.clusters.emplace_back();
-        t.clusters.back().slice = k;
-      }
-      cell.cluster = t.cells[r].cluster;
-      Cluster& cl = t.clusters[cell.cluster];
-      for (int i = cell.first; i < cell.end; ++i) {
-        t.pt_cluster[i] = cell.cluster;
-        ++cl.count;
-        cl.centroid += t.pt(i);
-      }
-    }
-    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
-      t.clusters[i].centroid /= t.clusters[i].count;
-    }
-    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
-      Cluster& cl = t.clusters[t.pt_cluster[i]];
-      cl.radius += (t.pt(i) - cl.centroid).norm();
-    }
-    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
-      t.clusters[i].radius /= t.clusters[i].count;
-    }
-    t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
-  }
-}
-
-// Points of each cluster (CSR over positions in pts).
-void list_cluster_points(Tree& t) {
-  const std::size_t n = t.pts.size(), nc = t.clusters.size();
-  t.cluster_first_point.assign(nc + 1, 0);
-  for (int c : t.pt_cluster) ++t.cluster_first_point[static_cast<std::size_t>(c) + 1];
-  for (std::size_t c = 0; c < nc; ++c) t.cluster_first_point[c + 1] += t.cluster_first_point[c];
-  t.cluster_points.resize(n);
-  std::vector<int> next(t.cluster_first_point.begin(), t.cluster_first_point.end() - 1);
-  for (std::size_t i = 0; i < n; ++i)
-    t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
-}
-
-// 3. Links of each slice's clusters to those of the previous non-empty slice.
-void link_slices(Tree& t) {
-  const int slices = t.slices();
-  const double g2 = t.gap * t.gap;
-  std::vector<std::pair<int, int>> here;
-  std::vector<char> has_link, linked;
-  int below = -1;
-  for (int k = 0; k < slices; ++k) {
-    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
-    if (c0 == c1) continue;
-    if (below >= 0 && k - below <= kMaxSliceGap) {
-      here.clear();
-      // Each pair of clusters needs one close pair of points: once linked, their
-      // other cells are not compared (a table of the pairs found, or a sorted list
-      // when the slices hold very many clusters).
-      const int q0 = t.slice_first_cluster[k], nq = t.slice_first_cluster[k + 1] - q0;
-      const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
-      const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
-      linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
-      for (int c = c0; c < c1; ++c) {
-        const Cell& a = t.cells[c];
-        if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
-        for_near_cells(t, below, a.ix, a.iy, [&](int d) {
-          const Cell& b = t.cells[d];
-          if (b.sparse) return;
-          const std::pair<int, int> link(a.cluster, b.cluster);
-          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) *
-                                            static_cast<std::size_t>(nb) +
-                                        static_cast<std::size_t>(b.cluster - b0)]
-                              : nullptr;
-          if (known ? *known : (!here.empty() && here.back() == link)) return;
-          if (!any_close(t, a, b, g2)) return;
-          here.push_back(link);
-          if (known) *known = 1;
-        });
-      }
-      std::sort(here.begin(), here.end());
-      here.erase(std::unique(here.begin(), here.end()), here.end());
-      // Caps: inside the disc of a cluster below.
-      const int q1 = q0 + nq;
-      has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
-      for (const auto& l : here) has_link[l.first - q0] = 1;
-      for (int c = q0; c < q1; ++c) {
-        if (has_link[c - q0]) continue;
-        for (int d = t.slice_first_cluster[below]; d < t.slice_first_cluster[below + 1]; ++d) {
-          if ((t.clusters[c].centroid - t.clusters[d].centroid).norm() < t.clusters[d].radius) {
-            here.emplace_back(c, d);
-          }
-        }
-      }
-      t.links.insert(t.links.end(), here.begin(), here.end());
-    }
-    below = k;
-  }
-  std::sort(t.links.begin(), t.links.end());
-  t.links.erase(std::unique(t.links.begin(), t.links.end()), t.links.end());
-}
-
 }  // namespace
 
 double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
@@ -289,13 +108,179 @@ std::optional<double> wider_gap(double gap) {
   return std::min(kMaxGapMm, kGapGrowth * gap);
 }
 
+// One function, its three parts (cells, clusters, links) in sequence: it is most of the
+// stage's time, and split into four helper functions it ran 1.4% more instructions on a
+// 1 M-point scan (callgrind, gcc 12 -O3).
 Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap) {
   Tree t;
+  const int slices = s.count;
+  // Points by slice (counting sort).
+  t.slice_first_point.assign(static_cast<std::size_t>(slices) + 1, 0);
+  for (int k : s.index) ++t.slice_first_point[static_cast<std::size_t>(k) + 1];
+  for (int k = 0; k < slices; ++k) t.slice_first_point[k + 1] += t.slice_first_point[k];
+  t.pt_index.resize(p.size());  // by slice here; by slice, then cell below
+  {
+    std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
+    for (std::size_t i = 0; i < p.size(); ++i) t.pt_index[next[s.index[i]]++] = static_cast<int>(i);
+  }
   t.gap = gap;
-  sort_into_cells(t, p, s);
-  cluster_cells(t);
-  list_cluster_points(t);
-  link_slices(t);
+  const double g = t.gap, g2 = g * g;
+  const double side = g / std::numbers::sqrt2 * (1.0 - 1e-9);
+
+  // Each slice's points sorted by cell; the cells.
+  t.pts.resize(p.size());
+  t.pt_cluster.assign(p.size(), -1);
+  t.slice_first_cell.assign(static_cast<std::size_t>(slices) + 1, 0);
+  t.cells.reserve(p.size());  // at most one per point; only the pages used are touched
+  std::vector<std::pair<Key, int>> keyed;
+  for (int k = 0; k < slices; ++k) {
+    const int f0 = t.slice_first_point[k], f1 = t.slice_first_point[k + 1];
+    keyed.clear();
+    for (int i = f0; i < f1; ++i) {
+      const auto& q = p[t.pt_index[i]];
+      keyed.emplace_back(make_key(cell_coord(q.x(), side), cell_coord(q.y(), side)), t.pt_index[i]);
+    }
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t a = 0; a < keyed.size(); ++a) {
+      const auto at = static_cast<int>(static_cast<std::size_t>(f0) + a);
+      t.pts[at] = p[keyed[a].second].head<2>().cast<float>();
+      t.pt_index[at] = keyed[a].second;
+      if (a == 0 || keyed[a].first != keyed[a - 1].first) {
+        const Key key = keyed[a].first;
+        t.cells.push_back(
+            {key, cell_coord(t.pt(at).x(), side), cell_coord(t.pt(at).y(), side), at, at + 1, -1});
+      } else {
+        t.cells.back().end = at + 1;
+      }
+    }
+    t.slice_first_cell[k + 1] = static_cast<int>(t.cells.size());
+  }
+
+  // Clusters: exact single linkage of each slice's points, on the cells: two cells
+  // are linked by any pair of their points closer than g.
+  t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
+  const auto any_close = [&](const Cell& a, const Cell& b) {
+    for (int i = a.first; i < a.end; ++i) {
+      for (int j = b.first; j < b.end; ++j) {
+        if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
+      }
+    }
+    return false;
+  };
+  UnionFind uf(t.cells.size());
+  for (int k = 0; k < slices; ++k) {
+    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+    // A cell holding fewer than kMinLinkShare of the slice's mean per cell (rounded up)
+    // links nothing, here or to the slice below: the outliers a dense scan keeps (a share
+    // of its points, one here and one there) would otherwise chain two limbs across their
+    // gap. One point while the mean is ten or less (the default density), as before.
+    const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
+    const int min_points =
+        std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
+    for (int c = c0; c < c1; ++c)
+      t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
+    for (int c = c0; c < c1; ++c) {
+      const Cell& a = t.cells[c];
+      if (a.sparse) continue;
+      for_near_cells(t, k, a.ix, a.iy, [&](int d) {
+        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) && any_close(a, t.cells[d]))
+          uf.unite_into(c, d);
+      });
+    }
+    const auto base = static_cast<int>(t.clusters.size());
+    for (int c = c0; c < c1; ++c) {
+      Cell& cell = t.cells[c];
+      const int r = uf.find(c);
+      if (t.cells[r].cluster < 0) {
+        t.cells[r].cluster = static_cast<int>(t.clusters.size());
+        t.clusters.emplace_back();
+        t.clusters.back().slice = k;
+      }
+      cell.cluster = t.cells[r].cluster;
+      Cluster& cl = t.clusters[cell.cluster];
+      for (int i = cell.first; i < cell.end; ++i) {
+        t.pt_cluster[i] = cell.cluster;
+        ++cl.count;
+        cl.centroid += t.pt(i);
+      }
+    }
+    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
+      t.clusters[i].centroid /= t.clusters[i].count;
+    }
+    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
+      Cluster& cl = t.clusters[t.pt_cluster[i]];
+      cl.radius += (t.pt(i) - cl.centroid).norm();
+    }
+    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
+      t.clusters[i].radius /= t.clusters[i].count;
+    }
+    t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
+  }
+  // Points of each cluster (CSR over positions in pts).
+  const std::size_t nc = t.clusters.size();
+  t.cluster_first_point.assign(nc + 1, 0);
+  for (int c : t.pt_cluster) ++t.cluster_first_point[static_cast<std::size_t>(c) + 1];
+  for (std::size_t c = 0; c < nc; ++c) t.cluster_first_point[c + 1] += t.cluster_first_point[c];
+  t.cluster_points.resize(p.size());
+  {
+    std::vector<int> next(t.cluster_first_point.begin(), t.cluster_first_point.end() - 1);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
+  }
+
+  // 3. Links to the previous non-empty slice.
+  std::vector<std::pair<int, int>> here;
+  std::vector<char> has_link, linked;
+  int below = -1;
+  for (int k = 0; k < slices; ++k) {
+    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+    if (c0 == c1) continue;
+    if (below >= 0 && k - below <= kMaxSliceGap) {
+      here.clear();
+      // Each pair of clusters needs one close pair of points: once linked, their
+      // other cells are not compared (a table of the pairs found, or a sorted list
+      // when the slices hold very many clusters).
+      const int q0 = t.slice_first_cluster[k], nq = t.slice_first_cluster[k + 1] - q0;
+      const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
+      const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
+      linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
+      for (int c = c0; c < c1; ++c) {
+        const Cell& a = t.cells[c];
+        if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
+        for_near_cells(t, below, a.ix, a.iy, [&](int d) {
+          const Cell& b = t.cells[d];
+          if (b.sparse) return;
+          const std::pair<int, int> link(a.cluster, b.cluster);
+          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) *
+                                            static_cast<std::size_t>(nb) +
+                                        static_cast<std::size_t>(b.cluster - b0)]
+                              : nullptr;
+          if (known ? *known : (!here.empty() && here.back() == link)) return;
+          if (!any_close(a, b)) return;
+          here.push_back(link);
+          if (known) *known = 1;
+        });
+      }
+      std::sort(here.begin(), here.end());
+      here.erase(std::unique(here.begin(), here.end()), here.end());
+      // Caps: inside the disc of a cluster below.
+      const int q1 = q0 + nq;
+      has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
+      for (const auto& l : here) has_link[l.first - q0] = 1;
+      for (int c = q0; c < q1; ++c) {
+        if (has_link[c - q0]) continue;
+        for (int d = t.slice_first_cluster[below]; d < t.slice_first_cluster[below + 1]; ++d) {
+          if ((t.clusters[c].centroid - t.clusters[d].centroid).norm() < t.clusters[d].radius) {
+            here.emplace_back(c, d);
+          }
+        }
+      }
+      t.links.insert(t.links.end(), here.begin(), here.end());
+    }
+    below = k;
+  }
+  std::sort(t.links.begin(), t.links.end());
+  t.links.erase(std::unique(t.links.begin(), t.links.end()), t.links.end());
   return t;
 }
 
