@@ -44,8 +44,10 @@ LONG_TESTS+='|^Reconstruct\.(ThinSlicesOfADenseScan|TurnedAboutTheVertical|Noise
 # The sample body reconstructed and tessellated for an STL that outgrows a file-size limit,
 # as Cli.AnOutputFailingLate...; the other FailedRun tests stop before the surface.
 LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'
-# The scanner-like meshes (issue 13), ~250k samples each: MeshInput.DecimatedNeutral... stays.
-LONG_TESTS+='|^ScannerMeshes/ScannerMesh\.'
+# The scanner-like meshes (issue 13): each reconstructs ~250k surface samples, 1-4 minutes
+# instrumented. The sampler runs in the quick level in SurfaceSample.* and SurfaceEdges.*,
+# the readers' faces in the io tests, a mesh input in MeshInput.WithoutItsFaces...
+LONG_TESTS+='|^ScannerMeshes/ScannerMesh\.|^MeshInput\.(DecimatedNeutralBodyOfTenThousandVertices|StlObjAndPlyOfOneMeshGiveTheSameSurface|AnOpenMeshIsCleanedAClosedOneIsNot)$|^Cli\.ReconstructOfAMeshSamplesItsSurfaceAndSaysSo$'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else
