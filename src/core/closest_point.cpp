@@ -29,7 +29,8 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-std::vector<ClosestPoint> closest_points(const TriMesh& mesh, const std::vector<Vec3>& queries) {
+std::vector<ClosestPoint> closest_points(const TriMesh& mesh, const std::vector<Vec3>& queries,
+                                         double max_distance) {
   const Bounds bb = bounds_of(mesh.vertices);
   // Cells about twice the mean edge length: few triangles per cell, few cells per query.
   double edge = 0;
@@ -54,7 +55,11 @@ std::vector<ClosestPoint> closest_points(const TriMesh& mesh, const std::vector<
           grid[key(x, y, z)].push_back(t);
   }
   std::vector<ClosestPoint> out(queries.size());
-  const long max_ring = static_cast<long>(bb.extent().maxCoeff() / cell) + 2;
+  long max_ring = static_cast<long>(bb.extent().maxCoeff() / cell) + 2;
+  // A triangle within max_distance of p has a point in a cell at most this many rings out.
+  if (max_distance < bb.extent().maxCoeff()) {
+    max_ring = std::min(max_ring, static_cast<long>(std::floor(max_distance / cell)) + 1);
+  }
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const Vec3& p = queries[i];
     const long cx = cell_of(p.x(), bb.min.x()), cy = cell_of(p.y(), bb.min.y()),

@@ -115,7 +115,7 @@ Coverage measure_coverage(const QuadMesh& mesh, const std::vector<Eigen::Vector3
     std::vector<Eigen::Vector3d> sample;
     sample.reserve(points.size() / stride + 1);
     for (std::size_t i = 0; i < points.size(); i += stride) sample.push_back(points[i]);
-    const std::vector<ClosestPoint> nearest = closest_points(tri, sample);
+    const std::vector<ClosestPoint> nearest = closest_points(tri, sample, o.max_distance_mm);
     std::vector<std::vector<int>> triangles_of(nq);
     for (int t = 0; t < static_cast<int>(quad_of.size()); ++t)
       triangles_of[quad_of[t]].push_back(t);
