@@ -25,7 +25,9 @@
 
 // GCC 12 warns falsely on "literal" + std::string temporaries (-Wrestrict, bug 105329),
 // which these command lines are made of.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wrestrict"
+#endif
 
 namespace bodyskin::batch {
 namespace {
@@ -226,13 +228,16 @@ class BatchCli : public ::testing::Test {
     fs::create_directories(dir_);
   }
 
+  // With small inputs (the instrumented build) the scans are a third as dense (10 mm slices,
+  // 24 rays a head: 45k points, against 120k): what is tested is the batch, and a conversion's
+  // figures need only be the same from run to run.
   static fs::path good(int i) {
     EXPECT_TRUE(i >= 1 && i <= kGoodScans) << i;
     const fs::path scan = data_ / "scans" / ("g" + std::to_string(i) + ".ply");
     if (!fs::exists(scan)) {
       EXPECT_EQ(run("simulate " + std::string(BODYSKIN_SAMPLES_DIR) + "/mh_body_neutral.obj -o " +
                     scan.string() + " --seed " + std::to_string(i) + " --rotate " +
-                    std::to_string(37 * i)),
+                    std::to_string(37 * i) + (test::small_inputs() ? " --step 10 --leds 24" : "")),
                 0);
     }
     return scan;

@@ -1,7 +1,11 @@
 // The STEP and IGES files as a FreeCAD 0.20 user gets them: written by the library,
 // imported headless by freecadcmd (freecad_import_check.py: Part.read, isValid, closed
 // shells, Area and Volume within 1e-6 relative of measure_surface's figures, the ones the
-// report prints). One freecadcmd run checks every file (its start-up costs ~1 s).
+// report prints). One freecadcmd run checks every file (its start-up costs ~1 s). The body
+// here is the sample at 50 mm patches (~1,200 faces): the sample at the default patch size
+// (~5,000 faces, per-patch AP214, as the CLI writes it) is read by FreeCAD in
+// freecad_plugin_headless (TestBodySkin.ImportDefaultPatchSizeTest), and importing it
+// again here took 35 s of the suite's CPU for the same reader.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -43,7 +47,7 @@ TEST(FreeCadImport, StepAndIgesOfSphereAndBodyAreValidClosedSolidsWithTheFigures
   const PatchSurface sphere =
       test::bspline_surface(test::sphere_grid(8, 4, 100.0, {10, -20, 900}, 0.1, 7), false).surface;
   const SurfaceMeasures sphere_m = measure_surface(sphere);
-  const test::SampleSurface sample = test::reconstruct_sample();
+  const test::SampleSurface sample = test::reconstruct_sample(50);
   const PatchSurface& body = sample.surface;
   const SurfaceMeasures& body_m = sample.measures;
 

@@ -460,7 +460,7 @@ TEST_F(SampleBody, StepSegmentFaces) {
   // Read back by OCCT's STEP reader: one valid closed solid of the same faces. Its figures
   // are not asserted: after the reader's transfer the strips integrate 1.5e-5 (area) and
   // 9e-5 (volume) away from the solid written (measured; the per-patch file reads back to
-  // 1e-6). They are recorded in the test's XML output.
+  // 1e-6), and integrating the strips again took a third of the test's time.
   const std::string path = (*dir_ / "body_segments.step").string();
   ASSERT_TRUE(write_step(path, body_->input(), StepSchema::kAP242, StepFaces::kSegment).ok());
   const TopoDS_Shape back = read_step(path);
@@ -469,9 +469,6 @@ TEST_F(SampleBody, StepSegmentFaces) {
   const Status checked = brep::check_solid(back);
   EXPECT_TRUE(checked.ok()) << checked.error().message;
   EXPECT_EQ(count(back, TopAbs_FACE), static_cast<int>(blocks.size()));
-  const Props p = props_of(back);
-  RecordProperty("read_back_area_rel", std::to_string(rel(p.area, converged.area_mm2)));
-  RecordProperty("read_back_volume_rel", std::to_string(rel(p.volume, converged.volume_mm3)));
 }
 
 TEST_F(SampleBody, IgesBothForms) {
