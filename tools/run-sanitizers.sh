@@ -7,7 +7,7 @@
 # runs the full ones.
 #
 # Left out (ctest -E), as they only run third-party programs on our output and run in the
-# normal build: FreeCadImport.* and freecad_plugin_* (freecadcmd), gltf_node_check (the
+# normal build: FreeCadImport.* (not even built there) and freecad_plugin_* (freecadcmd), gltf_node_check (the
 # Khronos validator under node), clang_format. The sample body's STEP/IGES read-backs
 # (SampleBody.Step*, SampleBody.Iges*) too: nearly all of their time is OCCT's own writers
 # and readers, which are not instrumented; the builder itself runs under the sanitizers in
@@ -39,8 +39,8 @@ LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInf
 # quick level (Bodies/TruthBody.LandmarksMatch..., Reconstruct.DefaultScanOfTheBundledBody,
 # Clean.NeutralBodyAtDefaultsStageByStage, the CleanVariants).
 LONG_TESTS+='|^Segment\.(OneAndTwoMetresTall|ThroughTheCleanStage|ContinuousHeightsAreBinned|BodyOffTheScannerAxis|SliceThicknessIsTheScannersSpacing)$'
-LONG_TESTS+='|^Bodies/TruthBody\.(RotationsAboutTheVertical|NoiseThreeMillimetres|MissingBandAtTheFront)|^SegmentFails\.(OnlyTheLegs|BodyLyingDown)$'
-LONG_TESTS+='|^Reconstruct\.(ThinSlicesOfADenseScan|TurnedAboutTheVertical|NoiseFreeAndThreeMillimetreNoise|TwoPercentOutliers|OffTheScannerAxis|ScaledBodiesInOtherUnits)$'
+LONG_TESTS+='|^Bodies/TruthBody\.(RotationsAboutTheVertical|NoiseThreeMillimetres|MissingBandAtTheFront)|^SegmentFails\.(OnlyTheLegs|BodyLyingDown)$|^Clean\.TallBodiesInABoothForTheirHeight$'
+LONG_TESTS+='|^Reconstruct\.(TallBodiesInABoothForTheirHeight|ThinSlicesOfADenseScan|TurnedAboutTheVertical|NoiseFreeAndThreeMillimetreNoise|TwoPercentOutliers|OffTheScannerAxis|ScaledBodiesInOtherUnits)$'
 # The sample body reconstructed and tessellated for an STL that outgrows a file-size limit,
 # as Cli.AnOutputFailingLate...; the other FailedRun tests stop before the surface.
 LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'

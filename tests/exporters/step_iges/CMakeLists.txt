@@ -12,7 +12,7 @@ endif()
 find_program(BODYSKIN_FREECADCMD freecadcmd)
 bodyskin_add_test(test_step_iges_freecad SOURCES freecad_import_test.cpp
   LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io nlohmann_json::nlohmann_json
-  COST 45)
+  COST 15)
 target_include_directories(test_step_iges_freecad PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_step_iges_freecad PRIVATE
   BODYSKIN_FREECADCMD="${BODYSKIN_FREECADCMD}"
