@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "cli/cli_util.h"
@@ -18,6 +19,7 @@
 #include "simulate/body_line_scanner.h"
 #include "simulate/depth_camera.h"
 #include "simulate/placement.h"
+#include "simulate/pose.h"
 
 namespace bodyskin::cli {
 
@@ -29,7 +31,8 @@ struct SimulateOptions {
   ScannerOptions scanner;
   double rotate_deg = 0.0;
   std::vector<double> offset{0.0, 0.0};
-  double height_mm = 0.0;  // 0: keep the mesh's own size
+  double height_mm = 0.0;     // 0: keep the mesh's own size
+  double thigh_gap_mm = 0.0;  // > 0: the legs brought to this gap first (simulate/pose.h)
   std::string out_units = "mm";
   std::string out_up = "z";
   bool no_walls = false;
@@ -75,11 +78,27 @@ Status commit_with_truth(const SimulateOptions& o, const nlohmann::json& truth,
 }
 
 void print_mesh_and_truth(const SimulateOptions& o, const TriMesh& mesh, const AxesDecision& axes,
-                          double area_mm2, double volume_mm3, double height_mm) {
+                          const std::optional<LegPose>& legs, double area_mm2, double volume_mm3,
+                          double height_mm) {
   std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(), mesh.vertices.size(),
               mesh.triangles.size(), axes.describe().c_str());
+  if (legs) {
+    std::printf(
+        "legs    crotch at %.0f mm, the thighs %.1f mm apart at their narrowest (z %.0f mm)%s\n",
+        legs->crotch_z_mm, legs->gap_mm, legs->gap_z_mm,
+        o.thigh_gap_mm > 0 ? ", brought together (--thigh-gap)" : "");
+  }
   std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
               std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+}
+
+// The legs' figures in the truth file (simulate/pose.h), when the mesh has legs apart.
+void add_legs(const SimulateOptions& o, nlohmann::json& truth, const std::optional<LegPose>& legs) {
+  if (!legs) return;
+  truth["legs"] = {{"crotch_z_mm", legs->crotch_z_mm},
+                   {"thigh_gap_mm", legs->gap_mm},
+                   {"thigh_gap_z_mm", legs->gap_z_mm},
+                   {"posed", o.thigh_gap_mm > 0}};
 }
 
 int simulate_and_write(SimulateOptions& o, OutputSet& outputs);
@@ -108,7 +127,21 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
   if (mesh->triangles.empty()) return report(input_error(o.mesh + ": the mesh has no triangles"));
   auto axes = normalize_axes(mesh->vertices, o.axes.parsed_units(), o.axes.parsed_up());
   if (!axes.ok()) return report(Error{axes.error().code, o.mesh + ": " + axes.error().message});
-  stand_in_scanner(*mesh, {o.rotate_deg, o.offset[0], o.offset[1], o.height_mm});
+  // Posed and measured as it stands, before it is turned and moved: the legs' truth (the
+  // crotch, the thigh gap) when it has legs apart, for --truth or --thigh-gap.
+  stand_in_scanner(*mesh, {0, 0, 0, o.height_mm});
+  std::optional<LegPose> legs;
+  if (o.thigh_gap_mm > 0 || !o.truth.empty()) {
+    progress.begin(o.thigh_gap_mm > 0 ? "posing" : "measuring the legs");
+    auto measured = o.thigh_gap_mm > 0 ? pose_legs(*mesh, o.thigh_gap_mm) : measure_legs(*mesh);
+    progress.end();
+    if (measured.ok()) {
+      legs = *measured;
+    } else if (o.thigh_gap_mm > 0) {
+      return report(Error{measured.error().code, o.mesh + ": " + measured.error().message});
+    }
+  }
+  stand_in_scanner(*mesh, {o.rotate_deg, o.offset[0], o.offset[1], 0});
 
   const double area_mm2 = mesh_area(*mesh);
   const double volume_mm3 = mesh_volume(*mesh);
@@ -159,8 +192,9 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
           {"room", d.room},
           {"wall_behind_mm", d.wall_behind_mm},
           {"seed", d.seed}}}};
+    add_legs(o, truth, legs);
     if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
-    print_mesh_and_truth(o, *mesh, *axes, area_mm2, volume_mm3, height_mm);
+    print_mesh_and_truth(o, *mesh, *axes, legs, area_mm2, volume_mm3, height_mm);
     std::printf(
         "scan    %zu points from %d depth view%s (body %zu, room %zu) -> %s (m, x right, "
         "y down, z forward: -y up)\n",
@@ -199,6 +233,7 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
                                {"wall", count[3]},
                                {"floor", count[4]}};
   truth["slices"] = scan.slices;
+  add_legs(o, truth, legs);
   truth["scanner"] = {{"step_mm", o.scanner.step_mm},
                       {"cameras", o.scanner.cameras},
                       {"leds", o.scanner.leds},
@@ -214,7 +249,7 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
                       {"ring_radius_mm", scan.booth.ring_radius_mm},
                       {"wall_radius_mm", scan.booth.wall_radius_mm}};
   if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
-  print_mesh_and_truth(o, *mesh, *axes, area_mm2, volume_mm3, height_mm);
+  print_mesh_and_truth(o, *mesh, *axes, legs, area_mm2, volume_mm3, height_mm);
   std::printf(
       "scan    %zu points in %d slices (body %zu, secondary %zu, outliers %zu, walls %zu, "
       "floor %zu) -> %s (%s, %s up)\n",
@@ -281,6 +316,12 @@ Runner add_simulate_command(CLI::App& app) {
       ->check(finite_number())
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
+  cmd->add_option("--thigh-gap", o->thigh_gap_mm,
+                  "Bring the legs sideways to this narrowest gap between them, mm, from the "
+                  "feet to 40 mm below the crotch (the bundled bodies stand 30-35 mm apart; "
+                  "real subjects 10-20 mm); the truth gets the crotch height")
+      ->check(finite_number())
+      ->check(CLI::Range(0.5, 500.0));
   cmd->add_option("--out-units", o->out_units, "Units of the written scan: mm, cm or m")
       ->check(CLI::IsMember({"mm", "cm", "m"}))
       ->capture_default_str();
