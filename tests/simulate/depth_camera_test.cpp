@@ -10,23 +10,14 @@
 #include "core/axes.h"
 #include "io/mesh_reader.h"
 #include "simulate/placement.h"
+#include "standing_body.h"
 
 namespace bodyskin {
 namespace {
 
 // The bundled neutral body, mm, Z up, standing on the floor about the axis.
 const TriMesh& body() {
-  static const TriMesh mesh = [] {
-    const std::filesystem::path dir = BODYSKIN_BODIES_DIR;
-    Result<TriMesh> read = read_mesh((dir / "mh_body_neutral.obj").string());
-    EXPECT_TRUE(read.ok()) << read.error().message;
-    TriMesh m = read.ok() ? std::move(read).value() : TriMesh{};
-    if (!m.vertices.empty()) {
-      EXPECT_TRUE(normalize_axes(m.vertices, Units::kMetres, UpAxis::kY).ok());
-      stand_in_scanner(m, {});
-    }
-    return m;
-  }();
+  static const TriMesh mesh = test::standing_body("mh_body_neutral.obj");
   return mesh;
 }
 

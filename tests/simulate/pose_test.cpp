@@ -7,28 +7,14 @@
 
 #include <filesystem>
 
-#include "core/axes.h"
-#include "io/mesh_reader.h"
 #include "sample/surface_sample.h"
-#include "simulate/placement.h"
+#include "standing_body.h"
 
 namespace bodyskin {
 namespace {
 
-TriMesh standing_body(const char* file) {
-  const std::filesystem::path dir = BODYSKIN_BODIES_DIR;
-  Result<TriMesh> read = read_mesh((dir / file).string());
-  EXPECT_TRUE(read.ok()) << read.error().message;
-  TriMesh m = read.ok() ? std::move(read).value() : TriMesh{};
-  if (!m.vertices.empty()) {
-    EXPECT_TRUE(normalize_axes(m.vertices, Units::kMetres, UpAxis::kY).ok());
-    stand_in_scanner(m, {});
-  }
-  return m;
-}
-
 TEST(PoseLegs, TheBundledBodyToATwelveMillimetreThighGap) {
-  TriMesh mesh = standing_body("mh_body_neutral.obj");
+  TriMesh mesh = test::standing_body("mh_body_neutral.obj");
   ASSERT_FALSE(mesh.vertices.empty());
   const auto before = measure_legs(mesh);
   ASSERT_TRUE(before.ok()) << before.error().message;
@@ -61,7 +47,7 @@ TEST(PoseLegs, TheBundledBodyToATwelveMillimetreThighGap) {
 }
 
 TEST(PoseLegs, LegsThatAreNotApartOrNoGapAreErrors) {
-  TriMesh mesh = standing_body("mh_body_neutral.obj");
+  TriMesh mesh = test::standing_body("mh_body_neutral.obj");
   EXPECT_EQ(pose_legs(mesh, 0).error().code, ExitCode::kUsage);
   // Only closer: the legs are ~35 mm apart.
   const auto wider = pose_legs(mesh, 80);
