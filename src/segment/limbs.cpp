@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,16 @@ constexpr double kMaxArmpitDifference = 0.08;
 constexpr double kMinApartGaps = 2.0;
 constexpr int kApartSamples = 12;
 constexpr std::size_t kApartMaxPoints = 150;
+
+// Arms held out sideways (a T-pose) leave no branch: they are part of the torso's slices at
+// the shoulders, which are then far wider than the waist. The widest slice above
+// kHeldOutFromFraction of the height is held out when wider than kHeldOutRatio times the
+// narrowest between kWaistLowFraction and kWaistHighFraction (a slice's width: the diagonal
+// of its points' box, so that a turned body measures the same). MakeHuman in the A-pose:
+// 1.5 times; arms out sideways: 4-5 times.
+constexpr double kHeldOutFromFraction = 0.65;
+constexpr double kWaistLowFraction = 0.5, kWaistHighFraction = 0.62;
+constexpr double kHeldOutRatio = 2.5;
 
 // Slices a branch lived: from its birth to its death, or to past its top while alive.
 int life(const Branch& b) { return (b.death < 0 ? b.top + 1 : b.death) - b.birth; }
@@ -86,6 +97,39 @@ double apart(const Tree& t, const Candidates& cand, int young) {
                                             .d2));
   }
   return widest;
+}
+
+// The message for arms held out sideways, when the slices show them (empty otherwise).
+std::string arms_held_out(const Tree& t, const Slicing& s) {
+  const auto width = [&](int k) {
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
+      lo = lo.cwiseMin(t.pt(i));
+      hi = hi.cwiseMax(t.pt(i));
+    }
+    return hi.x() < lo.x() ? 0.0 : (hi - lo).norm();
+  };
+  double waist = 1e300, widest = 0;
+  int waist_k = 0, widest_k = 0;
+  for (int k = 0; k < t.slices(); ++k) {
+    const double f = s.fraction(k), w = width(k);
+    if (f >= kWaistLowFraction && f <= kWaistHighFraction && w > 0 && w < waist) {
+      waist = w;
+      waist_k = k;
+    }
+    if (f >= kHeldOutFromFraction && w > widest) {
+      widest = w;
+      widest_k = k;
+    }
+  }
+  if (waist > 1e299 || widest <= kHeldOutRatio * waist) return {};
+  char ratio[32];
+  std::snprintf(ratio, sizeof ratio, "%.1f", widest / waist);
+  return "armpits not found: the arms are held out sideways (a T-pose?): at z " +
+         mm(s.z(widest_k)) + " the scan is " + mm(widest) + " across, " + ratio +
+         " times the waist at z " + mm(s.z(waist_k)) +
+         "; paper section 3.2 assumes the arms down beside the torso and clear of it (an "
+         "A-pose, the arms 20-45 degrees out)";
 }
 
 // The message for a scan that never branches: what the solid looks like. A block or
@@ -205,6 +249,9 @@ LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const
                       percent(kMinCrotchFraction) + "-" + percent(kMaxCrotchFraction) +
                       "): the legs are not apart up to the crotch",
                   s.fraction(kc) > kMaxCrotchFraction);
+  }
+  if (cand.arms.size() < 2) {
+    if (std::string held_out = arms_held_out(t, s); !held_out.empty()) return failed(held_out);
   }
   if (cand.arms.size() < 2 && !arm_against) {
     // Nothing lies against the torso: the missing branch is not in the scan at all.

@@ -175,11 +175,28 @@ PointCloud arms_down() {
   return c;
 }
 
+PointCloud t_pose() {
+  // The A-pose arms (as in arms_down) swung up about each shoulder by 50 degrees: held out
+  // sideways, a little above the horizontal.
+  PointCloud c = standing_body();
+  const double h = max_z(c);
+  const double shoulder_z = 0.80 * h, shoulder_x = 0.11 * h;
+  const double angle = -50.0 * std::numbers::pi / 180.0;
+  for (auto& p : c.positions) {
+    if (p.z() < 0.45 * h || p.z() > 0.82 * h || std::abs(p.x()) < shoulder_x) continue;
+    const double side = p.x() > 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d pivot(side * shoulder_x, 0, shoulder_z);
+    const Eigen::AngleAxisd turn(side * angle, Eigen::Vector3d::UnitY());
+    p = pivot + turn * (p - pivot);
+  }
+  return c;
+}
+
 fs::path generated(const std::string& name) {
   static const std::map<std::string, std::function<PointCloud()>> kMakers = {
       {"sphere.ply", sphere},         {"box.ply", box},
       {"lying_body.ply", lying_body}, {"legs_only.ply", legs_only},
-      {"arms_down.ply", arms_down},
+      {"arms_down.ply", arms_down},   {"t_pose.ply", t_pose},
   };
   const fs::path path = scratch_root() / name;
   if (fs::exists(path)) return path;

@@ -764,6 +764,14 @@ TEST(SegmentFails, ArmsDownAgainstTheTorso) {
              "armpits not found: no arm leaves the torso");
 }
 
+TEST(SegmentFails, ArmsHeldOutSideways) {
+  // Issue 13, point 3: a T-pose was "no arm leaves the torso (an arm missing from the
+  // scan, or held against the body...)", the wrong cause.
+  const std::string msg = error_of(scan_mesh(mannequin({.arm_deg = 90}), 10));
+  EXPECT_HAS(msg, "armpits not found: the arms are held out sideways (a T-pose?)");
+  EXPECT_HAS(msg, "times the waist");
+}
+
 TEST(SegmentFails, OneArmAgainstTheTorso) {
   const std::string msg = error_of(scan_mesh(mannequin({.right_arm_down = true}), 10));
   // An arm against the torso from the shoulder down is no branch at all: the scan cannot
