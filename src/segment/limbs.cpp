@@ -53,11 +53,14 @@ constexpr std::size_t kApartMaxPoints = 150;
 // the shoulders, which are then far wider than the waist. The widest slice above
 // kHeldOutFromFraction of the height is held out when wider than kHeldOutRatio times the
 // narrowest between kWaistLowFraction and kWaistHighFraction (a slice's width: the diagonal
-// of its points' box, so that a turned body measures the same). MakeHuman in the A-pose:
-// 1.5 times; arms out sideways: 4-5 times.
+// of its points' box, so that a turned body measures the same). The bundled
+// neutral body's mesh in its A-pose (arms ~45 degrees out): 3.0 (867 mm across above 65 % of the
+// height, the waist 292 mm); the segment tests' mannequin with its arms at 90 degrees: 5.0 by its
+// sizes (1860 mm against 372 mm); the same mesh with its arms swung up 50 degrees as the corpus
+// swings its scan's (a T-pose): 10. Only looked at when the arms were not found.
 constexpr double kHeldOutFromFraction = 0.65;
 constexpr double kWaistLowFraction = 0.5, kWaistHighFraction = 0.62;
-constexpr double kHeldOutRatio = 2.5;
+constexpr double kHeldOutRatio = 4.0;
 
 // Slices a branch lived: from its birth to its death, or to past its top while alive.
 int life(const Branch& b) { return (b.death < 0 ? b.top + 1 : b.death) - b.birth; }
