@@ -255,22 +255,20 @@ LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const
   }
   if (cand.arms.size() < 2) {
     if (std::string held_out = arms_held_out(t, s); !held_out.empty()) return failed(held_out);
-  }
-  if (cand.arms.size() < 2 && !arm_against) {
-    // Nothing lies against the torso: the missing branch is not in the scan at all.
+    if (!arm_against) {
+      // Nothing lies against the torso: the missing branch is not in the scan at all.
+      return failed(std::string("armpits not found: ") +
+                    (cand.arms.empty() ? "no arm leaves" : "only one arm leaves") +
+                    " the torso (an arm missing from the scan, or held against the body "
+                    "from the shoulder down; paper section 3.2 assumes both arms clear of "
+                    "the torso below the armpits)");
+    }
+    // A candidate arm lies against the torso.
     return failed(std::string("armpits not found: ") +
-                  (cand.arms.empty() ? "no arm leaves" : "only one arm leaves") +
-                  " the torso (an arm missing from the scan, or held against the body "
-                  "from the shoulder down; paper section 3.2 assumes both arms clear of "
-                  "the torso below the armpits)");
-  }
-  if (cand.arms.size() < 2) {
-    return failed(std::string("armpits not found: ") +
-                  (cand.arms.empty() ? "the arms touch" : "one arm touches") + " the torso (" +
-                  (arm_against
-                       ? "an arm lies against it, never more than " + mm(min_apart) + " from it; "
-                       : std::string()) +
-                  "paper section 3.2 assumes the arms clear of the torso below the armpits)");
+                  (cand.arms.empty() ? "the arms touch" : "one arm touches") +
+                  " the torso (an arm lies against it, never more than " + mm(min_apart) +
+                  " from it; paper section 3.2 assumes the arms clear of the torso below the "
+                  "armpits)");
   }
   for (int a : cand.arms) {
     const int k = br[a].death - 1;

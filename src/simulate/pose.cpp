@@ -173,14 +173,19 @@ struct LegShift {
   }
 };
 
+// The legs of the banded surface as it is.
+Result<LegPose> legs_of(const Banded& b) {
+  const LegPose r = leg_gap(b, [](const Eigen::Vector3d& p) { return p; });
+  if (r.gap_mm > 1e299) return input_error("pose: no legs found below the crotch");
+  return r;
+}
+
 }  // namespace
 
 Result<LegPose> measure_legs(const TriMesh& mesh) {
   auto b = banded(mesh);
   if (!b.ok()) return b.error();
-  const LegPose r = leg_gap(*b, [](const Eigen::Vector3d& p) { return p; });
-  if (r.gap_mm > 1e299) return input_error("pose: no legs found below the crotch");
-  return r;
+  return legs_of(*b);
 }
 
 Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm) {
@@ -188,8 +193,9 @@ Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm) {
   auto b = banded(mesh);
   if (!b.ok()) return b.error();
   const double crotch0 = b->crotch;
-  const double g0 = leg_gap(*b, [](const Eigen::Vector3d& p) { return p; }).gap_mm;
-  if (g0 > 1e299) return input_error("pose: no legs found below the crotch");
+  const auto legs0 = legs_of(*b);
+  if (!legs0.ok()) return legs0.error();
+  const double g0 = legs0->gap_mm;
   if (gap_mm >= g0) {
     return usage_error("pose: the legs are " + std::to_string(g0) +
                        " mm apart already; a thigh gap brings them closer only");
@@ -212,7 +218,9 @@ Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm) {
     for (auto& v : posed.vertices) v = shift(v);
     b = banded(posed);
     if (!b.ok()) return b.error();
-    after = leg_gap(*b, [](const Eigen::Vector3d& p) { return p; });
+    const auto legs = legs_of(*b);
+    if (!legs.ok()) return legs.error();
+    after = *legs;
     if (std::abs(after.gap_mm - gap_mm) <= kGapToleranceMm) break;
   }
   if (std::abs(after.gap_mm - gap_mm) > kGapToleranceMm ||

@@ -152,17 +152,16 @@ PointCloud legs_only() {
   return c;
 }
 
-PointCloud arms_down() {
-  // The A-pose arms swung down about each shoulder until they hang vertically,
-  // pressed against the torso. In the bundled body the hands reach 0.55 of the
-  // height, 0.31 of it out from the axis, and the arms leave the torso at about
-  // 0.80 of the height, 0.11 out: about 38 degrees from the vertical, so 40 here.
-  // The arm is every point further out than the shoulder between the hands and
-  // the shoulders.
+// The A-pose arms swung about each shoulder in the frontal plane, `degrees` down (negative:
+// up). In the bundled body the hands reach 0.55 of the height, 0.31 of it out from the
+// axis, and the arms leave the torso at about 0.80 of the height, 0.11 out: about 38
+// degrees from the vertical. The arm is every point further out than the shoulder between
+// the hands and the shoulders.
+PointCloud arms_swung(double degrees) {
   PointCloud c = standing_body();
   const double h = max_z(c);
   const double shoulder_z = 0.80 * h, shoulder_x = 0.11 * h;
-  const double angle = 40.0 * std::numbers::pi / 180.0;
+  const double angle = degrees * std::numbers::pi / 180.0;
   for (auto& p : c.positions) {
     if (p.z() < 0.45 * h || p.z() > 0.82 * h || std::abs(p.x()) < shoulder_x) continue;
     const double side = p.x() > 0 ? 1.0 : -1.0;
@@ -175,22 +174,11 @@ PointCloud arms_down() {
   return c;
 }
 
-PointCloud t_pose() {
-  // The A-pose arms (as in arms_down) swung up about each shoulder by 50 degrees: held out
-  // sideways, a little above the horizontal.
-  PointCloud c = standing_body();
-  const double h = max_z(c);
-  const double shoulder_z = 0.80 * h, shoulder_x = 0.11 * h;
-  const double angle = -50.0 * std::numbers::pi / 180.0;
-  for (auto& p : c.positions) {
-    if (p.z() < 0.45 * h || p.z() > 0.82 * h || std::abs(p.x()) < shoulder_x) continue;
-    const double side = p.x() > 0 ? 1.0 : -1.0;
-    const Eigen::Vector3d pivot(side * shoulder_x, 0, shoulder_z);
-    const Eigen::AngleAxisd turn(side * angle, Eigen::Vector3d::UnitY());
-    p = pivot + turn * (p - pivot);
-  }
-  return c;
-}
+// Swung down 40 degrees: hanging vertically, pressed against the torso.
+PointCloud arms_down() { return arms_swung(40.0); }
+
+// Swung up 50 degrees: held out sideways, a little above the horizontal (a T-pose).
+PointCloud t_pose() { return arms_swung(-50.0); }
 
 fs::path generated(const std::string& name) {
   static const std::map<std::string, std::function<PointCloud()>> kMakers = {
