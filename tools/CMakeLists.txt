@@ -17,12 +17,21 @@ target_compile_definitions(evaluate_meshes PRIVATE
 # not built.
 find_package(meshoptimizer CONFIG QUIET)
 if(TARGET meshoptimizer::meshoptimizer)
+  add_library(bodyskin_scanner_mesh STATIC scanner_mesh.cpp)
+  target_link_libraries(bodyskin_scanner_mesh PUBLIC bodyskin_core PRIVATE meshoptimizer::meshoptimizer)
   add_executable(make_scanner_meshes make_scanner_meshes.cpp)
-  target_link_libraries(make_scanner_meshes PRIVATE bodyskin_sample bodyskin_io bodyskin_core
-                        meshoptimizer::meshoptimizer)
+  target_link_libraries(make_scanner_meshes PRIVATE bodyskin_scanner_mesh bodyskin_sample bodyskin_io
+                        bodyskin_core)
   target_compile_definitions(make_scanner_meshes PRIVATE
     BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies"
     BODYSKIN_DEFAULT_MESHES_DIR="${PROJECT_SOURCE_DIR}/tests/data/meshes")
+  # The done-when table of issue 13: generated scanner-like meshes of the bodies in
+  # proportions and poses, against their own area and volume.
+  add_executable(evaluate_corpus evaluate_corpus.cpp)
+  target_link_libraries(evaluate_corpus PRIVATE bodyskin_scanner_mesh bodyskin_reconstruct
+                        bodyskin_simulate bodyskin_io bodyskin_core)
+  target_compile_definitions(evaluate_corpus PRIVATE
+    BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies")
 else()
-  message(STATUS "meshoptimizer not found (libmeshoptimizer-dev): tools/make_scanner_meshes is not built")
+  message(STATUS "meshoptimizer not found (libmeshoptimizer-dev): tools/make_scanner_meshes and evaluate_corpus are not built")
 endif()
