@@ -2,7 +2,8 @@ add_executable(bench_readers bench_readers.cpp)
 target_link_libraries(bench_readers PRIVATE bodyskin_io benchmark::benchmark bodyskin_warnings)
 add_executable(bench_reconstruct bench_reconstruct.cpp)
 target_link_libraries(bench_reconstruct PRIVATE bodyskin_reconstruct bodyskin_simulate bodyskin_io benchmark::benchmark bodyskin_warnings)
-target_compile_definitions(bench_reconstruct PRIVATE BODYSKIN_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+target_compile_definitions(bench_reconstruct PRIVATE BODYSKIN_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  BODYSKIN_MESHES_DIR="${PROJECT_SOURCE_DIR}/tests/data/meshes")
 add_executable(bench_export bench_export.cpp)
 target_link_libraries(bench_export PRIVATE bodyskin_export bodyskin_reconstruct bodyskin_io bodyskin_malloc bodyskin_warnings)
 target_compile_definitions(bench_export PRIVATE BODYSKIN_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"

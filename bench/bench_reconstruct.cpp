@@ -1,7 +1,10 @@
 // Whole-pipeline cost: reconstruct() on three simulated scans of the bundled body
 // (samples/mh_body_neutral.obj): the sample-like scan (default scanner, ~70k points),
 // a dense one (~200k) and a 1M-point one. Target: a 1M-point scan in under 1.5 s on
-// one core, with cost growing linearly in the number of points.
+// one core, with cost growing linearly in the number of points. Then two mesh inputs as a
+// body scanner's software writes them (tests/data/meshes/mh_neutral_10k.ply and _15k, read
+// by read_scan as the CLI reads them): their cost is the surface sampled (~250k points),
+// not the vertices, so they stay out of the per-point fit.
 //
 //   bench_reconstruct [--benchmark_filter=...]   (build in Release)
 //
@@ -13,6 +16,7 @@
 // The pipeline starts no threads: everything runs on one core.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -25,6 +29,7 @@
 #include "core/point_cloud.h"
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
+#include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
@@ -41,6 +46,7 @@ struct ScanSpec {
   int leds;
   double step_mm;
   int iterations;
+  const char* mesh = nullptr;  // a mesh file of tests/data/meshes instead of a simulated scan
 };
 
 // Point counts (seed 1): 69,720; 199,095; 997,557.
@@ -48,6 +54,8 @@ constexpr ScanSpec kScans[] = {
     {"sample_70k", ScannerOptions{}.leds, ScannerOptions{}.step_mm, 10},  // default scanner
     {"dense_200k", 64, 3.5, 10},
     {"dense_1M", 160, 1.75, 5},
+    {"mesh_10k", 0, 0, 10, "mh_neutral_10k.ply"},
+    {"mesh_15k", 0, 0, 10, "mh_neutral_15k.ply"},
 };
 constexpr std::size_t kScanCount = sizeof kScans / sizeof kScans[0];
 
@@ -82,6 +90,7 @@ const Body& body() {
 
 struct Scan {
   PointCloud cloud;
+  std::string error;  // a mesh input that could not be read
   double simulate_ms = 0;
   // From the last reconstruction, to show that every size did the same work.
   std::size_t body_points = 0, patches = 0;
@@ -91,6 +100,16 @@ struct Scan {
 // Simulated once per process, on first use (outside the timed loop).
 Scan& scan(std::size_t i) {
   static std::optional<Scan> scans[kScanCount];
+  if (!scans[i] && kScans[i].mesh) {
+    auto read = bodyskin::read_scan(std::string(BODYSKIN_MESHES_DIR) + "/" + kScans[i].mesh);
+    Scan out;
+    if (read.ok()) {
+      out.cloud = std::move(*read);
+    } else {
+      out.error = read.error().message;
+    }
+    scans[i] = std::move(out);
+  }
   if (!scans[i]) {
     ScannerOptions o;
     o.leds = kScans[i].leds;
@@ -106,7 +125,7 @@ Scan& scan(std::size_t i) {
   return *scans[i];
 }
 
-// Stage names in pipeline order, as the first reconstruction reported them.
+// Stage names in pipeline order as first reported, a stage first seen later at the end.
 std::vector<std::string>& stage_order() {
   static std::vector<std::string> order;
   return order;
@@ -122,6 +141,7 @@ std::string counter_name(std::string stage) {
 void BM_Reconstruct(benchmark::State& state, std::size_t index) {
   if (!body().error.empty()) return state.SkipWithError(body().error.c_str());
   Scan& s = scan(index);
+  if (!s.error.empty()) return state.SkipWithError(s.error.c_str());
   const auto points = static_cast<double>(s.cloud.size());
   std::map<std::string, double> stage_ms;  // summed over iterations
   for (auto _ : state) {
@@ -137,8 +157,9 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
       break;
     }
     const bodyskin::Reconstruction& rec = **r;
-    if (stage_order().empty()) {
-      for (const auto& [stage, ms] : rec.timings_ms) stage_order().push_back(stage);
+    for (const auto& [stage, ms] : rec.timings_ms) {  // a mesh input adds its sample stage
+      auto& order = stage_order();
+      if (std::find(order.begin(), order.end(), stage) == order.end()) order.push_back(stage);
     }
     for (const auto& [stage, ms] : rec.timings_ms) stage_ms[stage] += ms;
     benchmark::DoNotOptimize(rec.measures);
@@ -213,6 +234,12 @@ void print_summary(const SummaryReporter& reporter) {
     const double ms_per_point = ms / e->points;
     if (base_ms_per_point == 0) base_ms_per_point = ms_per_point;
     const Scan& s = scan(i);
+    if (kScans[i].mesh) {  // vertices in, a sampled surface reconstructed: no per-point figure
+      std::printf("%-11s %5s %5s %9.0f %7s %9.1f %9.1f %10s %8s %8zu %8zu %6.2f\n", kScans[i].name,
+                  "-", "-", e->points, "-", ms, e->cpu_seconds * 1e3 / e->iterations, "-", "-",
+                  s.body_points, s.patches, s.volume_l);
+      continue;
+    }
     std::printf("%-11s %5d %5.2f %9.0f %7.0f %9.1f %9.1f %10.0f %8.2f %8zu %8zu %6.2f\n",
                 kScans[i].name, kScans[i].leds, kScans[i].step_mm, e->points, s.simulate_ms, ms,
                 e->cpu_seconds * 1e3 / e->iterations, e->points / (ms / 1e3),
@@ -223,7 +250,8 @@ void print_summary(const SummaryReporter& reporter) {
   if (base_ms_per_point == 0) return;
   std::printf(
       "(total and points/s: real time; ms/pt x: ms per point relative to the first scan listed,\n"
-      " 1.00 = proportional; kept: body points after clean; sim ms: simulation, not timed)\n");
+      " 1.00 = proportional; kept: body points after clean, for a mesh the surface samples;\n"
+      " sim ms: simulation, not timed; mesh_*: points are the file's vertices)\n");
 
   // Least-squares line total = a + b * points: a is the cost that does not grow with
   // the scan, b the cost per point; linear growth shows as small residuals.
