@@ -1,15 +1,20 @@
 // Step 5 of segment_body: refinement of the crotch and the armpits. Two limbs merge in the
 // tree as soon as they come closer than g, some way below where their surfaces meet (the
-// thighs close at ~0.5 mm per mm of height). From the slice where the tree merged them we
-// go up while the merged cluster still shows nothing on the line that separated the two
-// (the perpendicular bisector of their closest pair, followed from slice to slice): once
-// the surfaces have met, the skin that bridges them (the perineum, the armpit's web) is
-// seen from the front and back heads right on that line. A point within
-// kMidlineFraction * g of the line ends the climb; the last slice without one is the
-// crotch (armpit), and the points of the climbed slices are split between the two limbs
-// by the line (label_points).
+// thighs close at ~0.5 mm per mm of height; thighs 10-20 mm apart, closer than g, merge
+// 100-300 mm below the crotch). From the slice where the tree merged them we go up while
+// the merged cluster still shows nothing on the line that separated the two (the
+// perpendicular bisector of their closest pair, followed from slice to slice): once the
+// surfaces have met, the skin that bridges them (the perineum, the armpit's web) is seen
+// from the front and back heads right on that line. A point near the line (within
+// kMidlineFraction * g, or less where the gap is narrower than g) or a closest pair
+// across it much shorter than the gap has been ends the climb (in a gap narrower than g,
+// when the next slice confirms it); the last slice apart is the crotch (armpit), and the points of
+// the climbed slices are split between the two limbs by the line (label_points). The line is
+// straight: where the gap between the thighs runs obliquely to it (their backs closer
+// than their middles), a thigh's own surface comes near the line and the climb ends low.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -32,6 +37,35 @@ constexpr double kRefineRadius = 1.5;
 constexpr double kRefineMinRadiusGaps = 2.0;
 constexpr double kRefineAlong = 3.0;
 constexpr double kRefineMaxMm = 80.0;
+// Where two limbs are closer than g (thighs 10-20 mm apart), the tree merges them far
+// below where they meet, and a gap narrower than g must still count as open: a point on the
+// line is one nearer than the gap's recent clearance (below) less kNoiseMarginMm, a closed
+// gap a closest pair shorter than the narrowest so far less twice that (at least
+// kClosedNarrowest of it), each at most the g-relative test above. Thighs 10 mm apart have
+// points 4-6 mm from the line, the skin that bridges them one within 1-2 mm (1 mm range
+// noise). On 68 ring scans of the four bodies posed 10-37 mm apart the crotch comes within
+// 25 mm in 34, 42, 45 and 45 of them for kNoiseMarginMm 1.5, 2.5, 3.5 and 5 mm (27 before);
+// over 2.5 mm the unposed male body's crotch, scanned without noise, comes 30 mm high, so
+// 2.5 it is (see the README's status table). A closest pair under
+// kTouchingMm is no gap (the surfaces touch). The crotch climbs at most
+// kCrotchRefineMaxShare of the body's height, and by the tests relative to the gap only below
+// kNarrowCrotchTopShare of it (an adult's crotch is at 45-50 % of the stature).
+constexpr double kNoiseMarginMm = 2.5;
+constexpr double kClosedNarrowest = 0.5;
+constexpr double kTouchingMm = 5.0;
+constexpr double kCrotchRefineMaxShare = 0.15;
+constexpr double kNarrowCrotchTopShare = 0.52;
+
+// The median of the last kRecentSlices values of v (not empty): the gap as it is now,
+// robust to one slice's noise, lagging a slice behind a gap that closes.
+constexpr std::size_t kRecentSlices = 3;
+double recent_median(const std::vector<double>& v) {
+  std::vector<double> last(v.end() - static_cast<std::ptrdiff_t>(std::min(v.size(), kRecentSlices)),
+                           v.end());
+  const auto mid = last.begin() + static_cast<std::ptrdiff_t>(last.size() / 2);
+  std::nth_element(last.begin(), mid, last.end());
+  return *mid;
+}
 
 }  // namespace
 
@@ -41,13 +75,13 @@ Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v) {
   return v.empty() ? c : Eigen::Vector2d(c / static_cast<double>(v.size()));
 }
 
-Split refine_split(const Parts& parts, int young) {
+Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z) {
   const Tree& t = parts.tree;
   const Slicing& sl = parts.slicing;
   const int main_branch = parts.limbs.main;
   const double g = t.gap;
   const int top = sl.count - 1;
-  const int refine_slices = std::max(1, static_cast<int>(std::ceil(kRefineMaxMm / sl.step)));
+  const int refine_slices = std::max(1, static_cast<int>(std::ceil(max_mm / sl.step)));
   Split s;
   s.slice0 = s.slice = t.branches[young].death - 1;
   // The tree may have skipped empty slices: start from the last slice with both.
@@ -78,20 +112,58 @@ Split refine_split(const Parts& parts, int young) {
   s.across = std::max(kRefineRadius * radius, kRefineMinRadiusGaps * g);
   s.point = Eigen::Vector3d(0.5 * (parts.point(pr.a) + parts.point(pr.b)));
   Eigen::Vector2d m = s.point.head<2>();
-  const double eps = kMidlineFraction * g;
+  // Limbs closer than g (thighs 10-20 mm apart) stay apart as long as nothing comes near
+  // the line relative to how near it has been: the clearance of a slice is its points'
+  // least distance from the line, and the gap's the median of the last climbed slices' (the
+  // merge slice's half closest pair to begin with); the narrowest gap is the least closest
+  // pair.
+  double narrowest = std::sqrt(pr.d2);
+  std::vector<double> clearances = {0.5 * narrowest};
+  bool held = false;  // the slice below said the surfaces had met
   for (int k = s.slice + 1; k <= std::min(top, s.slice0 + refine_slices); ++k) {
     std::vector<int> pos, neg;
-    bool on_line = false;
+    double clearance = std::numeric_limits<double>::infinity();
     for (int i : parts.slice_points(k, main_branch)) {
       const Eigen::Vector2d d = t.pt(i) - m;
       const double side = d.dot(s.axis);
       if (std::abs(d.dot(along)) > s.along || std::abs(side) > s.across) continue;
-      if (std::abs(side) < eps) on_line = true;
+      clearance = std::min(clearance, std::abs(side));
       (side > 0 ? pos : neg).push_back(i);
     }
-    if (on_line || pos.empty() || neg.empty()) break;
-    const Pair q = closest_pair(t, pos.begin(), pos.end(), neg.begin(), neg.end());
-    if (q.d2 < kClosedGap * kClosedGap * g * g) break;
+    // The tests relative to the gap hold inside a gap narrower than g (but a gap: where
+    // the closest pair is under kTouchingMm the surfaces touch already) below
+    // narrow_below_z (where a torso open at the back, its front crossing the line every
+    // 10-15 mm, would look like one to them). There, one slice that says the surfaces have
+    // met must be confirmed by the next by the g-relative tests alone: one slice is a stray
+    // point in the gap (an outlier, a secondary reflection) or the noise of one ray, the
+    // skin that bridges the limbs is seen by the rays at a spacing like g's. Elsewhere the
+    // tree merged the limbs where they meet, and the first slice with skin on the line is
+    // the crotch (above it the rays may miss the line for a slice or two).
+    const bool narrow = narrowest < g && narrowest >= kTouchingMm && sl.z(k) < narrow_below_z;
+    const bool relative = narrow && !held;
+    const double eps = relative
+                           ? std::min(kMidlineFraction * g,
+                                      std::max(0.0, recent_median(clearances) - kNoiseMarginMm))
+                           : kMidlineFraction * g;
+    bool met = clearance < eps || pos.empty() || neg.empty();
+    Pair q;
+    if (!met) {
+      q = closest_pair(t, pos.begin(), pos.end(), neg.begin(), neg.end());
+      const double closed = relative
+                                ? std::min(kClosedGap * g, std::max(kClosedNarrowest * narrowest,
+                                                                    narrowest - 2 * kNoiseMarginMm))
+                                : kClosedGap * g;
+      met = q.d2 < closed * closed;
+    }
+    if (met) {
+      if (held || !narrow) break;
+      held = true;
+      continue;
+    }
+    if (held) s.line_point.push_back(m);  // the slice passed over, on the same line
+    held = false;
+    clearances.push_back(clearance);
+    narrowest = std::min(narrowest, std::sqrt(q.d2));
     s.line_point.push_back(m);  // the line that split slice k
     // Follow the gap sideways only: along the line it stays where the limbs met.
     m += (0.5 * (t.pt(q.a) + t.pt(q.b)) - m).dot(s.axis) * s.axis;
@@ -101,12 +173,14 @@ Split refine_split(const Parts& parts, int young) {
   return s;
 }
 
-Cuts refine_cuts(const Parts& parts, const Facing& facing) {
+Cuts refine_cuts(const Parts& parts, const Facing& facing, double height) {
   const Limbs& limbs = parts.limbs;
   Cuts c;
-  c.crotch = refine_split(parts, limbs.leg);
-  Split split0 = refine_split(parts, limbs.arms[0]);
-  Split split1 = refine_split(parts, limbs.arms[1]);
+  const double inf = std::numeric_limits<double>::infinity();
+  c.crotch = refine_split(parts, limbs.leg, kCrotchRefineMaxShare * height,
+                          kNarrowCrotchTopShare * height);
+  Split split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf);
+  Split split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf);
   c.left_arm = facing.arm0_left ? limbs.arms[0] : limbs.arms[1];
   c.right_arm = facing.arm0_left ? limbs.arms[1] : limbs.arms[0];
   c.left_armpit = std::move(facing.arm0_left ? split0 : split1);

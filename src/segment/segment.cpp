@@ -223,7 +223,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   // refined crotch and armpits, labels and landmarks.
   const Parts parts = resolve_parts(p, slicing, tree, limbs);
   const Facing facing = find_facing(parts, extent.height);
-  const Cuts cuts = refine_cuts(parts, facing);
+  const Cuts cuts = refine_cuts(parts, facing, extent.height);
   Labels labels = label_points(parts, cuts);
 
   Segmentation out;

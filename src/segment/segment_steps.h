@@ -257,8 +257,10 @@ struct Split {
   double along = 0, across = 0;  // half-sizes of the box around the gap that is looked at
 };
 
-// Where the branch `young` (the leg or an arm) really leaves the main branch.
-Split refine_split(const Parts& parts, int young);
+// Where the branch `young` (the leg or an arm) really leaves the main branch, climbing at
+// most `max_mm` above where the tree merged them, by tests relative to a gap narrower than
+// the tree's only below `narrow_below_z`.
+Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z);
 
 // ---- 6. Facing and 7. landmarks (landmarks.cpp) ----------------------------------------
 
@@ -298,7 +300,7 @@ struct Cuts {
 };
 
 // The three splits (refine_split), the arms and legs by side (refine.cpp).
-Cuts refine_cuts(const Parts& parts, const Facing& facing);
+Cuts refine_cuts(const Parts& parts, const Facing& facing, double height);
 
 struct Labels {
   std::vector<Segment> label;                        // per input point

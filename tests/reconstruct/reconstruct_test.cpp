@@ -15,6 +15,7 @@
 #include "reconstruct/plausibility.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
+#include "simulate/pose.h"
 
 namespace bodyskin {
 namespace {
@@ -144,6 +145,29 @@ TEST(Reconstruct, ThinSlicesOfADenseScan) {
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r->measures.area_mm2 / baseline().measures.area_mm2, 1.0, kInvariance);
   EXPECT_NEAR(r->measures.volume_mm3 / baseline().measures.volume_mm3, 1.0, kInvariance);
+  const double left = r->measures.segment_area_mm2[index_of(Segment::kLeftLeg)];
+  const double right = r->measures.segment_area_mm2[index_of(Segment::kRightLeg)];
+  EXPECT_NEAR(left / right, 1.0, 0.01);
+}
+
+// Issue 13: real subjects stand with their thighs 10-20 mm apart, closer than the tree's
+// link distance (24 mm here), so the tree merges the legs 100-200 mm below the crotch. The
+// climb must follow the narrow gap up to the true crotch (before: 36 mm low at 12 mm,
+// 47 mm at 10 mm; the unposed body's within 15 mm). Tolerance: the segment tests' 25 mm.
+TEST(Reconstruct, ThighsTwelveMillimetresApartAreSplitUpToTheCrotch) {
+  TriMesh mesh = neutral().mesh;
+  auto legs = pose_legs(mesh, 12);
+  ASSERT_TRUE(legs.ok()) << legs.error().message;
+  ASSERT_NEAR(legs->gap_mm, 12, 0.5);
+  const double area = mesh_area(mesh), volume = mesh_volume(mesh);
+  SimulatedScan scan = simulate_scan(mesh, {});
+  auto r = reconstruct(std::move(scan.cloud), {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->measures.watertight);
+  EXPECT_NEAR(r->segmentation.landmarks.crotch.z(), legs->crotch_z_mm, 25.0);
+  EXPECT_NEAR(r->measures.volume_mm3 / volume, 1.0, kVolumeSanity);
+  EXPECT_NEAR(r->measures.area_mm2 / area, 1.0, kAreaSanity);
+  // Both legs are split alike (left / right within 1 %, as ThinSlicesOfADenseScan asks).
   const double left = r->measures.segment_area_mm2[index_of(Segment::kLeftLeg)];
   const double right = r->measures.segment_area_mm2[index_of(Segment::kRightLeg)];
   EXPECT_NEAR(left / right, 1.0, 0.01);

@@ -370,7 +370,7 @@ TEST(SegmentRefine, TheCrotchClimbsUntilSkinShowsOnTheLine) {
   const int leg = 1 - main_branch;
   ASSERT_EQ(t.branches[leg].death, 10);
   const Parts parts = resolve_parts(p, s, t, {main_branch, leg, {-1, -1}});
-  const Split split = refine_split(parts, leg);
+  const Split split = refine_split(parts, leg, 80, 1e9);
   EXPECT_EQ(split.slice0, 9);
   EXPECT_EQ(split.slice, 14);
   EXPECT_EQ(split.line_point.size(), 5u);
@@ -382,6 +382,59 @@ TEST(SegmentRefine, TheCrotchClimbsUntilSkinShowsOnTheLine) {
   EXPECT_EQ(foot.slice, 0);
   EXPECT_NEAR(foot.point.x(), -70, 1e-9);
   EXPECT_EQ(head_top(parts).slice, 29);
+}
+
+// Two legs (rings of radius 50, the left one denser) 40 mm apart in slices 0-9, then
+// closing from `gap10` mm in slice 10 to `gap19` in slice 19 (within 10 mm below the true
+// crotch, thighs 10-20 mm apart: issue 13), and a hip ring (radius 110) from slice 20:
+// the split after the tree merged them at slice 10 (a 24 mm gap).
+Split split_of_closing_legs(double gap10, double gap19, const std::vector<int>& stray_slices = {},
+                            const Eigen::Vector2d& stray = {0, 0}) {
+  Points p;
+  for (int k = 0; k < 30; ++k) {
+    const double z = 5.0 * k;
+    if (k < 20) {
+      const double gap = k < 10 ? 40 : gap10 + (gap19 - gap10) * (k - 10) / 9.0;
+      const double x = 50 + gap / 2;
+      add_ring(p, x, 0, 50, z, 72);
+      add_ring(p, -x, 0, 50, z, 64);
+    } else {
+      add_ring(p, 0, 0, 110, z, 128);
+    }
+    if (std::count(stray_slices.begin(), stray_slices.end(), k))
+      p.emplace_back(stray.x(), stray.y(), z);
+  }
+  const Slicing s = make_slices(p, 0);
+  const Tree t = build_tree(p, s, 24);
+  EXPECT_EQ(t.branches.size(), 2u);
+  const int main_branch = find_main(t);
+  const int leg = 1 - main_branch;
+  EXPECT_EQ(t.branches[leg].death, 10);
+  const Parts parts = resolve_parts(p, s, t, {main_branch, leg, {-1, -1}});
+  return refine_split(parts, leg, 150, 1e9);
+}
+
+TEST(SegmentRefine, LegsCloserThanTheTreeGapAreFollowedUpToTheHip) {
+  // Before issue 13 a point within g / 3 of the line, or a pair across it closer than
+  // 0.75 g, ended the climb: legs 10 mm apart (points 5 mm from the line) stopped it at
+  // once. Now the tests are relative to the gap as it has been.
+  const Split split = split_of_closing_legs(22, 10);
+  EXPECT_EQ(split.slice0, 9);
+  EXPECT_EQ(split.slice, 19);
+  EXPECT_EQ(split.line_point.size(), 10u);
+  EXPECT_NEAR(split.point.x(), 0, 1e-3);
+}
+
+TEST(SegmentRefine, AStrayPointInTheGapDoesNotEndTheClimb) {
+  // An outlier on the line in slice 13 of a 20 mm gap: one slice alone is not the skin
+  // that bridges the legs (before, the climb ended at slice 12).
+  const Split split = split_of_closing_legs(20, 20, {13});
+  EXPECT_EQ(split.slice, 19);
+  EXPECT_EQ(split.line_point.size(), 10u);
+  // Points on the line in two slices in a row are: the climb ends below the first.
+  const Split met = split_of_closing_legs(20, 20, {13, 14});
+  EXPECT_EQ(met.slice, 12);
+  EXPECT_EQ(met.line_point.size(), 3u);
 }
 
 // ---- The limbs, facing and labels of a stick figure ----------------------------------
@@ -491,7 +544,7 @@ TEST(SegmentLabels, TheStickFigureIsCutAtItsCrotchAndArmpits) {
     EXPECT_EQ(facing.found, foot_y != 0);
     EXPECT_NEAR(facing.forward.y(), foot_y > 0 ? 1 : -1, 1e-9);
     EXPECT_NEAR(facing.forward.x(), 0, 1e-9);
-    const Cuts cuts = refine_cuts(parts, facing);
+    const Cuts cuts = refine_cuts(parts, facing, 1700);
     EXPECT_EQ(cuts.crotch.slice, 79);  // the torso covers the line at once: no climb
     EXPECT_EQ(cuts.left_armpit.slice, 129);
     EXPECT_EQ(cuts.right_armpit.slice, 129);
