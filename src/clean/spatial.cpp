@@ -25,7 +25,8 @@
 // decimetres (the simulator's wall is a circle 0.8 m from the axis; a body must keep
 // inside the 0.5 m working radius to be scanned). Points are binned in 40 mm voxels
 // and the voxels joined into components (26-neighbourhood). Only "core" voxels, with
-// 30 % of the point count of a typical body voxel, join: sparse voxels (walls seen by a
+// 30 % of the point count of a typical body voxel (of the whole scan, or of the voxel's
+// 80 mm height band or those next to it, where lower), join: sparse voxels (walls seen by a
 // few rays, stray points, and the secondary reflections when there is no intensity to
 // remove them by) must not bridge the gap. The body is the component with the most
 // points per unit of horizontal area (N / (r + r0)^2, r the RMS horizontal distance of
@@ -113,10 +114,16 @@ constexpr double kVoxelMm = 40.0;
 constexpr double kTypicalVoxelQuantile = 0.9;
 constexpr double kCoreShareOfTypical = 0.3;
 constexpr std::size_t kMinCoreCount = 2;
-// The typical count is also taken per height band of this many voxels (200 mm), and the
-// lower of the two applies (issue 13: a scan sliced every 2.5 mm on the feet and coarser
-// above had a typical count set by the feet, and every thigh voxel fell below 30 % of it).
-constexpr int kBandVoxels = 5;
+// The typical count is also taken per height band of this many voxels (80 mm), and the
+// lowest of the whole scan's, the band's and its two neighbours' applies (issue 13: a scan
+// sliced every 2.5 mm on the feet and coarser above had a typical count set by the feet,
+// and every thigh voxel fell below 30 % of it; with 200 mm bands and no neighbours, a
+// density stepping 10x at 500 mm still lost 63 % of the body, at 1000 mm 12 %, where the
+// band of the step was set by its dense part and cut the body in two). Every band holds
+// body (the body spans the heights), so a band's typical count is the body's there. A
+// 10x step from side to side (front dense, back sparse) is not handled: a band's count is
+// its dense side's.
+constexpr int kBandVoxels = 2;
 // r0 of the body score N / (r + r0)^2: keeps tight clusters of a few points from
 // winning on density alone.
 constexpr double kCompactnessMm = 100.0;
@@ -332,9 +339,17 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
       cells == 0 ? 0 : static_cast<std::size_t>((zhi - zlo) / kBandVoxels) + 1;
   std::vector<std::vector<std::size_t>> band_sizes(bands);
   for (std::size_t c = 0; c < cells; ++c) band_sizes[band_of(c)].push_back(sizes[c]);
+  std::vector<std::size_t> band_typical(bands);
+  for (std::size_t b = 0; b < bands; ++b) band_typical[b] = typical_of(band_sizes[b]);
+  // A band's threshold is the lowest of its own and its neighbours' typical counts: where
+  // the density steps (dense feet, sparse thighs), the sparser side's voxels in the band of
+  // the step are core too, and the body stays one component across it.
   std::vector<std::size_t> band_min(bands);
   for (std::size_t b = 0; b < bands; ++b) {
-    const std::size_t t = std::min(typical, typical_of(band_sizes[b]));
+    std::size_t t = std::min(typical, band_typical[b]);
+    for (const std::size_t n : {b - 1, b + 1}) {
+      if (n < bands && !band_sizes[n].empty()) t = std::min(t, band_typical[n]);
+    }
     band_min[b] = std::max(kMinCoreCount,
                            static_cast<std::size_t>(std::ceil(kCoreShareOfTypical * double(t))));
   }

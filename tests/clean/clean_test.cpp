@@ -417,6 +417,50 @@ TEST(Clean, WallNextToTheHandsStaysOut) {
   EXPECT_LE(s.impurity(), kMaxImpurity);
 }
 
+// Issue 13: density varying 10x between regions. A scan sliced every 2.5 mm with 64 rays a
+// head (4x the default density) keeps every point below `z_dense` and one in ten above: the
+// typical voxel count of the whole scan, or of the 200 mm bands at the step, was the dense
+// part's, and the sparse body voxels there fell below 30 % of it, cutting the body in two.
+SimulatedScan thinned_above(const TriMesh& mesh, double z_dense, std::uint32_t keep_one_in) {
+  ScannerOptions o;
+  o.step_mm = 2.5;
+  o.leds = 64;
+  const SimulatedScan dense = simulate_scan(mesh, o);
+  SimulatedScan out;
+  std::mt19937 rng(7);
+  for (std::size_t i = 0; i < dense.cloud.size(); ++i) {
+    if (dense.cloud.positions[i].z() >= z_dense && rng() % keep_one_in != 0) continue;
+    out.cloud.positions.push_back(dense.cloud.positions[i]);
+    out.cloud.intensity.push_back(dense.cloud.intensity[i]);
+    out.source.push_back(dense.source[i]);
+  }
+  return out;
+}
+
+TEST(Clean, DensityStepsTenfoldWithHeight) {
+  REQUIRE_BODY();
+  const TriMesh mesh = placed_body({});
+  for (const double z_dense : {500.0, 1000.0}) {
+    SCOPED_TRACE(z_dense);
+    const SimulatedScan scan = thinned_above(mesh, z_dense, 10);
+    // Stages 1 and 2 (intensity, floor and walls): the body stays whole.
+    CleanOptions walls_only;
+    walls_only.proximity = false;
+    const CleanResult w = clean_ok(scan.cloud, walls_only);
+    const Score ws = score(scan, w.kept, mesh);
+    std::cout << "[ clean    ] 10x sparser above " << z_dense
+              << " mm, intensity, floor and walls: " << describe(ws) << "\n";
+    EXPECT_LE(ws.body_loss(), kMaxBodyLoss);
+    EXPECT_GE(ws.removed_share(PointSource::kWall), kMinWallRecall);
+    // The whole clean, printed: the proximity stage's thresholds come from the scan's
+    // median spacing and typical neighbour count, which the dense part sets, and it takes
+    // 1.5 % of the sparse part's body points with the outliers (issue 13 point 2, open).
+    const CleanResult r = clean_ok(scan.cloud);
+    std::cout << "[ clean    ] 10x sparser above " << z_dense
+              << " mm, all stages: " << describe(score(scan, r.kept, mesh)) << "\n";
+  }
+}
+
 // ---- Intensity ----
 
 TEST(Clean, IntensityScaleDoesNotMatter) {
