@@ -35,7 +35,7 @@ one() {  # body gap seed turn
   "$bodyskin" simulate "$root/tests/data/bodies/mh_body_$1.obj" -o "$f.ply" --truth "$f.truth.json" \
     --seed "$3" --rotate "$4" "${pose[@]}" >/dev/null 2>&1 || return 0  # a gap it cannot reach
   "$bodyskin" reconstruct "$f.ply" --report "$f.report.json" -o "$f.stl" >/dev/null 2>&1 || true
-  python3 - "$f" "$1" "$2" <<'EOF'
+  python3 - "$f" "$1" "$2" > "$f.row" <<'EOF'
 import json, sys
 f, body, gap = sys.argv[1:]
 r, t = json.load(open(f + ".report.json")), json.load(open(f + ".truth.json"))
@@ -52,12 +52,16 @@ EOF
 export -f one
 export bodyskin root work
 
-cases | xargs -P "$(nproc)" -L1 bash -c 'one "$@"' _ | sort > "$work/rows.txt"
+# Each scan's row in a file of its own: parallel jobs writing one stream interleave.
+cases | xargs -P "$(nproc)" -L1 bash -c 'one "$@"' _
+cat "$work"/*.row | sort > "$work/rows.txt"
 cat "$work/rows.txt"
 python3 - "$work/rows.txt" <<'EOF'
 import statistics, sys
 by = {}
 for line in open(sys.argv[1]):
+    if not line.strip():
+        continue
     name, gap, err = line.split()[:3]
     by.setdefault(int(gap), []).append(None if err == "error" else float(err))
 for gap in sorted(by):
