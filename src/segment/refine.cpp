@@ -43,13 +43,13 @@ constexpr double kRefineMaxMm = 80.0;
 // gap a closest pair shorter than the narrowest so far less twice that (at least
 // kClosedNarrowest of it), each at most the g-relative test above. Thighs 10 mm apart have
 // points 4-6 mm from the line, the skin that bridges them one within 1-2 mm (1 mm range
-// noise). On 68 ring scans of the four bodies posed 10-37 mm apart the crotch comes within
-// 25 mm in 34, 42, 45 and 45 of them for kNoiseMarginMm 1.5, 2.5, 3.5 and 5 mm (27 before);
-// over 2.5 mm the unposed male body's crotch, scanned without noise, comes 30 mm high, so
-// 2.5 it is (see the README's status table). A closest pair under
-// kTouchingMm is no gap (the surfaces touch). The crotch climbs at most
-// kCrotchRefineMaxShare of the body's height, and by the tests relative to the gap only below
-// kNarrowCrotchTopShare of it (an adult's crotch is at 45-50 % of the stature).
+// noise). On the 68 ring scans of tools/crotch-sweep.sh (the four bodies posed 10-37 mm
+// apart) the crotch comes within 25 mm in 44 (27 before); with the confirming slice held to
+// the g-relative tests, in 34, 42, 45 and 45 for kNoiseMarginMm 1.5, 2.5, 3.5 and 5 mm, but
+// over 2.5 mm the unposed male body's crotch, scanned without noise, comes 30 mm high. A
+// closest pair under kTouchingMm is no gap (the surfaces touch). The crotch climbs at most
+// kCrotchRefineMaxShare of the body's height, and by the tests relative to the gap only
+// below kNarrowCrotchTopShare of it (an adult's crotch is at 45-50 % of the stature).
 constexpr double kNoiseMarginMm = 2.5;
 constexpr double kClosedNarrowest = 0.5;
 constexpr double kTouchingMm = 5.0;
@@ -134,25 +134,24 @@ Split refine_split(const Parts& parts, int young, double max_mm, double narrow_b
     // the closest pair is under kTouchingMm the surfaces touch already) below
     // narrow_below_z (where a torso open at the back, its front crossing the line every
     // 10-15 mm, would look like one to them). There, one slice that says the surfaces have
-    // met must be confirmed by the next by the g-relative tests alone: one slice is a stray
-    // point in the gap (an outlier, a secondary reflection) or the noise of one ray, the
-    // skin that bridges the limbs is seen by the rays at a spacing like g's. Elsewhere the
+    // met must be confirmed by the next: one slice is a stray point in the gap (an outlier,
+    // a secondary reflection) or the noise of one ray. Elsewhere the
     // tree merged the limbs where they meet, and the first slice with skin on the line is
     // the crotch (above it the rays may miss the line for a slice or two).
     const bool narrow = narrowest < g && narrowest >= kTouchingMm && sl.z(k) < narrow_below_z;
-    const bool relative = narrow && !held;
-    const double eps = relative
-                           ? std::min(kMidlineFraction * g,
-                                      std::max(0.0, recent_median(clearances) - kNoiseMarginMm))
-                           : kMidlineFraction * g;
+    // The margin below the gap's clearance: the full one for a first slice, half of it for
+    // the one that confirms (skin on the line shows nearer than the gap has been).
+    const double margin = held ? 0.5 * kNoiseMarginMm : kNoiseMarginMm;
+    const double eps =
+        narrow ? std::min(kMidlineFraction * g, std::max(0.0, recent_median(clearances) - margin))
+               : kMidlineFraction * g;
     bool met = clearance < eps || pos.empty() || neg.empty();
     Pair q;
     if (!met) {
       q = closest_pair(t, pos.begin(), pos.end(), neg.begin(), neg.end());
-      const double closed = relative
-                                ? std::min(kClosedGap * g, std::max(kClosedNarrowest * narrowest,
-                                                                    narrowest - 2 * kNoiseMarginMm))
-                                : kClosedGap * g;
+      const double closed = narrow ? std::min(kClosedGap * g, std::max(kClosedNarrowest * narrowest,
+                                                                       narrowest - 2 * margin))
+                                   : kClosedGap * g;
       met = q.d2 < closed * closed;
     }
     if (met) {
