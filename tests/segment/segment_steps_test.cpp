@@ -347,6 +347,21 @@ TEST(SegmentTree, APieceFurtherThanThreeGapsStaysApart) {
 
 // ---- 5. Refinement ---------------------------------------------------------------------
 
+// The split of the younger of the two legs of `p` (5 mm slices, g = 24 mm, the tree merging
+// them at slice 10), climbing at most `max_mm`; `check` sees the parts first.
+template <class Check>
+Split split_of_two_legs(const Points& p, double max_mm, Check&& check) {
+  const Slicing s = make_slices(p, 0);
+  const Tree t = build_tree(p, s, 24);
+  EXPECT_EQ(t.branches.size(), 2u);
+  const int main_branch = find_main(t);
+  const int leg = 1 - main_branch;
+  EXPECT_EQ(t.branches[leg].death, 10);
+  const Parts parts = resolve_parts(p, s, t, {main_branch, leg, {-1, -1}});
+  check(parts, leg);
+  return refine_split(parts, leg, max_mm, 1e9);
+}
+
 TEST(SegmentRefine, TheCrotchClimbsUntilSkinShowsOnTheLine) {
   // Two legs (rings of radius 50, the left one denser) 40 mm apart in slices 0-9 and
   // 20 mm apart in slices 10-14: the tree merges them at slice 10 (a 24 mm gap), but no
@@ -363,31 +378,24 @@ TEST(SegmentRefine, TheCrotchClimbsUntilSkinShowsOnTheLine) {
       add_ring(p, 0, 0, 110, z, 128);
     }
   }
-  const Slicing s = make_slices(p, 0);
-  const Tree t = build_tree(p, s, 24);
-  ASSERT_EQ(t.branches.size(), 2u);
-  const int main_branch = find_main(t);
-  const int leg = 1 - main_branch;
-  ASSERT_EQ(t.branches[leg].death, 10);
-  const Parts parts = resolve_parts(p, s, t, {main_branch, leg, {-1, -1}});
-  const Split split = refine_split(parts, leg, 80, 1e9);
+  const Split split = split_of_two_legs(p, 80, [](const Parts& parts, int leg) {
+    // The leg's end is its lowest ring's centre, the head top the highest ring's.
+    const End foot = lowest_end(parts, leg);
+    EXPECT_EQ(foot.slice, 0);
+    EXPECT_NEAR(foot.point.x(), -70, 1e-9);
+    EXPECT_EQ(head_top(parts).slice, 29);
+  });
   EXPECT_EQ(split.slice0, 9);
   EXPECT_EQ(split.slice, 14);
   EXPECT_EQ(split.line_point.size(), 5u);
   EXPECT_NEAR(split.axis.x(), -1, 1e-9);  // from the denser (elder, +x) leg to the other
   EXPECT_NEAR(split.point.x(), 0, 1e-3);
   EXPECT_DOUBLE_EQ(split.point.z(), 70.0);
-  // The leg's end is its lowest ring's centre, the head top the highest ring's.
-  const End foot = lowest_end(parts, leg);
-  EXPECT_EQ(foot.slice, 0);
-  EXPECT_NEAR(foot.point.x(), -70, 1e-9);
-  EXPECT_EQ(head_top(parts).slice, 29);
 }
 
 // Two legs (rings of radius 50, the left one denser) 40 mm apart in slices 0-9, then
 // closing from `gap10` mm in slice 10 to `gap19` in slice 19 (within 10 mm below the true
-// crotch, thighs 10-20 mm apart: issue 13), and a hip ring (radius 110) from slice 20:
-// the split after the tree merged them at slice 10 (a 24 mm gap).
+// crotch, thighs 10-20 mm apart: issue 13), and a hip ring (radius 110) from slice 20.
 Split split_of_closing_legs(double gap10, double gap19, const std::vector<int>& stray_slices = {},
                             const Eigen::Vector2d& stray = {0, 0}) {
   Points p;
@@ -404,14 +412,7 @@ Split split_of_closing_legs(double gap10, double gap19, const std::vector<int>& 
     if (std::count(stray_slices.begin(), stray_slices.end(), k))
       p.emplace_back(stray.x(), stray.y(), z);
   }
-  const Slicing s = make_slices(p, 0);
-  const Tree t = build_tree(p, s, 24);
-  EXPECT_EQ(t.branches.size(), 2u);
-  const int main_branch = find_main(t);
-  const int leg = 1 - main_branch;
-  EXPECT_EQ(t.branches[leg].death, 10);
-  const Parts parts = resolve_parts(p, s, t, {main_branch, leg, {-1, -1}});
-  return refine_split(parts, leg, 150, 1e9);
+  return split_of_two_legs(p, 150, [](const Parts&, int) {});
 }
 
 TEST(SegmentRefine, LegsCloserThanTheTreeGapAreFollowedUpToTheHip) {
