@@ -119,8 +119,9 @@ constexpr std::size_t kMinCoreCount = 2;
 // sliced every 2.5 mm on the feet and coarser above had a typical count set by the feet,
 // and every thigh voxel fell below 30 % of it; with 200 mm bands and no neighbours, a
 // density stepping 10x at 500 mm still lost 63 % of the body, at 1000 mm 12 %, where the
-// band of the step was set by its dense part and cut the body in two). Every band holds
-// body (the body spans the heights), so a band's typical count is the body's there. A
+// band of the step was set by its dense part and cut the body in two). The bands the body
+// spans hold mostly body, so a band's typical count is the body's there (above the head,
+// a booth's ceiling lowers the top band's threshold too: measured, its walls still go). A
 // 10x step from side to side (front dense, back sparse) is not handled: a band's count is
 // its dense side's.
 constexpr int kBandVoxels = 2;
