@@ -1,0 +1,53 @@
+#!/usr/bin/env python3
+"""Scans whose density varies 10x between regions (issue 13, point 2), from a dense one.
+
+    build/bodyskin simulate samples/mh_body_neutral.obj --step 1.5 --leds 96 --ascii -o dense.ply
+    tools/thin-scan.py dense.ply thin.ply MODE [--keep-one-in N] [--seed S]
+
+Every point of the dense region is kept, one in N (default 10) elsewhere; MODE says where
+the dense region is (mm, Z up, the subject facing -y as `simulate` stands it):
+  feet   below 500 mm        top    above 1000 mm
+  front  y < 0               bands  alternate 200 mm bands, from the floor
+Reads and writes ascii PLY (x y z and whatever follows on each vertex line).
+"""
+import argparse
+import random
+
+DENSE = {
+    "feet": lambda x, y, z: z < 500,
+    "top": lambda x, y, z: z > 1000,
+    "front": lambda x, y, z: y < 0,
+    "bands": lambda x, y, z: int(z // 200) % 2 == 0,
+}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("input")
+    ap.add_argument("output")
+    ap.add_argument("mode", choices=sorted(DENSE))
+    ap.add_argument("--keep-one-in", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=5)
+    a = ap.parse_args()
+    rng = random.Random(a.seed)
+    with open(a.input) as f:
+        lines = f.read().split("\n")
+    if "format ascii 1.0" not in lines[:3]:
+        raise SystemExit(f"error: {a.input}: not an ascii PLY (simulate --ascii writes one)")
+    end = lines.index("end_header")
+    dense = DENSE[a.mode]
+    kept = []
+    for line in lines[end + 1:]:
+        if not line.strip():
+            continue
+        x, y, z = map(float, line.split()[:3])
+        if dense(x, y, z) or rng.randrange(a.keep_one_in) == 0:
+            kept.append(line)
+    header = [f"element vertex {len(kept)}" if l.startswith("element vertex") else l for l in lines[:end + 1]]
+    with open(a.output, "w") as f:
+        f.write("\n".join(header + kept) + "\n")
+    print(f"{a.output}: {len(kept)} points")
+
+
+if __name__ == "__main__":
+    main()
