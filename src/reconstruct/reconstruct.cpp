@@ -99,7 +99,20 @@ Status clean_step(PointCloud& scan, const ReconstructOptions& o, Reconstruction&
 
 Status segment_step(const ReconstructOptions& o, Reconstruction& r) {
   auto seg = segment_body(r.clean.body, o.segment, &r.segment_figures);
-  if (!seg.ok()) return seg.error();
+  if (!seg.ok()) {
+    // Without a floor, "auto" up took the axis's + sign: a body upside down (a depth
+    // camera's cloud, y down, cropped to the body) fails here, and the message says how.
+    if (!r.axes.up_detected || r.axes.floor_found) return seg.error();
+    const bool y = r.axes.up == UpAxis::kY || r.axes.up == UpAxis::kMinusY;
+    const bool plus = r.axes.up == UpAxis::kY || r.axes.up == UpAxis::kZ;
+    const std::string taken = std::string(plus ? "+" : "-") + (y ? "y" : "z");
+    const std::string other = std::string(plus ? "-" : "") + (y ? "y" : "z");
+    return Error{seg.error().code,
+                 seg.error().message + "; the up axis was taken as " + taken +
+                     " with no floor in the scan to tell its sign: if the body "
+                     "is upside down (a depth camera's y points down), give --up " +
+                     other};
+  }
   r.segmentation = std::move(*seg);
   return ok_status();
 }

@@ -88,6 +88,10 @@ constexpr double kMinHeightOverSpan = 0.8;
 // sample of at most kSpanSample points.
 constexpr int kSpanDirections = 8;
 constexpr std::size_t kSpanSample = 50000;
+// Binned data that fails in 5 mm slices is tried again in these (segment_body): a depth
+// camera's captures, 1-6 views, reconstruct in 8-15 mm slices alike (area within 0.3 % of
+// the mesh's; in 5 mm slices every one failed).
+constexpr double kThickerSlicesMm[] = {10.0, 15.0};
 
 Error fail(const std::string& what) { return reconstruct_error("segment: " + what); }
 
@@ -176,6 +180,40 @@ void put_landmarks(const segment_steps::Parts& parts, const segment_steps::Facin
   ls.c7 = c7.slice;
 }
 
+// Steps 2.-4. on `slicing`: clusters, links and the merge tree, then the limbs in the
+// tree; while big parts stay apart, with a wider gap (the points of this scan are further
+// apart than their nearest-neighbour spacing tells: a flat face seen by one head at a
+// time). The failure, or nothing with `tree` and `limbs` set. `fig` gets the slicing's and
+// the last clustering's figures.
+std::optional<segment_steps::LimbFailure> grow_tree(const std::vector<Eigen::Vector3d>& p,
+                                                    const segment_steps::Slicing& slicing,
+                                                    const segment_steps::Extent& extent,
+                                                    const SegmentOptions& options,
+                                                    SegmentFigures& fig, segment_steps::Tree& tree,
+                                                    segment_steps::Limbs& limbs) {
+  using namespace segment_steps;
+  fig.slices = slicing.count;
+  fig.slice_mm = slicing.step;
+  fig.clusterings = 0;
+  double gap = options.gap_mm > 0 ? options.gap_mm : initial_gap(p, slicing, extent.height);
+  for (;;) {
+    tree = build_tree(p, slicing, gap);
+    const LimbSearch found = find_limbs(tree, slicing, p.size(), extent);
+    fig.gap_mm = tree.gap;
+    ++fig.clusterings;
+    fig.clusters = tree.clusters.size();
+    fig.branches = tree.branches.size();
+    fig.long_branches = count_long_branches(tree, slicing);
+    if (!found.failure) {
+      limbs = found.limbs;
+      return std::nullopt;
+    }
+    const std::optional<double> wider = wider_gap(gap);
+    if (!found.failure->retry || options.gap_mm > 0 || !wider) return found.failure;
+    gap = *wider;
+  }
+}
+
 }  // namespace
 
 Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& options,
@@ -191,33 +229,30 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   fig.span_mm = extent.span;
   BODYSKIN_RETURN_IF_ERROR(check_standing(extent));
 
-  // 1. Slices.
+  // 1. Slices; 2.-4. clusters, links and the merge tree, then the limbs in the tree.
   Slicing slicing = make_slices(p, options.slice_mm);
-  fig.slices = slicing.count;
-  fig.slice_mm = slicing.step;
-
-  // 2.-4. Clusters, links and the merge tree, then the limbs in the tree; while big
-  // parts stay apart, with a wider gap (the points of this scan are further apart than
-  // their nearest-neighbour spacing tells: a flat face seen by one head at a time).
-  double gap = options.gap_mm > 0 ? options.gap_mm : initial_gap(p, slicing, extent.height);
   Tree tree;
   Limbs limbs;
-  for (;;) {
-    tree = build_tree(p, slicing, gap);
-    const LimbSearch found = find_limbs(tree, slicing, p.size(), extent);
-    fig.gap_mm = tree.gap;
-    ++fig.clusterings;
-    fig.clusters = tree.clusters.size();
-    fig.branches = tree.branches.size();
-    fig.long_branches = count_long_branches(tree, slicing);
-    if (!found.failure) {
-      limbs = found.limbs;
-      break;
+  std::optional<LimbFailure> failed = grow_tree(p, slicing, extent, options, fig, tree, limbs);
+  // Data without levels of its own (a depth camera's, a mesh's samples) is binned in 5 mm
+  // slices; where its rows lie farther apart than that (a depth camera's pixel rows, 7-9 mm
+  // apart on a body 2.3 m away), a slice holds a row of some views and none of others, the
+  // outlines break up, and the tree falls apart into parts that never join: thicker slices
+  // then (only for that failure: one that found the body whole, say an arm against the
+  // torso, stands).
+  if (failed && failed->retry && !slicing.levels && options.slice_mm <= 0) {
+    const SegmentFigures first = fig;
+    for (const double thicker : kThickerSlicesMm) {
+      Slicing retry = make_slices(p, thicker);
+      if (!grow_tree(p, retry, extent, options, fig, tree, limbs)) {
+        slicing = std::move(retry);
+        failed.reset();
+        break;
+      }
     }
-    const std::optional<double> wider = wider_gap(gap);
-    if (!found.failure->retry || options.gap_mm > 0 || !wider) return fail(found.failure->message);
-    gap = *wider;
+    if (failed) fig = first;  // the figures of the failure reported
   }
+  if (failed) return fail(failed->message);
 
   // 5.-7. On the tree seen through its limbs: facing (which arm and leg is left), the
   // refined crotch and armpits, labels and landmarks.

@@ -63,7 +63,8 @@ struct SliceRange {
 };
 
 struct SegmentOptions {
-  double slice_mm = 0;  // slice thickness; 0: from the data (the scanner's own spacing)
+  double slice_mm = 0;  // slice thickness; 0: from the data (the scanner's own levels, else
+                        // 5 mm, and 10 or 15 mm when 5 mm slices fall apart: segment.cpp)
   double gap_mm = 0;    // 2D single-linkage gap in a slice; 0: from the point spacing
 };
 

@@ -81,6 +81,7 @@ struct Slicing {
   std::vector<int> index;   // per point: its slice, 0 = the one with the lowest point
   int count = 0;            // number of slices (the highest index + 1)
   double z0 = 0, step = 0;  // slice k is centred at z0 + k * step (mm)
+  bool levels = false;      // the scan's own levels (else binned)
   double z(int k) const { return z0 + k * step; }
   // Share of the body's height (counted in slices) below slice k.
   double fraction(int k) const { return static_cast<double>(k) / count; }

@@ -66,6 +66,7 @@ Slicing make_slices(const std::vector<Eigen::Vector3d>& p, double slice_mm) {
         if (static_cast<double>(on_level) >= 0.99 * static_cast<double>(p.size())) {
           s.step = step;
           s.z0 = zmin;
+          s.levels = true;
           done = true;
         }
       }

@@ -14,6 +14,7 @@
 #include "io/mesh_reader.h"
 #include "reconstruct/plausibility.h"
 #include "simulate/body_line_scanner.h"
+#include "simulate/depth_camera.h"
 #include "simulate/placement.h"
 #include "simulate/pose.h"
 
@@ -171,6 +172,47 @@ TEST(Reconstruct, ThighsTwelveMillimetresApartAreSplitUpToTheCrotch) {
   const double left = r->measures.segment_area_mm2[index_of(Segment::kLeftLeg)];
   const double right = r->measures.segment_area_mm2[index_of(Segment::kRightLeg)];
   EXPECT_NEAR(left / right, 1.0, 0.01);
+}
+
+// Issue 13: a depth camera's captures (a Kinect-style sensor 2.2 m away, 2 or 4 views fused,
+// a wall behind and the floor, metres, y down), read as a user's file would be. Its pixel
+// rows lie 7-9 mm apart on the body, and in the 5 mm slices of binned data the outlines
+// broke up: every capture failed in segment ("2 separate parts that never join"). Now
+// the segmentation retries in thicker slices. Measured: area -0.25 % (2 views), -0.52 %
+// (4); volume +0.08 %, +1.64 %; the tolerances are the issue's 1.5 % of area and, for the
+// volume of a capture with 1 mm noise at 1 m (5 mm at the body), 2.5 %.
+TEST(Reconstruct, DepthCameraCapturesAllAroundReconstruct) {
+  for (const int views : {2, 4}) {
+    SCOPED_TRACE(views);
+    DepthCameraOptions o;
+    o.views = views;
+    DepthCapture cap = simulate_depth_capture(neutral().mesh, o);
+    auto r = reconstruct(std::move(cap.cloud), {});
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_TRUE(r->measures.watertight);
+    EXPECT_GT(r->segmentation.slice_mm, 5.0);  // the retry
+    EXPECT_NEAR(r->measures.area_mm2 / neutral().area, 1.0, 0.015);
+    EXPECT_NEAR(r->measures.volume_mm3 / neutral().volume, 1.0, 0.025);
+  }
+}
+
+// Cropped to the body (no floor, no wall), a depth camera's cloud (y down) has nothing to
+// tell "auto" up its sign: taken as +y, the body stands on its head and segment fails. The
+// error says so and what to give; with --up -y it reconstructs.
+TEST(Reconstruct, ADepthCaptureWithoutItsRoomAsksForTheUpAxisSign) {
+  DepthCameraOptions o;
+  o.views = 4;
+  o.room = false;
+  const DepthCapture cap = simulate_depth_capture(neutral().mesh, o);
+  auto r = reconstruct(cap.cloud, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
+  EXPECT_NE(r.error().message.find("give --up -y"), std::string::npos) << r.error().message;
+  ReconstructOptions up;
+  up.up = UpAxis::kMinusY;
+  auto upright = reconstruct(cap.cloud, up);
+  ASSERT_TRUE(upright.ok()) << upright.error().message;
+  EXPECT_TRUE(upright->measures.watertight);
 }
 
 TEST(Reconstruct, OffTheScannerAxis) {
