@@ -89,8 +89,8 @@ constexpr double kMinHeightOverSpan = 0.8;
 constexpr int kSpanDirections = 8;
 constexpr std::size_t kSpanSample = 50000;
 // Binned data that fails in 5 mm slices is tried again in these (segment_body): a depth
-// camera's captures, 1-6 views, reconstruct in 8-15 mm slices alike (area within 0.3 % of
-// the mesh's; in 5 mm slices every one failed).
+// camera's captures of 2-6 views reconstruct in 8, 10, 12 or 15 mm slices alike (area
+// within 0.8 % of the mesh's, volume 1.7 %); in 5 mm slices every one failed.
 constexpr double kThickerSlicesMm[] = {10.0, 15.0};
 
 Error fail(const std::string& what) { return reconstruct_error("segment: " + what); }

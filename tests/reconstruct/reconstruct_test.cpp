@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -194,6 +195,25 @@ TEST(Reconstruct, DepthCameraCapturesAllAroundReconstruct) {
     EXPECT_NEAR(r->measures.area_mm2 / neutral().area, 1.0, 0.015);
     EXPECT_NEAR(r->measures.volume_mm3 / neutral().volume, 1.0, 0.025);
   }
+}
+
+// A depth camera's capture of the front only (issue 13: before, one such capture came out
+// "watertight", 43 L, with no warning): the back is interpolated, and the result says so, with
+// coverage warnings for the torso and both legs and a volume below a person's of its height.
+TEST(Reconstruct, ADepthCaptureOfTheFrontOnlyIsSaidIncomplete) {
+  DepthCapture cap = simulate_depth_capture(neutral().mesh, {});
+  auto r = reconstruct(std::move(cap.cloud), {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const std::vector<std::string> w = coverage_warnings(r->coverage);
+  ASSERT_EQ(w.size(), 3u) << testing::PrintToString(w);
+  for (Segment s : {Segment::kTorso, Segment::kLeftLeg, Segment::kRightLeg}) {
+    EXPECT_GT(r->coverage.segments[index_of(s)].largest_missing.degrees, 180.0) << to_string(s);
+  }
+  EXPECT_LT(r->measures.volume_mm3, 0.5 * neutral().volume);
+  const std::vector<std::string> p = plausibility_warnings(plausibility_figures(*r));
+  EXPECT_TRUE(std::any_of(p.begin(), p.end(), [](const std::string& x) {
+    return x.find("volume") != std::string::npos;
+  })) << testing::PrintToString(p);
 }
 
 // Cropped to the body (no floor, no wall), a depth camera's cloud (y down) has nothing to
