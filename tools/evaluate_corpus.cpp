@@ -28,6 +28,7 @@
 #include "core/tri_mesh.h"
 #include "io/mesh_reader.h"
 #include "io/scan_reader.h"
+#include "mesh_targets.h"
 #include "reconstruct/reconstruct.h"
 #include "scanner_mesh.h"
 #include "simulate/placement.h"
@@ -39,9 +40,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The targets of issue 13.
-constexpr double kAreaTolerance = 0.015;
-constexpr double kVolumeTolerance = 0.01;
+// Issue 13: at least this share of the inputs meets the targets (tools/mesh_targets.h).
 constexpr double kRequiredShare = 0.98;
 
 // Proportions, on the body standing in mm, Z up, feet on z = 0.
@@ -175,8 +174,7 @@ int main(int argc, char** argv) {
             row.volume_error = s.volume_mm3 / volume - 1;
             // Both stand on the floor: the reconstruction's z is from its lowest point.
             row.crotch_error_mm = r->segmentation.landmarks.crotch.z() - legs->crotch_z_mm;
-            row.pass = row.watertight && std::abs(row.area_error) <= kAreaTolerance &&
-                       std::abs(row.volume_error) <= kVolumeTolerance;
+            row.pass = row.watertight && within_mesh_targets(row.area_error, row.volume_error);
           } else {
             row.error = r.error().message;
           }

@@ -4,7 +4,7 @@
 // tools/make_scanner_meshes) is read as `bodyskin reconstruct` reads it (read_scan, units
 // and up axis automatic), reconstructed with default options, and compared with the
 // area and volume of its own triangles: pass when the surface is watertight and within
-// kAreaTolerance and kVolumeTolerance of them (issue 13).
+// kAreaTolerance and kVolumeTolerance of them (tools/mesh_targets.h, issue 13).
 //
 //   build/tools/evaluate_meshes [--vertices-only] [--spacing MM] [--seed N] [--clean]
 //                               [--segments] [FILE...]
@@ -23,18 +23,12 @@
 #include "core/axes.h"
 #include "core/tri_mesh.h"
 #include "io/scan_reader.h"
+#include "mesh_targets.h"
 #include "reconstruct/reconstruct.h"
 #include "sample/surface_sample.h"
 
 using namespace bodyskin;
-
-namespace {
-
-// The targets of issue 13 for a closed 10k-vertex body mesh.
-constexpr double kAreaTolerance = 0.015;
-constexpr double kVolumeTolerance = 0.01;
-
-}  // namespace
+using namespace bodyskin::tools;
 
 int main(int argc, char** argv) {
   ReconstructOptions opts;
@@ -100,8 +94,7 @@ int main(int argc, char** argv) {
     }
     const SurfaceMeasures& m = r->measures;
     const double da = m.area_mm2 / area - 1, dv = m.volume_mm3 / volume - 1;
-    const bool pass = closed && m.watertight && std::abs(da) <= kAreaTolerance &&
-                      std::abs(dv) <= kVolumeTolerance;
+    const bool pass = closed && m.watertight && within_mesh_targets(da, dv);
     failed += !pass;
     std::printf("| %s | %.4f | %+.2f %% | %.5f | %+.2f %% | %s | %zu | %.0f | %s |\n", name.c_str(),
                 area / 1e6, 100 * da, volume / 1e9, 100 * dv, m.watertight ? "yes" : "NO",

@@ -102,20 +102,24 @@ double apart(const Tree& t, const Candidates& cand, int young) {
   return widest;
 }
 
+// The sides of the box about slice k's points (x, y), or nothing for an empty slice.
+std::optional<Eigen::Vector2d> slice_box(const Tree& t, int k) {
+  if (t.slice_first_point[k] == t.slice_first_point[k + 1]) return std::nullopt;
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
+    lo = lo.cwiseMin(t.pt(i));
+    hi = hi.cwiseMax(t.pt(i));
+  }
+  return hi - lo;
+}
+
 // The message for arms held out sideways, when the slices show them (empty otherwise).
 std::string arms_held_out(const Tree& t, const Slicing& s) {
-  const auto width = [&](int k) {
-    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
-      lo = lo.cwiseMin(t.pt(i));
-      hi = hi.cwiseMax(t.pt(i));
-    }
-    return hi.x() < lo.x() ? 0.0 : (hi - lo).norm();
-  };
   double waist = 1e300, widest = 0;
   int waist_k = 0, widest_k = 0;
   for (int k = 0; k < t.slices(); ++k) {
-    const double f = s.fraction(k), w = width(k);
+    const std::optional<Eigen::Vector2d> box = slice_box(t, k);
+    const double f = s.fraction(k), w = box ? box->norm() : 0.0;
     if (f >= kWaistLowFraction && f <= kWaistHighFraction && w > 0 && w < waist) {
       waist = w;
       waist_k = k;
@@ -142,13 +146,9 @@ std::string never_branches(const Tree& t, const Slicing& s, const Extent& extent
   const int h_slices = s.count;
   double wmin = 1e300, wmax = 0;
   for (int k = h_slices / 10; k < h_slices * 9 / 10 && k < t.slices(); ++k) {
-    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
-      lo = lo.cwiseMin(t.pt(i));
-      hi = hi.cwiseMax(t.pt(i));
-    }
-    if (hi.x() < lo.x()) continue;
-    const double w = (hi - lo).maxCoeff();
+    const std::optional<Eigen::Vector2d> box = slice_box(t, k);
+    if (!box) continue;
+    const double w = box->maxCoeff();
     wmin = std::min(wmin, w), wmax = std::max(wmax, w);
   }
   const bool even = wmax > 0 && wmin / wmax >= kEvenWidthRatio;

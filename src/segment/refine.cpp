@@ -135,9 +135,9 @@ Split refine_split(const Parts& parts, int young, double max_mm, double narrow_b
     // narrow_below_z (where a torso open at the back, its front crossing the line every
     // 10-15 mm, would look like one to them). There, one slice that says the surfaces have
     // met must be confirmed by the next: one slice is a stray point in the gap (an outlier,
-    // a secondary reflection) or the noise of one ray. Elsewhere the
-    // tree merged the limbs where they meet, and the first slice with skin on the line is
-    // the crotch (above it the rays may miss the line for a slice or two).
+    // a secondary reflection) or the noise of one ray. Elsewhere the tree merged the limbs
+    // where they meet, and the first slice with skin on the line is the crotch (above it
+    // the rays may miss the line for a slice or two).
     const bool narrow = narrowest < g && narrowest >= kTouchingMm && sl.z(k) < narrow_below_z;
     // The margin below the gap's clearance: the full one for a first slice, half of it for
     // the one that confirms (skin on the line shows nearer than the gap has been).
