@@ -39,6 +39,18 @@ constexpr double kGapGrowth = 1.25;
 // Slices sampled for the spacing estimate; neighbours looked at per point there.
 constexpr int kSpacingSampleSlices = 32;
 constexpr int kSpacingMaxScan = 64;
+// Local spacing (spacing_scales): kLocalSamplesPerSample slices sampled in the stride of
+// the scan's estimate, each with its own p90; a slice's neighbourhood's is the widest of
+// those within kLocalWindowMm (a sampled slice with fewer distances than kLocalMinPoints
+// tells none). Where that is over kLocalWiden times the scan's, the slice's gap is widened
+// to suit it; under 1 / kLocalNarrow times, narrowed; between, the scan's holds (measured on
+// uniform body-line scans of the four bodies: 0.83-1.57 times the scan's, the highest at
+// the calves and the soles, where a wider gap joins nothing).
+constexpr int kLocalSamplesPerSample = 3;
+constexpr double kLocalWindowMm = 30.0;
+constexpr int kLocalMinPoints = 8;
+constexpr double kLocalWiden = 1.5;
+constexpr double kLocalNarrow = 2.0;
 // Share of a slice's mean points per cell below which a cell links to no other (issue 11
 // case 8: at 49 M points the kept outliers joined the thighs 25 mm below the crotch).
 constexpr double kMinLinkShare = 0.1;
@@ -48,20 +60,27 @@ Key make_key(std::int64_t ix, std::int64_t iy) { return ix * kKeyRow + (iy + kKe
 std::int32_t cell_coord(double v, double cell) {
   return static_cast<std::int32_t>(std::floor(std::clamp(v / cell, -1e9, 1e9)));
 }
-constexpr int kCellReach = 2;
 // Cross-slice links keep a table of the cluster pairs found while it has at most this
 // many entries.
 constexpr std::int64_t kMaxLinkTable = 1 << 16;
 
-// Calls f(cell index) for each cell of slice k in the 5 x 5 block around (ix, iy).
+// Calls f(cell index) for each cell of slice k that may hold a point closer than `gap` to
+// one in cell (ix, iy), cells being `side` wide: the 5 x 5 block less its corners when the
+// gap is the cells' diagonal (the corner cells are at least that far), wider for a wider gap.
 template <class F>
-void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& f) {
+void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, double side, double gap,
+                    F&& f) {
   const auto first = t.cells.begin() + t.slice_first_cell[k];
   const auto last = t.cells.begin() + t.slice_first_cell[k + 1];
-  for (std::int64_t dx = -kCellReach; dx <= kCellReach; ++dx) {
-    // The corner cells of the block are at least g away: cells are g / sqrt(2) wide.
-    const std::int64_t reach = std::abs(dx) == kCellReach ? kCellReach - 1 : kCellReach;
-    const Key lo = make_key(ix + dx, iy - reach), hi = make_key(ix + dx, iy + reach);
+  const double limit = gap / side;  // in cells
+  const auto reach = static_cast<std::int64_t>(std::floor(limit)) + 1;
+  for (std::int64_t dx = -reach; dx <= reach; ++dx) {
+    // Two points in cells dx apart are more than (|dx| - 1) cells apart in x.
+    const double across = static_cast<double>(std::max<std::int64_t>(0, std::abs(dx) - 1));
+    const double rest2 = limit * limit * (1.0 - 1e-6) - across * across;
+    if (rest2 <= 0) continue;
+    const auto ry = static_cast<std::int64_t>(std::floor(std::sqrt(rest2))) + 1;
+    const Key lo = make_key(ix + dx, iy - ry), hi = make_key(ix + dx, iy + ry);
     auto it = std::lower_bound(first, last, lo, [](const Cell& c, Key v) { return c.key < v; });
     for (; it != last && it->key <= hi; ++it) f(static_cast<int>(it - t.cells.begin()));
   }
@@ -69,38 +88,92 @@ void for_near_cells(const Tree& t, int k, std::int64_t ix, std::int64_t iy, F&& 
 
 }  // namespace
 
-double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
-  const int stride = std::max(1, s.count / kSpacingSampleSlices);
+namespace {
+
+// In-slice nearest-neighbour distances of q's points (sorted by x here), appended to nn.
+void nearest_distances(std::vector<Eigen::Vector2d>& q, std::vector<double>& nn) {
+  if (q.size() < 2) return;
+  std::sort(q.begin(), q.end(), [](const auto& a, const auto& b) { return a.x() < b.x(); });
+  const auto m = static_cast<int>(q.size());
+  for (int i = 0; i < m; ++i) {
+    double best = kInf;
+    for (int j = i + 1; j < m && j <= i + kSpacingMaxScan && q[j].x() - q[i].x() < best; ++j) {
+      best = std::min(best, (q[j] - q[i]).norm());
+    }
+    for (int j = i - 1; j >= 0 && j >= i - kSpacingMaxScan && q[i].x() - q[j].x() < best; --j) {
+      best = std::min(best, (q[j] - q[i]).norm());
+    }
+    if (std::isfinite(best)) nn.push_back(best);
+  }
+}
+
+double p90(std::vector<double>& v) {
+  const auto at = static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + at, v.end());
+  return v[static_cast<std::size_t>(at)];
+}
+
+// The points of every stride-th slice (2D), by sampled slice.
+std::vector<std::vector<Eigen::Vector2d>> sample_slices(const std::vector<Eigen::Vector3d>& p,
+                                                        const Slicing& s, int stride) {
   std::vector<std::vector<Eigen::Vector2d>> sample(static_cast<std::size_t>(s.count / stride + 1));
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (s.index[i] % stride == 0)
       sample[static_cast<std::size_t>(s.index[i] / stride)].push_back(p[i].head<2>());
   }
+  return sample;
+}
+
+// The gap for points `spacing` (p90) apart on a body `height` tall.
+double gap_for(double spacing, double height) {
+  return std::clamp(std::min(kGapPerSpacing * spacing, kGapPerHeight * height), kMinGapMm,
+                    kMaxGapMm);
+}
+
+}  // namespace
+
+double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
+  const int stride = std::max(1, s.count / kSpacingSampleSlices);
+  auto sample = sample_slices(p, s, stride);
   std::vector<double> nn;
-  for (auto& q : sample) {
-    if (q.size() < 2) continue;
-    std::sort(q.begin(), q.end(), [](const auto& a, const auto& b) { return a.x() < b.x(); });
-    const auto m = static_cast<int>(q.size());
-    for (int i = 0; i < m; ++i) {
-      double best = kInf;
-      for (int j = i + 1; j < m && j <= i + kSpacingMaxScan && q[j].x() - q[i].x() < best; ++j) {
-        best = std::min(best, (q[j] - q[i]).norm());
-      }
-      for (int j = i - 1; j >= 0 && j >= i - kSpacingMaxScan && q[i].x() - q[j].x() < best; --j) {
-        best = std::min(best, (q[j] - q[i]).norm());
-      }
-      if (std::isfinite(best)) nn.push_back(best);
-    }
-  }
+  for (auto& q : sample) nearest_distances(q, nn);
   if (nn.empty()) return kMinGapMm / kGapPerSpacing;
-  const auto at = static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(nn.size() - 1));
-  std::nth_element(nn.begin(), nn.begin() + at, nn.end());
-  return nn[static_cast<std::size_t>(at)];
+  return p90(nn);
+}
+
+std::vector<double> spacing_scales(const std::vector<Eigen::Vector3d>& p, const Slicing& s,
+                                   double height) {
+  std::vector<double> scale(static_cast<std::size_t>(s.count), 1.0);
+  const int stride = std::max(1, s.count / (kSpacingSampleSlices * kLocalSamplesPerSample));
+  auto sample = sample_slices(p, s, stride);
+  std::vector<std::vector<double>> own(sample.size());
+  for (std::size_t j = 0; j < sample.size(); ++j) nearest_distances(sample[j], own[j]);
+  const double scan = spacing_p90(p, s);
+  // Each sampled slice's own p90; its neighbourhood's, the widest within the window (where
+  // a sparse region meets a dense one, the sparse one's reaches a little into the other).
+  const auto n = static_cast<int>(sample.size());
+  std::vector<double> mine(sample.size(), -1.0), local(sample.size(), -1.0);
+  for (int j = 0; j < n; ++j) {
+    if (static_cast<int>(own[j].size()) >= kLocalMinPoints) mine[j] = p90(own[j]);
+  }
+  const int reach = std::max(1, static_cast<int>(std::lround(kLocalWindowMm / (s.step * stride))));
+  for (int j = 0; j < n; ++j) {
+    for (int i = std::max(0, j - reach); i <= std::min(n - 1, j + reach); ++i)
+      local[j] = std::max(local[j], mine[i]);
+  }
+  const double gap = gap_for(scan, height);
+  for (int k = 0; k < s.count; ++k) {
+    const int j = std::min(n - 1, (k + stride / 2) / stride);
+    if (local[j] < 0) continue;
+    const double r = local[j] / scan, own_gap = gap_for(local[j], height) / gap;
+    if (r > kLocalWiden) scale[static_cast<std::size_t>(k)] = std::max(1.0, own_gap);
+    if (r < 1.0 / kLocalNarrow) scale[static_cast<std::size_t>(k)] = std::min(1.0, own_gap);
+  }
+  return scale;
 }
 
 double initial_gap(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double height) {
-  return std::clamp(std::min(kGapPerSpacing * spacing_p90(p, s), kGapPerHeight * height), kMinGapMm,
-                    kMaxGapMm);
+  return gap_for(spacing_p90(p, s), height);
 }
 
 std::optional<double> wider_gap(double gap) {
@@ -111,7 +184,8 @@ std::optional<double> wider_gap(double gap) {
 // One function, its three parts (cells, clusters, links) in sequence: it is most of the
 // stage's time, and split into four helper functions it ran 1.4% more instructions on a
 // 1 M-point scan (callgrind, gcc 12 -O3).
-Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap) {
+Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap,
+                    const std::vector<double>& scales) {
   Tree t;
   const int slices = s.count;
   // Points by slice (counting sort).
@@ -124,8 +198,17 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     for (std::size_t i = 0; i < p.size(); ++i) t.pt_index[next[s.index[i]]++] = static_cast<int>(i);
   }
   t.gap = gap;
-  const double g = t.gap, g2 = g * g;
-  const double side = g / std::numbers::sqrt2 * (1.0 - 1e-9);
+  if (!scales.empty()) {
+    t.slice_gap.resize(static_cast<std::size_t>(slices));
+    for (int k = 0; k < slices; ++k) {
+      t.slice_gap[k] =
+          std::clamp(gap * scales[k], std::min(gap, kMinGapMm), std::max(gap, kMaxGapMm));
+    }
+  }
+  // Cells as wide as the narrowest gap's diagonal allows.
+  double narrowest = gap;
+  for (double v : t.slice_gap) narrowest = std::min(narrowest, v);
+  const double side = narrowest / std::numbers::sqrt2 * (1.0 - 1e-9);
 
   // Each slice's points sorted by cell; the cells.
   t.pts.resize(p.size());
@@ -159,7 +242,7 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   // Clusters: exact single linkage of each slice's points, on the cells: two cells
   // are linked by any pair of their points closer than g.
   t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
-  const auto any_close = [&](const Cell& a, const Cell& b) {
+  const auto any_close = [&](const Cell& a, const Cell& b, double g2) {
     for (int i = a.first; i < a.end; ++i) {
       for (int j = b.first; j < b.end; ++j) {
         if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
@@ -179,11 +262,12 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
         std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
     for (int c = c0; c < c1; ++c)
       t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
+    const double g = t.gap_at(k), g2 = g * g;
     for (int c = c0; c < c1; ++c) {
       const Cell& a = t.cells[c];
       if (a.sparse) continue;
-      for_near_cells(t, k, a.ix, a.iy, [&](int d) {
-        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) && any_close(a, t.cells[d]))
+      for_near_cells(t, k, a.ix, a.iy, side, g, [&](int d) {
+        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) && any_close(a, t.cells[d], g2))
           uf.unite_into(c, d);
       });
     }
@@ -244,10 +328,12 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
       const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
       const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
       linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
+      // Across two slices, the wider of their gaps.
+      const double g = std::max(t.gap_at(k), t.gap_at(below)), g2 = g * g;
       for (int c = c0; c < c1; ++c) {
         const Cell& a = t.cells[c];
         if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
-        for_near_cells(t, below, a.ix, a.iy, [&](int d) {
+        for_near_cells(t, below, a.ix, a.iy, side, g, [&](int d) {
           const Cell& b = t.cells[d];
           if (b.sparse) return;
           const std::pair<int, int> link(a.cluster, b.cluster);
@@ -256,7 +342,7 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
                                         static_cast<std::size_t>(b.cluster - b0)]
                               : nullptr;
           if (known ? *known : (!here.empty() && here.back() == link)) return;
-          if (!any_close(a, b)) return;
+          if (!any_close(a, b, g2)) return;
           here.push_back(link);
           if (known) *known = 1;
         });

@@ -95,9 +95,11 @@ double apart(const Tree& t, const Candidates& cand, int young) {
       (r == young ? mine : others).insert((r == young ? mine : others).end(), a0, a1);
     }
     if (mine.empty() || others.empty()) continue;
-    widest = std::max(widest, std::sqrt(closest_pair(t, mine.begin(), mine.end(), others.begin(),
-                                                     others.end(), kApartMaxPoints)
-                                            .d2));
+    // In the scan's gaps: where the slices' gap is wider (sparser points), so is the rays' spacing.
+    const double d = std::sqrt(
+        closest_pair(t, mine.begin(), mine.end(), others.begin(), others.end(), kApartMaxPoints)
+            .d2);
+    widest = std::max(widest, d * t.gap / t.gap_at(k));
   }
   return widest;
 }

@@ -82,11 +82,11 @@ int find_main(const Tree& t) {
 
 bool bridge(Tree& t, int main_branch, double step) {
   const int reach = std::max(1, static_cast<int>(std::ceil(kBridgeMm / step)));
-  const double limit2 = (kBridgeGaps * t.gap) * (kBridgeGaps * t.gap);
   std::vector<std::pair<int, int>> added;
   for (int b = 0; b < static_cast<int>(t.branches.size()); ++b) {
     if (b == main_branch || t.branches[b].death >= 0) continue;
     const int k = t.branches[b].top;
+    const double limit2 = (kBridgeGaps * t.gap_at(k)) * (kBridgeGaps * t.gap_at(k));
     for (int c = t.slice_first_cluster[k]; c < t.slice_first_cluster[k + 1]; ++c) {
       if (t.clusters[c].branch != b) continue;
       const auto [a0, a1] = t.points(c);
@@ -112,8 +112,9 @@ bool bridge(Tree& t, int main_branch, double step) {
   return true;
 }
 
-Tree build_tree(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap) {
-  Tree t = build_clusters(p, s, gap);
+Tree build_tree(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap,
+                const std::vector<double>& scales) {
+  Tree t = build_clusters(p, s, gap, scales);
   sweep(t);
   for (int round = 0; round < kBridgeRounds && bridge(t, find_main(t), s.step); ++round) sweep(t);
   return t;

@@ -79,7 +79,7 @@ Split refine_split(const Parts& parts, int young, double max_mm, double narrow_b
   const Tree& t = parts.tree;
   const Slicing& sl = parts.slicing;
   const int main_branch = parts.limbs.main;
-  const double g = t.gap;
+  const double g = t.gap_at(std::max(0, t.branches[young].death - 1));
   const int top = sl.count - 1;
   const int refine_slices = std::max(1, static_cast<int>(std::ceil(max_mm / sl.step)));
   Split s;

@@ -196,8 +196,10 @@ std::optional<segment_steps::LimbFailure> grow_tree(const std::vector<Eigen::Vec
   fig.slice_mm = slicing.step;
   fig.clusterings = 0;
   double gap = options.gap_mm > 0 ? options.gap_mm : initial_gap(p, slicing, extent.height);
+  const std::vector<double> scales =
+      options.gap_mm > 0 ? std::vector<double>{} : spacing_scales(p, slicing, extent.height);
   for (;;) {
-    tree = build_tree(p, slicing, gap);
+    tree = build_tree(p, slicing, gap, scales);
     const LimbSearch found = find_limbs(tree, slicing, p.size(), extent);
     fig.gap_mm = tree.gap;
     ++fig.clusterings;

@@ -125,7 +125,11 @@ struct Branch {
 };
 
 struct Tree {
-  double gap = 0;
+  double gap = 0;                 // the scan's in-slice linkage gap (mm)
+  std::vector<double> slice_gap;  // each slice's, where spacing varies (spacing_scales); or none
+  double gap_at(int k) const {
+    return slice_gap.empty() ? gap : slice_gap[static_cast<std::size_t>(k)];
+  }
   // Points sorted by slice, then cell key: position (2D; float halves the memory the
   // sweep touches, and 1e-4 mm is plenty to cluster with), input index, cluster.
   std::vector<Eigen::Vector2f> pts;
@@ -151,6 +155,12 @@ struct Tree {
 
 // 90th percentile of in-slice nearest-neighbour distances (mm) on a sample of slices.
 double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s);
+// Per slice, the factor from initial_gap to the gap its neighbourhood's point spacing
+// calls for, where that spacing is much wider or narrower than the scan's (density 10x
+// higher on the feet than above, say: the thighs' outlines would break up at the feet's
+// gap); 1 elsewhere.
+std::vector<double> spacing_scales(const std::vector<Eigen::Vector3d>& p, const Slicing& s,
+                                   double height);
 // The in-slice gap to start from (mm): a few point spacings, at most a share of the height.
 double initial_gap(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double height);
 // The next, wider gap to try when the scan falls apart at `gap`; none once at the widest.
@@ -159,7 +169,10 @@ std::optional<double> wider_gap(double gap);
 // Steps 2 and 3 with gap `gap` (mm): the points by slice and cell, the clusters of each
 // slice (exact single linkage) and the links between clusters of neighbouring slices.
 // No branches yet (sweep).
-Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap);
+// `scales` (spacing_scales, or none: the gap everywhere) widen or narrow it by slice,
+// within kMinGapMm-kMaxGapMm.
+Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap,
+                    const std::vector<double>& scales = {});
 
 // ---- 4. The merge tree (merge_tree.cpp) ------------------------------------------------
 
@@ -173,7 +186,8 @@ int find_main(const Tree& t);
 // one; sweep again then. `step`: slice thickness, mm.
 bool bridge(Tree& t, int main_branch, double step);
 // Steps 2-4 at `gap`: build_clusters, sweep, and up to kBridgeRounds of bridge and sweep.
-Tree build_tree(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap);
+Tree build_tree(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap,
+                const std::vector<double>& scales = {});
 
 // Closest pair (squared 2D distance) between two sets of indices into pts.
 struct Pair {

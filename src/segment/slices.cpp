@@ -1,7 +1,9 @@
 // Step 1 of segment_body: slices. A body-line scanner measures in horizontal slices, so
 // the z values of a scan take a few discrete levels; their spacing is the slice
-// thickness. A scan whose z values are not discrete is binned into slices of
-// kDefaultSliceMm.
+// thickness, or as many levels as fit in kDefaultSliceMm are one slice when they are
+// closer (issue 13: a dense scan thinned to a tenth of its points in one region kept its
+// 1.5 mm levels, each holding a tenth of a ring there, whose outlines broke up). A scan
+// whose z values are not discrete is binned into slices of kDefaultSliceMm.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -64,8 +66,14 @@ Slicing make_slices(const std::vector<Eigen::Vector3d>& p, double slice_mm) {
           if (std::abs(p[i].z() - (zmin + k * step)) <= kLevelTolerance * step) ++on_level;
         }
         if (static_cast<double>(on_level) >= 0.99 * static_cast<double>(p.size())) {
-          s.step = step;
-          s.z0 = zmin;
+          // Levels closer than kDefaultSliceMm are taken together, as many as fit in it.
+          const int per_slice =
+              std::max(1, static_cast<int>(std::floor(kDefaultSliceMm / step + 1e-9)));
+          if (per_slice > 1) {
+            for (int& k : s.index) k /= per_slice;
+          }
+          s.step = step * per_slice;
+          s.z0 = zmin + 0.5 * (per_slice - 1) * step;
           s.levels = true;
           done = true;
         }

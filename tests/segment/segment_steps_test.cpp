@@ -54,6 +54,20 @@ TEST(SegmentSlices, LevelledHeightsGiveTheScannersSpacing) {
   EXPECT_DOUBLE_EQ(s.fraction(50), 0.25);
 }
 
+// Issue 13: levels 1.5 mm apart are taken three to a slice (4.5 mm), so that a region
+// thinned to a tenth of its points still has outlines in each slice.
+TEST(SegmentSlices, LevelsCloserThanFiveMillimetresAreTakenTogether) {
+  Points p;
+  for (int k = 0; k < 300; ++k) add_ring(p, 0, 0, 100, 100 + 1.5 * k, 20);
+  const Slicing s = make_slices(p, 0);
+  EXPECT_TRUE(s.levels);
+  EXPECT_DOUBLE_EQ(s.step, 4.5);
+  EXPECT_EQ(s.count, 100);
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(s.index[i], static_cast<int>(i / 60));
+  EXPECT_DOUBLE_EQ(s.z(0), 101.5);  // centred on its three levels
+  EXPECT_DOUBLE_EQ(s.z(99), 100 + 1.5 * 298);
+}
+
 TEST(SegmentSlices, ContinuousHeightsAreBinnedAtFiveMillimetres) {
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> z(10, 1010), xy(-100, 100);
@@ -197,6 +211,55 @@ TEST(SegmentClusters, LinksReachOverTwoEmptySlicesNotThree) {
     const Tree t = build_clusters(p, s, 20);
     EXPECT_EQ(t.links.size(), links) << empty << " empty slices";
   }
+}
+
+// Issue 13 point 2: each slice's gap is the scan's times its scale, and the cells it looks at
+// reach as far as it needs (here 40 mm against cells of 20 mm / sqrt(2)).
+TEST(SegmentClusters, EachSliceLinksAtItsOwnScaleOfTheGap) {
+  Points p;
+  for (int k = 0; k < 2; ++k) {
+    for (int i = 0; i < 10; ++i) p.emplace_back(30.0 * i, 0.5 * i, 10.0 * k);
+  }
+  Slicing s = one_slice(p);
+  s.count = 2;
+  for (std::size_t i = 10; i < p.size(); ++i) s.index[i] = 1;
+  const Tree t = build_clusters(p, s, 20, {1.0, 2.0});
+  EXPECT_EQ(t.slice_first_cluster[1] - t.slice_first_cluster[0], 10);  // 30 mm apart at 20
+  EXPECT_EQ(t.slice_first_cluster[2] - t.slice_first_cluster[1], 1);   // ... and at 40
+  EXPECT_DOUBLE_EQ(t.gap_at(0), 20);
+  EXPECT_DOUBLE_EQ(t.gap_at(1), 40);
+  // Across the two slices the wider gap links: each point below to the one cluster above.
+  EXPECT_EQ(t.links.size(), 10u);
+  // The scales stay within 10-60 mm.
+  EXPECT_DOUBLE_EQ(build_clusters(p, s, 20, {0.1, 9.0}).gap_at(0), 10);
+  EXPECT_DOUBLE_EQ(build_clusters(p, s, 20, {0.1, 9.0}).gap_at(1), 60);
+}
+
+// A 10 mm grid in the lower 20 slices, a 40 mm one above: the scan's spacing is the dense
+// part's, and the sparse slices away from the step get the gap their own spacing calls for.
+TEST(SegmentClusters, SpacingScalesFollowADensityStep) {
+  Points p;
+  for (int k = 0; k < 40; ++k) {
+    const double d = k < 20 ? 10.0 : 40.0;
+    for (int i = 0; i * d < 200; ++i) {
+      for (int j = 0; j * d < 200; ++j) p.emplace_back(d * i, d * j, 10.0 * k);
+    }
+  }
+  const Slicing s = make_slices(p, 0);
+  ASSERT_EQ(s.count, 40);
+  const double gap = initial_gap(p, s, 1700);
+  EXPECT_NEAR(gap, 1.7 * 10.0, 1e-9);
+  const std::vector<double> scale = spacing_scales(p, s, 1700);
+  ASSERT_EQ(scale.size(), 40u);
+  for (int k = 0; k < 16; ++k) EXPECT_DOUBLE_EQ(scale[k], 1.0) << k;
+  // 1.7 x 40 mm, at most 2.2 % of the height (37.4 mm).
+  for (int k = 24; k < 40; ++k) EXPECT_NEAR(scale[k] * gap, 0.022 * 1700, 1e-9) << k;
+  // A uniform scan keeps the one gap.
+  Points even;
+  for (const auto& q : p) {
+    if (q.z() < 200) even.push_back(q);
+  }
+  for (double v : spacing_scales(even, make_slices(even, 0), 1700)) EXPECT_DOUBLE_EQ(v, 1.0);
 }
 
 TEST(SegmentClusters, TheGapIsAFewPointSpacingsWithinItsBounds) {
