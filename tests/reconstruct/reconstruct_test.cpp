@@ -216,6 +216,27 @@ TEST(Reconstruct, ADepthCaptureOfTheFrontOnlyIsSaidIncomplete) {
   })) << testing::PrintToString(p);
 }
 
+// ... and of the back only (the subject turned away from the camera; issue 13 point 8).
+TEST(Reconstruct, ADepthCaptureOfTheBackOnlyIsSaidIncomplete) {
+  TriMesh turned = neutral().mesh;
+  for (Eigen::Vector3d& v : turned.vertices) v = Eigen::Vector3d(-v.x(), -v.y(), v.z());
+  DepthCapture cap = simulate_depth_capture(turned, {});
+  auto r = reconstruct(std::move(cap.cloud), {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const std::vector<std::string> w = coverage_warnings(r->coverage);
+  ASSERT_EQ(w.size(), 3u) << testing::PrintToString(w);
+  // Measured: torso 239 deg x 458 mm, legs 163 x 254 and 332 x 785 (the warning's bound
+  // is 90 deg x 100 mm); volume 33 % of the body's.
+  for (Segment s : {Segment::kTorso, Segment::kLeftLeg, Segment::kRightLeg}) {
+    EXPECT_GT(r->coverage.segments[index_of(s)].largest_missing.degrees, 90.0) << to_string(s);
+  }
+  EXPECT_LT(r->measures.volume_mm3, 0.5 * neutral().volume);
+  const std::vector<std::string> p = plausibility_warnings(plausibility_figures(*r));
+  EXPECT_TRUE(std::any_of(p.begin(), p.end(), [](const std::string& x) {
+    return x.find("volume") != std::string::npos;
+  })) << testing::PrintToString(p);
+}
+
 // Cropped to the body (no floor, no wall), a depth camera's cloud (y down) has nothing to
 // tell "auto" up its sign: taken as +y, the body stands on its head and segment fails. The
 // error says so and what to give; with --up -y it reconstructs.
