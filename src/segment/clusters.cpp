@@ -12,8 +12,6 @@
 // whose slices shrink fast) is linked to the cluster below whose disc holds its centroid.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
@@ -156,20 +154,6 @@ std::vector<double> spacing_scales(const std::vector<Eigen::Vector3d>& p, const 
   const auto n = static_cast<int>(sample.size());
   std::vector<double> mine(sample.size(), -1.0), local(sample.size(), -1.0);
   for (int j = 0; j < n; ++j) {
-    if (std::getenv("DBG_SECTORS") && own[j].size() == sample[j].size() && own[j].size() > 16) {
-      Eigen::Vector2d c = Eigen::Vector2d::Zero();
-      for (auto& q : sample[j]) c += q;
-      c /= double(sample[j].size());
-      std::vector<std::vector<double>> sec(8);
-      for (std::size_t i = 0; i < own[j].size(); ++i) {
-        const Eigen::Vector2d d = sample[j][i] - c;
-        int a = int(std::floor((std::atan2(d.y(), d.x()) + M_PI) / (2 * M_PI) * 8)) % 8;
-        sec[a].push_back(own[j][i]);
-      }
-      double mx = 0, mn = 1e9;
-      for (auto& v : sec) if (v.size() >= 8) { double q = p90(v); mx = std::max(mx, q); mn = std::min(mn, q); }
-      std::fprintf(stderr, "sec %d %.2f %.2f\n", j, mx / spacing_p90(p, s), mn / spacing_p90(p, s));
-    }
     if (static_cast<int>(own[j].size()) >= kLocalMinPoints) mine[j] = p90(own[j]);
   }
   const int reach = std::max(1, static_cast<int>(std::lround(kLocalWindowMm / (s.step * stride))));
