@@ -76,6 +76,12 @@ std::vector<int> label_clusters(const Parts& parts, const Cuts& cuts) {
 void apply_split(const Parts& parts, const Split& s, Segment young_seg, bool whole_slice,
                  std::vector<std::uint8_t>& pt_seg) {
   const Tree& t = parts.tree;
+  if (!s.young_points.empty()) {
+    for (const std::vector<int>& slice : s.young_points) {
+      for (int i : slice) pt_seg[i] = static_cast<std::uint8_t>(index_of(young_seg));
+    }
+    return;
+  }
   for (int k = s.slice0 + 1; k <= s.slice; ++k) {
     const Eigen::Vector2d& m = s.line_point[static_cast<std::size_t>(k - s.slice0 - 1)];
     for (int c = t.slice_first_cluster[k]; c < t.slice_first_cluster[k + 1]; ++c) {

@@ -2,16 +2,25 @@
 // tree as soon as they come closer than g, some way below where their surfaces meet (the
 // thighs close at ~0.5 mm per mm of height; thighs 10-20 mm apart, closer than g, merge
 // 100-300 mm below the crotch). From the slice where the tree merged them we go up while
-// the merged cluster still shows nothing on the line that separated the two (the
-// perpendicular bisector of their closest pair, followed from slice to slice): once the
-// surfaces have met, the skin that bridges them (the perineum, the armpit's web) is seen
-// from the front and back heads right on that line. A point near the line (within
-// kMidlineFraction * g, or less where the gap is narrower than g) or a closest pair
-// across it much shorter than the gap has been ends the climb (in a gap narrower than g,
-// when the next slice confirms it); the last slice apart is the crotch (armpit), and the points of
-// the climbed slices are split between the two limbs by the line (label_points). The line is
-// straight: where the gap between the thighs runs obliquely to it (their backs closer
-// than their middles), a thigh's own surface comes near the line and the climb ends low.
+// the merged cluster still shows two limbs, and the last slice apart is the crotch (armpit).
+//
+// The crotch, where the scan resolves the thighs (follow_labels): each point of a merged
+// slice goes to the leg of its nearest point in the slice below, and the climb ends where
+// the two sets are one outline (their convex hull no larger than their own hulls together,
+// give or take the sliver between them) or touch. On ring scans of thighs 10-20 mm apart the
+// inner thighs are hardly seen (their closest points 16-30 mm apart, like the points of one
+// outline), so no distance tells the crotch; the outline does.
+//
+// The armpits, and the crotch of a body small against the scan's spacing: the line that
+// separated the two (the perpendicular bisector of their closest pair, followed from slice
+// to slice sideways). Once the surfaces have met, the skin that bridges them (the perineum,
+// the armpit's web) is seen from the front and back heads right on that line. A point near
+// the line (within kMidlineFraction * g, or less where the gap is narrower than g) or a
+// closest pair across it much shorter than the gap has been ends the climb (in a gap
+// narrower than g, when the next slice confirms it). The points of the climbed slices are
+// split between the two limbs by the line, or by the sets followed (label_points). The line
+// is straight: where the gap runs obliquely to it a limb's own surface comes near it and
+// the climb ends low.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -44,7 +53,8 @@ constexpr double kRefineMaxMm = 80.0;
 // kClosedNarrowest of it), each at most the g-relative test above. Thighs 10 mm apart have
 // points 4-6 mm from the line, the skin that bridges them one within 1-2 mm (1 mm range
 // noise). On the 68 ring scans of tools/crotch-sweep.sh (the four bodies posed 10-37 mm
-// apart) the crotch comes within 25 mm in 44 (27 before); with the confirming slice held to
+// apart) the crotch came within 25 mm in 44 by these tests (27 before; 67 by the outlines,
+// which now climb there); with the confirming slice held to
 // the g-relative tests, in 34, 42, 45 and 45 for kNoiseMarginMm 1.5, 2.5, 3.5 and 5 mm, but
 // over 2.5 mm the unposed male body's crotch, scanned without noise, comes 30 mm high. A
 // closest pair under kTouchingMm is no gap (the surfaces touch). The crotch climbs at most
@@ -55,6 +65,19 @@ constexpr double kClosedNarrowest = 0.5;
 constexpr double kTouchingMm = 5.0;
 constexpr double kCrotchRefineMaxShare = 0.15;
 constexpr double kNarrowCrotchTopShare = 0.52;
+// The crotch's climb by each leg's points (follow_labels): two outlines are one where the
+// convex hull of both is under kOneOutlineRatio times the sum of each one's. Two round
+// outlines touching give 1.137 (1 + (4 - pi) / (2 pi)), 1.17-1.21 at the thighs' 10-20 mm
+// and 1.20-1.26 further apart on ring scans; the two halves of one outline 1.05-1.13 (the
+// sliver between their hulls, a point spacing wide). On the 68 scans of
+// tools/crotch-sweep.sh the crotch comes within 25 mm in 67 at 1.15 (median 6-14 mm high),
+// 65 at 1.14 and 1.16, 61 at 1.17 (44 with the line's tests alone). The sliver grows with the
+// spacing against the body: at g over kHullGapShare of the height the line's tests apply instead (g
+// is 1.5-1.6 % of the height on the default scans of the four bodies; 2.2 % for bodies of 1 m,
+// where one outline reads 1.2-1.25, and 1.9 % where a dense scan keeps a tenth of its points about
+// the hips: the crotch 25 mm high by the outlines, within 15 mm by the line).
+constexpr double kOneOutlineRatio = 1.15;
+constexpr double kHullGapShare = 0.018;
 
 // The median of the last kRecentSlices values of v (not empty): the gap as it is now,
 // robust to one slice's noise, lagging a slice behind a gap that closes.
@@ -67,6 +90,78 @@ double recent_median(const std::vector<double>& v) {
   return *mid;
 }
 
+// The area of the convex hull of v's points (Andrew's monotone chain); 0 for under 3.
+double hull_area(std::vector<Eigen::Vector2d> v) {
+  if (v.size() < 3) return 0;
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * v.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    while (n >= 2 && cross(h[n - 2], h[n - 1], v[i]) <= 0) --n;
+    h[n++] = v[i];
+  }
+  for (std::size_t i = v.size() - 1, lower = n + 1; i-- > 0;) {
+    while (n >= lower && cross(h[n - 2], h[n - 1], v[i]) <= 0) --n;
+    h[n++] = v[i];
+  }
+  double a = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) a += h[i].x() * h[i + 1].y() - h[i + 1].x() * h[i].y();
+  return 0.5 * std::abs(a);
+}
+
+// Points of a slice with their index into pts, sorted by x for nearest-point lookups.
+struct Labelled {
+  Eigen::Vector2d q;
+  int i;
+};
+// The convex hull of two sets' points over the sum of each one's: ~1 for two halves of one
+// outline, more for two outlines apart (two thighs side by side: 1.17-1.21).
+double hull_ratio(const std::vector<Labelled>& a, const std::vector<Labelled>& b) {
+  std::vector<Eigen::Vector2d> pa, pb;
+  for (const Labelled& l : a) pa.push_back(l.q);
+  for (const Labelled& l : b) pb.push_back(l.q);
+  std::vector<Eigen::Vector2d> all = pa;
+  all.insert(all.end(), pb.begin(), pb.end());
+  return hull_area(all) / std::max(1e-9, hull_area(pa) + hull_area(pb));
+}
+void sort_by_x(std::vector<Labelled>& v) {
+  std::sort(v.begin(), v.end(),
+            [](const Labelled& a, const Labelled& b) { return a.q.x() < b.q.x(); });
+}
+// The squared distance from q to the nearest of `set` (sorted by x), and which; infinity
+// and -1 for none.
+std::pair<double, int> nearest2(const std::vector<Labelled>& set, const Eigen::Vector2d& q) {
+  const auto at = std::lower_bound(set.begin(), set.end(), q.x(),
+                                   [](const Labelled& a, double x) { return a.q.x() < x; });
+  double best = std::numeric_limits<double>::infinity();
+  int which = -1;
+  const auto look = [&](const Labelled& l) {
+    const double d2 = (l.q - q).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      which = l.i;
+    }
+  };
+  for (auto j = at; j != set.end(); ++j) {
+    const double dx = j->q.x() - q.x();
+    if (dx * dx >= best) break;
+    look(*j);
+  }
+  for (auto j = at; j != set.begin();) {
+    --j;
+    const double dx = q.x() - j->q.x();
+    if (dx * dx >= best) break;
+    look(*j);
+  }
+  return {best, which};
+}
+
 }  // namespace
 
 Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v) {
@@ -75,7 +170,64 @@ Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v) {
   return v.empty() ? c : Eigen::Vector2d(c / static_cast<double>(v.size()));
 }
 
-Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z) {
+// The crotch's climb where the scan resolves the thighs (g under kHullGapShare of the
+// height), following each leg's own points: each point of the merged slice goes to the leg
+// of its nearest point in the slice below (so the split follows a gap that runs obliquely or
+// curves, where a straight line would cross a thigh), and the surfaces have met where the
+// two sets are one outline rather than two: the convex hull of both over the sum of each
+// one's under kOneOutlineRatio, or a pair across them under kTouchingMm; as confirmed by the
+// next slice. `a`, `b`: the young and the main leg's points in s.slice; climbs up to slice
+// `last` and below `below_z`.
+void follow_labels(const Parts& parts, const std::vector<int>& a, const std::vector<int>& b,
+                   int last, double below_z, Split& s) {
+  const Tree& t = parts.tree;
+  const auto labelled = [&](const std::vector<int>& v) {
+    std::vector<Labelled> out;
+    out.reserve(v.size());
+    for (int i : v) out.push_back({t.pt(i), i});
+    sort_by_x(out);
+    return out;
+  };
+  std::vector<Labelled> young = labelled(a), elder = labelled(b);
+  std::vector<int> pending;  // the young points of a slice that said the surfaces had met
+  bool held = false;
+  for (int k = s.slice + 1; k <= last && parts.slicing.z(k) < below_z; ++k) {
+    std::vector<Labelled> y, e;
+    for (int i : parts.slice_points(k, parts.limbs.main)) {
+      const Eigen::Vector2d q = t.pt(i);
+      (nearest2(young, q).first < nearest2(elder, q).first ? y : e).push_back({q, i});
+    }
+    sort_by_x(e);
+    Pair across;
+    for (const Labelled& l : y) {
+      const auto [d2, j] = nearest2(e, l.q);
+      if (d2 < across.d2) across = {d2, l.i, j};
+    }
+    const bool met = y.empty() || e.empty() || across.d2 < kTouchingMm * kTouchingMm ||
+                     hull_ratio(y, e) < kOneOutlineRatio;
+    std::vector<int> mine;
+    mine.reserve(y.size());
+    for (const Labelled& l : y) mine.push_back(l.i);
+    if (met) {
+      if (held) break;
+      held = true;
+      pending = std::move(mine);
+    } else {
+      if (held) s.young_points.push_back(std::move(pending));
+      held = false;
+      s.young_points.push_back(std::move(mine));
+      s.point = Eigen::Vector3d(0.5 * (parts.point(across.a) + parts.point(across.b)));
+      s.point.z() = parts.slicing.z(k);
+      s.slice = k;
+    }
+    sort_by_x(y);
+    young = std::move(y);
+    elder = std::move(e);
+  }
+}
+
+Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z,
+                   double height) {
   const Tree& t = parts.tree;
   const Slicing& sl = parts.slicing;
   const int main_branch = parts.limbs.main;
@@ -118,6 +270,11 @@ Split refine_split(const Parts& parts, int young, double max_mm, double narrow_b
   // merge slice's half closest pair to begin with); the narrowest gap is the least closest
   // pair.
   double narrowest = std::sqrt(pr.d2);
+  if (height > 0 && narrowest >= kTouchingMm && sl.z(s.slice) < narrow_below_z &&
+      g < kHullGapShare * height) {
+    follow_labels(parts, a, b, std::min(top, s.slice0 + refine_slices), narrow_below_z, s);
+    return s;
+  }
   std::vector<double> clearances = {0.5 * narrowest};
   bool held = false;  // the slice below said the surfaces had met
   for (int k = s.slice + 1; k <= std::min(top, s.slice0 + refine_slices); ++k) {
@@ -177,9 +334,9 @@ Cuts refine_cuts(const Parts& parts, const Facing& facing, double height) {
   Cuts c;
   const double inf = std::numeric_limits<double>::infinity();
   c.crotch = refine_split(parts, limbs.leg, kCrotchRefineMaxShare * height,
-                          kNarrowCrotchTopShare * height);
-  Split split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf);
-  Split split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf);
+                          kNarrowCrotchTopShare * height, height);
+  Split split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf, 0);
+  Split split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf, 0);
   c.left_arm = facing.arm0_left ? limbs.arms[0] : limbs.arms[1];
   c.right_arm = facing.arm0_left ? limbs.arms[1] : limbs.arms[0];
   c.left_armpit = std::move(facing.arm0_left ? split0 : split1);

@@ -267,7 +267,10 @@ struct Split {
   Eigen::Vector3d point;  // midpoint of their closest pair there
   Eigen::Vector2d axis;   // unit, from the elder's side to the younger's
   std::vector<Eigen::Vector2d>
-      line_point;                // per climbed slice slice0+1..slice: a point of the line
+      line_point;  // per climbed slice slice0+1..slice: a point of the line
+  // Or, where the climb followed each limb's points (refine.cpp, follow_labels): per climbed
+  // slice, the young limb's points (indices into pts).
+  std::vector<std::vector<int>> young_points;
   int slice0 = 0;                // where the tree had them merge, minus one
   double along = 0, across = 0;  // half-sizes of the box around the gap that is looked at
 };
@@ -275,7 +278,10 @@ struct Split {
 // Where the branch `young` (the leg or an arm) really leaves the main branch, climbing at
 // most `max_mm` above where the tree merged them, by tests relative to a gap narrower than
 // the tree's only below `narrow_below_z`.
-Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z);
+// `height`: the body's, for the crotch (whose climb follows each leg's points where the
+// scan resolves them); 0 for an armpit.
+Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z,
+                   double height);
 
 // ---- 6. Facing and 7. landmarks (landmarks.cpp) ----------------------------------------
 

@@ -411,9 +411,10 @@ TEST(SegmentTree, APieceFurtherThanThreeGapsStaysApart) {
 // ---- 5. Refinement ---------------------------------------------------------------------
 
 // The split of the younger of the two legs of `p` (5 mm slices, g = 24 mm, the tree merging
-// them at slice 10), climbing at most `max_mm`; `check` sees the parts first.
+// them at slice 10), climbing at most `max_mm`; `check` sees the parts first. `height` 0:
+// by the line (an armpit's climb); else a crotch's of a body that tall.
 template <class Check>
-Split split_of_two_legs(const Points& p, double max_mm, Check&& check) {
+Split split_of_two_legs(const Points& p, double max_mm, Check&& check, double height = 0) {
   const Slicing s = make_slices(p, 0);
   const Tree t = build_tree(p, s, 24);
   EXPECT_EQ(t.branches.size(), 2u);
@@ -422,7 +423,7 @@ Split split_of_two_legs(const Points& p, double max_mm, Check&& check) {
   EXPECT_EQ(t.branches[leg].death, 10);
   const Parts parts = resolve_parts(p, s, t, {main_branch, leg, {-1, -1}});
   check(parts, leg);
-  return refine_split(parts, leg, max_mm, 1e9);
+  return refine_split(parts, leg, max_mm, 1e9, height);
 }
 
 TEST(SegmentRefine, TheCrotchClimbsUntilSkinShowsOnTheLine) {
@@ -499,6 +500,55 @@ TEST(SegmentRefine, AStrayPointInTheGapDoesNotEndTheClimb) {
   const Split met = split_of_closing_legs(20, 20, {13, 14});
   EXPECT_EQ(met.slice, 12);
   EXPECT_EQ(met.line_point.size(), 3u);
+}
+
+// Two legs (rings of radius 50, the +x one denser) 40 mm apart in slices 0-9, 20 mm apart
+// in 10-19 with the line between them turning `turn_deg` per slice from slice 10, and a
+// hip ring (radius 110) from slice 20. The young leg is the -x one; its centre in slice k.
+Eigen::Vector2d young_centre(int k, double turn_deg) {
+  const double a = std::max(0, k - 9) * turn_deg * kPi / 180, r = k < 10 ? 70 : 60;
+  return {-r * std::cos(a), -r * std::sin(a)};
+}
+Points turning_legs(double turn_deg) {
+  Points p;
+  for (int k = 0; k < 30; ++k) {
+    const double z = 5.0 * k;
+    if (k < 20) {
+      const Eigen::Vector2d c = young_centre(k, turn_deg);
+      add_ring(p, -c.x(), -c.y(), 50, z, 72);
+      add_ring(p, c.x(), c.y(), 50, z, 64);
+    } else {
+      add_ring(p, 0, 0, 110, z, 128);
+    }
+  }
+  return p;
+}
+
+// Issue 13 point 3: a crotch's climb follows each leg's points, so that a gap turning with
+// height is followed up to where the legs are one outline (the hip ring), and the climbed
+// slices' points go to the leg they belong to. The line (an armpit's climb) ends low there:
+// at 6 degrees a slice a thigh crosses it within 4 slices.
+TEST(SegmentRefine, TheCrotchFollowsEachLegsPointsUpToOneOutline) {
+  for (const double turn : {0.0, 6.0}) {
+    SCOPED_TRACE(turn);
+    const Points p = turning_legs(turn);
+    const Split split = split_of_two_legs(
+        p, 150, [](const Parts&, int) {}, 1700);
+    EXPECT_EQ(split.slice0, 9);
+    EXPECT_EQ(split.slice, 19);
+    ASSERT_EQ(split.young_points.size(), 10u);
+    EXPECT_TRUE(split.line_point.empty());
+    // Tree indices back to the input points: every young point is on the young ring.
+    const Slicing s = make_slices(p, 0);
+    const Tree t = build_tree(p, s, 24);
+    for (std::size_t j = 0; j < split.young_points.size(); ++j) {
+      const Eigen::Vector2d c = young_centre(10 + static_cast<int>(j), turn);
+      EXPECT_EQ(split.young_points[j].size(), 64u) << j;
+      for (int i : split.young_points[j]) EXPECT_NEAR((t.pt(i) - c).norm(), 50, 1e-3) << j;
+    }
+    EXPECT_NEAR(split.point.z(), 95.0, 1e-9);
+  }
+  EXPECT_LT(split_of_two_legs(turning_legs(6), 150, [](const Parts&, int) {}).slice, 14);
 }
 
 // ---- The limbs, facing and labels of a stick figure ----------------------------------
