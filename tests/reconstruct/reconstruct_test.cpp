@@ -175,6 +175,32 @@ TEST(Reconstruct, ThighsTwelveMillimetresApartAreSplitUpToTheCrotch) {
   EXPECT_NEAR(left / right, 1.0, 0.01);
 }
 
+// Issue 13 point 3: thighs 10 mm apart, the body turned so that the gap runs obliquely to
+// the scanner's heads, two scanner seeds. The crotch's climb by the straight line between
+// the legs ended 71-111 mm low on four of these six (a thigh's own surface came near the
+// line, the inner thighs hardly seen); following each leg's points to where they are one
+// outline: 8-19 mm high, measured (the tolerance: the segment tests' 25 mm).
+TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
+  TriMesh mesh = neutral().mesh;
+  auto legs = pose_legs(mesh, 10);
+  ASSERT_TRUE(legs.ok()) << legs.error().message;
+  for (const double turn : {30.0, 74.0, 111.0}) {
+    for (const std::uint64_t seed : {2u, 3u}) {
+      SCOPED_TRACE(testing::Message() << "turn " << turn << " seed " << seed);
+      TriMesh turned = mesh;
+      stand_in_scanner(turned, {turn, 0, 0, 0});
+      ScannerOptions o;
+      o.seed = seed;
+      SimulatedScan scan = simulate_scan(turned, o);
+      auto r = reconstruct(std::move(scan.cloud), {});
+      ASSERT_TRUE(r.ok()) << r.error().message;
+      std::cout << "[ crotch   ] turn " << turn << " seed " << seed << ": "
+                << r->segmentation.landmarks.crotch.z() - legs->crotch_z_mm << " mm\n";
+      EXPECT_NEAR(r->segmentation.landmarks.crotch.z(), legs->crotch_z_mm, 25.0);
+    }
+  }
+}
+
 // Issue 13: a depth camera's captures (a Kinect-style sensor 2.2 m away, 2 or 4 views fused,
 // a wall behind and the floor, metres, y down), read as a user's file would be. Its pixel
 // rows lie 7-9 mm apart on the body, and in the 5 mm slices of binned data the outlines
