@@ -1,20 +1,21 @@
 // Step 5 of segment_body: refinement of the crotch and the armpits. Two limbs merge in the
 // tree as soon as they come closer than g, some way below where their surfaces meet (the
 // thighs close at ~0.5 mm per mm of height; thighs 10-20 mm apart, closer than g, merge
-// 100-300 mm below the crotch). From the slice where the tree merged them we go up while
-// the merged cluster still shows two limbs, and the last slice apart is the crotch (armpit).
+// 100-300 mm below the crotch; arms hanging 10-15 mm from the torso ~100 mm below the
+// armpit). From the slice where the tree merged them we go up while the merged cluster
+// still shows two limbs, and the last slice apart is the crotch (armpit).
 //
-// The crotch, where the scan resolves the thighs (follow_labels): each point of a merged
-// slice goes to the leg of its nearest point in the slice below, and the climb ends where
-// the two sets are one outline (their convex hull no larger than their own hulls together,
-// give or take the sliver between them) or touch. On ring scans of thighs 10-20 mm apart the
-// inner thighs are hardly seen (their closest points 16-30 mm apart, like the points of one
-// outline), so no distance tells the crotch; the outline does.
+// Where the scan resolves the limbs (g under kHullGapShare of the height; follow_labels):
+// each point of a merged slice goes to the limb of its nearest point in the slice below,
+// and the climb ends where the two sets are one outline (their convex hull no larger than
+// their own hulls together, give or take the sliver between them) or touch. On ring scans
+// of thighs 10-20 mm apart the inner thighs are hardly seen (their closest points 16-30 mm
+// apart, like the points of one outline), so no distance tells the crotch; the outline does.
 //
-// The armpits, and the crotch of a body small against the scan's spacing: the line that
-// separated the two (the perpendicular bisector of their closest pair, followed from slice
-// to slice sideways). Once the surfaces have met, the skin that bridges them (the perineum,
-// the armpit's web) is seen from the front and back heads right on that line. A point near
+// Elsewhere (bodies small against the scan's spacing): the line that separated the two
+// (the perpendicular bisector of their closest pair, followed from slice to slice
+// sideways). Once the surfaces have met, the skin that bridges them (the perineum, the
+// armpit's web) is seen from the front and back heads right on that line. A point near
 // the line (within kMidlineFraction * g, or less where the gap is narrower than g) or a
 // closest pair across it much shorter than the gap has been ends the climb (in a gap
 // narrower than g, when the next slice confirms it). The points of the climbed slices are
@@ -77,6 +78,15 @@ constexpr double kNarrowCrotchTopShare = 0.52;
 // where one outline reads 1.2-1.25, and 1.9 % where a dense scan keeps a tenth of its points about
 // the hips: the crotch 25 mm high by the outlines, within 15 mm by the line).
 constexpr double kOneOutlineRatio = 1.15;
+// The armpits' (arm: follow_labels): an arm and the torso are one outline where their hull
+// adds less than kArmOneOutline times the arm's own (an arm 10-30 mm from the torso adds
+// 1.1-1.8 times itself, the shoulder's part of one outline 0.1-0.9); climbing at most
+// kArmFollowMaxMm. On the neutral body with its arms swung in (seeds 1-3): armpits -7 mm
+// as it is, -4 ... +12 at 31 mm from the torso, +2 ... +17 at 14 mm, -12 ... +14 at 9 mm
+// (by the line: -43 ... -83 at 14 mm). The guard uses the scan's gap for the arms: the
+// slices' local gap is widened about the arms, whose inner sides the heads see less.
+constexpr double kArmOneOutline = 1.0;
+constexpr double kArmFollowMaxMm = 150.0;
 constexpr double kHullGapShare = 0.018;
 
 // The median of the last kRecentSlices values of v (not empty): the gap as it is now,
@@ -120,15 +130,24 @@ struct Labelled {
   Eigen::Vector2d q;
   int i;
 };
-// The convex hull of two sets' points over the sum of each one's: ~1 for two halves of one
-// outline, more for two outlines apart (two thighs side by side: 1.17-1.21).
-double hull_ratio(const std::vector<Labelled>& a, const std::vector<Labelled>& b) {
+// The convex hulls of two sets' points: of each, and of both.
+struct Hulls {
+  double a = 0, b = 0, both = 0;
+  // Both over the sum of each: ~1 for two halves of one outline, more for two outlines
+  // apart (two thighs side by side: 1.17-1.21).
+  double ratio() const { return both / std::max(1e-9, a + b); }
+  // What both adds to the two, over the smaller's: an arm beside the torso (one outline
+  // much the smaller) adds more than itself, the arm's part of one outline (the shoulder)
+  // less.
+  double over_smaller() const { return (both - a - b) / std::max(1e-9, std::min(a, b)); }
+};
+Hulls hulls(const std::vector<Labelled>& a, const std::vector<Labelled>& b) {
   std::vector<Eigen::Vector2d> pa, pb;
   for (const Labelled& l : a) pa.push_back(l.q);
   for (const Labelled& l : b) pb.push_back(l.q);
   std::vector<Eigen::Vector2d> all = pa;
   all.insert(all.end(), pb.begin(), pb.end());
-  return hull_area(all) / std::max(1e-9, hull_area(pa) + hull_area(pb));
+  return {hull_area(pa), hull_area(pb), hull_area(all)};
 }
 void sort_by_x(std::vector<Labelled>& v) {
   std::sort(v.begin(), v.end(),
@@ -179,7 +198,7 @@ Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v) {
 // next slice. `a`, `b`: the young and the main leg's points in s.slice; climbs up to slice
 // `last` and below `below_z`.
 void follow_labels(const Parts& parts, const std::vector<int>& a, const std::vector<int>& b,
-                   int last, double below_z, Split& s) {
+                   int last, double below_z, bool arm, Split& s) {
   const Tree& t = parts.tree;
   const auto labelled = [&](const std::vector<int>& v) {
     std::vector<Labelled> out;
@@ -203,8 +222,9 @@ void follow_labels(const Parts& parts, const std::vector<int>& a, const std::vec
       const auto [d2, j] = nearest2(e, l.q);
       if (d2 < across.d2) across = {d2, l.i, j};
     }
+    const Hulls h = hulls(y, e);
     const bool met = y.empty() || e.empty() || across.d2 < kTouchingMm * kTouchingMm ||
-                     hull_ratio(y, e) < kOneOutlineRatio;
+                     (arm ? h.over_smaller() < kArmOneOutline : h.ratio() < kOneOutlineRatio);
     std::vector<int> mine;
     mine.reserve(y.size());
     for (const Labelled& l : y) mine.push_back(l.i);
@@ -227,7 +247,7 @@ void follow_labels(const Parts& parts, const std::vector<int>& a, const std::vec
 }
 
 Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z,
-                   double height) {
+                   double height, bool arm) {
   const Tree& t = parts.tree;
   const Slicing& sl = parts.slicing;
   const int main_branch = parts.limbs.main;
@@ -271,8 +291,10 @@ Split refine_split(const Parts& parts, int young, double max_mm, double narrow_b
   // pair.
   double narrowest = std::sqrt(pr.d2);
   if (height > 0 && narrowest >= kTouchingMm && sl.z(s.slice) < narrow_below_z &&
-      g < kHullGapShare * height) {
-    follow_labels(parts, a, b, std::min(top, s.slice0 + refine_slices), narrow_below_z, s);
+      (arm ? t.gap : g) < kHullGapShare * height) {
+    const double follow_mm = arm ? kArmFollowMaxMm : max_mm;
+    const int follow_slices = std::max(1, static_cast<int>(std::ceil(follow_mm / sl.step)));
+    follow_labels(parts, a, b, std::min(top, s.slice0 + follow_slices), narrow_below_z, arm, s);
     return s;
   }
   std::vector<double> clearances = {0.5 * narrowest};
@@ -334,9 +356,9 @@ Cuts refine_cuts(const Parts& parts, const Facing& facing, double height) {
   Cuts c;
   const double inf = std::numeric_limits<double>::infinity();
   c.crotch = refine_split(parts, limbs.leg, kCrotchRefineMaxShare * height,
-                          kNarrowCrotchTopShare * height, height);
-  Split split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf, 0);
-  Split split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf, 0);
+                          kNarrowCrotchTopShare * height, height, false);
+  Split split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf, height, true);
+  Split split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf, height, true);
   c.left_arm = facing.arm0_left ? limbs.arms[0] : limbs.arms[1];
   c.right_arm = facing.arm0_left ? limbs.arms[1] : limbs.arms[0];
   c.left_armpit = std::move(facing.arm0_left ? split0 : split1);

@@ -275,13 +275,13 @@ struct Split {
   double along = 0, across = 0;  // half-sizes of the box around the gap that is looked at
 };
 
-// Where the branch `young` (the leg or an arm) really leaves the main branch, climbing at
-// most `max_mm` above where the tree merged them, by tests relative to a gap narrower than
-// the tree's only below `narrow_below_z`.
-// `height`: the body's, for the crotch (whose climb follows each leg's points where the
-// scan resolves them); 0 for an armpit.
+// Where the branch `young` (the leg or, with `arm`, an arm) really leaves the main branch:
+// where the scan resolves the limbs for the body's `height` (> 0), by following each
+// limb's points up to where they are one outline; else (or with `height` 0) by the line
+// between them, climbing at most `max_mm` above where the tree merged them, by tests
+// relative to a gap narrower than the tree's only below `narrow_below_z`.
 Split refine_split(const Parts& parts, int young, double max_mm, double narrow_below_z,
-                   double height);
+                   double height, bool arm = false);
 
 // ---- 6. Facing and 7. landmarks (landmarks.cpp) ----------------------------------------
 

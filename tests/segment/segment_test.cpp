@@ -386,6 +386,66 @@ TEST(Segment, BodyOffTheScannerAxis) {
   check_body("neutral", {.rotate_deg = 0, .offset = {0, 250}, .step_mm = 10});
 }
 
+// Issue 13 point 3: the arms swung `deg` in the frontal plane toward the torso about the
+// shoulders (x = +-11 %, z = 80 % of the height), the turn fading in over 40 mm from the
+// shoulder so that the surface does not tear (a vertex turn, as the corpus's arms_swung
+// turns points).
+TriMesh arms_swung_in(const TriMesh& mesh, double top, double deg) {
+  TriMesh m = mesh;
+  const double sz = 0.80 * top, sx = 0.11 * top, a = deg * kPi / 180;
+  for (Eigen::Vector3d& v : m.vertices) {
+    if (v.z() < 0.45 * top || v.z() > 0.82 * top || std::abs(v.x()) < sx) continue;
+    const double side = v.x() > 0 ? 1 : -1, w = std::min(1.0, (std::abs(v.x()) - sx) / 40);
+    const double t = -side * a * w, dx = v.x() - side * sx, dz = v.z() - sz;
+    v.x() = side * sx + dx * std::cos(t) - dz * std::sin(t);
+    v.z() = sz + dx * std::sin(t) + dz * std::cos(t);
+  }
+  return m;
+}
+
+// The narrowest gap across x between an arm's loop and the torso's, from the hands up to
+// 40 mm below the armpit (the left arm; the body is symmetric).
+double arm_gap(const TriMesh& mesh, const Truth& t) {
+  double gap = 1e300;
+  for (double z = t.left_hand + 50; z < t.left_armpit - 40; z += 2) {
+    double arm = 1e300, torso = -1e300;
+    for (const Loop& l : loops_at(mesh, z)) {
+      if (l.length < kLimbLoopMm) continue;
+      if (l.xmin > 0 && l.centroid.x() > 0.07 * t.top) arm = std::min(arm, l.xmin);
+      if (l.xmin < 0 && l.xmax > 0) torso = std::max(torso, l.xmax);
+    }
+    if (arm < 1e300 && torso > -1e300) gap = std::min(gap, arm - torso);
+  }
+  return gap;
+}
+
+// Arms hanging 14 mm from the torso (the neutral body's arms swung 28 degrees in): the tree
+// merges each arm with the torso ~100 mm below the armpit, and the line's climb (at most
+// 80 mm, ended by the arm's own surface near the line) put the armpits 43-83 mm low (the
+// torso 18 % small on the whole pipeline). Each arm's points are followed now, up to where
+// the arm and the torso are one outline: measured 2-17 mm high. Tolerance: kArmpitTolMm.
+TEST(Segment, ArmsFourteenMillimetresFromTheTorsoAreSplitUpToTheArmpit) {
+  REQUIRE_BODY(body, "neutral");
+  Body swung{arms_swung_in(body->mesh, body->truth.top, 28), {}};
+  swung.truth = mesh_truth(swung.mesh);
+  const double gap = arm_gap(swung.mesh, swung.truth);
+  std::cout << "[ arms     ] swung 28 deg: " << gap << " mm from the torso, armpits at "
+            << swung.truth.left_armpit << " mm\n";
+  ASSERT_GT(gap, 10);
+  ASSERT_LT(gap, 20);
+  for (const std::uint64_t seed : {1u, 2u}) {
+    SCOPED_TRACE(seed);
+    const Scan scan = scan_body(swung, {.noise_mm = 1, .seed = seed});
+    const auto seg = segment_body(scan.cloud);
+    ASSERT_TRUE(seg.ok()) << seg.error().message;
+    std::cout << "[ arms     ] seed " << seed << ": armpits "
+              << seg->landmarks.left_armpit.z() - swung.truth.left_armpit << ", "
+              << seg->landmarks.right_armpit.z() - swung.truth.right_armpit << " mm\n";
+    EXPECT_NEAR(seg->landmarks.left_armpit.z(), swung.truth.left_armpit, kArmpitTolMm);
+    EXPECT_NEAR(seg->landmarks.right_armpit.z(), swung.truth.right_armpit, kArmpitTolMm);
+  }
+}
+
 TEST(Segment, OneAndTwoMetresTall) {
   REQUIRE_BODY(body, "female");
   check_body("female", {.height_mm = 1000});
