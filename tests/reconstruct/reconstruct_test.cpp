@@ -223,17 +223,17 @@ TEST(Reconstruct, DepthCameraCapturesAllAroundReconstruct) {
   }
 }
 
-// A depth camera's capture of the front only (issue 13: before, one such capture came out
-// "watertight", 43 L, with no warning): the back is interpolated, and the result says so, with
-// coverage warnings for the torso and both legs and a volume below a person's of its height.
-TEST(Reconstruct, ADepthCaptureOfTheFrontOnlyIsSaidIncomplete) {
-  DepthCapture cap = simulate_depth_capture(neutral().mesh, {});
+// A one-sided depth capture of `body` reconstructs with the far side interpolated and says
+// so: coverage warnings for the torso and both legs, each missing over `degrees`, and a
+// volume under half the body's, which the plausibility check names.
+void expect_said_incomplete(const TriMesh& body, double degrees) {
+  DepthCapture cap = simulate_depth_capture(body, {});
   auto r = reconstruct(std::move(cap.cloud), {});
   ASSERT_TRUE(r.ok()) << r.error().message;
   const std::vector<std::string> w = coverage_warnings(r->coverage);
   ASSERT_EQ(w.size(), 3u) << testing::PrintToString(w);
   for (Segment s : {Segment::kTorso, Segment::kLeftLeg, Segment::kRightLeg}) {
-    EXPECT_GT(r->coverage.segments[index_of(s)].largest_missing.degrees, 180.0) << to_string(s);
+    EXPECT_GT(r->coverage.segments[index_of(s)].largest_missing.degrees, degrees) << to_string(s);
   }
   EXPECT_LT(r->measures.volume_mm3, 0.5 * neutral().volume);
   const std::vector<std::string> p = plausibility_warnings(plausibility_figures(*r));
@@ -242,25 +242,19 @@ TEST(Reconstruct, ADepthCaptureOfTheFrontOnlyIsSaidIncomplete) {
   })) << testing::PrintToString(p);
 }
 
+// A depth camera's capture of the front only (issue 13: before, one such capture came out
+// "watertight", 43 L, with no warning): the back is interpolated, and the result says so.
+TEST(Reconstruct, ADepthCaptureOfTheFrontOnlyIsSaidIncomplete) {
+  expect_said_incomplete(neutral().mesh, 180.0);
+}
+
 // ... and of the back only (the subject turned away from the camera; issue 13 point 8).
+// Measured: torso 239 deg x 458 mm, legs 163 x 254 and 332 x 785 missing (the warning's
+// bound is 90 deg x 100 mm); volume 33 % of the body's.
 TEST(Reconstruct, ADepthCaptureOfTheBackOnlyIsSaidIncomplete) {
   TriMesh turned = neutral().mesh;
   for (Eigen::Vector3d& v : turned.vertices) v = Eigen::Vector3d(-v.x(), -v.y(), v.z());
-  DepthCapture cap = simulate_depth_capture(turned, {});
-  auto r = reconstruct(std::move(cap.cloud), {});
-  ASSERT_TRUE(r.ok()) << r.error().message;
-  const std::vector<std::string> w = coverage_warnings(r->coverage);
-  ASSERT_EQ(w.size(), 3u) << testing::PrintToString(w);
-  // Measured: torso 239 deg x 458 mm, legs 163 x 254 and 332 x 785 (the warning's bound
-  // is 90 deg x 100 mm); volume 33 % of the body's.
-  for (Segment s : {Segment::kTorso, Segment::kLeftLeg, Segment::kRightLeg}) {
-    EXPECT_GT(r->coverage.segments[index_of(s)].largest_missing.degrees, 90.0) << to_string(s);
-  }
-  EXPECT_LT(r->measures.volume_mm3, 0.5 * neutral().volume);
-  const std::vector<std::string> p = plausibility_warnings(plausibility_figures(*r));
-  EXPECT_TRUE(std::any_of(p.begin(), p.end(), [](const std::string& x) {
-    return x.find("volume") != std::string::npos;
-  })) << testing::PrintToString(p);
+  expect_said_incomplete(turned, 90.0);
 }
 
 // Cropped to the body (no floor, no wall), a depth camera's cloud (y down) has nothing to
