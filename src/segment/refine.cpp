@@ -189,14 +189,15 @@ Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v) {
   return v.empty() ? c : Eigen::Vector2d(c / static_cast<double>(v.size()));
 }
 
-// The crotch's climb where the scan resolves the thighs (g under kHullGapShare of the
-// height), following each leg's own points: each point of the merged slice goes to the leg
-// of its nearest point in the slice below (so the split follows a gap that runs obliquely or
+// The climb where the scan resolves the limbs (g under kHullGapShare of the height),
+// following each limb's own points: each point of the merged slice goes to the limb of its
+// nearest point in the slice below (so the split follows a gap that runs obliquely or
 // curves, where a straight line would cross a thigh), and the surfaces have met where the
-// two sets are one outline rather than two: the convex hull of both over the sum of each
-// one's under kOneOutlineRatio, or a pair across them under kTouchingMm; as confirmed by the
-// next slice. `a`, `b`: the young and the main leg's points in s.slice; climbs up to slice
-// `last` and below `below_z`.
+// two sets are one outline rather than two (Hulls: for legs the hull of both under
+// kOneOutlineRatio times the two's; with `arm`, what it adds under kArmOneOutline times the
+// arm's) or a pair across them is under kTouchingMm; as confirmed by the next slice. `a`,
+// `b`: the young and the main limb's points in s.slice; climbs up to slice `last` and below
+// `below_z`.
 void follow_labels(const Parts& parts, const std::vector<int>& a, const std::vector<int>& b,
                    int last, double below_z, bool arm, Split& s) {
   const Tree& t = parts.tree;
