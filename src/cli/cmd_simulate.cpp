@@ -33,6 +33,7 @@ struct SimulateOptions {
   std::vector<double> offset{0.0, 0.0};
   double height_mm = 0.0;     // 0: keep the mesh's own size
   double thigh_gap_mm = 0.0;  // > 0: the legs brought to this gap first (simulate/pose.h)
+  double arms_in_deg = 0.0;   // the arms turned this far toward the torso first (pose.h)
   std::string out_units = "mm";
   std::string out_up = "z";
   bool no_walls = false;
@@ -141,6 +142,7 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
       return report(Error{measured.error().code, o.mesh + ": " + measured.error().message});
     }
   }
+  if (o.arms_in_deg != 0) swing_arms(*mesh, o.arms_in_deg);
   stand_in_scanner(*mesh, {o.rotate_deg, o.offset[0], o.offset[1], 0});
 
   const double area_mm2 = mesh_area(*mesh);
@@ -322,6 +324,13 @@ Runner add_simulate_command(CLI::App& app) {
                   "real subjects 10-20 mm); the truth gets the crotch height")
       ->check(finite_number())
       ->check(CLI::Range(0.5, 500.0));
+  cmd->add_option("--arms-in", o->arms_in_deg,
+                  "Turn the arms this many degrees toward the torso about the shoulders (the "
+                  "neutral body's arms hang 14 mm from it at 28, 9 mm at 30; negative raises "
+                  "them: -50 is about a T-pose); after --thigh-gap, before --rotate")
+      ->check(finite_number())
+      ->check(CLI::Range(-90.0, 60.0))
+      ->capture_default_str();
   cmd->add_option("--out-units", o->out_units, "Units of the written scan: mm, cm or m")
       ->check(CLI::IsMember({"mm", "cm", "m"}))
       ->capture_default_str();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -231,6 +232,21 @@ Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm) {
   }
   mesh = std::move(posed);
   return after;
+}
+
+void swing_arms(TriMesh& mesh, double degrees) {
+  const Bounds box = bounds_of(mesh.vertices);
+  const double top = box.max.z(), xc = 0.5 * (box.min.x() + box.max.x());
+  const double sz = kShoulderZShare * top, sx = kShoulderXShare * top;
+  const double a = degrees * std::numbers::pi / 180;
+  for (Eigen::Vector3d& v : mesh.vertices) {
+    const double x = v.x() - xc;
+    if (v.z() < kArmLowShare * top || v.z() > kArmHighShare * top || std::abs(x) < sx) continue;
+    const double side = x > 0 ? 1 : -1, w = std::min(1.0, (std::abs(x) - sx) / kArmBlendMm);
+    const double t = -side * a * w, dx = x - side * sx, dz = v.z() - sz;
+    v.x() = xc + side * sx + dx * std::cos(t) - dz * std::sin(t);
+    v.z() = sz + dx * std::sin(t) + dz * std::cos(t);
+  }
 }
 
 }  // namespace bodyskin

@@ -32,6 +32,7 @@
 #include "io/mesh_reader.h"
 #include "sanitized.h"
 #include "simulate/body_line_scanner.h"
+#include "simulate/pose.h"
 
 namespace bodyskin {
 namespace {
@@ -386,23 +387,6 @@ TEST(Segment, BodyOffTheScannerAxis) {
   check_body("neutral", {.rotate_deg = 0, .offset = {0, 250}, .step_mm = 10});
 }
 
-// Issue 13 point 3: the arms swung `deg` in the frontal plane toward the torso about the
-// shoulders (x = +-11 %, z = 80 % of the height), the turn fading in over 40 mm from the
-// shoulder so that the surface does not tear (a vertex turn, as the corpus's arms_swung
-// turns points).
-TriMesh arms_swung_in(const TriMesh& mesh, double top, double deg) {
-  TriMesh m = mesh;
-  const double sz = 0.80 * top, sx = 0.11 * top, a = deg * kPi / 180;
-  for (Eigen::Vector3d& v : m.vertices) {
-    if (v.z() < 0.45 * top || v.z() > 0.82 * top || std::abs(v.x()) < sx) continue;
-    const double side = v.x() > 0 ? 1 : -1, w = std::min(1.0, (std::abs(v.x()) - sx) / 40);
-    const double t = -side * a * w, dx = v.x() - side * sx, dz = v.z() - sz;
-    v.x() = side * sx + dx * std::cos(t) - dz * std::sin(t);
-    v.z() = sz + dx * std::sin(t) + dz * std::cos(t);
-  }
-  return m;
-}
-
 // The narrowest gap across x between an arm's loop and the torso's, from the hands up to
 // 40 mm below the armpit (the left arm; the body is symmetric).
 double arm_gap(const TriMesh& mesh, const Truth& t) {
@@ -419,14 +403,16 @@ double arm_gap(const TriMesh& mesh, const Truth& t) {
   return gap;
 }
 
-// Arms hanging 14 mm from the torso (the neutral body's arms swung 28 degrees in): the tree
+// Arms hanging 14 mm from the torso (the neutral body's arms swung 28 degrees in about the
+// shoulders, simulate/pose.h; the armpit from the mesh's cross-sections): the tree
 // merges each arm with the torso ~100 mm below the armpit, and the line's climb (at most
 // 80 mm, ended by the arm's own surface near the line) put the armpits 43-83 mm low (the
 // torso 18 % small on the whole pipeline). Each arm's points are followed now, up to where
 // the arm and the torso are one outline: measured 2-17 mm high. Tolerance: kArmpitTolMm.
 TEST(Segment, ArmsFourteenMillimetresFromTheTorsoAreSplitUpToTheArmpit) {
   REQUIRE_BODY(body, "neutral");
-  Body swung{arms_swung_in(body->mesh, body->truth.top, 28), {}};
+  Body swung{body->mesh, {}};
+  swing_arms(swung.mesh, 28);
   swung.truth = mesh_truth(swung.mesh);
   const double gap = arm_gap(swung.mesh, swung.truth);
   std::cout << "[ arms     ] swung 28 deg: " << gap << " mm from the torso, armpits at "

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "sample/surface_sample.h"
@@ -64,6 +65,47 @@ TEST(PoseLegs, LegsThatAreNotApartOrNoGapAreErrors) {
   EXPECT_EQ(r.error().code, ExitCode::kInput);
   EXPECT_NE(r.error().message.find("pose: "), std::string::npos) << r.error().message;
   EXPECT_EQ(lying.vertices, copy.vertices);  // left as it was
+}
+
+// The arms turned in about the shoulders: only vertices out from the shoulders between 45 %
+// and 82 % of the height move, the hands come closer to the torso (in) or rise (out), and
+// no edge stretches much where the turn fades in (the surface does not tear).
+TEST(SwingArms, TurnsTheArmsAboutTheShoulders) {
+  const TriMesh mesh = test::standing_body("mh_body_neutral.obj");
+  ASSERT_FALSE(mesh.vertices.empty());
+  const double top = bounds_of(mesh.vertices).max.z();
+  const auto hand = [&](const TriMesh& m) {  // the left hand's lowest vertex
+    Eigen::Vector3d low(0, 0, 1e300);
+    for (const auto& v : m.vertices) {
+      if (v.x() > 0.15 * top && v.z() > 0.2 * top && v.z() < low.z()) low = v;
+    }
+    return low;
+  };
+  TriMesh in = mesh;
+  swing_arms(in, 28);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = mesh.vertices[i];
+    const bool arm = std::abs(v.x()) >= kShoulderXShare * top && v.z() >= kArmLowShare * top &&
+                     v.z() <= kArmHighShare * top;
+    if (!arm) EXPECT_EQ(in.vertices[i], v) << i;
+    moved += arm && (in.vertices[i] - v).norm() > 1;
+  }
+  EXPECT_GT(moved, 500u);
+  EXPECT_LT(hand(in).x(), hand(mesh).x() - 50);  // closer to the torso
+  TriMesh out = mesh;
+  swing_arms(out, -50);
+  EXPECT_GT(hand(out).z(), hand(mesh).z() + 200);  // raised
+  double stretch = 0;
+  for (const auto& t : mesh.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[e], b = t[(e + 1) % 3];
+      const double before = (mesh.vertices[a] - mesh.vertices[b]).norm();
+      stretch = std::max(stretch, (in.vertices[a] - in.vertices[b]).norm() / before);
+    }
+  }
+  RecordProperty("arm_edge_stretch", std::to_string(stretch));  // measured 1.44
+  EXPECT_LT(stretch, 1.5);
 }
 
 }  // namespace
