@@ -152,26 +152,20 @@ PointCloud legs_only() {
   return c;
 }
 
-// The A-pose arms swung about each shoulder in the frontal plane, `degrees` down (negative:
-// up). In the bundled body the hands reach 0.55 of the height, 0.31 of it out from the
-// axis, and the arms leave the torso at about 0.80 of the height, 0.11 out: about 38
-// degrees from the vertical. The arm is every point further out than the shoulder between
-// the hands and the shoulders.
+// The bundled body scanned with its arms swung about the shoulders in the frontal plane,
+// `degrees` down toward the torso (negative: up), by `simulate --arms-in` (simulate/pose.h:
+// the arms leave the torso at about 0.80 of the height, 0.11 out, about 38 degrees from the
+// vertical).
 PointCloud arms_swung(double degrees) {
-  PointCloud c = standing_body();
-  const double h = max_z(c);
-  const double shoulder_z = 0.80 * h, shoulder_x = 0.11 * h;
-  const double angle = degrees * std::numbers::pi / 180.0;
-  for (auto& p : c.positions) {
-    if (p.z() < 0.45 * h || p.z() > 0.82 * h || std::abs(p.x()) < shoulder_x) continue;
-    const double side = p.x() > 0 ? 1.0 : -1.0;
-    const Eigen::Vector3d pivot(side * shoulder_x, 0, shoulder_z);
-    // About +Y a positive angle turns +X toward -Z: the right arm down, the left
-    // one (mirrored) with the opposite angle.
-    const Eigen::AngleAxisd turn(side * angle, Eigen::Vector3d::UnitY());
-    p = pivot + turn * (p - pivot);
-  }
-  return c;
+  const fs::path scan =
+      scratch_root() / ("arms_" + std::to_string(static_cast<int>(degrees)) + ".ply");
+  const std::string cmd = std::string(BODYSKIN_CLI) + " simulate " + BODYSKIN_SAMPLES_DIR +
+                          "/mh_body_neutral.obj --no-walls --secondary 0 --outliers 0 --arms-in " +
+                          std::to_string(degrees) + " -o " + scan.string() + " >/dev/null 2>&1";
+  EXPECT_EQ(run_command(cmd), 0) << cmd;
+  auto r = read_scan(scan.string());
+  EXPECT_TRUE(r.ok());
+  return r.ok() ? std::move(r.value()) : PointCloud{};
 }
 
 // Swung down 40 degrees: hanging vertically, pressed against the torso.
