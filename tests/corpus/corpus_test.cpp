@@ -80,19 +80,22 @@ fs::path scratch_root() {
 
 // ---- generated inputs ------------------------------------------------------
 
-// The bundled body scanned standing, body points only (no walls, secondary
-// reflections or outliers, so that the transforms below move only the body). mm, Z up.
+// The bundled body scanned standing by `simulate` with `options` (written to `name` in the
+// scratch folder), body points only (no walls, secondary reflections or outliers, so that
+// the transforms below move only the body). mm, Z up.
+PointCloud scanned_body(const std::string& name, const std::string& options) {
+  const fs::path scan = scratch_root() / name;
+  const std::string cmd = std::string(BODYSKIN_CLI) + " simulate " + BODYSKIN_SAMPLES_DIR +
+                          "/mh_body_neutral.obj --no-walls --secondary 0 --outliers 0 " + options +
+                          " -o " + scan.string() + " >/dev/null 2>&1";
+  EXPECT_EQ(run_command(cmd), 0) << cmd;
+  auto r = read_scan(scan.string());
+  EXPECT_TRUE(r.ok());
+  return r.ok() ? std::move(r.value()) : PointCloud{};
+}
+
 const PointCloud& standing_body() {
-  static const PointCloud cloud = [] {
-    const fs::path scan = scratch_root() / "standing.ply";
-    const std::string cmd = std::string(BODYSKIN_CLI) + " simulate " + BODYSKIN_SAMPLES_DIR +
-                            "/mh_body_neutral.obj --no-walls --secondary 0 --outliers 0 -o " +
-                            scan.string() + " >/dev/null 2>&1";
-    EXPECT_EQ(run_command(cmd), 0) << cmd;
-    auto r = read_scan(scan.string());
-    EXPECT_TRUE(r.ok());
-    return r.ok() ? std::move(r.value()) : PointCloud{};
-  }();
+  static const PointCloud cloud = scanned_body("standing.ply", "");
   return cloud;
 }
 
@@ -157,15 +160,8 @@ PointCloud legs_only() {
 // the arms leave the torso at about 0.80 of the height, 0.11 out, about 38 degrees from the
 // vertical).
 PointCloud arms_swung(double degrees) {
-  const fs::path scan =
-      scratch_root() / ("arms_" + std::to_string(static_cast<int>(degrees)) + ".ply");
-  const std::string cmd = std::string(BODYSKIN_CLI) + " simulate " + BODYSKIN_SAMPLES_DIR +
-                          "/mh_body_neutral.obj --no-walls --secondary 0 --outliers 0 --arms-in " +
-                          std::to_string(degrees) + " -o " + scan.string() + " >/dev/null 2>&1";
-  EXPECT_EQ(run_command(cmd), 0) << cmd;
-  auto r = read_scan(scan.string());
-  EXPECT_TRUE(r.ok());
-  return r.ok() ? std::move(r.value()) : PointCloud{};
+  return scanned_body("arms_" + std::to_string(static_cast<int>(degrees)) + ".ply",
+                      "--arms-in " + std::to_string(degrees));
 }
 
 // Swung down 40 degrees: hanging vertically, pressed against the torso.
