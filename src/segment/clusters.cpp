@@ -124,12 +124,6 @@ std::vector<std::vector<Eigen::Vector2d>> sample_slices(const std::vector<Eigen:
   return sample;
 }
 
-// The gap for points `spacing` (p90) apart on a body `height` tall.
-double gap_for(double spacing, double height) {
-  return std::clamp(std::min(kGapPerSpacing * spacing, kGapPerHeight * height), kMinGapMm,
-                    kMaxGapMm);
-}
-
 }  // namespace
 
 double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
@@ -142,13 +136,12 @@ double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s) {
 }
 
 std::vector<double> spacing_scales(const std::vector<Eigen::Vector3d>& p, const Slicing& s,
-                                   double height) {
+                                   double scan, double height) {
   std::vector<double> scale(static_cast<std::size_t>(s.count), 1.0);
   const int stride = std::max(1, s.count / (kSpacingSampleSlices * kLocalSamplesPerSample));
   auto sample = sample_slices(p, s, stride);
   std::vector<std::vector<double>> own(sample.size());
   for (std::size_t j = 0; j < sample.size(); ++j) nearest_distances(sample[j], own[j]);
-  const double scan = spacing_p90(p, s);
   // Each sampled slice's own p90; its neighbourhood's, the widest within the window (where
   // a sparse region meets a dense one, the sparse one's reaches a little into the other).
   const auto n = static_cast<int>(sample.size());
@@ -161,19 +154,24 @@ std::vector<double> spacing_scales(const std::vector<Eigen::Vector3d>& p, const 
     for (int i = std::max(0, j - reach); i <= std::min(n - 1, j + reach); ++i)
       local[j] = std::max(local[j], mine[i]);
   }
-  const double gap = gap_for(scan, height);
+  const double gap = initial_gap(scan, height);
   for (int k = 0; k < s.count; ++k) {
     const int j = std::min(n - 1, (k + stride / 2) / stride);
     if (local[j] < 0) continue;
-    const double r = local[j] / scan, own_gap = gap_for(local[j], height) / gap;
+    const double r = local[j] / scan, own_gap = initial_gap(local[j], height) / gap;
     if (r > kLocalWiden) scale[static_cast<std::size_t>(k)] = std::max(1.0, own_gap);
     if (r < 1.0 / kLocalNarrow) scale[static_cast<std::size_t>(k)] = std::min(1.0, own_gap);
   }
   return scale;
 }
 
+double initial_gap(double spacing, double height) {
+  return std::clamp(std::min(kGapPerSpacing * spacing, kGapPerHeight * height), kMinGapMm,
+                    kMaxGapMm);
+}
+
 double initial_gap(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double height) {
-  return gap_for(spacing_p90(p, s), height);
+  return initial_gap(spacing_p90(p, s), height);
 }
 
 std::optional<double> wider_gap(double gap) {

@@ -195,9 +195,14 @@ std::optional<segment_steps::LimbFailure> grow_tree(const std::vector<Eigen::Vec
   fig.slices = slicing.count;
   fig.slice_mm = slicing.step;
   fig.clusterings = 0;
-  double gap = options.gap_mm > 0 ? options.gap_mm : initial_gap(p, slicing, extent.height);
-  const std::vector<double> scales =
-      options.gap_mm > 0 ? std::vector<double>{} : spacing_scales(p, slicing, extent.height);
+  // A gap given is used everywhere; else the scan's spacing sets it, and each slice's its.
+  double gap = options.gap_mm;
+  std::vector<double> scales;
+  if (gap <= 0) {
+    const double spacing = spacing_p90(p, slicing);
+    gap = initial_gap(spacing, extent.height);
+    scales = spacing_scales(p, slicing, spacing, extent.height);
+  }
   for (;;) {
     tree = build_tree(p, slicing, gap, scales);
     const LimbSearch found = find_limbs(tree, slicing, p.size(), extent);

@@ -159,9 +159,12 @@ double spacing_p90(const std::vector<Eigen::Vector3d>& p, const Slicing& s);
 // calls for, where that spacing is much wider or narrower than the scan's (density 10x
 // higher on the feet than above, say: the thighs' outlines would break up at the feet's
 // gap); 1 elsewhere.
+// `scan`: the scan's spacing (spacing_p90).
 std::vector<double> spacing_scales(const std::vector<Eigen::Vector3d>& p, const Slicing& s,
-                                   double height);
-// The in-slice gap to start from (mm): a few point spacings, at most a share of the height.
+                                   double scan, double height);
+// The in-slice gap to start from (mm): a few point spacings, at most a share of the height;
+// for points `spacing` (p90) apart, or for the scan's (spacing_p90).
+double initial_gap(double spacing, double height);
 double initial_gap(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double height);
 // The next, wider gap to try when the scan falls apart at `gap`; none once at the widest.
 std::optional<double> wider_gap(double gap);

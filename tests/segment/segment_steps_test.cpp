@@ -249,7 +249,7 @@ TEST(SegmentClusters, SpacingScalesFollowADensityStep) {
   ASSERT_EQ(s.count, 40);
   const double gap = initial_gap(p, s, 1700);
   EXPECT_NEAR(gap, 1.7 * 10.0, 1e-9);
-  const std::vector<double> scale = spacing_scales(p, s, 1700);
+  const std::vector<double> scale = spacing_scales(p, s, spacing_p90(p, s), 1700);
   ASSERT_EQ(scale.size(), 40u);
   for (int k = 0; k < 16; ++k) EXPECT_DOUBLE_EQ(scale[k], 1.0) << k;
   // 1.7 x 40 mm, at most 2.2 % of the height (37.4 mm).
@@ -259,7 +259,8 @@ TEST(SegmentClusters, SpacingScalesFollowADensityStep) {
   for (const auto& q : p) {
     if (q.z() < 200) even.push_back(q);
   }
-  for (double v : spacing_scales(even, make_slices(even, 0), 1700)) EXPECT_DOUBLE_EQ(v, 1.0);
+  const Slicing es = make_slices(even, 0);
+  for (double v : spacing_scales(even, es, spacing_p90(even, es), 1700)) EXPECT_DOUBLE_EQ(v, 1.0);
 }
 
 TEST(SegmentClusters, TheGapIsAFewPointSpacingsWithinItsBounds) {
