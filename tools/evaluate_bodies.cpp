@@ -7,6 +7,7 @@
 // area and volume from a fine tessellation of the patches.
 //
 //   build/tools/evaluate_bodies [--bodies DIR] [--seeds 1,2,3] [--noise MM] [--json FILE]
+//                               [--arms-in DEG] (the arms turned as simulate --arms-in)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,7 @@
 #include "reconstruct/reconstruct.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
+#include "simulate/pose.h"
 #include "tessellate/tessellate.h"
 
 using namespace bodyskin;
@@ -91,6 +93,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female",
                                      "mh_body_male"};
   ScannerOptions scanner;
+  double arms_in = 0;  // simulate --arms-in: degrees toward the torso (-50: a T-pose)
   ReconstructOptions opts;
   opts.units = Units::kMillimetres;
   opts.up = UpAxis::kZ;
@@ -130,11 +133,14 @@ int main(int argc, char** argv) {
       opts.join.foot_turning_share = std::stod(next());
     else if (a == "--slice")
       opts.join.field.slice_mm = std::stod(next());
+    else if (a == "--arms-in")
+      arms_in = std::stod(next());
     else {
-      std::fprintf(stderr,
-                   "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
-                   "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
-                   "[--sectors N] [--slice MM] [--foot-turning SHARE] [--vertices CSV]\n");
+      std::fprintf(
+          stderr,
+          "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
+          "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
+          "[--sectors N] [--slice MM] [--foot-turning SHARE] [--arms-in DEG] [--vertices CSV]\n");
       return 2;
     }
   }
@@ -156,6 +162,7 @@ int main(int argc, char** argv) {
       return 3;
     }
     stand_in_scanner(*mesh, {});
+    if (arms_in != 0) swing_arms(*mesh, arms_in);
     const double area = mesh_area(*mesh), volume = mesh_volume(*mesh);
     for (std::uint64_t seed : seeds) {
       scanner.seed = seed;

@@ -188,8 +188,11 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
                          {"left_foot", vec(l.left_foot)},
                          {"right_foot", vec(l.right_foot)},
                          {"forward", vec(l.forward)},
-                         {"left", vec(l.left)}};
+                         {"left", vec(l.left)},
+                         {"left_arm_axis", vec(l.left_arm_axis)},
+                         {"right_arm_axis", vec(l.right_arm_axis)}};
     j["facing_found"] = l.facing_found;
+    j["arms_held_out"] = l.arms_held_out;
   }
   if (run->completed(kGridJoin)) {
     const SurfaceMeasures& m = r.measures;

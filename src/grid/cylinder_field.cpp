@@ -1,5 +1,6 @@
 #include "grid/cylinder_field.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -135,14 +136,26 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
   f.z1_ = z1;
   f.step_ = options.slice_mm;
   f.sectors_ = options.sectors;
-  f.e_ = Eigen::Vector2d(axes.e.x(), axes.e.y()).normalized();
+  const Eigen::Vector3d up = axes.up.normalized();
+  if (up != Eigen::Vector3d::UnitZ()) {
+    // The tube's x along e across the axis, y = up x e, z = up.
+    const Eigen::Vector3d x = (axes.e - axes.e.dot(up) * up).normalized();
+    f.rotated_ = true;
+    f.to_local_.row(0) = x.transpose();
+    f.to_local_.row(1) = up.cross(x).transpose();
+    f.to_local_.row(2) = up.transpose();
+    f.e_ = Eigen::Vector2d(1, 0);
+  } else {
+    f.e_ = Eigen::Vector2d(axes.e.x(), axes.e.y()).normalized();
+  }
   f.f_ = Eigen::Vector2d(-f.e_.y(), f.e_.x());  // z x e
   const int n = std::max(1, static_cast<int>(std::ceil((z1 - z0) / f.step_)));
 
   // Points per slice, in (lambda, mu) of the slice plane (origin at 0 for now).
   std::vector<std::vector<Eigen::Vector2d>> slice(n);
   std::vector<double> zsum(n, 0.0);
-  for (const auto& p : points) {
+  for (const auto& body_point : points) {
+    const Eigen::Vector3d p = f.to_local(body_point);
     if (p.z() < z0 || p.z() > z1) continue;
     const int k = std::min(n - 1, static_cast<int>((p.z() - z0) / f.step_));
     slice[k].push_back(Eigen::Vector2d(p.x(), p.y()));
@@ -383,6 +396,10 @@ double CylinderField::radius_at(double sigma, double z) const {
 }
 
 Eigen::Vector3d CylinderField::eval(double sigma, double z) const {
+  return to_body(eval_local(sigma, z));
+}
+
+Eigen::Vector3d CylinderField::eval_local(double sigma, double z) const {
   const double zc = std::clamp(z, z0_, z1_);
   const Frame fr = frame_at(zc);
   double lo, mo, de, df;
@@ -392,7 +409,8 @@ Eigen::Vector3d CylinderField::eval(double sigma, double z) const {
   return {xy.x(), xy.y(), z};
 }
 
-double CylinderField::sigma_of(const Eigen::Vector3d& p) const {
+double CylinderField::sigma_of(const Eigen::Vector3d& body_point) const {
+  const Eigen::Vector3d p = to_local(body_point);
   const Frame fr = frame_at(std::clamp(p.z(), z0_, z1_));
   const Eigen::Vector2d d = Eigen::Vector2d(p.x(), p.y()) - fr.centre;
   double sigma, r;
@@ -402,7 +420,7 @@ double CylinderField::sigma_of(const Eigen::Vector3d& p) const {
 
 Eigen::Vector3d CylinderField::centre(double z) const {
   const Frame fr = frame_at(std::clamp(z, z0_, z1_));
-  return {fr.centre.x(), fr.centre.y(), z};
+  return to_body({fr.centre.x(), fr.centre.y(), z});
 }
 
 std::vector<double> CylinderField::column_sigmas(double z, int cols, double sigma0,
@@ -421,7 +439,7 @@ std::vector<double> CylinderField::column_sigmas(double z, int cols, double sigm
   // between them puts kinks where the data are sparse).
   const int M = 16 * cols;
   std::vector<Eigen::Vector2d> q(M), tmp(M);
-  for (int i = 0; i < M; ++i) q[i] = eval(sigma0 + double(i) / M, z).head<2>();
+  for (int i = 0; i < M; ++i) q[i] = eval_local(sigma0 + double(i) / M, z).head<2>();
   constexpr int kSmoothingPasses = 16;  // a binomial kernel of about +-3 samples (1 sigma)
   for (int pass = 0; pass < kSmoothingPasses; ++pass) {
     for (int i = 0; i < M; ++i) tmp[i] = 0.25 * (q[(i + M - 1) % M] + q[(i + 1) % M]) + 0.5 * q[i];

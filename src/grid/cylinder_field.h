@@ -28,14 +28,19 @@ struct FieldOptions {
 
 // The left-right axis e (unit, horizontal) and f = up x e... here f = z x e rotated so
 // that (e, f, z) is right-handed: f = z.cross(e).
+// `up` is the tube's axis: its slices are across it, "z" (heights, z0, z1) is p . up. Z for
+// every segment but an arm held out sideways (a T-pose: its axis from the hand to the
+// armpit); e is then taken across `up` (e - (e . up) up, which must not be ~0).
 struct FieldAxes {
   Eigen::Vector3d e{1, 0, 0};
+  Eigen::Vector3d up{0, 0, 1};
 };
 
 class CylinderField {
  public:
-  // Points of one segment, mm, Z up, kept where z0 <= z <= z1. Fails (kReconstruct)
-  // when fewer than three slices hold enough points.
+  // Points of one segment, mm, Z up, kept where z0 <= p . axes.up <= z1. Fails
+  // (kReconstruct) when fewer than three slices hold enough points. Points in and out are
+  // the body's (world) coordinates; heights are along axes.up.
   static Result<CylinderField> build(const std::vector<Eigen::Vector3d>& points, double z0,
                                      double z1, const FieldAxes& axes, const FieldOptions& options,
                                      const char* name);
@@ -44,8 +49,10 @@ class CylinderField {
   Eigen::Vector3d eval(double sigma, double z) const;
   // The sigma of a point, in the frame of the slice at its height.
   double sigma_of(const Eigen::Vector3d& p) const;
-  // The medial axis at z.
+  // The medial axis at z (a point of the body).
   Eigen::Vector3d centre(double z) const;
+  // Height of a point along the tube's axis (p . up).
+  double height_of(const Eigen::Vector3d& p) const { return rotated_ ? to_local(p).z() : p.z(); }
   // The sigmas of `cols` grid columns around the section at z, the first at sigma0,
   // increasing. Even steps of sigma (arc length of the capsule) on round sections; on
   // elongated ones (a foot: heel to toe two or three times its width) `share` of the
@@ -76,6 +83,14 @@ class CylinderField {
     double ref_radius = 1;   // rho: the caps' share of sigma
   };
   Frame frame_at(double z) const;
+  // Tube coordinates (slices across z) of a body point and back: the identity for a Z axis.
+  Eigen::Vector3d to_local(const Eigen::Vector3d& p) const {
+    return rotated_ ? Eigen::Vector3d(to_local_ * p) : p;
+  }
+  Eigen::Vector3d to_body(const Eigen::Vector3d& q) const {
+    return rotated_ ? Eigen::Vector3d(to_local_.transpose() * q) : q;
+  }
+  Eigen::Vector3d eval_local(double sigma, double z) const;
   // The slices a, b = a or a + 1 around z and the weight t of b.
   void slice_position(double z, int* a, int* b, double* t) const;
   double radius_at(double sigma, double z) const;
@@ -83,6 +98,8 @@ class CylinderField {
   double z0_ = 0, z1_ = 0, step_ = 5;
   int sectors_ = 64;
   Eigen::Vector2d e_{1, 0}, f_{0, 1};
+  bool rotated_ = false;                                    // axes.up is not Z
+  Eigen::Matrix3d to_local_ = Eigen::Matrix3d::Identity();  // rows: the tube's x, y, z
   std::vector<Frame> frames_;
   std::vector<double> slice_z_;  // per slice, increasing
   std::vector<double> radius_;   // slices x sectors, row-major

@@ -17,6 +17,9 @@ int even_at_least(double x, int minimum) {
 
 double wrap01(double s) { return s - std::floor(s); }
 
+// Points a slice across a held-out arm should hold (build_body_mesh).
+constexpr double kArmSlicePoints = 16.0;
+
 // Builder state: positions and the quads with their segment.
 struct Builder {
   QuadMesh m;
@@ -93,16 +96,21 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
         "join: the crotch, armpits and top of the head are not in that order from the floor up");
   }
   FieldAxes axes{lm.left};
+  const bool held_out = lm.arms_held_out;
 
   // Points per segment as the mesh divides the body: legs below the crotch, arms
-  // below the armpits, torso between, head and shoulders above the armpits.
+  // below the armpits (held out: as labelled, beyond the planes across them), torso
+  // between, head and shoulders above the armpits.
   std::array<std::vector<Vec3>, kSegmentCount> pts;
   std::array<double, kSegmentCount> zmin;
   zmin.fill(1e300);
   for (std::size_t i = 0; i < body.size(); ++i) {
     const Vec3& p = body.positions[i];
     Segment s = seg.label[i];
-    if (p.z() >= za)
+    const bool arm = s == Segment::kLeftArm || s == Segment::kRightArm;
+    if (held_out && arm) {
+      // stays arm at any height
+    } else if (p.z() >= za)
       s = Segment::kHead;
     else if (s == Segment::kHead)
       s = Segment::kTorso;
@@ -121,9 +129,37 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   if (!leg_r.ok()) return leg_r.error();
   auto torso = field(Segment::kTorso, zc - half, za + half);
   if (!torso.ok()) return torso.error();
-  auto arm_l = field(Segment::kLeftArm, zmin[index_of(Segment::kLeftArm)], za + half);
+  // Each arm is a tube from its hand up to its armpit: along Z (top at za) or, held out,
+  // along its own axis (grid/cylinder_field.h), the top at the plane through its armpit.
+  struct ArmTube {
+    Segment segment;
+    Vec3 armpit, axis;
+    double top = 0;  // the join's height along the tube
+  };
+  const ArmTube tube_l{Segment::kLeftArm, lm.left_armpit, lm.left_arm_axis,
+                       held_out ? -lm.left_arm_axis.dot(lm.left_armpit) : za};
+  const ArmTube tube_r{Segment::kRightArm, lm.right_armpit, lm.right_arm_axis,
+                       held_out ? -lm.right_arm_axis.dot(lm.right_armpit) : za};
+  const auto arm_field = [&](const ArmTube& t) {
+    const std::vector<Vec3>& q = pts[index_of(t.segment)];
+    if (!held_out) return field(t.segment, zmin[index_of(t.segment)], za + half);
+    double lo = 1e300;
+    for (const Vec3& v : q) lo = std::min(lo, -t.axis.dot(v));
+    // A scanner's levels cross a held-out arm along its length, each a row of points some
+    // spacing apart: slices across the arm as thin as the levels' catch a few points each
+    // (the default scan: ~8), and the radii ripple from slice to slice. Thick enough for
+    // kArmSlicePoints, at most 3x (measured on the four bodies x 2 seeds at arms -30 and -50
+    // degrees: the arms' mean vertex distance 4.4 mm in 5 mm slices, 3.8 in 10 (~17 points),
+    // 4.7 in 15).
+    FieldOptions fo = options.field;
+    const double per_mm = static_cast<double>(q.size()) / std::max(1.0, t.top - lo);
+    fo.slice_mm = std::clamp(kArmSlicePoints / per_mm, fo.slice_mm, 3 * fo.slice_mm);
+    return CylinderField::build(q, lo, t.top + half, FieldAxes{lm.forward, -t.axis}, fo,
+                                to_string(t.segment));
+  };
+  auto arm_l = arm_field(tube_l);
   if (!arm_l.ok()) return arm_l.error();
-  auto arm_r = field(Segment::kRightArm, zmin[index_of(Segment::kRightArm)], za + half);
+  auto arm_r = arm_field(tube_r);
   if (!arm_r.ok()) return arm_r.error();
   auto head = field(Segment::kHead, za - half, ztop);
   if (!head.ok()) return head.error();
@@ -137,8 +173,8 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   // about `ps`; the seams take about a quarter of each.
   const int p_leg =
       even_at_least(std::max(leg_l->perimeter(zc - ps), leg_r->perimeter(zc - ps)) / ps, 12);
-  const int p_arm =
-      even_at_least(std::max(arm_l->perimeter(za - ps), arm_r->perimeter(za - ps)) / ps, 10);
+  const int p_arm = even_at_least(
+      std::max(arm_l->perimeter(tube_l.top - ps), arm_r->perimeter(tube_r.top - ps)) / ps, 10);
   const int kc = std::max(2, p_leg / 4);
   const int ka = std::max(3, p_arm / 4);
   out.crotch_seam_edges = kc;
@@ -249,11 +285,14 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     std::vector<int> seam;
     int tip = -1;
   };
-  const auto join_arm = [&](const CylinderField& arm, Segment s) {
+  const auto join_arm = [&](const CylinderField& arm, const ArmTube& at) {
+    const Segment s = at.segment;
     ArmJoin a;
-    const Vec3 ca = arm.centre(za), ct = torso->centre(za);
+    // The seam is centred on the side facing the torso: toward its centre, or held out,
+    // the armpit below the arm.
+    const Vec3 ca = arm.centre(at.top), ct = held_out ? at.armpit : torso->centre(za);
     const double sig = arm.sigma_of(ct) - 0.5 * ka / p_arm;
-    a.tube = sample_tube(arm, arm.z0() + tip_gap, za, p_arm, sig, s, 0.0);
+    a.tube = sample_tube(arm, arm.z0() + tip_gap, at.top, p_arm, sig, s, 0.0);
     a.start = ((nearest_column(ca) - ka / 2) % nt + nt) % nt;
     auto& top = a.tube.row.back();
     a.seam.resize(ka + 1);
@@ -265,13 +304,12 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     for (int i = 0; i <= ka; ++i) top[ka - i] = a.seam[i];
     for (std::size_t r = 0; r + 1 < a.tube.row.size(); ++r)
       b.band(a.tube.row[r], a.tube.row[r + 1], s);
-    const Vec3 c0 = arm.centre(arm.z0());
-    a.tip = b.add(Vec3(c0.x(), c0.y(), arm.z0()));
+    a.tip = b.add(arm.centre(arm.z0()));
     b.pole_below(a.tip, a.tube.row.front(), s);
     return a;
   };
-  ArmJoin AL = join_arm(*arm_l, Segment::kLeftArm);
-  ArmJoin AR = join_arm(*arm_r, Segment::kRightArm);
+  ArmJoin AL = join_arm(*arm_l, tube_l);
+  ArmJoin AR = join_arm(*arm_r, tube_r);
   const auto overlaps = [&](int s0, int s1) {
     for (int i = 0; i <= ka; ++i) {
       for (int k = 0; k <= ka; ++k) {
@@ -315,11 +353,26 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const std::vector<double> hz =
       refine_at_joins(head->row_heights(za, zh1, ps, kMinRows), true, false);
   const int mh = static_cast<int>(hz.size()) - 1;
+  // Held out, the arms' top rows rise over the arms: the first row of the head stands
+  // d_j above za at column j. Its rows start there and take until zb = za + 2 max d_j to
+  // become level (z = h + d_j (1 - (h - za) / (zb - za)) at the row's height h), rising
+  // at least half as fast as h, so that no row crosses the one below. All d_j are 0 for
+  // arms down.
+  std::vector<double> rise(nh, 0.0);
+  double rise_max = 0;
+  for (int j = 0; j < nh; ++j) {
+    rise[j] = std::max(0.0, b.m.vertices[hrow0[j]].z() - za);
+    rise_max = std::max(rise_max, rise[j]);
+  }
+  const double zb = za + std::min(2 * rise_max, 0.8 * (zh1 - za));
   std::vector<std::vector<int>> H{hrow0};
   for (int r = 1; r <= mh; ++r) {
-    const double z = hz[r];
+    const double h = hz[r];
     std::vector<int> row(nh);
-    for (int j = 0; j < nh; ++j) row[j] = b.add(head->eval(hsig[j], z));
+    for (int j = 0; j < nh; ++j) {
+      const double z = h < zb ? h + rise[j] * (1 - (h - za) / (zb - za)) : h;
+      row[j] = b.add(head->eval(hsig[j], z));
+    }
     H.push_back(std::move(row));
   }
   for (std::size_t r = 0; r + 1 < H.size(); ++r) b.band(H[r], H[r + 1], Segment::kHead);

@@ -7,6 +7,7 @@ add_library(bodyskin_segment STATIC
   merge_tree.cpp
   limbs.cpp
   refine.cpp
+  held_out.cpp
   landmarks.cpp
   labels.cpp
 )

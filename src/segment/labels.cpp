@@ -108,6 +108,18 @@ Labels label_points(const Parts& parts, const Cuts& cuts) {
   apply_split(parts, cuts.crotch, cuts.other_leg, true, pt_seg);
   apply_split(parts, cuts.left_armpit, Segment::kLeftArm, false, pt_seg);
   apply_split(parts, cuts.right_armpit, Segment::kRightArm, false, pt_seg);
+  if (cuts.arms_held_out) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Segment s = static_cast<Segment>(pt_seg[i]);
+      if (s != Segment::kTorso && s != Segment::kHead) continue;
+      const Eigen::Vector3d& p = parts.point(static_cast<int>(i));
+      const int k = t.clusters[t.pt_cluster[i]].slice;
+      if (held_out_arm_point(cuts.left_held, p, k))
+        pt_seg[i] = static_cast<std::uint8_t>(index_of(Segment::kLeftArm));
+      else if (held_out_arm_point(cuts.right_held, p, k))
+        pt_seg[i] = static_cast<std::uint8_t>(index_of(Segment::kRightArm));
+    }
+  }
 
   Labels out;
   out.label.resize(n);

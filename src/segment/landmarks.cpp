@@ -1,7 +1,8 @@
 // Steps 6 and 7 of segment_body: facing, and the landmarks at the ends of the limbs and on
 // the main branch.
 //
-// Facing: the arms give the lateral axis (their centroids), the feet its sign: in the
+// Facing: the arms give the lateral axis (their centroids; held out, the upper body's main
+// direction), the feet its sign: in the
 // lowest kFootMm of each leg the foot reaches forward of the shin kShinLowMm..kShinHighMm
 // up (the heel is short, the toes long). When the feet do not tell (their offset is under
 // kMinFootOffsetMm), `found` is false and forward is the one of the two that points to
@@ -76,7 +77,7 @@ Facing find_facing(const Parts& parts, double height) {
   double w = 0;
   const Eigen::Vector2d arm0 = part_centroid(parts, limbs.arms[0], 0, top, w);
   const Eigen::Vector2d arm1 = part_centroid(parts, limbs.arms[1], 0, top, w);
-  const Eigen::Vector2d lateral = unit2(arm0 - arm1);
+  const Eigen::Vector2d lateral = limbs.arms[0] < 0 ? held_out_lateral(parts) : unit2(arm0 - arm1);
   const Eigen::Vector2d perp(-lateral.y(), lateral.x());  // up x lateral
   const double scale = height / kReferenceHeightMm;
   Eigen::Vector2d foot_cue = Eigen::Vector2d::Zero();

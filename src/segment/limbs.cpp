@@ -53,11 +53,12 @@ constexpr std::size_t kApartMaxPoints = 150;
 // the shoulders, which are then far wider than the waist. The widest slice above
 // kHeldOutFromFraction of the height is held out when wider than kHeldOutRatio times the
 // narrowest between kWaistLowFraction and kWaistHighFraction (a slice's width: the diagonal
-// of its points' box, so that a turned body measures the same). The bundled
-// neutral body's mesh in its A-pose (arms ~45 degrees out): 3.0 (867 mm across above 65 % of the
-// height, the waist 292 mm); the segment tests' mannequin with its arms at 90 degrees: 5.0 by its
-// sizes (1860 mm against 372 mm); the same mesh with its arms swung up 50 degrees as the corpus
-// swings its scan's (a T-pose): 10. Only looked at when the arms were not found.
+// of its points' box, so that a turned body measures the same); held_out.cpp finds them. The
+// bundled neutral body's mesh in its A-pose (arms ~45 degrees out): 3.0 (867 mm across above 65 %
+// of the height, the waist 292 mm); the segment tests' mannequin with its arms at 90 degrees: 5.0
+// by its sizes (1860 mm against 372 mm); the same mesh with its arms swung up 50 degrees as the
+// corpus swings its scan's (a T-pose): 10; swung up 30 degrees (70-75 out): 4.6. Only looked at
+// when the arms were not found.
 constexpr double kHeldOutFromFraction = 0.65;
 constexpr double kWaistLowFraction = 0.5, kWaistHighFraction = 0.62;
 constexpr double kHeldOutRatio = 4.0;
@@ -115,30 +116,16 @@ std::optional<Eigen::Vector2d> slice_box(const Tree& t, int k) {
   return hi - lo;
 }
 
-// The message for arms held out sideways, when the slices show them (empty otherwise).
-std::string arms_held_out(const Tree& t, const Slicing& s) {
+// Whether the slices show arms held out sideways.
+bool arms_held_out(const Tree& t, const Slicing& s) {
   double waist = 1e300, widest = 0;
-  int waist_k = 0, widest_k = 0;
   for (int k = 0; k < t.slices(); ++k) {
     const std::optional<Eigen::Vector2d> box = slice_box(t, k);
     const double f = s.fraction(k), w = box ? box->norm() : 0.0;
-    if (f >= kWaistLowFraction && f <= kWaistHighFraction && w > 0 && w < waist) {
-      waist = w;
-      waist_k = k;
-    }
-    if (f >= kHeldOutFromFraction && w > widest) {
-      widest = w;
-      widest_k = k;
-    }
+    if (f >= kWaistLowFraction && f <= kWaistHighFraction && w > 0) waist = std::min(waist, w);
+    if (f >= kHeldOutFromFraction) widest = std::max(widest, w);
   }
-  if (waist > 1e299 || widest <= kHeldOutRatio * waist) return {};
-  char ratio[32];
-  std::snprintf(ratio, sizeof ratio, "%.1f", widest / waist);
-  return "armpits not found: the arms are held out sideways (a T-pose?): at z " +
-         mm(s.z(widest_k)) + " the scan is " + mm(widest) + " across, " + ratio +
-         " times the waist at z " + mm(s.z(waist_k)) +
-         "; paper section 3.2 assumes the arms down beside the torso and clear of it (an "
-         "A-pose, the arms 20-45 degrees out)";
+  return waist < 1e299 && widest > kHeldOutRatio * waist;
 }
 
 // The message for a scan that never branches: what the solid looks like. A block or
@@ -256,7 +243,10 @@ LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const
                   s.fraction(kc) > kMaxCrotchFraction);
   }
   if (cand.arms.size() < 2) {
-    if (std::string held_out = arms_held_out(t, s); !held_out.empty()) return failed(held_out);
+    if (arms_held_out(t, s)) {
+      Limbs held{cand.main, cand.leg, {-1, -1}, true};
+      return {held, std::nullopt};
+    }
     if (!arm_against) {
       // Nothing lies against the torso: the missing branch is not in the scan at all.
       return failed(std::string("armpits not found: ") +

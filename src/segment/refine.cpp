@@ -358,8 +358,11 @@ Cuts refine_cuts(const Parts& parts, const Facing& facing, double height) {
   const double inf = std::numeric_limits<double>::infinity();
   c.crotch = refine_split(parts, limbs.leg, kCrotchRefineMaxShare * height,
                           kNarrowCrotchTopShare * height, height, false);
-  Split split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf, height, true);
-  Split split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf, height, true);
+  Split split0, split1;  // held out: find_held_out_arms
+  if (!limbs.arms_held_out) {
+    split0 = refine_split(parts, limbs.arms[0], kRefineMaxMm, inf, height, true);
+    split1 = refine_split(parts, limbs.arms[1], kRefineMaxMm, inf, height, true);
+  }
   c.left_arm = facing.arm0_left ? limbs.arms[0] : limbs.arms[1];
   c.right_arm = facing.arm0_left ? limbs.arms[1] : limbs.arms[0];
   c.left_armpit = std::move(facing.arm0_left ? split0 : split1);

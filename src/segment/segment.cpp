@@ -160,8 +160,14 @@ void put_landmarks(const segment_steps::Parts& parts, const segment_steps::Facin
   lm.left_armpit = cuts.left_armpit.point;
   ls.right_armpit = cuts.right_armpit.slice;
   lm.right_armpit = cuts.right_armpit.point;
-  const End left_hand = lowest_end(parts, cuts.left_arm);
-  const End right_hand = lowest_end(parts, cuts.right_arm);
+  const End left_hand = cuts.arms_held_out ? cuts.left_held.hand : lowest_end(parts, cuts.left_arm);
+  const End right_hand =
+      cuts.arms_held_out ? cuts.right_held.hand : lowest_end(parts, cuts.right_arm);
+  lm.arms_held_out = cuts.arms_held_out;
+  if (cuts.arms_held_out) {
+    lm.left_arm_axis = cuts.left_held.axis;
+    lm.right_arm_axis = cuts.right_held.axis;
+  }
   lm.left_hand = left_hand.point;
   ls.left_hand = left_hand.slice;
   lm.right_hand = right_hand.point;
@@ -260,12 +266,23 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
     if (failed) fig = first;  // the figures of the failure reported
   }
   if (failed) return fail(failed->message);
+  if (arms_steep(tree, p, limbs)) limbs.arms_held_out = true;  // cut across their own axes
 
   // 5.-7. On the tree seen through its limbs: facing (which arm and leg is left), the
   // refined crotch and armpits, labels and landmarks.
   const Parts parts = resolve_parts(p, slicing, tree, limbs);
   const Facing facing = find_facing(parts, extent.height);
-  const Cuts cuts = refine_cuts(parts, facing, extent.height);
+  Cuts cuts = refine_cuts(parts, facing, extent.height);
+  if (parts.limbs.arms_held_out) {
+    HeldOutArms held = find_held_out_arms(parts, facing, cuts.crotch.slice);
+    if (!held.failure.empty()) return fail(held.failure);
+    cuts.arms_held_out = true;
+    cuts.left_armpit = held.left.armpit;
+    cuts.right_armpit = held.right.armpit;
+    cuts.torso_top = std::min(cuts.left_armpit.slice, cuts.right_armpit.slice);
+    cuts.left_held = std::move(held.left);
+    cuts.right_held = std::move(held.right);
+  }
   Labels labels = label_points(parts, cuts);
 
   Segmentation out;

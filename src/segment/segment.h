@@ -22,7 +22,9 @@
 //              the torso branch only (arm points are never torso);
 //   arms       each arm's branch, slices <= its own armpit slice (the highest slice in
 //              which the arm is still separate from the torso); a hand hanging below
-//              the crotch is still arm;
+//              the crotch is still arm. Arms held out sideways (a T-pose,
+//              Landmarks::arms_held_out): what lies beyond the torso's side and beyond the
+//              plane through the armpit across the arm's own axis;
 //   head       (head and shoulders) every other point: slices > torso_top_slice, less
 //              the arm whose armpit is higher, up to its armpit slice.
 #pragma once
@@ -46,6 +48,11 @@ struct Landmarks {
   Eigen::Vector3d forward;                // unit, horizontal: the way the subject faces
   Eigen::Vector3d left;                   // unit, horizontal: the subject's left (= up x forward)
   bool facing_found = true;               // false: forward is a convention (see segment.cpp)
+  // The axis along which each arm is cut from the shoulders and gridded, unit, from the
+  // armpit toward the hand: -Z for arms down (horizontal cuts at the armpit). Arms held out
+  // sideways (a T-pose): their own axis, each cut by the plane through its armpit across it.
+  bool arms_held_out = false;
+  Eigen::Vector3d left_arm_axis{0, 0, -1}, right_arm_axis{0, 0, -1};
 };
 
 // Slice index of each landmark (slice k has its centre at Segmentation::slice_z(k)).

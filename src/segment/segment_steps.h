@@ -8,6 +8,7 @@
 //   4. merge tree        merge_tree.cpp  sweep, bridge, build_tree     Tree::branches
 //      limbs             limbs.cpp       find_limbs, resolve_parts     Limbs or a failure; Parts
 //   5. refinement        refine.cpp      refine_split, refine_cuts     Split, Cuts
+//      arms held out     held_out.cpp    find_held_out_arms            HeldOutArms
 //   6. facing, landmarks landmarks.cpp   find_facing, lowest_end, ...  Facing, End
 //   7. labels            labels.cpp      label_points                  Labels
 //
@@ -224,6 +225,9 @@ struct Limbs {
   int main = -1;
   int leg = -1;                        // the other leg: dies into main at the crotch
   std::array<int, 2> arms = {-1, -1};  // die into main at the armpits; the longer-lived first
+  // Or no arm branches: the arms are held out sideways (a T-pose), part of the torso's
+  // slices at the shoulders (held_out.cpp finds them).
+  bool arms_held_out = false;
 };
 
 // Why the tree is not a standing human's, and whether a wider gap may mend it (a body
@@ -313,6 +317,38 @@ End head_top(const Parts& parts);
 // the middle.
 End find_c7(const Parts& parts, const Eigen::Vector2d& forward, int torso_top, int head_top_slice);
 
+// ---- 5b. Arms held out sideways (held_out.cpp) -----------------------------------------
+
+// An arm held out: above the armpit's slice, the points beyond the torso's side (`side_mm`
+// from `centre` along `lateral`) and beyond the plane through the armpit across `axis`;
+// in the slices from first_slice up to the armpit's, those apart beyond the torso's reach,
+// or when the tree found the arm (arms_steep), its branch's.
+struct HeldOutArm {
+  int branch = -1;  // the tree's arm branch, or -1
+  Split armpit;     // slice: the highest below the arm; point: the armpit; no climbed slices
+  Eigen::Vector3d axis = {0, 0, -1};  // unit, from the armpit toward the hand
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero(), lateral = {1, 0};
+  double side_mm = 0;
+  double apart_mm = 0;  // below the armpit, arm lies this much beyond the torso
+  int first_slice = 0;
+  std::vector<double> torso_reach;  // per slice first_slice..armpit.slice, mm along lateral
+  End hand;
+};
+struct HeldOutArms {
+  HeldOutArm left, right;
+  std::string failure;  // without the "segment: " prefix; empty when both were found
+};
+
+// The lateral axis of a body whose arms are held out: the upper body's main direction.
+Eigen::Vector2d held_out_lateral(const Parts& parts);
+// Precondition: parts.limbs.arms_held_out; `facing` from find_facing; the crotch refined.
+HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int crotch_slice);
+// p: a body point in slice k.
+bool held_out_arm_point(const HeldOutArm& arm, const Eigen::Vector3d& p, int k);
+// Whether both arms the tree found (limbs.arms) lie so far from the vertical that they are
+// better cut and gridded as held out.
+bool arms_steep(const Tree& t, const std::vector<Eigen::Vector3d>& p, const Limbs& limbs);
+
 // ---- 7. Labels (labels.cpp) ------------------------------------------------------------
 
 // Where the limbs leave the main branch, by the subject's sides.
@@ -321,6 +357,9 @@ struct Cuts {
   int left_arm = -1, right_arm = -1;                                     // branches
   Segment main_leg = Segment::kLeftLeg, other_leg = Segment::kRightLeg;  // of main, of limbs.leg
   int torso_top = 0;  // min(left_armpit.slice, right_armpit.slice)
+  // Arms held out sideways (no arm branches): left_armpit, right_armpit are theirs.
+  bool arms_held_out = false;
+  HeldOutArm left_held, right_held;
 };
 
 // The three splits (refine_split), the arms and legs by side (refine.cpp).
@@ -332,7 +371,7 @@ struct Labels {
 };
 
 // The cuts of segment.h: by cluster, loose fragments by their nearest labelled neighbour,
-// and the climbed slices of each split point by point.
+// and the climbed slices of each split point by point; arms held out by held_out_arm_point.
 Labels label_points(const Parts& parts, const Cuts& cuts);
 
 }  // namespace bodyskin::segment_steps

@@ -167,14 +167,11 @@ PointCloud arms_swung(double degrees) {
 // Swung down 40 degrees: hanging vertically, pressed against the torso.
 PointCloud arms_down() { return arms_swung(40.0); }
 
-// Swung up 50 degrees: held out sideways, a little above the horizontal (a T-pose).
-PointCloud t_pose() { return arms_swung(-50.0); }
-
 fs::path generated(const std::string& name) {
   static const std::map<std::string, std::function<PointCloud()>> kMakers = {
       {"sphere.ply", sphere},         {"box.ply", box},
       {"lying_body.ply", lying_body}, {"legs_only.ply", legs_only},
-      {"arms_down.ply", arms_down},   {"t_pose.ply", t_pose},
+      {"arms_down.ply", arms_down},
   };
   const fs::path path = scratch_root() / name;
   if (fs::exists(path)) return path;

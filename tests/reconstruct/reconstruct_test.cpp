@@ -201,6 +201,48 @@ TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
   }
 }
 
+// Issue 13, point 3: arms held out sideways were refused ("the arms are held out sideways
+// (a T-pose?)"). Now each arm is cut from the shoulders by the plane through its armpit
+// across its own axis and gridded along that axis. The bundled body with its arms swung up
+// 30 degrees (70-75 out, the hands a little below the shoulders) and 50 (about a T-pose),
+// turned: watertight, the arms alike, and area and volume near the posed mesh's. Measured
+// here: area -1.4 ... +1.2 %, volume +1.0 ... +1.7 % (the four bodies x 2 seeds at -50
+// degrees, tools/evaluate_bodies --arms-in -50: -0.6 ... +1.3 %, +1.0 ... +1.7 %). The area
+// is held to the issue's 1.5 %; the volume to 2 %: the same scanner's A-pose scans of the
+// bundled body come out +1.0 % already (the range noise, 1 mm), the raised arms add ~0.5 %.
+constexpr double kHeldOutAreaTol = 0.015, kHeldOutVolumeTol = 0.02;
+TEST(Reconstruct, ArmsHeldOutSidewaysAreGriddedAlongTheirOwnAxes) {
+  for (const double degrees : {-30.0, -50.0}) {
+    TriMesh posed = neutral().mesh;
+    swing_arms(posed, degrees);
+    const double area = mesh_area(posed), volume = mesh_volume(posed);
+    for (const double turn : {0.0, 35.0}) {
+      SCOPED_TRACE(testing::Message() << "arms " << degrees << " turn " << turn);
+      TriMesh turned = posed;
+      stand_in_scanner(turned, {turn, 0, 0, 0});
+      SimulatedScan scan = simulate_scan(turned, {});
+      auto r = reconstruct(std::move(scan.cloud), {});
+      ASSERT_TRUE(r.ok()) << r.error().message;
+      const Landmarks& lm = r->segmentation.landmarks;
+      EXPECT_TRUE(lm.arms_held_out);
+      EXPECT_TRUE(r->measures.watertight);
+      const auto& seg = r->measures.segment_area_mm2;
+      const double left = seg[index_of(Segment::kLeftArm)],
+                   right = seg[index_of(Segment::kRightArm)];
+      std::cout << "[ held out ] arms " << degrees << " turn " << turn << ": area "
+                << 100 * (r->measures.area_mm2 / area - 1) << " %, volume "
+                << 100 * (r->measures.volume_mm3 / volume - 1) << " %, arms " << left / 1e6 << " / "
+                << right / 1e6 << " m2\n";
+      EXPECT_NEAR(r->measures.area_mm2 / area, 1.0, kHeldOutAreaTol);
+      EXPECT_NEAR(r->measures.volume_mm3 / volume, 1.0, kHeldOutVolumeTol);
+      EXPECT_LT(std::max(left, right) / std::min(left, right), 1.05);
+      // Each hand is out beyond its shoulder, at the end of an arm ~600 mm long.
+      EXPECT_GT((lm.left_hand - lm.left_armpit).norm(), 500);
+      EXPECT_GT((lm.right_hand - lm.right_armpit).norm(), 500);
+    }
+  }
+}
+
 // Issue 13: a depth camera's captures (a Kinect-style sensor 2.2 m away, 2 or 4 views fused,
 // a wall behind and the floor, metres, y down), read as a user's file would be. Its pixel
 // rows lie 7-9 mm apart on the body, and in the 5 mm slices of binned data the outlines

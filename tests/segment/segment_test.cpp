@@ -810,12 +810,80 @@ TEST(SegmentFails, ArmsDownAgainstTheTorso) {
              "armpits not found: no arm leaves the torso");
 }
 
-TEST(SegmentFails, ArmsHeldOutSideways) {
+// Where the underside of the mannequin's left arm (held `arm_deg` from the vertical) enters
+// the torso or the shoulders' sphere: its armpit.
+Eigen::Vector3d mannequin_armpit(const Mannequin& q) {
+  const double a = q.arm_deg * kPi / 180;
+  const Eigen::Vector3d d(std::sin(a), 0, -std::cos(a)), below(-std::cos(a), 0, -std::sin(a));
+  const Eigen::Vector3d shoulder(q.shoulder_x, 0, kMannequinShoulderMm);
+  const auto inside = [](const Eigen::Vector3d& p) {
+    const bool torso = p.z() >= kMannequinCrotchMm && p.z() <= 1420 &&
+                       std::pow(p.x() / 150, 2) + std::pow(p.y() / 110, 2) <= 1;
+    return torso || (p - Eigen::Vector3d(0, 0, 1400)).norm() <= 190;
+  };
+  for (double t = q.arm_length; t > -200; t -= 0.5) {
+    const Eigen::Vector3d p = shoulder + t * d + 40 * below;
+    if (inside(p)) return p;
+  }
+  return shoulder;
+}
+
+TEST(Segment, ArmsHeldOutSidewaysAreCutAcrossTheirOwnAxes) {
   // Issue 13, point 3: a T-pose was "no arm leaves the torso (an arm missing from the
-  // scan, or held against the body...)", the wrong cause.
-  const std::string msg = error_of(scan_mesh(mannequin({.arm_deg = 90}), 10));
-  EXPECT_HAS(msg, "armpits not found: the arms are held out sideways (a T-pose?)");
-  EXPECT_HAS(msg, "times the waist");
+  // scan, ...)", then "the arms are held out sideways (a T-pose?)", refused. Now each arm
+  // is what lies beyond the torso's side and the plane through its armpit across its own
+  // axis: horizontal, tilted 10 degrees down or up (no branch in the tree), or 75 degrees
+  // out (a branch, but a horizontal cut would leave the top of the arm to the shoulders).
+  constexpr double kRotateDeg = 20;
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(kRotateDeg * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (const double arm_deg : {90.0, 80.0, 100.0, 75.0}) {
+    SCOPED_TRACE(arm_deg);
+    const Mannequin q{.arm_deg = arm_deg};
+    const PointCloud cloud = scan_mesh(mannequin(q), 5, kRotateDeg);
+    const auto seg = segment_body(cloud);
+    ASSERT_TRUE(seg.ok()) << seg.error().message;
+    const Landmarks& lm = seg->landmarks;
+    EXPECT_TRUE(lm.arms_held_out);
+    const double a = arm_deg * kPi / 180;
+    const Eigen::Vector3d armpit_truth = mannequin_armpit(q);
+    for (const double sx : {1.0, -1.0}) {
+      const Eigen::Vector3d& axis = sx > 0 ? lm.left_arm_axis : lm.right_arm_axis;
+      const Eigen::Vector3d truth(sx * std::sin(a), 0, -std::cos(a));
+      const Eigen::Vector3d armpit = r.transpose() * (sx > 0 ? lm.left_armpit : lm.right_armpit);
+      std::cout << "[ held out ] " << arm_deg << " deg, " << (sx > 0 ? "left" : "right")
+                << ": axis " << angle_deg(r.transpose() * axis, truth) << " deg off, armpit "
+                << armpit.z() - armpit_truth.z() << " mm in z, "
+                << sx * armpit.x() - armpit_truth.x() << " mm out\n";
+      EXPECT_LT(angle_deg(r.transpose() * axis, truth), 5.0);
+      // Two slices for an arm horizontal or raised; under an arm tilted down the wedge between
+      // it and the torso closes slowly (by 5-6 mm across per mm of height at 80 degrees) and is
+      // taken as closed within two gaps of the point spacing, found 14-18 mm low (at 75 and 80
+      // degrees). Across, the torso's side as the scanner sees it (grazing): within 15 mm.
+      EXPECT_NEAR(armpit.z(), armpit_truth.z(), arm_deg < 90 ? 20 : 10);
+      EXPECT_NEAR(sx * armpit.x(), armpit_truth.x(), 15);
+      const Eigen::Vector3d tip =
+          Eigen::Vector3d(sx * q.shoulder_x, 0, kMannequinShoulderMm) + q.arm_length * truth;
+      const Eigen::Vector3d hand = r.transpose() * (sx > 0 ? lm.left_hand : lm.right_hand);
+      EXPECT_LT((hand - tip).norm(), 40 + kTipSlackMm);
+    }
+    EXPECT_TRUE(lm.facing_found);
+    EXPECT_LT(angle_deg(r.transpose() * lm.forward, Eigen::Vector3d(0, -1, 0)), kForwardTolDeg);
+    // Far out is arm, by side; the torso, neck and head are not.
+    std::size_t far_out = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3d b = r.transpose() * cloud.positions[i];
+      const Segment g = seg->label[i];
+      if (std::abs(b.x()) > 300) {
+        ++far_out;
+        EXPECT_EQ(g, b.x() > 0 ? Segment::kLeftArm : Segment::kRightArm) << b.transpose();
+      } else if (std::abs(b.x()) < 120) {
+        EXPECT_NE(g, Segment::kLeftArm) << b.transpose();
+        EXPECT_NE(g, Segment::kRightArm) << b.transpose();
+      }
+    }
+    EXPECT_GT(far_out, 500u);
+  }
 }
 
 TEST(SegmentFails, OneArmAgainstTheTorso) {
