@@ -155,7 +155,8 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
     j["up_planes"] = {{"planes", r.axes.planes},
                       {"share", r.axes.plane_share},
                       {"floor_found", r.axes.floor_found},
-                      {"floor_tilt_deg", r.axes.floor_tilt_deg}};
+                      {"floor_tilt_deg", r.axes.floor_tilt_deg},
+                      {"sign_from_body", r.axes.sign_from_body}};
   }
   if (run->ran(kClean)) {  // a failed clean's counts too: what each step removed
     j["body_points"] = r.clean.body.size();

@@ -82,6 +82,10 @@ std::string AxesDecision::describe() const {
   char how[160];
   if (!up_detected) {
     std::snprintf(how, sizeof how, "given");
+  } else if (sign_from_body) {
+    std::snprintf(how, sizeof how,
+                  "auto: tallest of y and z; no floor: its sign from the body, which stands this "
+                  "way up only");
   } else if (planes == 0) {
     std::snprintf(how, sizeof how, "auto: tallest of y and z");
   } else {

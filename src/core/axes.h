@@ -77,8 +77,11 @@ struct AxesDecision {
   // Robust extent along the up axis, input units: of the body, without the planes set
   // aside (the floor, walls) when "auto" found some.
   double height_in_units = 0.0;
-  int planes = 0;             // planes set aside by "auto" (a room's floor and walls)
-  bool floor_found = false;   // one of them is the floor (it decided up's sign)
+  int planes = 0;            // planes set aside by "auto" (a room's floor and walls)
+  bool floor_found = false;  // one of them is the floor (it decided up's sign)
+  // No floor told the sign; the body did: it is no standing body the + way up, and is,
+  // turned over (reconstruct.cpp: segment).
+  bool sign_from_body = false;
   double floor_tilt_deg = 0;  // the floor's normal from the up axis
   double plane_share = 0;     // of the points, on the planes
 

@@ -97,22 +97,53 @@ Status clean_step(PointCloud& scan, const ReconstructOptions& o, Reconstruction&
   return check_body_points(r.clean.report);
 }
 
+// The opposite sign of the same axis.
+UpAxis turned_over(UpAxis up) {
+  switch (up) {
+    case UpAxis::kY:
+      return UpAxis::kMinusY;
+    case UpAxis::kMinusY:
+      return UpAxis::kY;
+    case UpAxis::kZ:
+      return UpAxis::kMinusZ;
+    default:
+      return UpAxis::kZ;
+  }
+}
+
+// A half turn about X: what the other sign of the up axis gives (core/axes.h).
+void turn_over(std::vector<Eigen::Vector3d>& p) {
+  for (Eigen::Vector3d& q : p) q = Eigen::Vector3d(q.x(), -q.y(), -q.z());
+}
+
 Status segment_step(const ReconstructOptions& o, Reconstruction& r) {
   auto seg = segment_body(r.clean.body, o.segment, &r.segment_figures);
-  if (!seg.ok()) {
+  if (!seg.ok() && r.axes.up_detected && !r.axes.floor_found) {
     // Without a floor, "auto" up took the axis's + sign: a body upside down (a depth
-    // camera's cloud, y down, cropped to the body) fails here, and the message says how.
-    if (!r.axes.up_detected || r.axes.floor_found) return seg.error();
+    // camera's cloud, y down, cropped to the body) fails here. Turned over, it may be a
+    // standing body: then the body told the sign. Else the message says how to give it.
+    turn_over(r.clean.body.positions);
+    SegmentFigures turned_figures;
+    auto turned = segment_body(r.clean.body, o.segment, &turned_figures);
+    if (turned.ok()) {
+      r.axes.up = turned_over(r.axes.up);
+      r.axes.sign_from_body = true;
+      r.segment_figures = turned_figures;
+      r.segmentation = std::move(*turned);
+      return ok_status();
+    }
+    turn_over(r.clean.body.positions);  // back as it was, for the report's figures
     const bool y = r.axes.up == UpAxis::kY || r.axes.up == UpAxis::kMinusY;
     const bool plus = r.axes.up == UpAxis::kY || r.axes.up == UpAxis::kZ;
     const std::string taken = std::string(plus ? "+" : "-") + (y ? "y" : "z");
     const std::string other = std::string(plus ? "-" : "") + (y ? "y" : "z");
     return Error{seg.error().code,
                  seg.error().message + "; the up axis was taken as " + taken +
-                     " with no floor in the scan to tell its sign: if the body "
-                     "is upside down (a depth camera's y points down), give --up " +
+                     " with no floor in the scan to tell its sign (nor is it a standing body "
+                     "the other way up): if the body is upside down, give --up " +
                      other};
   }
+  if (!seg.ok()) return seg.error();
   r.segmentation = std::move(*seg);
   return ok_status();
 }

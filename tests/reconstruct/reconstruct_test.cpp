@@ -265,6 +265,40 @@ TEST(Reconstruct, DepthCameraCapturesAllAroundReconstruct) {
   }
 }
 
+// Issue 13, point 5: a depth camera's capture cropped to the body (no floor, no wall) comes
+// y down, as such cameras write it. "auto" up took +y (no floor to tell the sign) and the
+// segmentation failed upside down ("the scan never branches"). Now the body tells the sign:
+// turned over it is a standing body. And what is a body neither way up still says how to
+// give the axis. (Such a capture, the soles unseen, is 2.5 % short of the mesh's area
+// either way: the sign is what is tested.)
+TEST(Reconstruct, ADepthCaptureWithoutTheRoomIsTurnedTheWayItStands) {
+  DepthCameraOptions o;
+  o.views = 4;
+  o.room = false;
+  const DepthCapture cap = simulate_depth_capture(neutral().mesh, o);
+  PointCloud legless;
+  for (const Eigen::Vector3d& p : cap.cloud.positions) {
+    if (p.y() < 0.1) legless.positions.push_back(p);  // y down: the legs are below 0.1 m
+  }
+  auto r = reconstruct(cap.cloud, {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->axes.up, UpAxis::kMinusY) << r->axes.describe();
+  EXPECT_TRUE(r->axes.sign_from_body);
+  EXPECT_TRUE(r->measures.watertight);
+  // As with the axis given. (The clean stage ran the other way up: its floor filter looked
+  // at the top of the head and found no floor there, the outlier filter is the same.)
+  ReconstructOptions given;
+  given.up = UpAxis::kMinusY;
+  auto g = reconstruct(cap.cloud, given);
+  ASSERT_TRUE(g.ok()) << g.error().message;
+  EXPECT_NEAR(r->measures.area_mm2 / g->measures.area_mm2, 1.0, 0.005);
+  EXPECT_NEAR(r->measures.volume_mm3 / g->measures.volume_mm3, 1.0, 0.005);
+  auto failed = reconstruct(std::move(legless), {});
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.error().message.find("give --up -y"), std::string::npos)
+      << failed.error().message;
+}
+
 // A one-sided depth capture of `body` reconstructs with the far side interpolated and says
 // so: coverage warnings for the torso and both legs, each missing over `degrees`, and a
 // volume under half the body's, which the plausibility check names.
@@ -297,25 +331,6 @@ TEST(Reconstruct, ADepthCaptureOfTheBackOnlyIsSaidIncomplete) {
   TriMesh turned = neutral().mesh;
   for (Eigen::Vector3d& v : turned.vertices) v = Eigen::Vector3d(-v.x(), -v.y(), v.z());
   expect_said_incomplete(turned, 90.0);
-}
-
-// Cropped to the body (no floor, no wall), a depth camera's cloud (y down) has nothing to
-// tell "auto" up its sign: taken as +y, the body stands on its head and segment fails. The
-// error says so and what to give; with --up -y it reconstructs.
-TEST(Reconstruct, ADepthCaptureWithoutItsRoomAsksForTheUpAxisSign) {
-  DepthCameraOptions o;
-  o.views = 4;
-  o.room = false;
-  const DepthCapture cap = simulate_depth_capture(neutral().mesh, o);
-  auto r = reconstruct(cap.cloud, {});
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ExitCode::kReconstruct);
-  EXPECT_NE(r.error().message.find("give --up -y"), std::string::npos) << r.error().message;
-  ReconstructOptions up;
-  up.up = UpAxis::kMinusY;
-  auto upright = reconstruct(cap.cloud, up);
-  ASSERT_TRUE(upright.ok()) << upright.error().message;
-  EXPECT_TRUE(upright->measures.watertight);
 }
 
 // Issue 13 point 2: a scan ten times denser in one region than elsewhere (a dense scan,
