@@ -2,7 +2,8 @@
 //
 // Every input is one of the four MakeHuman bodies (tests/data/bodies) given one of
 // kProportions (as they are, short, tall, long-legged, broad), one of kPoses (the thighs as
-// they are, 30-37 mm apart, or brought to 20 or 12 mm by pose_legs), and written as a body
+// they are, 30-37 mm apart, or brought to 20 or 12 mm by pose_legs; or the arms raised to a
+// T-pose by swing_arms), and written as a body
 // scanner's software writes it (tools/scanner_mesh.h: decimated to 10k or 15k vertices, or
 // with long thin triangles; binary PLY, mm, Y up). Each is read back as `bodyskin
 // reconstruct` reads a file (units and up axis automatic), reconstructed with default
@@ -10,10 +11,11 @@
 // its area and kVolumeTolerance of its volume. The crotch found is compared with the posed
 // mesh's (measure_legs: the lowest height where the surface crosses the mid-plane).
 //
-//   build/tools/evaluate_corpus [--rows] [--keep DIR]
+//   build/tools/evaluate_corpus [--rows] [--keep DIR] [--only TEXT]
 //
 // Prints a table per pose and proportion (passes, worst errors, crotch error range) and the
-// total; --rows adds a row per input, --keep writes the inputs into DIR. Exit 1 when fewer
+// total; --rows adds a row per input, --keep writes the inputs into DIR, --only takes the
+// inputs whose name holds TEXT (e.g. "_t_": the T-poses). Exit 1 when fewer
 // than kRequiredShare of the inputs pass.
 #include <algorithm>
 #include <chrono>
@@ -47,6 +49,9 @@ constexpr double kRequiredShare = 0.98;
 struct Proportion {
   const char* name;
   std::function<void(TriMesh&)> apply;
+  // swing_arms turns every vertex further out than 0.11 of the height between 0.45 and 0.82
+  // of it: on the broad bodies that takes in the hips, and the mesh it makes is no body.
+  bool arms_swing = true;
 };
 
 // The legs lengthened: heights below the crotch stretched by kLegStretch (the torso above
@@ -73,13 +78,22 @@ const std::vector<Proportion>& proportions() {
       {"broad (girth +12 %)",
        [](TriMesh& m) {
          for (auto& v : m.vertices) v.head<2>() *= 1.12;
-       }},
+       },
+       false},
   };
   return kProportions;
 }
 
-// Thigh gaps (mm) brought about by pose_legs; 0 leaves the legs as they are.
-constexpr double kPoses[] = {0, 20, 12};
+// The thighs brought to a gap (mm) by pose_legs (0: as they are), then the arms turned by
+// swing_arms (degrees toward the torso; -50: a T-pose).
+struct Pose {
+  double thigh_gap_mm, arms_deg;
+  const char* name;
+};
+constexpr Pose kPoses[] = {{0, 0, "thighs as they are"},
+                           {20, 0, "thighs 20 mm"},
+                           {12, 0, "thighs 12 mm"},
+                           {0, -50, "T-pose"}};
 
 struct Row {
   std::string name;
@@ -95,15 +109,17 @@ double share(int n, int of) { return of ? static_cast<double>(n) / of : 0; }
 
 int main(int argc, char** argv) {
   bool rows = false;
-  std::string keep;
+  std::string keep, only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--rows") {
       rows = true;
     } else if (a == "--keep" && i + 1 < argc) {
       keep = argv[++i];
+    } else if (a == "--only" && i + 1 < argc) {
+      only = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: evaluate_corpus [--rows] [--keep DIR]\n");
+      std::fprintf(stderr, "usage: evaluate_corpus [--rows] [--keep DIR] [--only TEXT]\n");
       return 2;
     }
   }
@@ -133,20 +149,24 @@ int main(int argc, char** argv) {
         TriMesh m = standing;
         proportions()[pr].apply(m);
         stand_in_scanner(m, {});
-        auto legs = kPoses[po] > 0 ? pose_legs(m, kPoses[po]) : measure_legs(m);
+        const Pose& pose = kPoses[po];
+        if (pose.arms_deg != 0 && !proportions()[pr].arms_swing) continue;
+        auto legs = pose.thigh_gap_mm > 0 ? pose_legs(m, pose.thigh_gap_mm) : measure_legs(m);
         if (!legs.ok()) {
-          std::fprintf(stderr, "skipped: %s, %s, thighs %.0f mm: %s\n", body,
-                       proportions()[pr].name, kPoses[po], legs.error().message.c_str());
+          std::fprintf(stderr, "skipped: %s, %s, %s: %s\n", body, proportions()[pr].name, pose.name,
+                       legs.error().message.c_str());
           continue;
         }
+        if (pose.arms_deg != 0) swing_arms(m, pose.arms_deg);
         const std::vector<TriMesh> variants = scanner_meshes(m);
         for (std::size_t v = 0; v < variants.size(); ++v) {
           Row row;
           row.proportion = pr, row.pose = po;
           char name[160];
-          std::snprintf(name, sizeof name, "%s_p%d_g%02.0f_%s", body, pr, kPoses[po],
-                        kScannerVariants[v].suffix);
+          std::snprintf(name, sizeof name, "%s_p%d_g%02.0f%s_%s", body, pr, pose.thigh_gap_mm,
+                        pose.arms_deg != 0 ? "_t" : "", kScannerVariants[v].suffix);
           row.name = name;
+          if (!only.empty() && row.name.find(only) == std::string::npos) continue;
           // Written as the scanner's software writes it: mm, Y up ((x, y, z) -> (x, z, -y)).
           TriMesh out = variants[v];
           for (auto& p : out.vertices) p = Eigen::Vector3d(p.x(), p.z(), -p.y());
@@ -198,7 +218,7 @@ int main(int argc, char** argv) {
 
   // The summary: a row per proportion and pose, over the bodies and decimations.
   std::printf(
-      "\n| proportion | thighs | inputs | pass | area error | volume error | crotch error mm | "
+      "\n| proportion | pose | inputs | pass | area error | volume error | crotch error mm | "
       "failures |\n|---|---|---|---|---|---|---|---|\n");
   int passed = 0;
   for (int pr = 0; pr < static_cast<int>(proportions().size()); ++pr) {
@@ -221,12 +241,10 @@ int main(int argc, char** argv) {
       }
       passed += p;
       if (n == 0) continue;
-      char thighs[32];
-      std::snprintf(thighs, sizeof thighs, kPoses[po] > 0 ? "%.0f mm" : "as they are", kPoses[po]);
       std::printf(
           "| %s | %s | %d | %d | %+.2f … %+.2f %% | %+.2f … %+.2f %% | %+.0f … %+.0f | %s |\n",
-          proportions()[pr].name, thighs, n, p, 100 * a0, 100 * a1, 100 * v0, 100 * v1, c0, c1,
-          failures.empty() ? "" : failures.c_str());
+          proportions()[pr].name, kPoses[po].name, n, p, 100 * a0, 100 * a1, 100 * v0, 100 * v1, c0,
+          c1, failures.empty() ? "" : failures.c_str());
     }
   }
   const int total = static_cast<int>(all.size());

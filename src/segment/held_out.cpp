@@ -80,6 +80,27 @@ std::array<double, 2> reach(const Parts& parts, int k, const Eigen::Vector2d& ce
   return r;
 }
 
+// The main direction (unit) of points added one by one: the eigenvector of their scatter
+// with the largest eigenvalue.
+template <int D>
+struct MainDirection {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  Vec sum = Vec::Zero();
+  Eigen::Matrix<double, D, D> outer = Eigen::Matrix<double, D, D>::Zero();
+  double n = 0;
+  void add(const Vec& q) {
+    sum += q;
+    outer += q * q.transpose();
+    n += 1;
+  }
+  Vec direction() const {
+    const Vec mean = sum / n;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eig(outer / n -
+                                                                         mean * mean.transpose());
+    return eig.eigenvectors().col(D - 1).normalized();
+  }
+};
+
 int slice_at(const Slicing& s, double share) {
   return std::clamp(static_cast<int>(share * s.count), 0, s.count - 1);
 }
@@ -87,23 +108,11 @@ int slice_at(const Slicing& s, double share) {
 }  // namespace
 
 Eigen::Vector2d held_out_lateral(const Parts& parts) {
-  const Tree& t = parts.tree;
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  double n = 0;
+  MainDirection<2> span;
   for (int k = slice_at(parts.slicing, kSpanLow); k <= slice_at(parts.slicing, kSpanHigh); ++k) {
-    for (int i : parts.slice_points(k, parts.limbs.main)) {
-      const Eigen::Vector2d q = t.pt(i);
-      mean += q;
-      scatter += q * q.transpose();
-      n += 1;
-    }
+    for (int i : parts.slice_points(k, parts.limbs.main)) span.add(parts.tree.pt(i));
   }
-  if (n < 2) return {1, 0};
-  mean /= n;
-  scatter = scatter / n - mean * mean.transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
-  return unit2(eig.eigenvectors().col(1));  // the largest eigenvalue's
+  return span.n < 2 ? Eigen::Vector2d(1, 0) : unit2(span.direction());
 }
 
 HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int crotch_slice) {
@@ -194,9 +203,7 @@ HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int cro
       if (sum2.dot(lateral) > 0) arm.branch = b;
     }
     // The arm's axis: the main direction of its points beyond the side (and its branch's).
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    double na = 0;
+    MainDirection<3> along;
     for (int i = 0; i < static_cast<int>(t.pts.size()); ++i) {
       const int part = parts.of_cluster(t.pt_cluster[i]);
       const int ki = t.clusters[t.pt_cluster[i]].slice;
@@ -204,21 +211,14 @@ HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int cro
       const bool beyond = part == parts.limbs.main && ki >= first &&
                           (ki > armpit ? u >= arm.side_mm + kAxisBeyondGaps * g
                                        : held_out_arm_point(arm, parts.point(i), ki));
-      if (!beyond && (arm.branch < 0 || part != arm.branch)) continue;
-      const Eigen::Vector3d& p = parts.point(i);
-      mean += p;
-      scatter += p * p.transpose();
-      na += 1;
+      if (beyond || (arm.branch >= 0 && part == arm.branch)) along.add(parts.point(i));
     }
-    if (na < 10) {
+    if (along.n < 10) {
       out.failure = std::string("armpits not found: the arms are held out sideways, but the ") +
                     name + " arm has no points beyond the torso's side at z " + mm(point.z());
       return out;
     }
-    mean /= na;
-    scatter = scatter / na - mean * mean.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-    Eigen::Vector3d axis = eig.eigenvectors().col(2).normalized();
+    Eigen::Vector3d axis = along.direction();
     if (axis.head<2>().dot(lateral) < 0) axis = -axis;
     const double tilt =
         std::asin(std::clamp(std::abs(axis.z()), 0.0, 1.0)) * 180.0 / std::numbers::pi;
@@ -253,27 +253,16 @@ HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int cro
 bool arms_steep(const Tree& t, const std::vector<Eigen::Vector3d>& p, const Limbs& limbs) {
   for (const int arm : limbs.arms) {
     if (arm < 0) return false;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    double n = 0;
+    MainDirection<3> along;
     for (std::size_t c = 0; c < t.clusters.size(); ++c) {
       int b = t.clusters[c].branch;
       while (b >= 0 && b != arm && b != limbs.main) b = t.branches[b].parent;
       if (b != arm) continue;
       const auto [a0, a1] = t.points(static_cast<int>(c));
-      for (auto it = a0; it != a1; ++it) {
-        const Eigen::Vector3d& q = p[t.pt_index[*it]];
-        mean += q;
-        scatter += q * q.transpose();
-        n += 1;
-      }
+      for (auto it = a0; it != a1; ++it) along.add(p[t.pt_index[*it]]);
     }
-    if (n < 10) return false;
-    mean /= n;
-    scatter = scatter / n - mean * mean.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-    const double from_vertical =
-        std::acos(std::clamp(std::abs(eig.eigenvectors().col(2).normalized().z()), 0.0, 1.0));
+    if (along.n < 10) return false;
+    const double from_vertical = std::acos(std::clamp(std::abs(along.direction().z()), 0.0, 1.0));
     if (from_vertical * 180.0 / std::numbers::pi < kOwnAxisFromDeg) return false;
   }
   return true;
