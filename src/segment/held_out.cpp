@@ -138,7 +138,7 @@ HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int cro
     return out;
   }
   centre /= n;
-  // Per slice and side, how far out the largest cluster reaches.
+  // Per slice and side, how far out the main branch reaches (reach).
   std::vector<std::array<double, 2>> out_to(static_cast<std::size_t>(s.count), {-kInf, -kInf});
   const int first = std::min(crotch_slice + 1, w0);
   for (int k = first; k <= top; ++k) out_to[k] = reach(parts, k, centre, left);
