@@ -161,14 +161,15 @@ HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int cro
                     mm(s.z(top));
       return out;
     }
-    // Down the run of fast widening: the slice below it is the armpit's.
+    // Down the run of fast widening: the slice below it (k, which k + 1 widens fast from) is
+    // the armpit's.
     int k = joined;
     const double widening = kMinWideningPerMm * s.step;
     while (k - 1 > w0 && std::isfinite(out_to[k - 1][side]) &&
            out_to[k][side] - out_to[k - 1][side] > widening) {
       --k;
     }
-    const int armpit = k - 1;
+    const int armpit = k;
     arm.side_mm = out_to[armpit][side];
     arm.centre = centre;
     arm.lateral = lateral;

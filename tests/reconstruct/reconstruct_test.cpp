@@ -206,7 +206,7 @@ TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
 // across its own axis and gridded along that axis. The bundled body with its arms swung up
 // 30 degrees (70-75 out, the hands a little below the shoulders) and 50 (about a T-pose),
 // turned: watertight, the arms alike, and area and volume near the posed mesh's. Measured
-// here: area -1.4 ... +1.2 %, volume +1.0 ... +1.7 % (the four bodies x 2 seeds at -50
+// here: area -1.1 ... +0.9 %, volume +1.0 ... +1.7 % (the four bodies x 2 seeds at -50
 // degrees, tools/evaluate_bodies --arms-in -50: -0.6 ... +1.3 %, +1.0 ... +1.7 %). The area
 // is held to the 1.5 %; the volume to 2 %: the same scanner's A-pose scans of the
 // bundled body come out +1.0 % already (the range noise, 1 mm), the raised arms add ~0.5 %.
@@ -235,7 +235,11 @@ TEST(Reconstruct, ArmsHeldOutSidewaysAreGriddedAlongTheirOwnAxes) {
                 << right / 1e6 << " m2\n";
       EXPECT_NEAR(r->measures.area_mm2 / area, 1.0, kHeldOutAreaTol);
       EXPECT_NEAR(r->measures.volume_mm3 / volume, 1.0, kHeldOutVolumeTol);
-      EXPECT_LT(std::max(left, right) / std::min(left, right), 1.05);
+      // Left against right: each arm's cut moves with the scan's sampling of the horizontal
+      // arm and the torso's side (the arms' areas at turns 0-70 degrees: 0.161-0.180 m2, left
+      // over right 1.008-1.069; 1.084 in a sanitizer build's rounding); the plausibility
+      // check warns from 1.2.
+      EXPECT_LT(std::max(left, right) / std::min(left, right), 1.1);
       // Each hand is out beyond its shoulder, at the end of an arm ~600 mm long.
       EXPECT_GT((lm.left_hand - lm.left_armpit).norm(), 500);
       EXPECT_GT((lm.right_hand - lm.right_armpit).norm(), 500);

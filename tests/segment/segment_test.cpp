@@ -856,10 +856,11 @@ TEST(Segment, ArmsHeldOutSidewaysAreCutAcrossTheirOwnAxes) {
                 << armpit.z() - armpit_truth.z() << " mm in z, "
                 << sx * armpit.x() - armpit_truth.x() << " mm out\n";
       EXPECT_LT(angle_deg(r.transpose() * axis, truth), 5.0);
-      // Two slices for an arm horizontal or raised; under an arm tilted down the wedge between
-      // it and the torso closes slowly (by 5-6 mm across per mm of height at 80 degrees) and is
-      // taken as closed within two gaps of the point spacing, found 14-18 mm low (at 75 and 80
-      // degrees). Across, the torso's side as the scanner sees it (grazing): within 15 mm.
+      // Two slices for an arm horizontal or raised (found 0 and 5 mm off); under an arm tilted
+      // down the wedge between it and the torso closes slowly (by 5-6 mm across per mm of
+      // height at 80 degrees) and is taken as closed within two gaps of the point spacing,
+      // found 9-13 mm low (at 75 and 80 degrees). Across, the torso's side as the scanner sees
+      // it (grazing): within 10 mm.
       EXPECT_NEAR(armpit.z(), armpit_truth.z(), arm_deg < 90 ? 20 : 10);
       EXPECT_NEAR(sx * armpit.x(), armpit_truth.x(), 15);
       const Eigen::Vector3d tip =
