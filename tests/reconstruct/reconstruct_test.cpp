@@ -207,7 +207,7 @@ TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
 // 30 degrees (70-75 out, the hands a little below the shoulders) and 50 (about a T-pose),
 // turned: watertight, the arms alike, and area and volume near the posed mesh's. Measured
 // here: area -1.1 ... +0.9 %, volume +1.0 ... +1.7 % (the four bodies x 2 seeds at -50
-// degrees, tools/evaluate_bodies --arms-in -50: -0.6 ... +1.3 %, +1.0 ... +1.7 %). The area
+// degrees, tools/evaluate_bodies --arms-in -50: -0.7 ... +1.6 %, +1.0 ... +1.7 %). The area
 // is held to the 1.5 %; the volume to 2 %: the same scanner's A-pose scans of the
 // bundled body come out +1.0 % already (the range noise, 1 mm), the raised arms add ~0.5 %.
 constexpr double kHeldOutAreaTol = 0.015, kHeldOutVolumeTol = 0.02;
