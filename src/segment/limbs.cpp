@@ -128,6 +128,36 @@ bool arms_held_out(const Tree& t, const Slicing& s) {
   return waist < 1e299 && widest > kHeldOutRatio * waist;
 }
 
+// Arms raised above the head die into nothing from the floor up (their hands are the top of
+// the tree): the top kRaisedTopFraction of the height then holds two parts, each at least
+// kRaisedPartShare of the slice's points, further apart than kRaisedApartFraction of the
+// height (two hands), in over half its slices. The top of an A-pose is the crown, one part.
+// The lowest such slice, or -1.
+constexpr double kRaisedTopFraction = 0.05, kRaisedPartShare = 0.1, kRaisedApartFraction = 0.1;
+int arms_raised(const Tree& t, const Slicing& s) {
+  int hits = 0, slices = 0, first = -1;
+  const double apart = kRaisedApartFraction * s.count * s.step;
+  for (int k = 0; k < t.slices(); ++k) {
+    if (s.fraction(k) < 1 - kRaisedTopFraction) continue;
+    ++slices;
+    const int n = t.slice_first_point[k + 1] - t.slice_first_point[k];
+    std::vector<Eigen::Vector2d> parts;
+    for (int c = t.slice_first_cluster[k]; c < t.slice_first_cluster[k + 1]; ++c) {
+      if (t.clusters[c].count >= kRaisedPartShare * n) parts.push_back(t.clusters[c].centroid);
+    }
+    bool two = false;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      for (std::size_t j = i + 1; j < parts.size(); ++j)
+        two |= (parts[i] - parts[j]).norm() > apart;
+    }
+    if (two) {
+      ++hits;
+      if (first < 0) first = k;
+    }
+  }
+  return slices > 0 && 2 * hits > slices ? first : -1;
+}
+
 // The message for a scan that never branches: what the solid looks like. A block or
 // column keeps its width over its height, a ball swells and narrows (widths over the
 // middle 80 % of the height).
@@ -246,6 +276,11 @@ LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const
     if (arms_held_out(t, s)) {
       Limbs held{cand.main, cand.leg, {-1, -1}, true};
       return {held, std::nullopt};
+    }
+    if (const int k = arms_raised(t, s); k >= 0) {
+      return failed("armpits not found: the arms are raised above the head (at z " + mm(s.z(k)) +
+                    ", the top of the scan, two hands apart); paper section 3.2 assumes the "
+                    "arms down beside the torso, or held out sideways");
     }
     if (!arm_against) {
       // Nothing lies against the torso: the missing branch is not in the scan at all.

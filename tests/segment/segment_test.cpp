@@ -887,6 +887,13 @@ TEST(Segment, ArmsHeldOutSidewaysAreCutAcrossTheirOwnAxes) {
   }
 }
 
+TEST(SegmentFails, ArmsRaisedAboveTheHead) {
+  // Arms raised 70 degrees above the horizontal were "no arm leaves the torso (an arm
+  // missing from the scan, or held against the body ...)": the wrong cause.
+  const std::string msg = error_of(scan_mesh(mannequin({.arm_deg = 160}), 10));
+  EXPECT_HAS(msg, "armpits not found: the arms are raised above the head");
+}
+
 TEST(SegmentFails, OneArmAgainstTheTorso) {
   const std::string msg = error_of(scan_mesh(mannequin({.right_arm_down = true}), 10));
   // An arm against the torso from the shoulder down is no branch at all: the scan cannot
