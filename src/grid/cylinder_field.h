@@ -51,8 +51,6 @@ class CylinderField {
   double sigma_of(const Eigen::Vector3d& p) const;
   // The medial axis at z (a point of the body).
   Eigen::Vector3d centre(double z) const;
-  // Height of a point along the tube's axis (p . up).
-  double height_of(const Eigen::Vector3d& p) const { return rotated_ ? to_local(p).z() : p.z(); }
   // The sigmas of `cols` grid columns around the section at z, the first at sigma0,
   // increasing. Even steps of sigma (arc length of the capsule) on round sections; on
   // elongated ones (a foot: heel to toe two or three times its width) `share` of the

@@ -111,9 +111,12 @@ UpAxis turned_over(UpAxis up) {
   }
 }
 
-// A half turn about X: what the other sign of the up axis gives (core/axes.h).
+// A half turn about X (Z up to -Z up, core/axes.h): what the other sign of the up axis gives.
 void turn_over(std::vector<Eigen::Vector3d>& p) {
-  for (Eigen::Vector3d& q : p) q = Eigen::Vector3d(q.x(), -q.y(), -q.z());
+  AxesDecision minus_z;
+  minus_z.units = Units::kMillimetres;
+  minus_z.up = UpAxis::kMinusZ;
+  apply_axes(p, minus_z);
 }
 
 Status segment_step(const ReconstructOptions& o, Reconstruction& r) {
@@ -133,8 +136,8 @@ Status segment_step(const ReconstructOptions& o, Reconstruction& r) {
       return ok_status();
     }
     turn_over(r.clean.body.positions);  // back as it was, for the report's figures
-    const bool y = r.axes.up == UpAxis::kY || r.axes.up == UpAxis::kMinusY;
-    const bool plus = r.axes.up == UpAxis::kY || r.axes.up == UpAxis::kZ;
+    const bool y = up_axis_index(r.axes.up) == 1;
+    const bool plus = up_axis_sign(r.axes.up) > 0;
     const std::string taken = std::string(plus ? "+" : "-") + (y ? "y" : "z");
     const std::string other = std::string(plus ? "-" : "") + (y ? "y" : "z");
     return Error{seg.error().code,

@@ -115,7 +115,8 @@ Eigen::Vector2d held_out_lateral(const Parts& parts) {
   return span.n < 2 ? Eigen::Vector2d(1, 0) : unit2(span.direction());
 }
 
-HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int crotch_slice) {
+HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, const Cuts& cuts) {
+  const int crotch_slice = cuts.crotch.slice;
   const Tree& t = parts.tree;
   const Slicing& s = parts.slicing;
   HeldOutArms out;
@@ -193,16 +194,8 @@ HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int cro
     arm.first_slice = first;
     arm.apart_mm = kReachStepGaps * g;
     for (int kk = first; kk <= armpit; ++kk) arm.torso_reach.push_back(out_to[kk][side]);
-    // The tree's arm branch on this side, when it found the arms (arms_steep).
-    for (const int b : parts.limbs.arms) {
-      if (b < 0) continue;
-      Eigen::Vector2d sum2 = Eigen::Vector2d::Zero();
-      for (std::size_t c = 0; c < t.clusters.size(); ++c) {
-        if (parts.of_cluster(static_cast<int>(c)) == b)
-          sum2 += t.clusters[c].count * (t.clusters[c].centroid - centre);
-      }
-      if (sum2.dot(lateral) > 0) arm.branch = b;
-    }
+    // The tree's arm branch on this side, when it found the arms (arms_steep; -1 for none).
+    arm.branch = side == 0 ? cuts.left_arm : cuts.right_arm;
     // The arm's axis: the main direction of its points beyond the side (and its branch's).
     MainDirection<3> along;
     for (int i = 0; i < static_cast<int>(t.pts.size()); ++i) {

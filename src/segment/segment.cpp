@@ -274,7 +274,7 @@ Result<Segmentation> segment_body(const PointCloud& body, const SegmentOptions& 
   const Facing facing = find_facing(parts, extent.height);
   Cuts cuts = refine_cuts(parts, facing, extent.height);
   if (parts.limbs.arms_held_out) {
-    HeldOutArms held = find_held_out_arms(parts, facing, cuts.crotch.slice);
+    HeldOutArms held = find_held_out_arms(parts, facing, cuts);
     if (!held.failure.empty()) return fail(held.failure);
     cuts.arms_held_out = true;
     cuts.left_armpit = held.left.armpit;

@@ -341,8 +341,6 @@ struct HeldOutArms {
 
 // The lateral axis of a body whose arms are held out: the upper body's main direction.
 Eigen::Vector2d held_out_lateral(const Parts& parts);
-// Precondition: parts.limbs.arms_held_out; `facing` from find_facing; the crotch refined.
-HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, int crotch_slice);
 // p: a body point in slice k.
 bool held_out_arm_point(const HeldOutArm& arm, const Eigen::Vector3d& p, int k);
 // Whether both arms the tree found (limbs.arms) lie so far from the vertical that they are
@@ -364,6 +362,9 @@ struct Cuts {
 
 // The three splits (refine_split), the arms and legs by side (refine.cpp).
 Cuts refine_cuts(const Parts& parts, const Facing& facing, double height);
+// Precondition: parts.limbs.arms_held_out; `facing` from find_facing; `cuts` from
+// refine_cuts (the crotch, and the arms' branches by side when the tree found them).
+HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, const Cuts& cuts);
 
 struct Labels {
   std::vector<Segment> label;                        // per input point
