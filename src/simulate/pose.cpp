@@ -6,6 +6,7 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sample/surface_sample.h"
@@ -239,10 +240,42 @@ void swing_arms(TriMesh& mesh, double degrees) {
   const double top = box.max.z(), xc = 0.5 * (box.min.x() + box.max.x());
   const double sz = kShoulderZShare * top, sx = kShoulderXShare * top;
   const double a = degrees * std::numbers::pi / 180;
-  for (Eigen::Vector3d& v : mesh.vertices) {
+  const auto out_by = [&](const Eigen::Vector3d& v) { return std::abs(v.x() - xc) - sx; };
+  // The arms: the vertices out from the shoulders and below kArmHighShare that are reached
+  // through edges among such vertices from the upper arms (out by kArmBlendMm, above
+  // kArmSeedShare). The air between arm and torso keeps the hips out even where they reach
+  // past the shoulders' x (a band of heights took them in, swung about a pivot 0.35 of the
+  // height above them: triangles torn across the air); the hands come along however low they hang.
+  const auto may_turn = [&](const Eigen::Vector3d& v) {
+    return out_by(v) >= 0 && v.z() <= kArmHighShare * top;
+  };
+  std::vector<std::vector<int>> next(mesh.vertices.size());
+  for (const auto& t : mesh.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const int p = t[e], q = t[(e + 1) % 3];
+      if (may_turn(mesh.vertices[p]) && may_turn(mesh.vertices[q]))
+        next[p].push_back(q), next[q].push_back(p);
+    }
+  }
+  std::vector<char> arm(mesh.vertices.size(), 0);
+  std::vector<int> stack;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = mesh.vertices[i];
+    if (may_turn(v) && out_by(v) >= kArmBlendMm && v.z() >= kArmSeedShare * top)
+      arm[i] = 1, stack.push_back(static_cast<int>(i));
+  }
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    for (const int j : next[i]) {
+      if (!arm[j]) arm[j] = 1, stack.push_back(j);
+    }
+  }
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (!arm[i]) continue;
+    Eigen::Vector3d& v = mesh.vertices[i];
     const double x = v.x() - xc;
-    if (v.z() < kArmLowShare * top || v.z() > kArmHighShare * top || std::abs(x) < sx) continue;
-    const double side = x > 0 ? 1 : -1, w = std::min(1.0, (std::abs(x) - sx) / kArmBlendMm);
+    const double side = x > 0 ? 1 : -1, w = std::min(1.0, out_by(v) / kArmBlendMm);
     const double t = -side * a * w, dx = x - side * sx, dz = v.z() - sz;
     v.x() = xc + side * sx + dx * std::cos(t) - dz * std::sin(t);
     v.z() = sz + dx * std::sin(t) + dz * std::cos(t);

@@ -42,12 +42,14 @@ Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm);
 // Turns the arms of a standing body mesh `degrees` in the frontal plane about the shoulders
 // (x = +-kShoulderXShare, z = kShoulderZShare of the height from the floor): positive brings
 // them down toward the torso (the MakeHuman neutral body's arms, 40-45 degrees out, hang 14 mm from
-// it at 28, 9 mm at 30), negative raises them (-50: about horizontal, a T-pose). Every vertex
-// further out than the shoulder between kArmLowShare and kArmHighShare of the height turns,
-// the turn fading in over kArmBlendMm from the shoulder's x so that the surface does not
+// it at 28, 9 mm at 30), negative raises them (-50: about horizontal, a T-pose). The arm is
+// every vertex further out than the shoulder and below kArmHighShare of the height that is
+// joined by edges among such vertices to the upper arm (further out than the shoulder by
+// kArmBlendMm, above kArmSeedShare of the height): the hands however low they hang, never the
+// hips. The turn fades in over kArmBlendMm from the shoulder's x so that the surface does not
 // tear. Precondition as measure_legs (the arms apart along x).
 inline constexpr double kShoulderXShare = 0.11, kShoulderZShare = 0.80;
-inline constexpr double kArmLowShare = 0.45, kArmHighShare = 0.82, kArmBlendMm = 40.0;
+inline constexpr double kArmSeedShare = 0.60, kArmHighShare = 0.82, kArmBlendMm = 40.0;
 void swing_arms(TriMesh& mesh, double degrees);
 
 }  // namespace bodyskin

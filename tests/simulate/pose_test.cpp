@@ -67,11 +67,14 @@ TEST(PoseLegs, LegsThatAreNotApartOrNoGapAreErrors) {
   EXPECT_EQ(lying.vertices, copy.vertices);  // left as it was
 }
 
-// The arms turned in about the shoulders: only vertices out from the shoulders between 45 %
-// and 82 % of the height move, the hands come closer to the torso (in) or rise (out), and
-// no edge stretches much where the turn fades in (the surface does not tear).
-TEST(SwingArms, TurnsTheArmsAboutTheShoulders) {
-  const TriMesh mesh = test::standing_body("mh_body_neutral.obj");
+// The arms turned in about the shoulders: only vertices out from the shoulders and below 82 %
+// of the height move, never the hips (the raw body's reach past the shoulders' x at 45 % of
+// the height: a band of heights swung them out into spikes), the hands come closer to the
+// torso (in) or rise (out), and no edge stretches much where the turn fades in (the surface
+// does not tear).
+class SwingArms : public ::testing::TestWithParam<const char*> {};
+TEST_P(SwingArms, TurnsTheArmsAboutTheShoulders) {
+  const TriMesh mesh = test::standing_body(GetParam());
   ASSERT_FALSE(mesh.vertices.empty());
   const double top = bounds_of(mesh.vertices).max.z();
   const auto hand = [&](const TriMesh& m) {  // the left hand's lowest vertex
@@ -86,27 +89,41 @@ TEST(SwingArms, TurnsTheArmsAboutTheShoulders) {
   std::size_t moved = 0;
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     const Eigen::Vector3d& v = mesh.vertices[i];
-    const bool arm = std::abs(v.x()) >= kShoulderXShare * top && v.z() >= kArmLowShare * top &&
-                     v.z() <= kArmHighShare * top;
-    if (!arm) EXPECT_EQ(in.vertices[i], v) << i;
-    moved += arm && (in.vertices[i] - v).norm() > 1;
+    const bool may = std::abs(v.x()) >= kShoulderXShare * top && v.z() <= kArmHighShare * top;
+    const bool hip = std::abs(v.x()) < 0.15 * top && v.z() < 0.55 * top;
+    if (!may || hip) EXPECT_EQ(in.vertices[i], v) << i;
+    moved += (in.vertices[i] - v).norm() > 1;
   }
   EXPECT_GT(moved, 500u);
   EXPECT_LT(hand(in).x(), hand(mesh).x() - 50);  // closer to the torso
   TriMesh out = mesh;
   swing_arms(out, -50);
   EXPECT_GT(hand(out).z(), hand(mesh).z() + 200);  // raised
-  double stretch = 0;
-  for (const auto& t : mesh.triangles) {
-    for (int e = 0; e < 3; ++e) {
-      const int a = t[e], b = t[(e + 1) % 3];
-      const double before = (mesh.vertices[a] - mesh.vertices[b]).norm();
-      stretch = std::max(stretch, (in.vertices[a] - in.vertices[b]).norm() / before);
+  const auto stretch = [&](const TriMesh& posed) {
+    double most = 0;
+    for (const auto& t : mesh.triangles) {
+      for (int e = 0; e < 3; ++e) {
+        const int a = t[e], b = t[(e + 1) % 3];
+        const double before = (mesh.vertices[a] - mesh.vertices[b]).norm();
+        most = std::max(most, (posed.vertices[a] - posed.vertices[b]).norm() / before);
+      }
     }
+    return most;
+  };
+  RecordProperty("arm_edge_stretch_in", std::to_string(stretch(in)));  // measured 1.44
+  EXPECT_LT(stretch(in), 1.5);
+  // Raised by 50 degrees, the fade over kArmBlendMm stretches the armpit's edges (120 mm below
+  // the pivot) by about 120 mm x 0.87 rad / 40 mm = 2.6: a skin that stretches, as it does.
+  // Measured 2.53 (neutral), 2.81 (raw); the raw body's hips swung out made edges 9x longer.
+  RecordProperty("arm_edge_stretch_out", std::to_string(stretch(out)));
+  EXPECT_LT(stretch(out), 3.0);
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = mesh.vertices[i];
+    if (std::abs(v.x()) < 0.15 * top && v.z() < 0.55 * top) EXPECT_EQ(out.vertices[i], v) << i;
   }
-  RecordProperty("arm_edge_stretch", std::to_string(stretch));  // measured 1.44
-  EXPECT_LT(stretch, 1.5);
 }
+INSTANTIATE_TEST_SUITE_P(Bodies, SwingArms,
+                         ::testing::Values("mh_body_neutral.obj", "mh_body_raw.obj"));
 
 }  // namespace
 }  // namespace bodyskin
