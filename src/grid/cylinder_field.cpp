@@ -288,16 +288,33 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     filled += static_cast<std::size_t>(nf);
     if (nf >= kMinFilledShare * K) {
       row_ok[k] = true;
-      // Around the slice: linear interpolation across empty sectors.
+      // Around the slice: linear interpolation across empty sectors, or along the
+      // straight chord between the sectors either side (options.fill_chords).
       double* row = &f.radius_[static_cast<std::size_t>(k) * K];
       std::vector<double> copy(row, row + K);
+      const auto point = [&](int s, double r) {  // the sector's middle at radius r
+        double lo, mo, de, df;
+        from_capsule(cap, (s + 0.5) / K, &lo, &mo, &de, &df);
+        return Eigen::Vector2d(lo + r * de, mo + r * df);
+      };
       for (int s = 0; s < K; ++s) {
         if (copy[s] >= 0) continue;
         int da = 1, db = 1;
         while (copy[((s - da) % K + K) % K] < 0) ++da;
         while (copy[(s + db) % K] < 0) ++db;
-        const double ra = copy[((s - da) % K + K) % K], rb = copy[(s + db) % K];
+        const int sa = ((s - da) % K + K) % K, sb = (s + db) % K;
+        const double ra = copy[sa], rb = copy[sb];
         row[s] = ra + (rb - ra) * da / double(da + db);
+        if (!options.fill_chords) continue;
+        // The sector's ray o + r d meets the chord pa + t (pb - pa): solve for (r, t).
+        const Eigen::Vector2d pa = point(sa, ra), pb = point(sb, rb);
+        double lo, mo, de, df;
+        from_capsule(cap, (s + 0.5) / K, &lo, &mo, &de, &df);
+        Eigen::Matrix2d m;
+        m << de, pa.x() - pb.x(), df, pa.y() - pb.y();
+        if (std::abs(m.determinant()) < 1e-9) continue;
+        const Eigen::Vector2d rt = m.inverse() * (pa - Eigen::Vector2d(lo, mo));
+        if (rt.x() > 0 && rt.y() >= 0 && rt.y() <= 1) row[s] = rt.x();
       }
     }
   }

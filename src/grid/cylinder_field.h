@@ -24,6 +24,11 @@ struct FieldOptions {
   double slice_mm = 5.0;   // slice thickness
   int sectors = 64;        // sigma bins per slice, at most (fewer where the data are sparse)
   int smooth_passes = -1;  // 3 x 3 mean filter passes over (sigma, z); -1: from the noise
+  // Sectors without points take the radius where their ray meets the straight chord
+  // between the sectors with points either side, in the slice's plane, rather than the
+  // radii interpolated along sigma: a gap cut by a plane (a held-out arm's) fills along
+  // the plane.
+  bool fill_chords = false;
 };
 
 // The left-right axis e (unit, horizontal) and f = up x e... here f = z x e rotated so

@@ -19,6 +19,11 @@ double wrap01(double s) { return s - std::floor(s); }
 
 // Points a slice across a held-out arm should hold (build_body_mesh).
 constexpr double kArmSlicePoints = 16.0;
+// Over held-out arms, the head's rows are level from this many times the arm rings' top
+// above the armpits up (the T-pose meshes of tools/evaluate_corpus: 40 of 48 within 1.5 %
+// of area at 1.1 and 1.25, 38 at 1.5; at 2, the rows over the arms bent the neck's and
+// folded it).
+constexpr double kLevelAboveRise = 1.25;
 
 // Builder state: positions and the quads with their segment.
 struct Builder {
@@ -161,7 +166,10 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   if (!arm_l.ok()) return arm_l.error();
   auto arm_r = arm_field(tube_r);
   if (!arm_r.ok()) return arm_r.error();
-  auto head = field(Segment::kHead, za - half, ztop);
+  FieldOptions head_options = options.field;
+  head_options.fill_chords = held_out;
+  auto head = CylinderField::build(pts[index_of(Segment::kHead)], za - half, ztop, axes,
+                                   head_options, to_string(Segment::kHead));
   if (!head.ok()) return head.error();
 
   BodyMesh out;
@@ -295,6 +303,22 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     a.tube = sample_tube(arm, arm.z0() + tip_gap, at.top, p_arm, sig, s, 0.0);
     a.start = ((nearest_column(ca) - ka / 2) % nt + nt) % nt;
     auto& top = a.tube.row.back();
+    if (held_out) {
+      // The ring across a held-out arm meets the torso's top row only below the arm, and
+      // the torso's column nearest the arm's centre can be a column or two off the seam
+      // (an arm held forward: the ring's tilted plane): the start whose pairs lie closest.
+      const auto spread = [&](int start) {
+        double sum = 0;
+        for (int i = 0; i <= ka; ++i)
+          sum += (b.m.vertices[ttop[(start + i) % nt]] - b.m.vertices[top[ka - i]]).squaredNorm();
+        return sum;
+      };
+      const int c = a.start;
+      for (int d = -ka; d <= ka; ++d) {
+        const int s2 = ((c + d) % nt + nt) % nt;
+        if (spread(s2) < spread(a.start)) a.start = s2;
+      }
+    }
     a.seam.resize(ka + 1);
     for (int i = 0; i <= ka; ++i) {
       const int t = ttop[(a.start + i) % nt], v = top[ka - i];
@@ -354,17 +378,17 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
       refine_at_joins(head->row_heights(za, zh1, ps, kMinRows), true, false);
   const int mh = static_cast<int>(hz.size()) - 1;
   // Held out, the arms' top rows rise over the arms: the first row of the head stands
-  // d_j above za at column j. Its rows start there and take until zb = za + 2 max d_j to
-  // become level (z = h + d_j (1 - (h - za) / (zb - za)) at the row's height h), rising
-  // at least half as fast as h, so that no row crosses the one below. All d_j are 0 for
-  // arms down.
+  // d_j above za at column j. Its rows start there and take until zb = za +
+  // kLevelAboveRise max d_j to become level (z = h + d_j (1 - (h - za) / (zb - za)) at the
+  // row's height h), rising at least (kLevelAboveRise - 1) / kLevelAboveRise as fast as h,
+  // so that no row crosses the one below. All d_j are 0 for arms down.
   std::vector<double> rise(nh, 0.0);
   double rise_max = 0;
   for (int j = 0; j < nh; ++j) {
     rise[j] = std::max(0.0, b.m.vertices[hrow0[j]].z() - za);
     rise_max = std::max(rise_max, rise[j]);
   }
-  const double zb = za + std::min(2 * rise_max, 0.8 * (zh1 - za));
+  const double zb = za + std::min(kLevelAboveRise * rise_max, 0.8 * (zh1 - za));
   std::vector<std::vector<int>> H{hrow0};
   for (int r = 1; r <= mh; ++r) {
     const double h = hz[r];
