@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 
 namespace bodyskin {
 
@@ -19,6 +20,10 @@ double wrap01(double s) { return s - std::floor(s); }
 
 // Points a slice across a held-out arm should hold (build_body_mesh).
 constexpr double kArmSlicePoints = 16.0;
+// The root of a held-out arm: its last kRootMm along its axis up to the plane through its
+// armpit, and the reach of its points from the arm's line there, in its median radius.
+constexpr double kRootMm = 50.0;
+constexpr double kRootRadiusShare = 1.5;
 // Over held-out arms, the head's rows are level from this many times the arm rings' top
 // above the armpits up (the T-pose meshes of tools/evaluate_corpus: 40 of 48 within 1.5 %
 // of area at 1.1 and 1.25, 38 at 1.5; at 2, the rows over the arms bent the neck's and
@@ -123,6 +128,46 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     if (s == Segment::kTorso && p.z() < zc) continue;  // stray: belongs to no tube here
     pts[index_of(s)].push_back(p);
     zmin[index_of(s)] = std::min(zmin[index_of(s)], p.z());
+  }
+  if (held_out) {
+    // Above the armpit the segmentation leaves to the head what is not beyond the torso's
+    // side: on an arm held forward, the plane across it passes in front of that side, and
+    // the front of the arm's root (beyond the plane) was modelled twice, by the arm's tube
+    // and by the head's field, a sheet inside the shoulder between them. The head's points
+    // beyond an arm's plane and near the arm's line (within kRootRadiusShare of the arm's
+    // median radius at its root) are the arm's.
+    for (const auto& [side, armpit, axis] :
+         {std::tuple{Segment::kLeftArm, lm.left_armpit, lm.left_arm_axis},
+          std::tuple{Segment::kRightArm, lm.right_armpit, lm.right_arm_axis}}) {
+      std::vector<Vec3>& arm = pts[index_of(side)];
+      const double top = -axis.dot(armpit);
+      Vec3 c = Vec3::Zero();
+      int n = 0;
+      for (const Vec3& v : arm) {
+        if (-axis.dot(v) > top - kRootMm) c += v, ++n;
+      }
+      if (n < 8) continue;
+      c /= n;
+      const auto off_line = [&](const Vec3& v) {
+        const Vec3 d = v - c;
+        return (d - d.dot(axis) * axis).norm();
+      };
+      std::vector<double> radii;
+      for (const Vec3& v : arm) {
+        if (-axis.dot(v) > top - kRootMm) radii.push_back(off_line(v));
+      }
+      std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+      const double reach = kRootRadiusShare * radii[radii.size() / 2];
+      std::vector<Vec3>& head = pts[index_of(Segment::kHead)];
+      std::size_t kept = 0;
+      for (const Vec3& v : head) {
+        if (-axis.dot(v) < top && off_line(v) < reach)
+          arm.push_back(v);
+        else
+          head[kept++] = v;
+      }
+      head.resize(kept);
+    }
   }
   const double half = options.field.slice_mm;
   auto field = [&](Segment s, double z0, double z1) {
