@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@
 #include "io/scan_reader.h"
 #include "reconstruct/reconstruct.h"
 #include "sanitized.h"
+#include "simulate/placement.h"
+#include "simulate/pose.h"
 
 namespace bodyskin {
 namespace {
@@ -102,6 +105,39 @@ std::vector<std::string> other_meshes() {
 
 INSTANTIATE_TEST_SUITE_P(ScannerMeshes, ScannerMesh, ::testing::ValuesIn(other_meshes()),
                          [](const auto& p) { return p.param; });
+
+// Issue 13, point 3, as a scanner's software writes it: decimated bodies with the arms
+// raised to about horizontal (swing_arms -50, a T-pose), as meshes. Before the joins over
+// held-out arms were reworked (the head's rows level from 1.25x the arm rings' top, not 2x;
+// the arms' openings in the head field filled along chords; the front of an arm's root
+// given to the arm) the shoulders between armpit and neck came out 20-30 % over their
+// area, the whole +2.4 % (raw) and +1.7 % (male); measured now +1.1 % and +1.0 %, volume
+// within 0.2 %. (The 1.95 m versions of the same two bodies are still +1.6-1.9 %:
+// tools/evaluate_corpus.)
+TEST(MeshInput, TPoseMeshesAreWithinTheTargets) {
+  for (const char* name : {"mh_raw_15k", "mh_male_15k"}) {
+    SCOPED_TRACE(name);
+    auto scan = read_scan(mesh_path(name));
+    ASSERT_TRUE(scan.ok()) << scan.error().message;
+    TriMesh m{scan->positions, scan->triangles};
+    ASSERT_TRUE(normalize_axes(m.vertices, Units::kAuto, UpAxis::kAuto).ok());
+    stand_in_scanner(m, {});
+    swing_arms(m, -50);
+    const double area = mesh_area(m), volume = mesh_volume(m);
+    PointCloud posed;
+    posed.positions = m.vertices;
+    posed.triangles = m.triangles;
+    auto r = reconstruct(std::move(posed), {});
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_TRUE(r->segmentation.landmarks.arms_held_out);
+    EXPECT_TRUE(r->measures.watertight);
+    std::cout << "[ t-pose mesh ] " << name << ": area "
+              << 100 * (r->measures.area_mm2 / area - 1) << " %, volume "
+              << 100 * (r->measures.volume_mm3 / volume - 1) << " %\n";
+    EXPECT_NEAR(r->measures.area_mm2 / area, 1.0, kAreaTolerance);
+    EXPECT_NEAR(r->measures.volume_mm3 / volume, 1.0, kVolumeTolerance);
+  }
+}
 
 // The same triangles written as binary STL and as OBJ (each reader's faces) give exactly
 // the surface the PLY gives: the sampling depends on the triangles' corners and order only.

@@ -206,7 +206,7 @@ TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
 // across its own axis and gridded along that axis. The bundled body with its arms swung up
 // 30 degrees (70-75 out, the hands a little below the shoulders) and 45 (85-90 out, a
 // T-pose), turned: watertight, the arms alike, and area and volume near the posed mesh's.
-// Measured here: area -1.4 ... -0.5 %, volume +0.7 ... +0.8 %. At 50 degrees the hands
+// Measured here: area -1.4 ... +0.1 %, volume +0.8 ... +1.0 %. At 50 degrees the hands
 // (758 mm out) leave the default booth's working circle (658 mm), the scan misses most of
 // the left one (the arm's coverage 87 %) and the grid bridges it: area +1.6 %, volume
 // +2.3 % (tools/evaluate_bodies --arms-in -50: the four bodies x 2 seeds -0.6 ... +1.6 %,
