@@ -204,18 +204,17 @@ TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
 // Issue 13, point 3: arms held out sideways were refused ("the arms are held out sideways
 // (a T-pose?)"). Now each arm is cut from the shoulders by the plane through its armpit
 // across its own axis and gridded along that axis. The bundled body with its arms swung up
-// 30 degrees (70-75 out, the hands a little below the shoulders) and 45 (85-90 out, a
-// T-pose), turned: watertight, the arms alike, and area and volume near the posed mesh's.
-// Measured here: area -1.4 ... +0.1 %, volume +0.8 ... +1.0 %. At 50 degrees the hands
-// (758 mm out) leave the default booth's working circle (658 mm), the scan misses most of
-// the left one (the arm's coverage 87 %) and the grid bridges it: area +1.6 %, volume
-// +2.3 % (tools/evaluate_bodies --arms-in -50: the four bodies x 2 seeds -0.6 ... +1.6 %,
-// +0.4 ... +2.3 %). The area is held to the issue's 1.5 %; the volume to 2 %: the same
-// scanner's A-pose scans of the bundled body come out +1.0 % already (the range noise,
-// 1 mm), the raised arms add ~0.5 %.
+// 30 degrees (70-75 out, the hands a little below the shoulders) and 50 (about a T-pose),
+// turned: watertight, the arms alike, and area and volume near the posed mesh's. Measured
+// here: see the output; the four bodies x 2 seeds (tools/evaluate_bodies --arms-in -50):
+// area -0.4 ... +0.5 %, volume +0.6 ... +1.2 %; at -30: -1.7 ... 0.0 %, +0.6 ... +1.2 %.
+// (Until swing_arms stopped swinging the hips out with the arms, and the front of an arm's
+// root went to the arm, -50 at turn 0 was +1.6 % area, +2.3 % volume.) The area is held to
+// the issue's 1.5 %; the volume to 2 %: the same scanner's A-pose scans of the bundled body
+// come out +1.0 % already (the range noise, 1 mm), the raised arms add ~0.5 %.
 constexpr double kHeldOutAreaTol = 0.015, kHeldOutVolumeTol = 0.02;
 TEST(Reconstruct, ArmsHeldOutSidewaysAreGriddedAlongTheirOwnAxes) {
-  for (const double degrees : {-30.0, -45.0}) {
+  for (const double degrees : {-30.0, -50.0}) {
     TriMesh posed = neutral().mesh;
     swing_arms(posed, degrees);
     const double area = mesh_area(posed), volume = mesh_volume(posed);
