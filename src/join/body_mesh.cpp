@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <tuple>
 
 namespace bodyskin {
 
@@ -136,9 +135,14 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     // and by the head's field, a sheet inside the shoulder between them. The head's points
     // beyond an arm's plane and near the arm's line (within kRootRadiusShare of the arm's
     // median radius at its root) are the arm's.
-    for (const auto& [side, armpit, axis] :
-         {std::tuple{Segment::kLeftArm, lm.left_armpit, lm.left_arm_axis},
-          std::tuple{Segment::kRightArm, lm.right_armpit, lm.right_arm_axis}}) {
+    struct Root {
+      Segment side;
+      Vec3 armpit, axis;
+    };
+    for (const Root& root : {Root{Segment::kLeftArm, lm.left_armpit, lm.left_arm_axis},
+                             Root{Segment::kRightArm, lm.right_armpit, lm.right_arm_axis}}) {
+      const Segment side = root.side;
+      const Vec3 armpit = root.armpit, axis = root.axis;
       std::vector<Vec3>& arm = pts[index_of(side)];
       const double top = -axis.dot(armpit);
       Vec3 c = Vec3::Zero();

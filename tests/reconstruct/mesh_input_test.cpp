@@ -131,9 +131,8 @@ TEST(MeshInput, TPoseMeshesAreWithinTheTargets) {
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_TRUE(r->segmentation.landmarks.arms_held_out);
     EXPECT_TRUE(r->measures.watertight);
-    std::cout << "[ t-pose mesh ] " << name << ": area "
-              << 100 * (r->measures.area_mm2 / area - 1) << " %, volume "
-              << 100 * (r->measures.volume_mm3 / volume - 1) << " %\n";
+    std::cout << "[ t-pose mesh ] " << name << ": area " << 100 * (r->measures.area_mm2 / area - 1)
+              << " %, volume " << 100 * (r->measures.volume_mm3 / volume - 1) << " %\n";
     EXPECT_NEAR(r->measures.area_mm2 / area, 1.0, kAreaTolerance);
     EXPECT_NEAR(r->measures.volume_mm3 / volume, 1.0, kVolumeTolerance);
   }
