@@ -247,7 +247,9 @@ Status decide_up(const std::vector<Eigen::Vector3d>& points, AxesDecision& d) {
       std::vector<double> v;
       v.reserve(pl.inliers.size());
       for (std::size_t i : pl.inliers) v.push_back(pl.along.dot(sample[i]));
-      return rest.empty() || quantile_extent(v) < kMinRoomPlaneSpan * body_size;
+      // No inliers left after the sweep (non-finite coordinates compare false; a fuzzed
+      // PLY found it): no wall.
+      return rest.empty() || v.empty() || quantile_extent(v) < kMinRoomPlaneSpan * body_size;
     });
   }
   if (planes.empty()) {
