@@ -49,9 +49,6 @@ constexpr double kRequiredShare = 0.98;
 struct Proportion {
   const char* name;
   std::function<void(TriMesh&)> apply;
-  // swing_arms turns every vertex further out than 0.11 of the height between 0.45 and 0.82
-  // of it: on the broad bodies that takes in the hips, and the mesh it makes is no body.
-  bool arms_swing = true;
 };
 
 // The legs lengthened: heights below the crotch stretched by kLegStretch (the torso above
@@ -78,8 +75,7 @@ const std::vector<Proportion>& proportions() {
       {"broad (girth +12 %)",
        [](TriMesh& m) {
          for (auto& v : m.vertices) v.head<2>() *= 1.12;
-       },
-       false},
+       }},
   };
   return kProportions;
 }
@@ -150,7 +146,6 @@ int main(int argc, char** argv) {
         proportions()[pr].apply(m);
         stand_in_scanner(m, {});
         const Pose& pose = kPoses[po];
-        if (pose.arms_deg != 0 && !proportions()[pr].arms_swing) continue;
         auto legs = pose.thigh_gap_mm > 0 ? pose_legs(m, pose.thigh_gap_mm) : measure_legs(m);
         if (!legs.ok()) {
           std::fprintf(stderr, "skipped: %s, %s, %s: %s\n", body, proportions()[pr].name, pose.name,
