@@ -20,7 +20,9 @@ double wrap01(double s) { return s - std::floor(s); }
 // Points a slice across a held-out arm should hold (build_body_mesh).
 constexpr double kArmSlicePoints = 16.0;
 // The root of a held-out arm: its last kRootMm along its axis up to the plane through its
-// armpit, and the reach of its points from the arm's line there, in its median radius.
+// armpit, and the reach of its points from the arm's line there, in its median radius
+// (the 60 T-pose meshes of tools/evaluate_corpus within 1.5 % of area at 1.25 / 1.35 / 1.5 /
+// 1.75 / 2: 48 / 52 / 56 / 55 / 53; a peak, not a plateau: many are near the limit).
 constexpr double kRootMm = 50.0;
 constexpr double kRootRadiusShare = 1.5;
 // Over held-out arms, the head's rows are level from this many times the arm rings' top
