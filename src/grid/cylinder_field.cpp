@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 
 namespace bodyskin {
 
@@ -292,10 +293,14 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
       // straight chord between the sectors either side (options.fill_chords).
       double* row = &f.radius_[static_cast<std::size_t>(k) * K];
       std::vector<double> copy(row, row + K);
-      const auto point = [&](int s, double r) {  // the sector's middle at radius r
+      const auto ray = [&](int s) {  // the sector's middle: origin and direction
         double lo, mo, de, df;
         from_capsule(cap, (s + 0.5) / K, &lo, &mo, &de, &df);
-        return Eigen::Vector2d(lo + r * de, mo + r * df);
+        return std::pair{Eigen::Vector2d(lo, mo), Eigen::Vector2d(de, df)};
+      };
+      const auto point = [&](int s, double r) {
+        const auto [o, d] = ray(s);
+        return Eigen::Vector2d(o + r * d);
       };
       for (int s = 0; s < K; ++s) {
         if (copy[s] >= 0) continue;
@@ -308,12 +313,11 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
         if (!options.fill_chords) continue;
         // The sector's ray o + r d meets the chord pa + t (pb - pa): solve for (r, t).
         const Eigen::Vector2d pa = point(sa, ra), pb = point(sb, rb);
-        double lo, mo, de, df;
-        from_capsule(cap, (s + 0.5) / K, &lo, &mo, &de, &df);
+        const auto [o, d] = ray(s);
         Eigen::Matrix2d m;
-        m << de, pa.x() - pb.x(), df, pa.y() - pb.y();
+        m << d.x(), pa.x() - pb.x(), d.y(), pa.y() - pb.y();
         if (std::abs(m.determinant()) < 1e-9) continue;
-        const Eigen::Vector2d rt = m.inverse() * (pa - Eigen::Vector2d(lo, mo));
+        const Eigen::Vector2d rt = m.inverse() * (pa - o);
         if (rt.x() > 0 && rt.y() >= 0 && rt.y() <= 1) row[s] = rt.x();
       }
     }

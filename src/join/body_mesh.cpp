@@ -147,21 +147,20 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
       const Vec3 armpit = root.armpit, axis = root.axis;
       std::vector<Vec3>& arm = pts[index_of(side)];
       const double top = -axis.dot(armpit);
-      Vec3 c = Vec3::Zero();
-      int n = 0;
+      std::vector<Vec3> at_root;
       for (const Vec3& v : arm) {
-        if (-axis.dot(v) > top - kRootMm) c += v, ++n;
+        if (-axis.dot(v) > top - kRootMm) at_root.push_back(v);
       }
-      if (n < 8) continue;
-      c /= n;
+      if (at_root.size() < 8) continue;
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& v : at_root) c += v;
+      c /= static_cast<double>(at_root.size());
       const auto off_line = [&](const Vec3& v) {
         const Vec3 d = v - c;
         return (d - d.dot(axis) * axis).norm();
       };
       std::vector<double> radii;
-      for (const Vec3& v : arm) {
-        if (-axis.dot(v) > top - kRootMm) radii.push_back(off_line(v));
-      }
+      for (const Vec3& v : at_root) radii.push_back(off_line(v));
       std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
       const double reach = kRootRadiusShare * radii[radii.size() / 2];
       std::vector<Vec3>& head = pts[index_of(Segment::kHead)];
@@ -176,14 +175,16 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     }
   }
   const double half = options.field.slice_mm;
-  auto field = [&](Segment s, double z0, double z1) {
-    return CylinderField::build(pts[index_of(s)], z0, z1, axes, options.field, to_string(s));
+  auto field = [&](Segment s, double z0, double z1, const FieldOptions& fo) {
+    return CylinderField::build(pts[index_of(s)], z0, z1, axes, fo, to_string(s));
   };
-  auto leg_l = field(Segment::kLeftLeg, zmin[index_of(Segment::kLeftLeg)], zc + half);
+  auto leg_l =
+      field(Segment::kLeftLeg, zmin[index_of(Segment::kLeftLeg)], zc + half, options.field);
   if (!leg_l.ok()) return leg_l.error();
-  auto leg_r = field(Segment::kRightLeg, zmin[index_of(Segment::kRightLeg)], zc + half);
+  auto leg_r =
+      field(Segment::kRightLeg, zmin[index_of(Segment::kRightLeg)], zc + half, options.field);
   if (!leg_r.ok()) return leg_r.error();
-  auto torso = field(Segment::kTorso, zc - half, za + half);
+  auto torso = field(Segment::kTorso, zc - half, za + half, options.field);
   if (!torso.ok()) return torso.error();
   // Each arm is a tube from its hand up to its armpit: along Z (top at za) or, held out,
   // along its own axis (grid/cylinder_field.h), the top at the plane through its armpit.
@@ -198,7 +199,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
                        held_out ? -lm.right_arm_axis.dot(lm.right_armpit) : za};
   const auto arm_field = [&](const ArmTube& t) {
     const std::vector<Vec3>& q = pts[index_of(t.segment)];
-    if (!held_out) return field(t.segment, zmin[index_of(t.segment)], za + half);
+    if (!held_out) return field(t.segment, zmin[index_of(t.segment)], za + half, options.field);
     double lo = 1e300;
     for (const Vec3& v : q) lo = std::min(lo, -t.axis.dot(v));
     // A scanner's levels cross a held-out arm along its length, each a row of points some
@@ -219,8 +220,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   if (!arm_r.ok()) return arm_r.error();
   FieldOptions head_options = options.field;
   head_options.fill_chords = held_out;
-  auto head = CylinderField::build(pts[index_of(Segment::kHead)], za - half, ztop, axes,
-                                   head_options, to_string(Segment::kHead));
+  auto head = field(Segment::kHead, za - half, ztop, head_options);
   if (!head.ok()) return head.error();
 
   BodyMesh out;
@@ -365,9 +365,10 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
         return sum;
       };
       const int c = a.start;
+      double best = spread(c);
       for (int d = -ka; d <= ka; ++d) {
         const int s2 = ((c + d) % nt + nt) % nt;
-        if (spread(s2) < spread(a.start)) a.start = s2;
+        if (const double v = spread(s2); v < best) a.start = s2, best = v;
       }
     }
     a.seam.resize(ka + 1);

@@ -84,14 +84,18 @@ TEST_P(SwingArms, TurnsTheArmsAboutTheShoulders) {
     }
     return low;
   };
+  const auto hip = [&](const Eigen::Vector3d& v) {
+    return std::abs(v.x()) < 0.15 * top && v.z() < 0.55 * top;
+  };
   TriMesh in = mesh;
   swing_arms(in, 28);
   std::size_t moved = 0;
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     const Eigen::Vector3d& v = mesh.vertices[i];
     const bool may = std::abs(v.x()) >= kShoulderXShare * top && v.z() <= kArmHighShare * top;
-    const bool hip = std::abs(v.x()) < 0.15 * top && v.z() < 0.55 * top;
-    if (!may || hip) EXPECT_EQ(in.vertices[i], v) << i;
+    if (!may || hip(v)) {
+      EXPECT_EQ(in.vertices[i], v) << i;
+    }
     moved += (in.vertices[i] - v).norm() > 1;
   }
   EXPECT_GT(moved, 500u);
@@ -118,8 +122,9 @@ TEST_P(SwingArms, TurnsTheArmsAboutTheShoulders) {
   RecordProperty("arm_edge_stretch_out", std::to_string(stretch(out)));
   EXPECT_LT(stretch(out), 3.0);
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    const Eigen::Vector3d& v = mesh.vertices[i];
-    if (std::abs(v.x()) < 0.15 * top && v.z() < 0.55 * top) EXPECT_EQ(out.vertices[i], v) << i;
+    if (hip(mesh.vertices[i])) {
+      EXPECT_EQ(out.vertices[i], mesh.vertices[i]) << i;
+    }
   }
 }
 INSTANTIATE_TEST_SUITE_P(Bodies, SwingArms,
