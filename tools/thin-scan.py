@@ -9,6 +9,7 @@ the dense region is (mm, Z up, the subject facing -y as `simulate` stands it):
   feet   below 500 mm        top    above 1000 mm
   front  in front of the body's mid-plane (y below the median y of the bright points
          within 600 mm of the axis, per 100 mm band: the legs stand behind the feet)
+  back   behind it
   bands  alternate 200 mm bands, from the floor
 Reads and writes ascii PLY (x y z and whatever follows on each vertex line).
 """
@@ -19,6 +20,7 @@ DENSE = {
     "feet": lambda x, y, z: z < 500,
     "top": lambda x, y, z: z > 1000,
     "front": None,  # by the body's mid-plane (mid_planes)
+    "back": None,
     "bands": lambda x, y, z: int(z // 200) % 2 == 0,
 }
 
@@ -50,7 +52,8 @@ def main():
     dense = DENSE[a.mode]
     if dense is None:
         mids = mid_planes([list(map(float, line.split()[:4])) for line in body])
-        dense = lambda x, y, z: y < mids.get(int(z // 100), 0.0)
+        side = 1 if a.mode == "front" else -1
+        dense = lambda x, y, z: side * (y - mids.get(int(z // 100), 0.0)) < 0
     kept = []
     for line in body:
         x, y, z = map(float, line.split()[:3])

@@ -34,9 +34,10 @@
 // r, so it loses even when it has more points (it does at the simulator's defaults),
 // and a small cluster loses on N. Components lying mostly within 80 mm of the body's
 // voxels (in 3D: its columns would take in a strip of wall beside a hand over the whole
-// height) are kept as body too (a hand the voxels cut off), and
-// then the sparse voxels next to the kept ones (two voxels deep): the top of the head,
-// the fingers, the edges of the fan. The rest is removed as walls. A body part within
+// height) are kept as body too (a hand the voxels cut off); then a side scanned sparsely,
+// joined to the kept voxels within the body's reach (take_in_sparse_sides); and then the
+// sparse voxels next to the kept ones (two voxels deep): the top of the head, the
+// fingers, the edges of the fan. The rest is removed as walls. A body part within
 // ~10 cm of a wall may be joined to it, and then the wall to the body: the body must
 // stand clear of the booth (it must to be scanned at all).
 #include <algorithm>
@@ -45,6 +46,7 @@
 #include <cstddef>
 #include <functional>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <unordered_set>
@@ -122,8 +124,8 @@ constexpr std::size_t kMinCoreCount = 2;
 // band of the step was set by its dense part and cut the body in two). The bands the body
 // spans hold mostly body, so a band's typical count is the body's there (above the head,
 // a booth's ceiling lowers the top band's threshold too: measured, its walls still go). A
-// 10x step from side to side (front dense, back sparse) is not handled: a band's count is
-// its dense side's.
+// 10x step from side to side (front dense, back sparse) is not seen by bands, whose count
+// is their dense side's: take_in_sparse_sides (kSparseMaxGain) takes that side in.
 constexpr int kBandVoxels = 2;
 // r0 of the body score N / (r + r0)^2: keeps tight clusters of a few points from
 // winning on density alone.
@@ -150,6 +152,25 @@ constexpr int kFootprintDilation = 2;
 constexpr double kTakeInShare = 0.5;
 // Sparse voxels are added up to this many voxels from the kept ones.
 constexpr int kGrowSteps = 2;
+// A side scanned sparsely (a capture dense in front, one point in ten behind): its voxels
+// are under the core threshold, set by the dense side, and the middle of a back lies
+// further than kGrowSteps voxels from the dense sides (80 mm; a torso's back is ~150 mm
+// from its sides; measured: no point within 40 mm of the spine kept, the torso 164 deg x
+// 467 mm without data). So the voxels of at least kMinCoreCount points joined to the kept
+// ones (26-neighbourhood) are taken in as well, where they lie within the body's reach
+// (Reach: in a direction the kept voxels of their layer fill, no further out than those
+// plus kOwnSlack voxels, the quantisation of the voxel centres; in one they leave empty, no
+// further than one voxel beyond the furthest of them within a quarter turn), and when,
+// together, they add at most kSparseMaxGain times the kept points and widen the kept
+// points' horizontal RMS radius at most kSparseMaxWiden times (a booth wall or the
+// secondary reflections they join through are a ring around the body, RMS radius 800 mm
+// against the body's 100-300, with more points than it; a sparse back is a tenth of the
+// body's). Without the reach, a 2.3 m body's hands 40 mm from the wall took in 10 % of the
+// wall (Clean.WallNextToTheHandsStaysOut); kOwnSlack 0 left the sparse forearm of a capture
+// dense behind (the hand hangs in front) cut off at the wrist, 0.75 a third of the hand.
+constexpr double kSparseMaxGain = 0.5;
+constexpr double kSparseMaxWiden = 1.25;
+constexpr double kOwnSlack = 1.0;
 
 // Voxel coordinates are within +-2^20 (cell_grid.h): 21 bits each.
 std::uint64_t key3(int x, int y, int z) {
@@ -303,6 +324,136 @@ struct Components {
   }
 };
 
+// Horizontal moments of a set of points.
+struct Stats {
+  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
+  void add(const Eigen::Vector3d& p) {
+    n += 1;
+    sx += p.x();
+    sy += p.y();
+    sxx += p.x() * p.x();
+    syy += p.y() * p.y();
+  }
+  double rms_radius() const {
+    const double mx = sx / n, my = sy / n;
+    return std::sqrt(std::max(0.0, sxx / n - mx * mx + syy / n - my * my));
+  }
+};
+
+template <class F>
+void for_neighbours(const CellGrid& grid, std::int32_t c, F&& f) {
+  const Eigen::Vector3i& k = grid.coord(c);
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const std::int32_t n = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
+        if (n >= 0) f(n);
+      }
+    }
+  }
+}
+
+// How far the kept voxels reach from the middle of their layer (one voxel high), by
+// direction (kSectors sectors about the middle of their horizontal extent).
+class Reach {
+ public:
+  Reach(const CellGrid& grid, const std::vector<bool>& kept) : grid_(grid) {
+    for (std::size_t c = 0; c < kept.size(); ++c) {
+      if (!kept[c]) continue;
+      const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
+      Layer& l = layers_[k.z()];
+      l.lo = l.lo.cwiseMin(Eigen::Vector2d(k.x(), k.y()));
+      l.hi = l.hi.cwiseMax(Eigen::Vector2d(k.x(), k.y()));
+    }
+    for (std::size_t c = 0; c < kept.size(); ++c) {
+      if (kept[c]) extend(static_cast<std::int32_t>(c));
+    }
+  }
+  // Voxel c (of a layer with kept voxels) reaches as far as it lies.
+  void extend(std::int32_t c) {
+    const Eigen::Vector3i& k = grid_.coord(c);
+    const auto at = layers_.find(k.z());
+    if (at == layers_.end()) return;
+    const auto [j, d] = at->second.polar(k);
+    at->second.reach[j] = std::max(at->second.reach[j], d);
+  }
+  // Whether voxel c lies within the reach: in a direction the kept voxels of its layer or
+  // the next fill, no further than they do; in one they leave empty (a side not kept),
+  // no further than one voxel beyond the furthest of them within a quarter turn.
+  bool within(std::int32_t c) const {
+    const Eigen::Vector3i& k = grid_.coord(c);
+    const auto at = layers_.find(k.z());
+    if (at == layers_.end()) return false;
+    const auto [j, d] = at->second.polar(k);
+    double own = -1, window = -1;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const auto l = layers_.find(k.z() + dz);
+      if (l == layers_.end()) continue;
+      own = std::max(own, l->second.reach[j]);
+      for (int dj = -kQuarter; dj <= kQuarter; ++dj)
+        window = std::max(window, l->second.reach[(j + dj + kSectors) % kSectors]);
+    }
+    return own >= 0 ? d <= own + kOwnSlack : d <= window + 1.0;  // in voxels
+  }
+
+ private:
+  static constexpr int kQuarter = static_cast<int>(kSectors / 4);
+  struct Layer {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max());
+    Eigen::Vector2d hi = Eigen::Vector2d::Constant(std::numeric_limits<double>::lowest());
+    std::array<double, kSectors> reach = [] {
+      std::array<double, kSectors> r{};
+      r.fill(-1.0);
+      return r;
+    }();
+    // Sector and distance (in voxels) of a voxel from the middle.
+    std::pair<std::size_t, double> polar(const Eigen::Vector3i& k) const {
+      const Eigen::Vector2d d = Eigen::Vector2d(k.x(), k.y()) - 0.5 * (lo + hi);
+      const double a = std::atan2(d.y(), d.x());  // [-pi, pi]
+      const auto j = static_cast<std::size_t>((a + kPi) / (2.0 * kPi) * kSectors);
+      return {std::min(j, kSectors - 1), d.norm()};
+    }
+  };
+  const CellGrid& grid_;
+  std::map<int, Layer> layers_;
+};
+
+// The voxels of kMinCoreCount points or more joined to the kept ones within their Reach,
+// taken in (kept and on the frontier) when they pass kSparseMaxGain and kSparseMaxWiden
+// (a side scanned sparsely; see there).
+void take_in_sparse_sides(const std::vector<Eigen::Vector3d>& pos, const CellGrid& grid,
+                          const std::vector<std::size_t>& sizes, std::vector<bool>& kept_cell,
+                          std::vector<std::int32_t>& frontier) {
+  Stats kept, both;
+  std::vector<std::int32_t> added, queue(frontier);
+  std::vector<bool> seen(kept_cell);
+  for (std::size_t c = 0; c < kept_cell.size(); ++c) {
+    if (!kept_cell[c]) continue;
+    for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) kept.add(pos[id]);
+  }
+  if (kept.n == 0) return;
+  Reach reach(grid, kept_cell);
+  both = kept;
+  for (std::size_t i = 0; i < queue.size(); ++i) {
+    for_neighbours(grid, queue[i], [&](std::int32_t n) {
+      const auto u = static_cast<std::size_t>(n);
+      if (seen[u] || sizes[u] < kMinCoreCount) return;
+      seen[u] = true;
+      if (!reach.within(n)) return;
+      reach.extend(n);
+      queue.push_back(n);
+      added.push_back(n);
+      for (const std::uint32_t id : grid.points(n)) both.add(pos[id]);
+    });
+  }
+  if (added.empty() || both.n > (1.0 + kSparseMaxGain) * kept.n ||
+      both.rms_radius() > kSparseMaxWiden * kept.rms_radius())
+    return;
+  for (const std::int32_t c : added) kept_cell[static_cast<std::size_t>(c)] = true;
+  frontier.insert(frontier.end(), added.begin(), added.end());
+}
+
 // Which of `ids` are connected to the body (see the top of the file).
 std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, const Ids& ids) {
   std::vector<bool> keep(ids.size(), false);
@@ -357,51 +508,27 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   std::vector<bool> core(cells);
   for (std::size_t c = 0; c < cells; ++c) core[c] = sizes[c] >= band_min[band_of(c)];
 
-  const auto for_neighbours = [&](std::int32_t c, auto&& f) {
-    const Eigen::Vector3i& k = grid.coord(c);
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const std::int32_t n = grid.find({k.x() + dx, k.y() + dy, k.z() + dz});
-          if (n >= 0) f(n);
-        }
-      }
-    }
-  };
-
   Components uf(cells);
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c]) continue;
-    for_neighbours(static_cast<std::int32_t>(c), [&](std::int32_t n) {
+    for_neighbours(grid, static_cast<std::int32_t>(c), [&](std::int32_t n) {
       if (core[cell_index(n)]) uf.join(static_cast<std::int32_t>(c), n);
     });
   }
 
   // Per component (by root): points and horizontal moments.
-  struct Stats {
-    double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
-  };
   std::vector<Stats> stats(cells);
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c]) continue;
     Stats& s = stats[cell_index(uf.root(static_cast<std::int32_t>(c)))];
-    for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) {
-      const double x = pos[id].x(), y = pos[id].y();
-      s.n += 1;
-      s.sx += x;
-      s.sy += y;
-      s.sxx += x * x;
-      s.syy += y * y;
-    }
+    for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) s.add(pos[id]);
   }
   // Candidates by score, best first; the body is the first that surrounds its axis.
   std::vector<std::pair<double, std::int32_t>> candidates;
   for (std::size_t c = 0; c < cells; ++c) {
     const Stats& s = stats[c];
     if (s.n == 0) continue;
-    const double mx = s.sx / s.n, my = s.sy / s.n;
-    const double r = std::sqrt(std::max(0.0, s.sxx / s.n - mx * mx + s.syy / s.n - my * my));
+    const double r = s.rms_radius();
     if (r < kMinBodyRadiusMm || r > kMaxBodyRadiusMm) continue;
     candidates.emplace_back(s.n / ((r + kCompactnessMm) * (r + kCompactnessMm)),
                             static_cast<std::int32_t>(c));
@@ -472,11 +599,13 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     }
   }
 
+  take_in_sparse_sides(pos, grid, sizes, kept_cell, frontier);
+
   // Grow into sparse voxels.
   for (int step = 0; step < kGrowSteps && !frontier.empty(); ++step) {
     std::vector<std::int32_t> next;
     for (const std::int32_t c : frontier) {
-      for_neighbours(c, [&](std::int32_t n) {
+      for_neighbours(grid, c, [&](std::int32_t n) {
         if (!core[cell_index(n)] && !kept_cell[cell_index(n)]) {
           kept_cell[cell_index(n)] = true;
           next.push_back(n);

@@ -54,6 +54,15 @@ constexpr double kLocalNarrow = 2.0;
 // Share of a slice's mean points per cell below which a cell links to no other (issue 11
 // case 8: at 49 M points the kept outliers joined the thighs 25 mm below the crotch).
 constexpr double kMinLinkShare = 0.1;
+// Fragments (join_fragments): where one side of a slice is sampled ten times more sparsely
+// than the other (a capture dense in front), the slice's gap is its dense side's and the
+// sparse side's points, further apart than that, fall apart into clusters of a point or
+// two; they chained into branches of their own (1038 on a capture dense behind, 83 on the
+// dense scan), one of which was taken for an arm ("an arm joins the torso at 50 % of the
+// height"). A cluster of fewer than kFragmentShare of the slice's largest's points joins the
+// nearest within kFragmentReach gaps.
+constexpr double kFragmentShare = 0.05;
+constexpr double kFragmentReach = 3.0;
 
 constexpr std::int64_t kKeyRow = 4294967296LL, kKeyBias = 2147483648LL;
 Key make_key(std::int64_t ix, std::int64_t iy) { return ix * kKeyRow + (iy + kKeyBias); }
@@ -179,6 +188,49 @@ std::optional<double> wider_gap(double gap) {
   return std::min(kMaxGapMm, kGapGrowth * gap);
 }
 
+namespace {
+
+// Each fragment of slice k (a cluster of fewer than kFragmentShare of the slice's largest's
+// points) joins the cluster of the nearest point outside it within kFragmentReach gaps (at
+// most kMaxGapMm), if any. One pick per fragment, so two clusters that are not fragments
+// never join through them (the picks form trees, each ending at one cluster or at two
+// fragments that pick each other).
+void join_fragments(const Tree& t, int k, double side, double gap, UnionFind& uf) {
+  const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+  std::vector<int> count(static_cast<std::size_t>(c1 - c0), 0);
+  int largest = 0;
+  for (int c = c0; c < c1; ++c) {
+    int& n = count[static_cast<std::size_t>(uf.find(c) - c0)];
+    n += t.cells[c].end - t.cells[c].first;
+    largest = std::max(largest, n);
+  }
+  const double fragment = kFragmentShare * largest;
+  const double reach = std::min(kMaxGapMm, kFragmentReach * gap);
+  std::vector<double> best(count.size(), reach * reach);
+  std::vector<int> pick(count.size(), -1);
+  for (int c = c0; c < c1; ++c) {
+    const int r = uf.find(c);
+    if (count[static_cast<std::size_t>(r - c0)] >= fragment) continue;
+    const Cell& a = t.cells[c];
+    double& b = best[static_cast<std::size_t>(r - c0)];
+    for_near_cells(t, k, a.ix, a.iy, side, reach, [&](int d) {
+      if (uf.find(d) == r) return;
+      const Cell& o = t.cells[d];
+      for (int i = a.first; i < a.end; ++i) {
+        for (int j = o.first; j < o.end; ++j) {
+          const double d2 = (t.pt(i) - t.pt(j)).squaredNorm();
+          if (d2 < b) b = d2, pick[static_cast<std::size_t>(r - c0)] = d;
+        }
+      }
+    });
+  }
+  for (std::size_t r = 0; r < pick.size(); ++r) {
+    if (pick[r] >= 0) uf.unite_into(pick[r], c0 + static_cast<int>(r));
+  }
+}
+
+}  // namespace
+
 // One function, its three parts (cells, clusters, links) in sequence: it is most of the
 // stage's time, and split into four helper functions it ran 1.4% more instructions on a
 // 1 M-point scan (callgrind, gcc 12 -O3).
@@ -269,6 +321,7 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
           uf.unite_into(c, d);
       });
     }
+    join_fragments(t, k, side, g, uf);
     const auto base = static_cast<int>(t.clusters.size());
     for (int c = c0; c < c1; ++c) {
       Cell& cell = t.cells[c];

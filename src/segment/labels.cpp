@@ -1,7 +1,10 @@
 // Step 7 of segment_body: labels. Every cluster takes the segment of the limb its branch
 // resolves to, cut by slice on the main branch (segment.h); a loose fragment takes that of
 // the nearest labelled cluster, in its own slice first; then in the slices each split
-// climbed, the main branch's points on the younger limb's side of the line go to it.
+// climbed, the main branch's points on the younger limb's side of the line go to it; then
+// each point of a fragment takes the segment of the nearest point of a limb's own branch in
+// its slice, as split (relabel_fragments); last, the torso's and head's points beyond a
+// held-out arm's plane go to the arm.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -96,6 +99,38 @@ void apply_split(const Parts& parts, const Split& s, Segment young_seg, bool who
   }
 }
 
+// Each point of a fragment (a cluster off its limb's own branch: a side branch that folds
+// into it, or a loose fragment) takes the segment of the nearest point of a limb's own
+// branch in its slice, after the splits: where a scan is sparse on one side (a capture dense
+// in front, one point in ten behind) the back's points fall apart into fragments; those
+// behind a thigh below the crotch fold into the main branch above it, so they went with the
+// main leg, whichever thigh they were on (+47 % on that leg's area). Slices without such a
+// point keep the cluster's segment.
+void relabel_fragments(const Parts& parts, std::vector<std::uint8_t>& pt_seg) {
+  const Tree& t = parts.tree;
+  const auto own = [&](int c) { return t.clusters[c].branch == parts.of_cluster(c); };
+  std::vector<Labelled> limb;
+  for (int k = 0; k < parts.slicing.count; ++k) {
+    const int c0 = t.slice_first_cluster[k], c1 = t.slice_first_cluster[k + 1];
+    bool fragments = false;
+    for (int c = c0; c < c1 && !fragments; ++c) fragments = !own(c);
+    if (!fragments) continue;
+    limb.clear();
+    for (int c = c0; c < c1; ++c) {
+      if (!own(c)) continue;
+      const auto [a0, a1] = t.points(c);
+      for (auto it = a0; it != a1; ++it) limb.push_back({t.pt(*it), *it});
+    }
+    if (limb.empty()) continue;
+    sort_by_x(limb);
+    for (int c = c0; c < c1; ++c) {
+      if (own(c)) continue;
+      const auto [a0, a1] = t.points(c);
+      for (auto it = a0; it != a1; ++it) pt_seg[*it] = pt_seg[nearest2(limb, t.pt(*it)).second];
+    }
+  }
+}
+
 }  // namespace
 
 Labels label_points(const Parts& parts, const Cuts& cuts) {
@@ -108,6 +143,7 @@ Labels label_points(const Parts& parts, const Cuts& cuts) {
   apply_split(parts, cuts.crotch, cuts.other_leg, true, pt_seg);
   apply_split(parts, cuts.left_armpit, Segment::kLeftArm, false, pt_seg);
   apply_split(parts, cuts.right_armpit, Segment::kRightArm, false, pt_seg);
+  relabel_fragments(parts, pt_seg);
   if (cuts.arms_held_out) {
     for (std::size_t i = 0; i < n; ++i) {
       const Segment s = static_cast<Segment>(pt_seg[i]);

@@ -125,11 +125,6 @@ double hull_area(std::vector<Eigen::Vector2d> v) {
   return 0.5 * std::abs(a);
 }
 
-// Points of a slice with their index into pts, sorted by x for nearest-point lookups.
-struct Labelled {
-  Eigen::Vector2d q;
-  int i;
-};
 // The convex hulls of two sets' points: of each, and of both.
 struct Hulls {
   double a = 0, b = 0, both = 0;
@@ -149,12 +144,12 @@ Hulls hulls(const std::vector<Labelled>& a, const std::vector<Labelled>& b) {
   all.insert(all.end(), pb.begin(), pb.end());
   return {hull_area(pa), hull_area(pb), hull_area(all)};
 }
+}  // namespace
+
 void sort_by_x(std::vector<Labelled>& v) {
   std::sort(v.begin(), v.end(),
             [](const Labelled& a, const Labelled& b) { return a.q.x() < b.q.x(); });
 }
-// The squared distance from q to the nearest of `set` (sorted by x), and which; infinity
-// and -1 for none.
 std::pair<double, int> nearest2(const std::vector<Labelled>& set, const Eigen::Vector2d& q) {
   const auto at = std::lower_bound(set.begin(), set.end(), q.x(),
                                    [](const Labelled& a, double x) { return a.q.x() < x; });
@@ -180,8 +175,6 @@ std::pair<double, int> nearest2(const std::vector<Labelled>& set, const Eigen::V
   }
   return {best, which};
 }
-
-}  // namespace
 
 Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v) {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();

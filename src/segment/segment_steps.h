@@ -218,6 +218,16 @@ Pair closest_pair(const Tree& t, ItA a0, ItA a1, ItB b0, ItB b1,
 // The centroid (2D) of a set of indices into pts; zero for none.
 Eigen::Vector2d centroid2(const Tree& t, const std::vector<int>& v);
 
+// Points of a slice with their index into pts, sorted by x for nearest-point lookups.
+struct Labelled {
+  Eigen::Vector2d q;
+  int i;
+};
+void sort_by_x(std::vector<Labelled>& v);
+// The squared distance from q to the nearest of `set` (sorted by x), and which; infinity
+// and -1 for none.
+std::pair<double, int> nearest2(const std::vector<Labelled>& set, const Eigen::Vector2d& q);
+
 // ---- The limbs in the tree (limbs.cpp) -------------------------------------------------
 
 // Branches of the tree: the elder one goes on from its leg as the torso and the head.

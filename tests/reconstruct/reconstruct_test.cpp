@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <numbers>
 #include <random>
 #include <set>
@@ -352,33 +354,64 @@ TEST(Reconstruct, ADepthCaptureOfTheBackOnlyIsSaidIncomplete) {
 // about the thighs' own, and the climb of ThighsTwelveMillimetres... stops short), so only
 // printed for that case. Tolerances: 1.5 % (the area figure, and the volume target
 // of tools/evaluate_bodies), the segment tests' 25 mm, 2 %.
+// From side to side (dense in front of the body's mid-plane or behind it, as
+// tools/thin-scan.py front/back): the wall filter's voxel threshold, its dense side's, left
+// the sparse back's middle out (no point within 40 mm of the spine), the back's fragments
+// below the crotch went with the main leg whichever thigh they were on (area +16.6 %, one
+// leg x1.43, the torso 164 deg x 467 mm without data), and behind-dense captures failed
+// ("an arm joins the torso at 50 % of the height": the sparse front's fragments chained into
+// branches, 1038 of them). Now (this seed): front +1.0 %, behind -0.2 % of area, volume
+// -0.1 % and +0.6 %, legs alike within 1.3 %, every segment 97 % covered or more, no
+// coverage warning; over tools/thin-scan.py's seeds 1-5 (front) and 1-4 (behind) area
+// +0.5 ... +1.2 % and -0.3 ... +1.0 %, every one reconstructed.
 TEST(Reconstruct, DensityTenTimesHigherInOneRegionThanElsewhere) {
   ScannerOptions o;
   o.step_mm = 1.5;
   o.leds = 96;
   const SimulatedScan dense = simulate_scan(neutral().mesh, o);
-  const auto thinned = [&](auto is_dense) {
+  const auto thinned = [&](const std::function<bool(const Eigen::Vector3d&)>& is_dense) {
     std::mt19937 rng(5);
     PointCloud c;
     for (std::size_t i = 0; i < dense.cloud.size(); ++i) {
       const Eigen::Vector3d& q = dense.cloud.positions[i];
-      if (rng() % 10 != 0 && !is_dense(q.z())) continue;
+      if (rng() % 10 != 0 && !is_dense(q)) continue;
       c.positions.push_back(q);
       c.intensity.push_back(dense.cloud.intensity[i]);
     }
     return c;
   };
+  // The body's mid-plane per 100 mm band: the median y of the bright points near the axis.
+  std::map<int, double> mid;
+  {
+    std::map<int, std::vector<double>> ys;
+    for (std::size_t i = 0; i < dense.cloud.size(); ++i) {
+      const Eigen::Vector3d& q = dense.cloud.positions[i];
+      if (dense.cloud.intensity[i] > 0.25f && std::abs(q.x()) < 600 && std::abs(q.y()) < 600)
+        ys[static_cast<int>(std::floor(q.z() / 100))].push_back(q.y());
+    }
+    for (auto& [band, v] : ys) {
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      mid[band] = v[v.size() / 2];
+    }
+  }
+  const auto behind = [&](const Eigen::Vector3d& q) {
+    const auto at = mid.find(static_cast<int>(std::floor(q.z() / 100)));
+    return q.y() > (at == mid.end() ? 0.0 : at->second);
+  };
   auto ref = reconstruct(dense.cloud, {});
   ASSERT_TRUE(ref.ok()) << ref.error().message;
   struct Region {
     const char* name;
-    bool (*is_dense)(double z);
+    std::function<bool(const Eigen::Vector3d&)> is_dense;
     bool crotch_checked;
   };
   const Region regions[] = {
-      {"dense below 500 mm", [](double z) { return z < 500; }, true},
-      {"dense in every other 200 mm band", [](double z) { return int(z / 200) % 2 == 0; }, true},
-      {"dense above 1000 mm", [](double z) { return z > 1000; }, false},
+      {"dense below 500 mm", [](const Eigen::Vector3d& q) { return q.z() < 500; }, true},
+      {"dense in every other 200 mm band",
+       [](const Eigen::Vector3d& q) { return int(q.z() / 200) % 2 == 0; }, true},
+      {"dense above 1000 mm", [](const Eigen::Vector3d& q) { return q.z() > 1000; }, false},
+      {"dense in front", [&](const Eigen::Vector3d& q) { return !behind(q); }, true},
+      {"dense behind", behind, true},
   };
   for (const Region& region : regions) {
     SCOPED_TRACE(region.name);
@@ -399,6 +432,14 @@ TEST(Reconstruct, DensityTenTimesHigherInOneRegionThanElsewhere) {
       EXPECT_NEAR(crotch, 0.0, 25.0);
     }
     EXPECT_NEAR(left / right, 1.0, 0.02);
+    // The sparse side is seen: no coverage warning, and each segment 95 % covered.
+    EXPECT_TRUE(coverage_warnings(r->coverage, {}).empty());
+    for (Segment g : kAllSegments) {
+      const SegmentCoverage& c = r->coverage.segments[index_of(g)];
+      std::cout << "[ density  ]   " << to_string(g) << " coverage " << c.fraction
+                << ", largest gap " << c.largest_missing.area_mm2 << " mm2\n";
+      EXPECT_GE(c.fraction, 0.95);
+    }
   }
 }
 

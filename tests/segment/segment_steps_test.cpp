@@ -152,7 +152,7 @@ TEST(SegmentClusters, TwoRingsFurtherApartThanTheGapAreTwoClusters) {
 TEST(SegmentClusters, AStrayPointInADenseSliceLinksNothing) {
   // Two dense blobs (30 points a cell) 19 mm apart, and one point half way: closer than
   // the 10 mm gap to both, it would chain them; a cell of under a tenth of the slice's
-  // mean per cell links none.
+  // mean per cell links none, and as a fragment it joins the one blob nearest.
   Points p;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0, 3);
@@ -161,7 +161,7 @@ TEST(SegmentClusters, AStrayPointInADenseSliceLinksNothing) {
   }
   p.emplace_back(1.5, 1.5, 0);
   const Tree t = build_clusters(p, one_slice(p), 10);
-  EXPECT_EQ(t.clusters.size(), 3u);  // the two blobs and the stray point alone
+  EXPECT_EQ(t.clusters.size(), 2u);  // the two blobs, the stray point with one
   EXPECT_NE(t.pt_cluster[0], t.pt_cluster[59]);
 }
 
