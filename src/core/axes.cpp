@@ -3,10 +3,12 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
 #include <random>
 #include <tuple>
+#include <unordered_map>
 
 namespace bodyskin {
 
@@ -86,6 +88,11 @@ std::string AxesDecision::describe() const {
     std::snprintf(how, sizeof how,
                   "auto: tallest of y and z; no floor: its sign from the body, which stands this "
                   "way up only");
+  } else if (planes == 0 && dense_share > 0) {
+    std::snprintf(how, sizeof how,
+                  "auto: tallest of y and z of the points in cubes of %.0f%% of a typical "
+                  "cube's count or more; the whole scan is about as tall both ways",
+                  100 * dense_share);
   } else if (planes == 0) {
     std::snprintf(how, sizeof how, "auto: tallest of y and z");
   } else {
@@ -216,6 +223,41 @@ std::vector<Plane> find_planes(const std::vector<Eigen::Vector3d>& pts, double t
   return planes;
 }
 
+// The points in cubes of side `cube` holding at least `share` of a typical cube's count
+// (the point-weighted 90th percentile).
+std::vector<Eigen::Vector3d> densest(const std::vector<Eigen::Vector3d>& pts, double cube,
+                                     double share) {
+  if (!(cube > 0) || pts.empty()) return {};
+  const auto key = [&](const Eigen::Vector3d& p) {
+    const auto c = [&](double v) {
+      const double q = v / cube;  // a non-finite coordinate: cube 0
+      const double k = std::isnan(q) ? 0.0 : std::floor(std::clamp(q, -1e6, 1e6));
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(k) + (1 << 21)) & 0x3fffffu;
+    };
+    return (c(p.x()) << 44) | (c(p.y()) << 22) | c(p.z());
+  };
+  std::unordered_map<std::uint64_t, std::size_t> count;
+  for (const auto& p : pts) ++count[key(p)];
+  std::vector<std::size_t> sizes;
+  sizes.reserve(count.size());
+  for (const auto& [k, n] : count) sizes.push_back(n);
+  std::sort(sizes.begin(), sizes.end());
+  std::size_t seen = 0, typical = sizes.back();
+  for (const std::size_t n : sizes) {
+    seen += n;
+    if (static_cast<double>(seen) >= 0.9 * static_cast<double>(pts.size())) {
+      typical = n;
+      break;
+    }
+  }
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : pts) {
+    if (static_cast<double>(count[key(p)]) >= share * static_cast<double>(typical))
+      out.push_back(p);
+  }
+  return out;
+}
+
 double angle_deg(const Eigen::Vector3d& unit_normal, int axis) {
   return std::acos(std::min(1.0, std::abs(unit_normal[axis]))) * 180 / std::numbers::pi;
 }
@@ -253,8 +295,19 @@ Status decide_up(const std::vector<Eigen::Vector3d>& points, AxesDecision& d) {
     });
   }
   if (planes.empty()) {
-    // No room around the body: as before, on the whole cloud.
-    d.up = robust_extent(points, 2) >= robust_extent(points, 1) ? UpAxis::kZ : UpAxis::kY;
+    // No room around the body: the whole cloud's taller axis, or its densest points' where
+    // that is ambiguous (kAmbiguousUpRatio); the height is the whole cloud's (the units'
+    // range allows for a booth).
+    double ey = robust_extent(points, 1), ez = robust_extent(points, 2);
+    for (const double share : kDenseCubeShares) {
+      if (std::max(ey, ez) >= kAmbiguousUpRatio * std::min(ey, ez)) break;
+      std::vector<Eigen::Vector3d> dense = densest(sample, largest / kDenseCubes, share);
+      if (dense.size() < kMinPlanePoints) break;
+      const double dy = extent_of(dense, 1), dz = extent_of(dense, 2);
+      if (std::max(dy, dz) >= kAmbiguousUpRatio * std::min(dy, dz))
+        ey = dy, ez = dz, d.dense_share = share;
+    }
+    d.up = ez >= ey ? UpAxis::kZ : UpAxis::kY;
     d.height_in_units = robust_extent(points, up_axis_index(d.up));
     return ok_status();
   }

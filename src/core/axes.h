@@ -68,6 +68,18 @@ inline constexpr int kMaxPlanes = 3;
 inline constexpr double kMaxFloorTiltDeg = 12.0;
 // The taller of y and z must be taller by this factor, or up cannot be told.
 inline constexpr double kMinUpExtentRatio = 1.03;
+// Without a room's planes, up is the taller of y and z of the whole cloud; where the two
+// are within kAmbiguousUpRatio of each other (a booth's cylindrical wall, no plane, as wide
+// as it is tall: heads 1 m from the axis, the wall 2.2 m across and 2.1 m high), of its
+// densest points instead: those in cubes (kDenseCubes to the largest extent) holding at
+// least a share of a typical cube's count (the point-weighted 90th percentile), the share
+// the first of kDenseCubeShares whose points are kAmbiguousUpRatio taller one way than the
+// other. Rays that miss the body see such a wall more sparsely than the body (1.6k
+// against 8.5k points per m2), but unevenly: at 30 % or 50 % of the typical count its
+// cubes near the heads stay, at 70 % the body alone (y 750 mm, z 1620 mm).
+inline constexpr double kAmbiguousUpRatio = 1.15;
+inline constexpr double kDenseCubes = 50.0;
+inline constexpr double kDenseCubeShares[] = {0.3, 0.5, 0.7, 0.9};
 
 struct AxesDecision {
   Units units = Units::kMillimetres;  // never kAuto
@@ -84,6 +96,9 @@ struct AxesDecision {
   bool sign_from_body = false;
   double floor_tilt_deg = 0;  // the floor's normal from the up axis
   double plane_share = 0;     // of the points, on the planes
+  // No planes, y and z as tall: up from the points in cubes holding this share of a
+  // typical cube's count (kDenseCubeShares), else 0.
+  double dense_share = 0;
 
   // e.g. "units m (auto, extent along up 1.666 m), up y (auto: tallest of y and z)"
   std::string describe() const;

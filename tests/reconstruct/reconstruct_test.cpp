@@ -443,6 +443,23 @@ TEST(Reconstruct, DensityTenTimesHigherInOneRegionThanElsewhere) {
   }
 }
 
+// A booth as wide as it is tall: heads 1 m from the axis, fans 0.7 m, the wall 2.2 m across
+// and 2.1 m high. Its wall is a cylinder, no plane, and its floor too sparse for one (146
+// points), so "auto" up took the taller of y and z of the whole scan: y, and the wall
+// filter then removed every point as wall ("clean: only 0 of 62108 points are left").
+// Where the two are about as tall, the densest points decide (kDenseCubeShares).
+TEST(Reconstruct, InABoothAsWideAsItIsTall) {
+  ScannerOptions s;
+  s.ring_radius_mm = 1000;
+  s.working_radius_mm = 700;
+  s.wall_radius_mm = 1100;
+  const auto r = scan_and_reconstruct({}, s);
+  expect_sound(r);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->axes.up, UpAxis::kZ);
+  EXPECT_GT(r->axes.dense_share, 0);  // the whole scan was ambiguous
+}
+
 TEST(Reconstruct, OffTheScannerAxis) {
   auto r = scan_and_reconstruct({0, 120, -80, 0}, {});
   expect_sound(r);
