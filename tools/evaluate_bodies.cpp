@@ -3,12 +3,16 @@
 // For each MakeHuman body (metres, Y up) and seed: stand it in the virtual scanner,
 // scan it (default scanner settings unless given), reconstruct with default options,
 // and compare with the mesh: area, volume, distance from the mesh's vertices to the
-// surface per segment (mean, 95th percentile), watertightness, G1, and an independent
-// area and volume from a fine tessellation of the patches.
+// surface per segment (mean, 95th percentile), watertightness, G1, an independent area
+// and volume from a fine tessellation of the patches, and the shape the other way (issue
+// 14: from the surface to the mesh, distance and normal deviation by segment and near the
+// joins; measure_shape).
 //
 //   build/tools/evaluate_bodies [--bodies DIR] [--seeds 1,2,3] [--noise MM] [--json FILE]
 //                               [--arms-in DEG] (the arms turned as simulate --arms-in)
+//                               [--rotate DEG] (the body turned about the vertical)
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -71,6 +75,119 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+// The shape against the truth (issue 14): from the surface to the true mesh, on a
+// tessellation kShapeTessellation segments a patch side (its vertices, ~equal shares of
+// each patch), the distance to the mesh and the angle between the surface's exact normal
+// and the mesh's smooth normal (area-weighted vertex normals, interpolated at the closest
+// point), by group: the segments, and the joins (patches within kJoinMm of a patch of
+// another segment: armpit = an arm's with the torso or head, shoulder = the head's with
+// the torso, crotch = a leg's with the other or the torso). The hands (an arm's patches
+// within kHandMm of the hand's landmark, its lowest point) are a group of their own, not
+// the arms'.
+constexpr int kShapeTessellation = 8;
+constexpr double kJoinMm = 50.0;
+constexpr double kHandMm = 150.0;
+enum Group { kGTorso, kGLegs, kGArms, kGHands, kGHead, kGArmpit, kGShoulder, kGCrotch, kGroups };
+constexpr const char* kGroupNames[kGroups] = {"torso", "legs",   "arms",     "hands",
+                                              "head",  "armpit", "shoulder", "crotch"};
+struct Shape {
+  std::array<std::vector<double>, kGroups> distance, angle;
+};
+
+Group segment_group(Segment s) {
+  switch (s) {
+    case Segment::kTorso:
+      return kGTorso;
+    case Segment::kLeftLeg:
+    case Segment::kRightLeg:
+      return kGLegs;
+    case Segment::kLeftArm:
+    case Segment::kRightArm:
+      return kGArms;
+    default:
+      return kGHead;
+  }
+}
+
+// The join of two segments' patches, or kGroups for none.
+Group join_group(Segment a, Segment b) {
+  const Group ga = segment_group(a), gb = segment_group(b);
+  if (a == b) return kGroups;
+  if (ga == kGArms || gb == kGArms) {
+    const Group o = ga == kGArms ? gb : ga;
+    return o == kGTorso || o == kGHead ? kGArmpit : kGroups;
+  }
+  if ((ga == kGHead && gb == kGTorso) || (ga == kGTorso && gb == kGHead)) return kGShoulder;
+  if (ga == kGLegs || gb == kGLegs) {
+    const Group o = ga == kGLegs ? gb : ga;
+    return o == kGLegs || o == kGTorso ? kGCrotch : kGroups;
+  }
+  return kGroups;
+}
+
+Shape measure_shape(const TriMesh& truth, const PatchSurface& surface,
+                    const std::array<Eigen::Vector3d, 2>& hands) {
+  Shape out;
+  const Tessellation t = tessellate_uniform(surface, kShapeTessellation);
+  const std::size_t np = surface.patches.size();
+  std::vector<int> vertex_patch(t.mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> centre(np, Eigen::Vector3d::Zero());
+  std::vector<int> centre_n(np, 0);
+  for (std::size_t k = 0; k < t.mesh.triangles.size(); ++k) {
+    for (int v : t.mesh.triangles[k]) {
+      if (vertex_patch[v] >= 0) continue;
+      vertex_patch[v] = t.triangle_patch[k];
+      centre[t.triangle_patch[k]] += t.mesh.vertices[v];
+      ++centre_n[t.triangle_patch[k]];
+    }
+  }
+  for (std::size_t q = 0; q < np; ++q) centre[q] /= std::max(1, centre_n[q]);
+  std::vector<Group> join(np, kGroups);
+  for (std::size_t q = 0; q < np; ++q) {
+    double best = kJoinMm * kJoinMm;
+    for (std::size_t o = 0; o < np; ++o) {
+      const Group g = join_group(surface.patches[q].segment, surface.patches[o].segment);
+      if (g == kGroups) continue;
+      const double d2 = (centre[q] - centre[o]).squaredNorm();
+      if (d2 < best) best = d2, join[q] = g;
+    }
+  }
+  std::vector<Eigen::Vector3d> smooth(truth.vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& tri : truth.triangles) {
+    const Eigen::Vector3d n = (truth.vertices[tri[1]] - truth.vertices[tri[0]])
+                                  .cross(truth.vertices[tri[2]] - truth.vertices[tri[0]]);
+    for (int v : tri) smooth[v] += n;  // |n| = twice the area: area-weighted
+  }
+  const auto cp = closest_points(truth, t.mesh.vertices);
+  for (std::size_t v = 0; v < cp.size(); ++v) {
+    if (cp[v].triangle < 0 || vertex_patch[v] < 0) continue;
+    const auto& tri = truth.triangles[cp[v].triangle];
+    const Eigen::Vector3d &a = truth.vertices[tri[0]], &b = truth.vertices[tri[1]],
+                          &c = truth.vertices[tri[2]];
+    // Barycentric coordinates of the closest point.
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double n2 = std::max(1e-300, n.squaredNorm());
+    const Eigen::Vector3d& x = cp[v].point;
+    const double wa = (c - b).cross(x - b).dot(n) / n2, wb = (a - c).cross(x - c).dot(n) / n2;
+    const Eigen::Vector3d m =
+        (wa * smooth[tri[0]] + wb * smooth[tri[1]] + (1 - wa - wb) * smooth[tri[2]]).normalized();
+    const double cosine = std::clamp(m.dot(t.normals[v]), -1.0, 1.0);
+    const double angle = std::acos(cosine) * 180.0 / 3.14159265358979323846;
+    const int q = vertex_patch[v];
+    Group g = segment_group(surface.patches[q].segment);
+    if (g == kGArms &&
+        std::min((centre[q] - hands[0]).norm(), (centre[q] - hands[1]).norm()) < kHandMm)
+      g = kGHands;
+    out.distance[g].push_back(cp[v].distance);
+    out.angle[g].push_back(angle);
+    if (join[q] != kGroups) {
+      out.distance[join[q]].push_back(cp[v].distance);
+      out.angle[join[q]].push_back(angle);
+    }
+  }
+  return out;
+}
+
 std::vector<std::string> split(const std::string& s, char c) {
   std::vector<std::string> out;
   std::string cur;
@@ -94,6 +211,7 @@ int main(int argc, char** argv) {
                                      "mh_body_male"};
   ScannerOptions scanner;
   double arms_in = 0;  // simulate --arms-in: degrees toward the torso (-50: a T-pose)
+  Placement place;     // --rotate: the body turned about the vertical
   ReconstructOptions opts;
   opts.units = Units::kMillimetres;
   opts.up = UpAxis::kZ;
@@ -135,12 +253,15 @@ int main(int argc, char** argv) {
       opts.join.field.slice_mm = std::stod(next());
     else if (a == "--arms-in")
       arms_in = std::stod(next());
+    else if (a == "--rotate")
+      place.rotate_deg = std::stod(next());
     else {
       std::fprintf(
           stderr,
           "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
           "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
-          "[--sectors N] [--slice MM] [--foot-turning SHARE] [--arms-in DEG] [--vertices CSV]\n");
+          "[--sectors N] [--slice MM] [--foot-turning SHARE] [--arms-in DEG] [--rotate DEG] "
+          "[--vertices CSV]\n");
       return 2;
     }
   }
@@ -161,7 +282,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: %s\n", ax.error().message.c_str());
       return 3;
     }
-    stand_in_scanner(*mesh, {});
+    stand_in_scanner(*mesh, place);
     if (arms_in != 0) swing_arms(*mesh, arms_in);
     const double area = mesh_area(*mesh), volume = mesh_volume(*mesh);
     for (std::uint64_t seed : seeds) {
@@ -315,6 +436,30 @@ int main(int argc, char** argv) {
             "by it: %.4f m2 (head %.4f, arms/hands %.4f, legs/feet %.4f, torso %.4f)\n",
             gap / 1e6, kUnseenMm, total_u / 1e6, unseen_area[index_of(Segment::kHead)] / 1e6,
             arms_u / 1e6, legs_u / 1e6, unseen_area[index_of(Segment::kTorso)] / 1e6);
+      }
+      {
+        const Landmarks& lm = r->segmentation.landmarks;
+        const Shape shape = measure_shape(*mesh, r->patches.surface, {lm.left_hand, lm.right_hand});
+        std::printf(
+            "    shape, surface to mesh: distance mean/p95/p99/max mm, normal p50/p95 deg:");
+        nlohmann::json sj = nlohmann::json::object();
+        for (int g = 0; g < kGroups; ++g) {
+          const auto& d = shape.distance[g];
+          const auto& a = shape.angle[g];
+          const double dmax = d.empty() ? 0.0 : *std::max_element(d.begin(), d.end());
+          std::printf("%s %s %.2f/%.2f/%.2f/%.1f %.1f/%.1f", g == kGArmpit ? ";" : "",
+                      kGroupNames[g], mean(d), percentile(d, 0.95), percentile(d, 0.99), dmax,
+                      percentile(a, 0.5), percentile(a, 0.95));
+          sj[kGroupNames[g]] = {{"mean_mm", mean(d)},
+                                {"p95_mm", percentile(d, 0.95)},
+                                {"p99_mm", percentile(d, 0.99)},
+                                {"max_mm", dmax},
+                                {"normal_p50_deg", percentile(a, 0.5)},
+                                {"normal_p95_deg", percentile(a, 0.95)},
+                                {"samples", d.size()}};
+        }
+        std::printf("\n");
+        row["shape"] = sj;
       }
       all.push_back(row);
       if (!m.watertight) ++failures;
