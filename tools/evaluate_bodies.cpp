@@ -13,6 +13,7 @@
 //                               [--rotate DEG] (the body turned about the vertical)
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -30,6 +31,9 @@
 #include "simulate/placement.h"
 #include "simulate/pose.h"
 #include "tessellate/tessellate.h"
+#if BODYSKIN_HAVE_CGAL
+#include "self_intersections.h"
+#endif
 
 using namespace bodyskin;
 
@@ -461,6 +465,46 @@ int main(int argc, char** argv) {
         std::printf("\n");
         row["shape"] = sj;
       }
+#if BODYSKIN_HAVE_CGAL
+      {
+        // Crossing triangles of the 8 x 8 tessellation, by the group of their patches (a
+        // pair counted in each of its two triangles' segment groups when they differ).
+        const Tessellation coarse = tessellate_uniform(r->patches.surface, kShapeTessellation);
+        const SelfIntersections x = self_intersections(coarse.mesh);
+        std::array<int, kSegmentCount> by{};
+        std::vector<char> crossing(r->patches.surface.patches.size(), 0);
+        for (const auto& [a, b] : x.pairs) {
+          const int pa = coarse.triangle_patch[a], pb = coarse.triangle_patch[b];
+          crossing[pa] = crossing[pb] = 1;
+          const Segment sa = r->patches.surface.patches[pa].segment;
+          const Segment sb = r->patches.surface.patches[pb].segment;
+          ++by[index_of(sa)];
+          if (sb != sa) ++by[index_of(sb)];
+        }
+        int patches = 0;
+        for (char c : crossing) patches += c;
+        std::printf(
+            "    self-intersections (8 x 8 a patch): %zu crossing triangle pairs in %d patches;",
+            x.pairs.size(), patches);
+        nlohmann::json sx = {
+            {"pairs", x.pairs.size()}, {"patches", patches}, {"refused", x.refused}};
+        for (Segment g : kAllSegments) {
+          std::printf(" %s %d", to_string(g), by[index_of(g)]);
+          sx["by_segment"][to_string(g)] = by[index_of(g)];
+        }
+        // Where: each crossing patch's middle (u = v = 1/2), for plots.
+        sx["patch_middles_mm"] = nlohmann::json::array();
+        for (std::size_t q = 0; q < crossing.size(); ++q) {
+          if (!crossing[q]) continue;
+          const Eigen::Vector3d c = patch_point(r->patches.surface.patches[q].cp, 0.5, 0.5);
+          sx["patch_middles_mm"].push_back(
+              {std::lround(c.x()), std::lround(c.y()), std::lround(c.z())});
+        }
+        if (x.refused) std::printf("; %d triangles refused (non-manifold)", x.refused);
+        std::printf("\n");
+        row["self_intersections"] = sx;
+      }
+#endif
       all.push_back(row);
       if (!m.watertight) ++failures;
     }

@@ -14,6 +14,8 @@ packages=(
   liblzf-dev
   # tools/make_scanner_meshes only (the test meshes' simplifier; never linked into bodyskin)
   libmeshoptimizer-dev
+  # tools/evaluate_bodies only: CGAL's self-intersection test of the surface (header-only)
+  libcgal-dev
   # tests and benchmarks, and the format check
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # exporters: OpenCASCADE 7.6 (its CMake targets also link libtbb), tinygltf, Draco
