@@ -25,10 +25,10 @@
 #include <TopoDS_Wire.hxx>
 #include <algorithm>
 #include <array>
-#include <numeric>
 #include <optional>
 #include <string>
 
+#include "core/disjoint_set.h"
 #include "measure/measure.h"
 
 namespace bodyskin::brep {
@@ -137,16 +137,6 @@ FaceBlock grow_strip(const PatchSurface& s, const Cell& seed, const std::vector<
     strip.rotation.push_back(static_cast<std::uint8_t>(c->rot));
   }
   return strip;
-}
-
-// Union-find over patch corners 4 * patch + (u ? 1 : 0) + (v ? 2 : 0).
-int find(std::vector<int>& parent, int x) {
-  while (parent[static_cast<std::size_t>(x)] != x) {
-    parent[static_cast<std::size_t>(x)] =
-        parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-    x = parent[static_cast<std::size_t>(x)];
-  }
-  return x;
 }
 
 // Corner index (0..3) where side `side` starts (end = false) or ends, as walked.
@@ -269,9 +259,9 @@ Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, S
     }
 
     // Vertices: corners joined through shared sides and collapsed rows.
-    std::vector<int> parent(4 * n);
-    std::iota(parent.begin(), parent.end(), 0);
-    auto unite = [&](int a, int b) { parent[find(parent, a)] = find(parent, b); };
+    // Classes over patch corners 4 * patch + (u ? 1 : 0) + (v ? 2 : 0); a's set joins b's.
+    DisjointSet classes(4 * n);
+    auto unite = [&](int a, int b) { classes.unite_into(b, a); };
     for (std::size_t p = 0; p < n; ++p) {
       const int base = 4 * static_cast<int>(p);
       for (int s = 0; s < 4; ++s) {
@@ -288,7 +278,7 @@ Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, S
     }
     std::vector<double> spread(4 * n, 0.0);  // per class root: farthest corner from the root's
     for (std::size_t c = 0; c < 4 * n; ++c) {
-      const std::size_t r = static_cast<std::size_t>(find(parent, static_cast<int>(c)));
+      const std::size_t r = static_cast<std::size_t>(classes.find(static_cast<int>(c)));
       const double d = (corner_point(surface.patches[c / 4].cp, static_cast<int>(c % 4)) -
                         corner_point(surface.patches[r / 4].cp, static_cast<int>(r % 4)))
                            .norm();
@@ -298,7 +288,7 @@ Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, S
     std::vector<TopoDS_Vertex> vertex(4 * n);
     auto vertex_at = [&](std::size_t patch, int corner) -> const TopoDS_Vertex& {
       const std::size_t r =
-          static_cast<std::size_t>(find(parent, 4 * static_cast<int>(patch) + corner));
+          static_cast<std::size_t>(classes.find(4 * static_cast<int>(patch) + corner));
       if (vertex[r].IsNull()) {
         builder.MakeVertex(vertex[r],
                            to_gp(corner_point(surface.patches[r / 4].cp, static_cast<int>(r % 4))),

@@ -48,12 +48,12 @@
 #include <limits>
 #include <map>
 #include <numbers>
-#include <numeric>
 #include <unordered_set>
 #include <vector>
 
 #include "clean/cell_grid.h"
 #include "clean/clean_stages.h"
+#include "core/disjoint_set.h"
 
 namespace bodyskin::clean_detail {
 namespace {
@@ -306,23 +306,6 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
 }
 
 // Union-find over cells.
-struct Components {
-  std::vector<std::int32_t> parent;
-  explicit Components(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::int32_t root(std::int32_t c) {
-    while (parent[static_cast<std::size_t>(c)] != c) {
-      auto& p = parent[static_cast<std::size_t>(c)];
-      p = parent[static_cast<std::size_t>(p)];  // path halving
-      c = p;
-    }
-    return c;
-  }
-  void join(std::int32_t a, std::int32_t b) {
-    a = root(a);
-    b = root(b);
-    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-  }
-};
 
 // Horizontal moments of a set of points.
 struct Stats {
@@ -508,11 +491,11 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   std::vector<bool> core(cells);
   for (std::size_t c = 0; c < cells; ++c) core[c] = sizes[c] >= band_min[band_of(c)];
 
-  Components uf(cells);
+  DisjointSet uf(cells);
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c]) continue;
     for_neighbours(grid, static_cast<std::int32_t>(c), [&](std::int32_t n) {
-      if (core[cell_index(n)]) uf.join(static_cast<std::int32_t>(c), n);
+      if (core[cell_index(n)]) uf.unite_smaller(static_cast<std::int32_t>(c), n);
     });
   }
 
@@ -520,7 +503,7 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   std::vector<Stats> stats(cells);
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c]) continue;
-    Stats& s = stats[cell_index(uf.root(static_cast<std::int32_t>(c)))];
+    Stats& s = stats[cell_index(uf.find(static_cast<std::int32_t>(c)))];
     for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) s.add(pos[id]);
   }
   // Candidates by score, best first; the body is the first that surrounds its axis.
@@ -539,7 +522,7 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     const double mx = s.sx / s.n, my = s.sy / s.n;
     std::array<double, kSectors> in_sector{};
     for (std::size_t c = 0; c < cells; ++c) {
-      if (!core[c] || uf.root(static_cast<std::int32_t>(c)) != root) continue;
+      if (!core[c] || uf.find(static_cast<std::int32_t>(c)) != root) continue;
       for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) {
         const double a = std::atan2(pos[id].y() - my, pos[id].x() - mx);  // [-pi, pi]
         const auto k = static_cast<std::size_t>((a + kPi) / (2.0 * kPi) * kSectors);
@@ -571,7 +554,7 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   // (issue 11, case 9: a 2.3 m body's hands 40 mm from the wall kept 915 wall points).
   std::unordered_set<std::uint64_t> near_body;
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!core[c] || uf.root(static_cast<std::int32_t>(c)) != body) continue;
+    if (!core[c] || uf.find(static_cast<std::int32_t>(c)) != body) continue;
     const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
     for (int dx = -kFootprintDilation; dx <= kFootprintDilation; ++dx) {
       for (int dy = -kFootprintDilation; dy <= kFootprintDilation; ++dy) {
@@ -586,13 +569,13 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     if (!core[c]) continue;
     const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
     if (near_body.count(key3(k.x(), k.y(), k.z()))) {
-      inside[cell_index(uf.root(static_cast<std::int32_t>(c)))] += double(sizes[c]);
+      inside[cell_index(uf.find(static_cast<std::int32_t>(c)))] += double(sizes[c]);
     }
   }
   std::vector<std::int32_t> frontier;
   for (std::size_t c = 0; c < cells; ++c) {
     if (!core[c]) continue;
-    const std::size_t r = cell_index(uf.root(static_cast<std::int32_t>(c)));
+    const std::size_t r = cell_index(uf.find(static_cast<std::int32_t>(c)));
     if (inside[r] >= kTakeInShare * stats[r].n) {
       kept_cell[c] = true;
       frontier.push_back(static_cast<std::int32_t>(c));

@@ -22,12 +22,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <numeric>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/disjoint_set.h"
 #include "core/segments.h"
 #include "segment/segment.h"
 
@@ -47,23 +47,7 @@ inline constexpr std::size_t kMaxPairPoints = 2000;
 std::string mm(double v);
 std::string percent(double v);
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n = 0) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[a] != a) {
-      parent[a] = parent[parent[a]];
-      a = parent[a];
-    }
-    return a;
-  }
-  // b's root joins a's root.
-  void unite_into(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[b] = a;
-  }
-};
+using UnionFind = DisjointSet;
 
 // v / |v|; (1, 0) for the zero vector.
 inline Eigen::Vector2d unit2(const Eigen::Vector2d& v) {

@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <numeric>
 #include <unordered_map>
 
 #include "core/closest_point.h"
+#include "core/disjoint_set.h"
 #include "measure/measure.h"
 
 namespace bodyskin {
@@ -38,14 +38,6 @@ struct PointKeyHash {
     return static_cast<std::size_t>(h ^ (h >> 31));
   }
 };
-
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
 
 // Corners: 0 = (u0, v0) cp[0][0], 1 = (u1, v0) cp[0][3], 2 = (u0, v1) cp[3][0],
 // 3 = (u1, v1) cp[3][3]. The corners at t = 0 and t = 1 of each side as walked.
@@ -234,21 +226,20 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
       corner_id[static_cast<std::size_t>(p) * 4 + c] = it->second;
     }
   }
-  std::vector<int> parent(corner_pos.size());
-  std::iota(parent.begin(), parent.end(), 0);
+  // A class's vertex is at its smallest corner's position (unite_smaller).
+  DisjointSet classes(corner_pos.size());
   for (int p = 0; p < np; ++p) {
     for (int s = 0; s < 4; ++s) {
       const bool d = side_is_degenerate(surface.patches[p], s);
       degenerate[static_cast<std::size_t>(p) * 4 + s] = d;
       if (!d) continue;
-      const int a = find_root(parent, corner_id[static_cast<std::size_t>(p) * 4 + kSideStart[s]]);
-      const int b = find_root(parent, corner_id[static_cast<std::size_t>(p) * 4 + kSideEnd[s]]);
-      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      classes.unite_smaller(corner_id[static_cast<std::size_t>(p) * 4 + kSideStart[s]],
+                            corner_id[static_cast<std::size_t>(p) * 4 + kSideEnd[s]]);
     }
   }
   std::vector<int> corner_vertex(corner_pos.size(), -1);
   for (int i = 0; i < static_cast<int>(corner_pos.size()); ++i) {
-    const int r = find_root(parent, i);
+    const int r = classes.find(i);
     if (corner_vertex[static_cast<std::size_t>(r)] < 0) {
       corner_vertex[static_cast<std::size_t>(r)] = static_cast<int>(verts.size());
       verts.push_back(corner_pos[static_cast<std::size_t>(r)]);
