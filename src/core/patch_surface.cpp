@@ -75,4 +75,47 @@ Eigen::Vector3d patch_point(const ControlNet& cp, double u, double v) {
   return p;
 }
 
+double control_net_diagonal(const ControlNet& cp) {
+  Eigen::Vector3d lo = cp[0][0], hi = cp[0][0];
+  for (const auto& row : cp) {
+    for (const auto& p : row) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  return (hi - lo).norm();
+}
+
+bool side_is_degenerate(const Patch& p, int side) {
+  const auto pts = side_points(p, side);
+  const double tol = kDegenerateSideRelTol * control_net_diagonal(p.cp);
+  for (int k = 1; k < 4; ++k) {
+    if (!((pts[k] - pts[0]).norm() <= tol)) return false;
+  }
+  return true;
+}
+
+LinkState check_link(const PatchSurface& surface, int patch, int side) {
+  const int np = static_cast<int>(surface.patches.size());
+  const int na = static_cast<int>(surface.adjacency.size());
+  if (patch < 0 || patch >= na || side < 0 || side > 3) return LinkState::kNone;
+  const PatchSide& link = surface.adjacency[patch][side];
+  if (link.patch < 0) return LinkState::kNone;
+  if (patch >= np || link.patch >= np || link.patch >= na || link.side < 0 || link.side > 3) {
+    return LinkState::kAsymmetric;
+  }
+  if (link.patch == patch && link.side == side) return LinkState::kAsymmetric;
+  const PatchSide& back = surface.adjacency[link.patch][link.side];
+  if (back.patch != patch || back.side != side || back.reversed != link.reversed ||
+      back.cusp != link.cusp) {
+    return LinkState::kAsymmetric;
+  }
+  const auto a = side_points(surface.patches[patch], side);
+  const auto b = side_points(surface.patches[link.patch], link.side);
+  for (int k = 0; k < 4; ++k) {
+    if (a[k] != b[link.reversed ? 3 - k : k]) return LinkState::kMismatched;
+  }
+  return LinkState::kShared;
+}
+
 }  // namespace bodyskin

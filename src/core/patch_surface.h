@@ -60,4 +60,38 @@ void patch_derivatives(const ControlNet& cp, double u, double v, Eigen::Vector3d
 // The (u, v) of parameter t along side `side` (as walked, t in [0, 1]).
 Eigen::Vector2d side_uv(int side, double t);
 
+// ---- Topology and evaluation tolerances, shared by measure, tessellate and the B-rep ----
+
+// A side is degenerate (a collapsed row) when each of its control points lies within
+// kDegenerateSideRelTol * control_net_diagonal of its first one. Collapsed rows are
+// meant to be one point assigned four times (exactly equal); the slack only absorbs
+// rounding when a pole is computed by different expressions (~1e-16 relative), while
+// staying far below any real side (1e-9 of a ~100 mm patch is 1e-7 mm).
+inline constexpr double kDegenerateSideRelTol = 1e-9;
+
+// The normal Su x Sv / |Su x Sv| is taken as undefined where |Su x Sv| is below
+// kUndefinedNormalRelTol * diagonal^2 (a regular patch has |Su x Sv| of the order of
+// diagonal^2): at a collapsed corner or row it is 0 up to rounding noise, and a
+// direction computed from noise would be meaningless.
+inline constexpr double kUndefinedNormalRelTol = 1e-7;
+
+// Where a normal is undefined, evaluation moves this far (parameter units), tried in
+// order, towards the middle of the edge (G1 samples: the two patches are still compared
+// at the same surface point) or of the patch (tessellation normals: the limit normal).
+inline constexpr std::array<double, 4> kNormalSteps = {1e-5, 1e-4, 1e-3, 1e-2};
+
+// Bounding-box diagonal of a control net (mm).
+double control_net_diagonal(const ControlNet& cp);
+
+bool side_is_degenerate(const Patch& p, int side);
+
+// The state of the link from (patch, side) to its neighbour.
+enum class LinkState {
+  kNone,        // no neighbour (patch == -1)
+  kAsymmetric,  // invalid, or the neighbour does not link back identically
+  kMismatched,  // symmetric, but the four control points differ (given `reversed`)
+  kShared,      // symmetric and the control points are exactly equal
+};
+LinkState check_link(const PatchSurface& surface, int patch, int side);
+
 }  // namespace bodyskin

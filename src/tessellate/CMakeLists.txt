@@ -1,6 +1,6 @@
 add_library(bodyskin_tessellate STATIC
   tessellate.cpp
 )
-# bodyskin_measure: the shared side / link / normal tolerances (side_is_degenerate,
-# check_link, kNormalSteps), so both stages agree on what is collapsed and shared.
-target_link_libraries(bodyskin_tessellate PUBLIC bodyskin_core PRIVATE bodyskin_measure bodyskin_warnings)
+# The side / link / normal tolerances it shares with measure and the B-rep builder
+# (side_is_degenerate, check_link, kNormalSteps) are core's (core/patch_surface.h).
+target_link_libraries(bodyskin_tessellate PUBLIC bodyskin_core PRIVATE bodyskin_warnings)

@@ -9,7 +9,6 @@
 
 #include "core/closest_point.h"
 #include "core/disjoint_set.h"
-#include "measure/measure.h"
 
 namespace bodyskin {
 
