@@ -51,7 +51,7 @@ Result<ExportFormat> export_format_of(const std::string& path) {
 Status check_export_paths(const std::vector<std::string>& paths) {
   for (const std::string& path : paths) {
     auto format = export_format_of(path);
-    if (!format.ok()) return format.error();
+    BODYSKIN_TRY(format);
   }
   for (const std::string& path : paths) {
     const std::filesystem::path p(path);
@@ -91,7 +91,7 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
   std::vector<Output> outs;
   for (const std::string& path : paths) {
     auto format = export_format_of(path);
-    if (!format.ok()) return format.error();
+    BODYSKIN_TRY(format);
     outs.push_back({path, *format});
   }
   // A tolerance too fine for the surface fails here, before any lane starts.

@@ -213,7 +213,7 @@ Json asset_of(const ExportInput& input, const SurfaceMeasures& m) {
 Status write_glb(const std::string& path, const std::string& json,
                  const std::vector<unsigned char>& bin) {
   auto out = AtomicOutput::create(path);
-  if (!out.ok()) return out.error();
+  BODYSKIN_TRY(out);
   const std::size_t json_padded = (json.size() + 3) / 4 * 4;
   const std::size_t bin_padded = (bin.size() + 3) / 4 * 4;
   const std::size_t total = 12 + 8 + json_padded + (bin.empty() ? 0 : 8 + bin_padded);
@@ -243,9 +243,9 @@ Status write_glb(const std::string& path, const std::string& json,
 Status write_gltf_and_bin(const std::string& path, const std::string& bin_path,
                           const std::string& json, const std::vector<unsigned char>& bin) {
   auto gltf = AtomicOutput::create(path);
-  if (!gltf.ok()) return gltf.error();
+  BODYSKIN_TRY(gltf);
   auto binf = AtomicOutput::create(bin_path);
-  if (!binf.ok()) return binf.error();
+  BODYSKIN_TRY(binf);
   binf->write(bin.data(), bin.size());
   gltf->write(json);
   BODYSKIN_RETURN_IF_ERROR(binf->commit());
@@ -304,7 +304,7 @@ Status write_gltf(const std::string& path, const Tessellation& tess, const Patch
     Json nrm = {{"componentType", kFloat}, {"type", "VEC3"}};
     if (draco) {
       auto enc = draco_encode(p, draco_bits, origin, range, path);
-      if (!enc.ok()) return enc.error();
+      BODYSKIN_TRY(enc);
       ind["count"] = 3 * enc->faces;
       pos["count"] = enc->points;
       pos["min"] = vec3(enc->min);

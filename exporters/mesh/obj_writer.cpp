@@ -57,7 +57,7 @@ class LineBuffer {
 
 Status write_obj(const std::string& path, const Tessellation& tess, const PatchSurface& surface) {
   auto out = AtomicOutput::create(path);
-  if (!out.ok()) return out.error();
+  BODYSKIN_TRY(out);
   const auto& x = tess.mesh.vertices;
   const auto& tris = tess.mesh.triangles;
   {

@@ -34,7 +34,7 @@ Status write_stl(const std::string& path, const Tessellation& tess, std::string_
                         std::to_string(tris.size()) + ")");
   }
   auto out = AtomicOutput::create(path);
-  if (!out.ok()) return out.error();
+  BODYSKIN_TRY(out);
 
   // Header: not starting with "solid", which would make readers take it for ASCII STL.
   std::string header = "bodyskin binary STL, mm: ";

@@ -172,7 +172,7 @@ Result<TopoDS_Solid>& solid_of(CadWriter::Solids& solids, const PatchSurface& su
 Result<TopoDS_Shape> shape_of(CadWriter::Solids& solids, const ExportInput& in, StepFaces faces) {
   if (in.selection.empty()) {
     const Result<TopoDS_Solid>& solid = solid_of(solids, *in.surface, faces);
-    if (!solid.ok()) return solid.error();
+    BODYSKIN_TRY(solid);
     return TopoDS_Shape(*solid);
   }
   if (faces != StepFaces::kPatch) {
@@ -180,7 +180,7 @@ Result<TopoDS_Shape> shape_of(CadWriter::Solids& solids, const ExportInput& in, 
   }
   if (!solids.part) {
     const Result<TopoDS_Solid>& solid = solid_of(solids, *in.surface, StepFaces::kPatch);
-    if (!solid.ok()) return solid.error();
+    BODYSKIN_TRY(solid);
     try {
       TopTools_IndexedMapOfShape face_map;
       TopExp::MapShapes(*solid, TopAbs_FACE, face_map);
@@ -222,7 +222,7 @@ Status write_iges(const std::string& path, const ExportInput& in, IgesForm form)
 Status CadWriter::prepare(StepFaces faces) {
   BODYSKIN_RETURN_IF_ERROR(check_input("solid", in_));
   const Result<TopoDS_Solid>& solid = solid_of(*solids_, *in_.surface, faces);
-  if (!solid.ok()) return solid.error();
+  BODYSKIN_TRY(solid);
   if (faces != StepFaces::kPatch) return prepare(StepFaces::kPatch);  // IGES' faces
   return ok_status();
 }
@@ -234,7 +234,7 @@ Status CadWriter::write_step(const std::string& path, StepSchema schema, StepFac
   const Result<TopoDS_Shape> shape = shape_of(*solids_, in, faces);
   if (!shape.ok()) return Error{shape.error().code, path + ": " + shape.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
-  if (!out.ok()) return out.error();
+  BODYSKIN_TRY(out);
   const QuietTranslators quiet;
   Handle(TDocStd_Document) doc;
   const Handle(XCAFApp_Application) app = XCAFApp_Application::GetApplication();
@@ -290,7 +290,7 @@ Status CadWriter::write_iges(const std::string& path, IgesForm form) {
   const Result<TopoDS_Shape> shape = shape_of(*solids_, in, StepFaces::kPatch);
   if (!shape.ok()) return Error{shape.error().code, path + ": " + shape.error().message};
   Result<AtomicPath> out = AtomicPath::create(path);
-  if (!out.ok()) return out.error();
+  BODYSKIN_TRY(out);
   const QuietTranslators quiet;
   try {
     IGESControl_Controller::Init();

@@ -304,7 +304,7 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
     }
     if (const std::string m = cell("min_intensity"); !m.empty()) {
       const auto v = manifest_number(where, "min_intensity", m);
-      if (!v.ok()) return v.error();
+      BODYSKIN_TRY(v);
       job.settings.min_intensity = *v;
     }
     if (std::string fm = cell("formats"); !fm.empty()) {
@@ -425,7 +425,7 @@ Result<std::vector<ScanJob>> expand_inputs(const std::vector<std::string>& input
       return input_error(input + ": no such file or folder");
     } else if (is_manifest(input)) {
       auto rows = parse_manifest(input, defaults, explicit_ids);
-      if (!rows.ok()) return rows.error();
+      BODYSKIN_TRY(rows);
       for (ScanJob& j : *rows) jobs.push_back(std::move(j));
     } else {
       add_scan(input);
@@ -437,7 +437,7 @@ Result<std::vector<ScanJob>> expand_inputs(const std::vector<std::string>& input
     origins.push_back(j.origin);
   }
   auto ids = assign_ids(raw, explicit_ids, origins);
-  if (!ids.ok()) return ids.error();
+  BODYSKIN_TRY(ids);
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     jobs[i].index = i;
     jobs[i].id = (*ids)[i];

@@ -67,7 +67,7 @@ double ms_since(Clock::time_point t0) {
 
 Status write_atomic(const std::string& path, const std::string& text) {
   auto f = AtomicOutput::create(path);
-  if (!f.ok()) return f.error();
+  BODYSKIN_TRY(f);
   f->write(text);
   return f->commit();
 }
@@ -133,7 +133,7 @@ Status Pool::start(const ScanJob& job) {
   for (const std::string& opt : reconstruct_options(job, o_)) argv.push_back(opt);
   w.start = Clock::now();
   auto pid = spawn_worker(argv, w.log_tmp, o_.limits);
-  if (!pid.ok()) return pid.error();
+  BODYSKIN_TRY(pid);
   running_.emplace(*pid, std::move(w));
   return ok_status();
 }

@@ -118,7 +118,7 @@ Status check_body_points(const CleanReport& report) {
 
 Result<CleanResult> clean_scan(const PointCloud& scan, const CleanOptions& options) {
   auto cleaned = clean_points(scan, options);
-  if (!cleaned.ok()) return cleaned.error();
+  BODYSKIN_TRY(cleaned);
   BODYSKIN_RETURN_IF_ERROR(check_body_points(cleaned->report));
   return cleaned;
 }

@@ -265,7 +265,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
 
 Status write_report(const std::string& path, const nlohmann::json& rep) {
   auto f = AtomicOutput::create(path);
-  if (!f.ok()) return f.error();
+  BODYSKIN_TRY(f);
   f->write(dump_json(rep, 2) + "\n");
   return f->commit();
 }

@@ -71,7 +71,7 @@ Status commit_with_truth(const SimulateOptions& o, const nlohmann::json& truth,
                          OutputSet& outputs) {
   if (!o.truth.empty()) {
     auto f = AtomicOutput::create(o.truth);
-    if (!f.ok()) return f.error();
+    BODYSKIN_TRY(f);
     f->write(dump_json(truth, 2) + "\n");
     if (Status s = f->commit(); !s.ok()) return s;
   }

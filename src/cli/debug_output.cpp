@@ -21,7 +21,7 @@ void put_vertex(AtomicOutput& f, const Eigen::Vector3d& p) {
 Status write_quadmesh(const std::string& path, const QuadMesh& m,
                       const std::vector<Eigen::Vector3d>& vertices) {
   auto f = AtomicOutput::create(path);
-  if (!f.ok()) return f.error();
+  BODYSKIN_TRY(f);
   for (const auto& v : vertices) put_vertex(*f, v);
   for (Segment s : kAllSegments) {
     f->write(std::string("g ") + to_string(s) + "\n");
@@ -42,7 +42,7 @@ Status write_quadmesh(const std::string& path, const QuadMesh& m,
 
 Status write_control_nets(const std::string& path, const PatchSurface& s) {
   auto f = AtomicOutput::create(path);
-  if (!f.ok()) return f.error();
+  BODYSKIN_TRY(f);
   for (const Patch& p : s.patches) {
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j < 4; ++j) put_vertex(*f, p.cp[i][j]);
@@ -64,7 +64,7 @@ Status write_control_nets(const std::string& path, const PatchSurface& s) {
 Status write_tessellation(const std::string& path, const PatchSurface& s) {
   const Tessellation t = tessellate_uniform(s, 8);
   auto f = AtomicOutput::create(path);
-  if (!f.ok()) return f.error();
+  BODYSKIN_TRY(f);
   for (const auto& v : t.mesh.vertices) put_vertex(*f, v);
   for (const auto& tri : t.mesh.triangles) {
     f->write("f " + std::to_string(tri[0] + 1) + " " + std::to_string(tri[1] + 1) + " " +

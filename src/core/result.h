@@ -83,3 +83,10 @@ inline Status ok_status() { return Ok{}; }
     auto bodyskin_status_ = (expr);                              \
     if (!bodyskin_status_.ok()) return bodyskin_status_.error(); \
   } while (0)
+
+// Return the error a Result<...> variable holds, if any (the variable is not copied: it may
+// hold a mesh). For an expression, BODYSKIN_RETURN_IF_ERROR.
+#define BODYSKIN_TRY(result)                     \
+  do {                                           \
+    if (!(result).ok()) return (result).error(); \
+  } while (0)

@@ -86,7 +86,7 @@ bool is_pcd_keyword(std::string_view t) {
 
 Result<ScanFormat> detect_scan_format(const std::string& path) {
   auto opened = io::ByteSource::open(path);
-  if (!opened.ok()) return opened.error();
+  BODYSKIN_TRY(opened);
   io::ByteSource& src = opened.value();
   const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(src.size(), kHead));
   if (!src.require(want))
@@ -127,7 +127,7 @@ Result<ScanFormat> detect_scan_format(const std::string& path) {
 Result<PointCloud> read_scan(const std::string& path, ScanFormat format) {
   if (format == ScanFormat::kAuto) {
     auto detected = detect_scan_format(path);
-    if (!detected.ok()) return detected.error();
+    BODYSKIN_TRY(detected);
     format = detected.value();
   }
   switch (format) {

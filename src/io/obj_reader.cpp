@@ -123,10 +123,10 @@ Status parse_obj(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
 
 Result<PointCloud> read_obj_points(const std::string& path) {
   auto opened = io::ByteSource::open(path);
-  if (!opened.ok()) return opened.error();
+  BODYSKIN_TRY(opened);
   PointCloud cloud;
   Status st = io::parse_obj(opened.value(), cloud.positions, &cloud.triangles);
-  if (!st.ok()) return st.error();
+  BODYSKIN_TRY(st);
   return cloud;
 }
 

@@ -187,7 +187,7 @@ Status HeaderParser::keyword(std::string_view kw, Tokenizer& tk, std::uint64_t l
   if (kw == "SIZE") {
     BODYSKIN_RETURN_IF_ERROR(once(have_size, kw, ln));
     auto v = per_field(kw, tk, ln);
-    if (!v.ok()) return v.error();
+    BODYSKIN_TRY(v);
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string_view s = (*v)[i];
       if (s != "1" && s != "2" && s != "4" && s != "8") {
@@ -201,7 +201,7 @@ Status HeaderParser::keyword(std::string_view kw, Tokenizer& tk, std::uint64_t l
   if (kw == "TYPE") {
     BODYSKIN_RETURN_IF_ERROR(once(have_type, kw, ln));
     auto v = per_field(kw, tk, ln);
-    if (!v.ok()) return v.error();
+    BODYSKIN_TRY(v);
     for (std::size_t i = 0; i < v->size(); ++i) {
       const std::string_view t = (*v)[i];
       if (t != "F" && t != "I" && t != "U") {
@@ -215,7 +215,7 @@ Status HeaderParser::keyword(std::string_view kw, Tokenizer& tk, std::uint64_t l
   if (kw == "COUNT") {
     BODYSKIN_RETURN_IF_ERROR(once(have_count, kw, ln));
     auto v = per_field(kw, tk, ln);
-    if (!v.ok()) return v.error();
+    BODYSKIN_TRY(v);
     for (std::size_t i = 0; i < v->size(); ++i) {
       std::uint64_t n = 0;
       if (parse_number((*v)[i], n) != NumStatus::kOk || n == 0 || n > kMaxFieldCount) {
@@ -661,15 +661,15 @@ Status read_compressed(ByteSource& src, const Header& h, const Layout& lay, Sink
 
 Result<PointCloud> read(const std::string& path, PcdStats* stats) {
   auto opened = ByteSource::open(path);
-  if (!opened.ok()) return opened.error();
+  BODYSKIN_TRY(opened);
   ByteSource& src = opened.value();
 
   HeaderParser parser{src, path, {}};
   auto header = parser.run();
-  if (!header.ok()) return header.error();
+  BODYSKIN_TRY(header);
   const Header& h = header.value();
   auto layout = layout_of(path, h);
-  if (!layout.ok()) return layout.error();
+  BODYSKIN_TRY(layout);
   if (h.points == 0)
     return line_error(path, h.data_line, "the header promises 0 points: the scan has no points");
 
@@ -687,7 +687,7 @@ Result<PointCloud> read(const std::string& path, PcdStats* stats) {
       st = read_compressed(src, h, *layout, sink);
       break;
   }
-  if (!st.ok()) return st.error();
+  BODYSKIN_TRY(st);
   if (cloud.empty()) {
     return line_error(path, h.data_line,
                       "all " + std::to_string(h.points) +

@@ -882,11 +882,11 @@ Status read_ascii_vertices(ByteSource& src, const Element& el, const VertexLayou
 
 Result<PointCloud> read_ply(const std::string& path) {
   auto opened = ByteSource::open(path);
-  if (!opened.ok()) return opened.error();
+  BODYSKIN_TRY(opened);
   ByteSource& src = opened.value();
 
   auto header = parse_header(src);
-  if (!header.ok()) return header.error();
+  BODYSKIN_TRY(header);
   const Header& h = header.value();
 
   std::size_t vi = h.elements.size();
@@ -899,7 +899,7 @@ Result<PointCloud> read_ply(const std::string& path) {
   if (vi == h.elements.size())
     return line_error(path, h.end_line, "the header has no 'vertex' element");
   auto layout = vertex_layout(path, h.elements[vi]);
-  if (!layout.ok()) return layout.error();
+  BODYSKIN_TRY(layout);
   if (h.elements[vi].count == 0) {
     return line_error(path, h.elements[vi].line,
                       "element 'vertex' has 0 vertices: the scan has no points");
@@ -933,7 +933,7 @@ Result<PointCloud> read_ply(const std::string& path) {
       st = read_binary_body<!kBigHost>(src, h, vi, layout.value(), faces, cloud);
       break;
   }
-  if (!st.ok()) return st.error();
+  BODYSKIN_TRY(st);
   return cloud;
 }
 

@@ -44,7 +44,7 @@ Status write_ply(const std::string& path, const PointCloud& cloud, PlyEncoding e
                                           std::to_string(cloud.intensity.size()) + " intensities"};
   }
   auto out = AtomicOutput::create(path);
-  if (!out.ok()) return out.error();
+  BODYSKIN_TRY(out);
 
   std::string header = "ply\nformat ";
   switch (encoding) {

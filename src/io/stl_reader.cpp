@@ -267,10 +267,10 @@ Status parse_stl(ByteSource& src, std::vector<Eigen::Vector3d>& vertices,
 
 Result<PointCloud> read_stl_points(const std::string& path) {
   auto opened = io::ByteSource::open(path);
-  if (!opened.ok()) return opened.error();
+  BODYSKIN_TRY(opened);
   PointCloud cloud;
   Status st = io::parse_stl(opened.value(), cloud.positions, &cloud.triangles);
-  if (!st.ok()) return st.error();
+  BODYSKIN_TRY(st);
   return cloud;
 }
 

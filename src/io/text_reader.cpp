@@ -339,11 +339,11 @@ Status ColumnReader::run() {
 
 Result<PointCloud> read_text_columns(const std::string& path) {
   auto opened = io::ByteSource::open(path);
-  if (!opened.ok()) return opened.error();
+  BODYSKIN_TRY(opened);
   PointCloud cloud;
   ColumnReader reader(opened.value(), cloud);
   Status st = reader.run();
-  if (!st.ok()) return st.error();
+  BODYSKIN_TRY(st);
   return cloud;
 }
 

@@ -180,12 +180,12 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   };
   auto leg_l =
       field(Segment::kLeftLeg, zmin[index_of(Segment::kLeftLeg)], zc + half, options.field);
-  if (!leg_l.ok()) return leg_l.error();
+  BODYSKIN_TRY(leg_l);
   auto leg_r =
       field(Segment::kRightLeg, zmin[index_of(Segment::kRightLeg)], zc + half, options.field);
-  if (!leg_r.ok()) return leg_r.error();
+  BODYSKIN_TRY(leg_r);
   auto torso = field(Segment::kTorso, zc - half, za + half, options.field);
-  if (!torso.ok()) return torso.error();
+  BODYSKIN_TRY(torso);
   // Each arm is a tube from its hand up to its armpit: along Z (top at za) or, held out,
   // along its own axis (grid/cylinder_field.h), the top at the plane through its armpit.
   struct ArmTube {
@@ -215,13 +215,13 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
                                 to_string(t.segment));
   };
   auto arm_l = arm_field(tube_l);
-  if (!arm_l.ok()) return arm_l.error();
+  BODYSKIN_TRY(arm_l);
   auto arm_r = arm_field(tube_r);
-  if (!arm_r.ok()) return arm_r.error();
+  BODYSKIN_TRY(arm_r);
   FieldOptions head_options = options.field;
   head_options.fill_chords = held_out;
   auto head = field(Segment::kHead, za - half, ztop, head_options);
-  if (!head.ok()) return head.error();
+  BODYSKIN_TRY(head);
 
   BodyMesh out;
   out.z_crotch = zc;

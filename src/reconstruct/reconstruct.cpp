@@ -45,7 +45,7 @@ class StageTimer {
 Status decide_axes_step(PointCloud& scan, const ReconstructOptions& o, Reconstruction& r) {
   if (scan.empty()) return reconstruct_error("the scan has no points");
   auto axes = normalize_axes(scan.positions, o.units, o.up);
-  if (!axes.ok()) return axes.error();
+  BODYSKIN_TRY(axes);
   r.axes = *axes;
   return ok_status();
 }
@@ -92,7 +92,7 @@ Status clean_step(PointCloud& scan, const ReconstructOptions& o, Reconstruction&
   CleanOptions clean = o.clean;
   if (r.mesh_input.clean_skipped) clean.spatial = clean.proximity = false;
   auto cleaned = clean_points(scan, clean);
-  if (!cleaned.ok()) return cleaned.error();
+  BODYSKIN_TRY(cleaned);
   r.clean = std::move(*cleaned);  // kept when too few are left: what a failed run shows
   return check_body_points(r.clean.report);
 }
@@ -146,21 +146,21 @@ Status segment_step(const ReconstructOptions& o, Reconstruction& r) {
                      "the other way up): if the body is upside down, give --up " +
                      other};
   }
-  if (!seg.ok()) return seg.error();
+  BODYSKIN_TRY(seg);
   r.segmentation = std::move(*seg);
   return ok_status();
 }
 
 Status grid_join_step(const ReconstructOptions& o, Reconstruction& r) {
   auto mesh = build_body_mesh(r.clean.body, r.segmentation, o.join);
-  if (!mesh.ok()) return mesh.error();
+  BODYSKIN_TRY(mesh);
   r.body_mesh = std::move(*mesh);
   return ok_status();
 }
 
 Status patch_step(Reconstruction& r) {
   auto patches = build_patches(r.body_mesh.mesh);
-  if (!patches.ok()) return patches.error();
+  BODYSKIN_TRY(patches);
   r.patches = std::move(*patches);
   return ok_status();
 }

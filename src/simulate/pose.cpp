@@ -185,17 +185,17 @@ Result<LegPose> legs_of(const Banded& b) {
 
 Result<LegPose> measure_legs(const TriMesh& mesh) {
   auto b = banded(mesh);
-  if (!b.ok()) return b.error();
+  BODYSKIN_TRY(b);
   return legs_of(*b);
 }
 
 Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm) {
   if (!(gap_mm > 0)) return usage_error("pose: the thigh gap must be > 0 mm");
   auto b = banded(mesh);
-  if (!b.ok()) return b.error();
+  BODYSKIN_TRY(b);
   const double crotch0 = b->crotch;
   const auto legs0 = legs_of(*b);
-  if (!legs0.ok()) return legs0.error();
+  BODYSKIN_TRY(legs0);
   const double g0 = legs0->gap_mm;
   if (gap_mm >= g0) {
     return usage_error("pose: the legs are " + std::to_string(g0) +
@@ -218,9 +218,9 @@ Result<LegPose> pose_legs(TriMesh& mesh, double gap_mm) {
     const LegShift shift{*b, 0.5 * (lo + hi)};
     for (auto& v : posed.vertices) v = shift(v);
     b = banded(posed);
-    if (!b.ok()) return b.error();
+    BODYSKIN_TRY(b);
     const auto legs = legs_of(*b);
-    if (!legs.ok()) return legs.error();
+    BODYSKIN_TRY(legs);
     after = *legs;
     if (std::abs(after.gap_mm - gap_mm) <= kGapToleranceMm) break;
   }
