@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "measure/measure.h"
+#include "measure/test_surfaces.h"
 #include "sanitized.h"
-#include "test_surfaces.h"
 // The chordal sampler is shared with the mesh export tests (the sample body).
 #include "../exporters/mesh/chordal_sampler.h"
 
