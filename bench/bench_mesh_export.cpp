@@ -81,13 +81,13 @@ void run_write(benchmark::State& state, const std::string& name, Write write) {
 void BM_WriteGlbDraco(benchmark::State& state) {
   run_write(state, "body_draco.glb", [](const std::string& p, const Sample& s) {
     const ExportInput in{&s.surface, &s.measures, "neutral_scan", {}};
-    return write_gltf(p, s.tess, s.surface, in, true, true, ExportOptions{}.draco_bits);
+    return write_gltf(p, s.tess, s.surface, in, {true, true, ExportOptions{}.draco_bits});
   });
 }
 void BM_WriteGlbPlain(benchmark::State& state) {
   run_write(state, "body_plain.glb", [](const std::string& p, const Sample& s) {
     const ExportInput in{&s.surface, &s.measures, "neutral_scan", {}};
-    return write_gltf(p, s.tess, s.surface, in, true, false, ExportOptions{}.draco_bits);
+    return write_gltf(p, s.tess, s.surface, in, {true, false, ExportOptions{}.draco_bits});
   });
 }
 void BM_WriteStl(benchmark::State& state) {

@@ -138,8 +138,9 @@ Status write_exports(const std::vector<std::string>& paths, const ExportInput& i
       switch (o.format) {
         case ExportFormat::kGlb:
         case ExportFormat::kGltf:
-          o.status = write_gltf(o.path, *tess, *input.surface, input,
-                                o.format == ExportFormat::kGlb, options.draco, options.draco_bits);
+          o.status = write_gltf(
+              o.path, *tess, *input.surface, input,
+              GltfOptions{o.format == ExportFormat::kGlb, options.draco, options.draco_bits});
           break;
         case ExportFormat::kStl:
           o.status = write_stl(o.path, *tess, input.product_name);

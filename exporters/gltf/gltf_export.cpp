@@ -261,7 +261,9 @@ Status write_gltf_and_bin(const std::string& path, const std::string& bin_path,
 }  // namespace
 
 Status write_gltf(const std::string& path, const Tessellation& tess, const PatchSurface& surface,
-                  const ExportInput& input, bool binary, bool draco, int draco_bits) {
+                  const ExportInput& input, const GltfOptions& options) {
+  const bool binary = options.binary, draco = options.draco;
+  const int draco_bits = options.draco_bits;
   if (draco && (draco_bits < 1 || draco_bits > 30)) {
     return usage_error(path + ": Draco position bits must be in 1..30 (got " +
                        std::to_string(draco_bits) + ")");

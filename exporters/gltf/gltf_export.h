@@ -39,7 +39,13 @@ namespace bodyskin {
 
 inline constexpr int kDracoNormalBits = 10;
 
+struct GltfOptions {
+  bool binary = true;   // .glb (one file); false: .gltf with its buffer in a .bin beside it
+  bool draco = true;    // KHR_draco_mesh_compression
+  int draco_bits = 14;  // Draco position quantization bits, 1..30 (else a usage error)
+};
+
 Status write_gltf(const std::string& path, const Tessellation& tess, const PatchSurface& surface,
-                  const ExportInput& input, bool binary, bool draco, int draco_bits);
+                  const ExportInput& input, const GltfOptions& options);
 
 }  // namespace bodyskin

@@ -109,7 +109,7 @@ fs::path* GltfSampleBody::dir_ = nullptr;
 
 TEST_F(GltfSampleBody, PlainGlbReadsBackClosed) {
   const std::string path = (*dir_ / "plain.glb").string();
-  ASSERT_TRUE(write_gltf(path, body_->tess, body_->surface, input(), true, false, 14).ok());
+  ASSERT_TRUE(write_gltf(path, body_->tess, body_->surface, input(), {true, false, 14}).ok());
   const test::ReadGltf g = test::read_plain(path, true);
   check(g, 1e-6, false);  // float32 positions
   EXPECT_FALSE(g.json.contains("extensionsUsed"));
@@ -117,7 +117,7 @@ TEST_F(GltfSampleBody, PlainGlbReadsBackClosed) {
 
 TEST_F(GltfSampleBody, PlainGltfWritesItsBinBesideIt) {
   const std::string path = (*dir_ / "my body.gltf").string();
-  ASSERT_TRUE(write_gltf(path, body_->tess, body_->surface, input(), false, false, 14).ok());
+  ASSERT_TRUE(write_gltf(path, body_->tess, body_->surface, input(), {false, false, 14}).ok());
   EXPECT_TRUE(fs::exists(*dir_ / "my body.bin"));
   const test::ReadGltf g = test::read_plain(path, false);
   check(g, 1e-6, false);
@@ -126,7 +126,7 @@ TEST_F(GltfSampleBody, PlainGltfWritesItsBinBesideIt) {
 
 TEST_F(GltfSampleBody, DracoGlbDecodesClosedOnOneQuantizationGrid) {
   const std::string path = (*dir_ / "draco.glb").string();
-  ASSERT_TRUE(write_gltf(path, body_->tess, body_->surface, input(), true, true, 14).ok());
+  ASSERT_TRUE(write_gltf(path, body_->tess, body_->surface, input(), {true, true, 14}).ok());
   const test::ReadGltf g = test::read_draco_glb(path);
   // Exact welding works because every primitive is quantized on the same grid. The
   // quantization (0.11 mm steps) adds noise to area and volume (below 1e-3) and merges the
@@ -158,15 +158,15 @@ TEST_F(GltfSampleBody, DracoGlbDecodesClosedOnOneQuantizationGrid) {
   }
   // Compression pays: the Draco file is much smaller than the plain one.
   const std::string plain = (*dir_ / "plain_for_size.glb").string();
-  ASSERT_TRUE(write_gltf(plain, body_->tess, body_->surface, input(), true, false, 14).ok());
+  ASSERT_TRUE(write_gltf(plain, body_->tess, body_->surface, input(), {true, false, 14}).ok());
   EXPECT_GT(static_cast<double>(fs::file_size(plain)) / static_cast<double>(fs::file_size(path)),
             4.0);
 }
 
 TEST_F(GltfSampleBody, CoarserDracoBitsGiveASmallerFile) {
   const std::string a = (*dir_ / "b11.glb").string(), b = (*dir_ / "b16.glb").string();
-  ASSERT_TRUE(write_gltf(a, body_->tess, body_->surface, input(), true, true, 11).ok());
-  ASSERT_TRUE(write_gltf(b, body_->tess, body_->surface, input(), true, true, 16).ok());
+  ASSERT_TRUE(write_gltf(a, body_->tess, body_->surface, input(), {true, true, 11}).ok());
+  ASSERT_TRUE(write_gltf(b, body_->tess, body_->surface, input(), {true, true, 16}).ok());
   EXPECT_LT(fs::file_size(a), fs::file_size(b));
 }
 
@@ -185,7 +185,7 @@ TEST(GltfExport, MissingDirectoryIsAnOutputErrorAndLeavesNothing) {
   for (bool binary : {true, false}) {
     for (bool draco : {true, false}) {
       const std::string path = (d / "no" / (binary ? "x.glb" : "x.gltf")).string();
-      const Status st = write_gltf(path, s.tess, s.surface, s.input(), binary, draco, 14);
+      const Status st = write_gltf(path, s.tess, s.surface, s.input(), {binary, draco, 14});
       ASSERT_FALSE(st.ok());
       EXPECT_EQ(st.error().code, ExitCode::kOutput);
       EXPECT_NE(st.error().message.find(path), std::string::npos) << st.error().message;
@@ -207,10 +207,10 @@ TEST(GltfExport, UnwritableDirectoryIsAnOutputError) {
     fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
   }
   const Small s;
-  const Status a =
-      write_gltf((base / "bodyskin_x.glb").string(), s.tess, s.surface, s.input(), true, true, 14);
+  const Status a = write_gltf((base / "bodyskin_x.glb").string(), s.tess, s.surface, s.input(),
+                              {true, true, 14});
   const Status b = write_gltf((base / "bodyskin_x.gltf").string(), s.tess, s.surface, s.input(),
-                              false, false, 14);
+                              {false, false, 14});
   fs::permissions(d, fs::perms::owner_all);
   for (const Status* st : {&a, &b}) {
     ASSERT_FALSE(st->ok());
@@ -231,8 +231,8 @@ TEST(GltfExport, FailedWriteIsAnOutputErrorAndLeavesNothing) {
   {
     const test::FileSizeLimit limit(4096);
     ASSERT_TRUE(limit.ok());
-    a = write_gltf((d / "x.glb").string(), s.tess, s.surface, s.input(), true, false, 14);
-    b = write_gltf((d / "y.gltf").string(), s.tess, s.surface, s.input(), false, false, 14);
+    a = write_gltf((d / "x.glb").string(), s.tess, s.surface, s.input(), {true, false, 14});
+    b = write_gltf((d / "y.gltf").string(), s.tess, s.surface, s.input(), {false, false, 14});
   }
   for (const Status* st : {&a, &b}) {
     ASSERT_FALSE(st->ok());
@@ -249,7 +249,7 @@ TEST(GltfExport, DracoBitsOutOfRangeIsAUsageError) {
   const Small s;
   for (int bits : {0, 31}) {
     const Status st =
-        write_gltf((d / "x.glb").string(), s.tess, s.surface, s.input(), true, true, bits);
+        write_gltf((d / "x.glb").string(), s.tess, s.surface, s.input(), {true, true, bits});
     ASSERT_FALSE(st.ok());
     EXPECT_EQ(st.error().code, ExitCode::kUsage);
   }

@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   for (const File& f : {File{"plain.glb", true, false}, File{"plain.gltf", false, false},
                         File{"draco.glb", true, true}, File{"draco.gltf", false, true}}) {
     const std::string path = (dir / f.name).string();
-    const Status s = write_gltf(path, tess, surface, input, f.binary, f.draco, defaults.draco_bits);
+    const Status s =
+        write_gltf(path, tess, surface, input, {f.binary, f.draco, defaults.draco_bits});
     if (!s.ok()) {
       std::fprintf(stderr, "error: %s\n", s.error().message.c_str());
       return 1;
