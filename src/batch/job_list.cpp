@@ -8,10 +8,12 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string_view>
 
 #include "batch/outdir_layout.h"
+#include "core/axes.h"
 #include "exporters/output_files.h"
 
 namespace bodyskin::batch {
@@ -283,16 +285,14 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
     explicit_ids.push_back(!job.id.empty());
     if (job.id.empty()) job.id = fs::path(job.scan).stem().string();
     if (const std::string u = lower(cell("units")); !u.empty()) {
-      if (u != "mm" && u != "cm" && u != "m" && u != "auto") {
-        return input_error(where + "units '" + u + "' (take mm, cm, m or auto)");
-      }
-      job.settings.units = u;
+      const std::optional<Units> units = parse_units(u);
+      if (!units) return input_error(where + "units '" + u + "' (take mm, cm, m or auto)");
+      job.settings.units = to_string(*units);
     }
     if (const std::string u = lower(cell("up")); !u.empty()) {
-      if (u != "z" && u != "y" && u != "-y" && u != "-z" && u != "auto") {
-        return input_error(where + "up '" + u + "' (take z, y, -y, -z or auto)");
-      }
-      job.settings.up = u;
+      const std::optional<UpAxis> up = parse_up_axis(u);
+      if (!up) return input_error(where + "up '" + u + "' (take z, y, -y, -z or auto)");
+      job.settings.up = to_string(*up);  // as the CLI takes it: "+z" is "z"
     }
     if (const std::string p = cell("patch_size"); !p.empty()) {
       const auto v = manifest_number(where, "patch_size", p);

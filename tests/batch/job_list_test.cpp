@@ -62,6 +62,22 @@ TEST_F(JobList, ManifestRowsOverrideTheDefaults) {
   EXPECT_EQ(b.settings.formats, defaults.formats);
 }
 
+// Units and up as the CLI reads them (parse_units, parse_up_axis), written as it takes them.
+TEST_F(JobList, ManifestUnitsAndUpAreTheCommandLines) {
+  write("a.ply", "");
+  const std::string m = write("list.csv",
+                              "scan,subject_id,units,up\n"
+                              "a.ply,A,MM,+Z\n"
+                              "a.ply,B,m,-Y\n");
+  auto jobs = expand_inputs({m}, {}, (dir_ / "out").string());
+  ASSERT_TRUE(jobs.ok()) << jobs.error().message;
+  ASSERT_EQ(jobs->size(), 2u);
+  EXPECT_EQ((*jobs)[0].settings.units, "mm");
+  EXPECT_EQ((*jobs)[0].settings.up, "z");
+  EXPECT_EQ((*jobs)[1].settings.units, "m");
+  EXPECT_EQ((*jobs)[1].settings.up, "-y");
+}
+
 TEST_F(JobList, ManifestErrorsNameFileAndLine) {
   const auto error_of = [&](const std::string& text) {
     auto jobs = expand_inputs({write("m.csv", text)}, {}, (dir_ / "out").string());
