@@ -129,10 +129,10 @@ Group join_group(Segment a, Segment b) {
   return kGroups;
 }
 
-Shape measure_shape(const TriMesh& truth, const PatchSurface& surface,
+// `t`: the surface's tessellation at kShapeTessellation.
+Shape measure_shape(const TriMesh& truth, const PatchSurface& surface, const Tessellation& t,
                     const std::array<Eigen::Vector3d, 2>& hands) {
   Shape out;
-  const Tessellation t = tessellate_uniform(surface, kShapeTessellation);
   const std::size_t np = surface.patches.size();
   std::vector<int> vertex_patch(t.mesh.vertices.size(), -1);
   std::vector<Eigen::Vector3d> centre(np, Eigen::Vector3d::Zero());
@@ -393,11 +393,12 @@ int main(int argc, char** argv) {
         u[to_string(s)] = unseen_area[index_of(s)] / 1e6;
       }
       row["distance"] = d;
+      // One coarse tessellation (8 x 8 a patch) for the sections, the shape and the crossings.
+      const Tessellation coarse = tessellate_uniform(r->patches.surface, kShapeTessellation);
       if (print_sections) {
         // Volume by 100 mm bands of height from horizontal sections every 5 mm, mesh
-        // against the surface (tessellated 8 x 8: enough for sections, and fast).
+        // against the surface (the coarse tessellation: enough for sections, and fast).
         constexpr double kSectionStep = 5.0;
-        const Tessellation coarse = tessellate_uniform(r->patches.surface, 8);
         std::map<int, std::pair<double, double>> vol;
         const double top = bounds_of(mesh->vertices).max.z();
         for (double z = kSectionStep / 2; z < top; z += kSectionStep) {
@@ -443,7 +444,8 @@ int main(int argc, char** argv) {
       }
       {
         const Landmarks& lm = r->segmentation.landmarks;
-        const Shape shape = measure_shape(*mesh, r->patches.surface, {lm.left_hand, lm.right_hand});
+        const Shape shape =
+            measure_shape(*mesh, r->patches.surface, coarse, {lm.left_hand, lm.right_hand});
         std::printf(
             "    shape, surface to mesh: distance mean/p95/p99/max mm, normal p50/p95 deg:");
         nlohmann::json sj = nlohmann::json::object();
@@ -469,7 +471,6 @@ int main(int argc, char** argv) {
       {
         // Crossing triangles of the 8 x 8 tessellation, by the group of their patches (a
         // pair counted in each of its two triangles' segment groups when they differ).
-        const Tessellation coarse = tessellate_uniform(r->patches.surface, kShapeTessellation);
         const SelfIntersections x = self_intersections(coarse.mesh);
         std::array<int, kSegmentCount> by{};
         std::vector<char> crossing(r->patches.surface.patches.size(), 0);

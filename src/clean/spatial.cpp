@@ -49,11 +49,13 @@
 #include <map>
 #include <numbers>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "clean/cell_grid.h"
 #include "clean/clean_stages.h"
 #include "core/disjoint_set.h"
+#include "core/weighted_quantile.h"
 
 namespace bodyskin::clean_detail {
 namespace {
@@ -305,8 +307,6 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
   return out;
 }
 
-// Union-find over cells.
-
 // Horizontal moments of a set of points.
 struct Stats {
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
@@ -450,15 +450,7 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   std::vector<std::size_t> sizes(cells);
   for (std::size_t c = 0; c < cells; ++c) sizes[c] = grid.size(static_cast<std::int32_t>(c));
   const auto typical_of = [](std::vector<std::size_t> v) {
-    std::size_t total = 0;
-    for (const std::size_t s : v) total += s;
-    std::sort(v.begin(), v.end());
-    std::size_t seen = 0;
-    for (const std::size_t s : v) {
-      seen += s;
-      if (double(seen) >= kTypicalVoxelQuantile * double(total)) return s;
-    }
-    return v.empty() ? std::size_t{0} : v.back();
+    return point_weighted_quantile(std::move(v), kTypicalVoxelQuantile);
   };
   const std::size_t typical = typical_of(sizes);
   int zlo = std::numeric_limits<int>::max(), zhi = std::numeric_limits<int>::min();

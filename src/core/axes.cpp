@@ -9,6 +9,9 @@
 #include <random>
 #include <tuple>
 #include <unordered_map>
+#include <utility>
+
+#include "core/weighted_quantile.h"
 
 namespace bodyskin {
 
@@ -223,11 +226,15 @@ std::vector<Plane> find_planes(const std::vector<Eigen::Vector3d>& pts, double t
   return planes;
 }
 
-// The points in cubes of side `cube` holding at least `share` of a typical cube's count
-// (the point-weighted 90th percentile).
-std::vector<Eigen::Vector3d> densest(const std::vector<Eigen::Vector3d>& pts, double cube,
-                                     double share) {
-  if (!(cube > 0) || pts.empty()) return {};
+// Each point's cube's count, in cubes of side `cube`, and a typical cube's (the
+// point-weighted 90th percentile of the counts); none for a cube side of 0.
+struct CubeCounts {
+  std::vector<std::size_t> of_point;
+  double typical = 0;
+};
+CubeCounts cube_counts(const std::vector<Eigen::Vector3d>& pts, double cube) {
+  CubeCounts out;
+  if (!(cube > 0) || pts.empty()) return out;
   const auto key = [&](const Eigen::Vector3d& p) {
     const auto c = [&](double v) {
       const double q = v / cube;  // a non-finite coordinate: cube 0
@@ -237,24 +244,15 @@ std::vector<Eigen::Vector3d> densest(const std::vector<Eigen::Vector3d>& pts, do
     return (c(p.x()) << 44) | (c(p.y()) << 22) | c(p.z());
   };
   std::unordered_map<std::uint64_t, std::size_t> count;
-  for (const auto& p : pts) ++count[key(p)];
+  std::vector<std::uint64_t> keys;
+  keys.reserve(pts.size());
+  for (const auto& p : pts) ++count[keys.emplace_back(key(p))];
   std::vector<std::size_t> sizes;
   sizes.reserve(count.size());
   for (const auto& [k, n] : count) sizes.push_back(n);
-  std::sort(sizes.begin(), sizes.end());
-  std::size_t seen = 0, typical = sizes.back();
-  for (const std::size_t n : sizes) {
-    seen += n;
-    if (static_cast<double>(seen) >= 0.9 * static_cast<double>(pts.size())) {
-      typical = n;
-      break;
-    }
-  }
-  std::vector<Eigen::Vector3d> out;
-  for (const auto& p : pts) {
-    if (static_cast<double>(count[key(p)]) >= share * static_cast<double>(typical))
-      out.push_back(p);
-  }
+  out.typical = static_cast<double>(point_weighted_quantile(std::move(sizes), 0.9));
+  out.of_point.reserve(pts.size());
+  for (const std::uint64_t k : keys) out.of_point.push_back(count[k]);
   return out;
 }
 
@@ -299,9 +297,15 @@ Status decide_up(const std::vector<Eigen::Vector3d>& points, AxesDecision& d) {
     // that is ambiguous (kAmbiguousUpRatio); the height is the whole cloud's (the units'
     // range allows for a booth).
     double ey = robust_extent(points, 1), ez = robust_extent(points, 2);
+    CubeCounts cubes;  // of the sample's points, once needed
     for (const double share : kDenseCubeShares) {
       if (std::max(ey, ez) >= kAmbiguousUpRatio * std::min(ey, ez)) break;
-      std::vector<Eigen::Vector3d> dense = densest(sample, largest / kDenseCubes, share);
+      if (cubes.of_point.empty()) cubes = cube_counts(sample, largest / kDenseCubes);
+      std::vector<Eigen::Vector3d> dense;
+      for (std::size_t i = 0; i < cubes.of_point.size(); ++i) {
+        if (static_cast<double>(cubes.of_point[i]) >= share * cubes.typical)
+          dense.push_back(sample[i]);
+      }
       if (dense.size() < kMinPlanePoints) break;
       const double dy = extent_of(dense, 1), dz = extent_of(dense, 2);
       if (std::max(dy, dz) >= kAmbiguousUpRatio * std::min(dy, dz))
