@@ -52,8 +52,11 @@ set(CMAKE_UNITY_BUILD ${BODYSKIN_UNITY_BUILD})
 add_subdirectory(src)
 add_subdirectory(exporters)
 add_subdirectory(freecad_plugin)
-if(NOT BODYSKIN_SANITIZED)  # the measuring programs are not run instrumented
-  add_subdirectory(tools)
+# The measuring programs (evaluate_*, make_scanner_meshes): not run instrumented, and not
+# part of `all` (no test runs them; ~30 s of the build): `cmake --build build --target
+# measuring_tools`, or one of them by name.
+if(NOT BODYSKIN_SANITIZED)
+  add_subdirectory(tools EXCLUDE_FROM_ALL)
 endif()
 
 if(BODYSKIN_BUILD_TESTS)

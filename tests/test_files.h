@@ -11,6 +11,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace bodyskin::test {
 
@@ -27,12 +29,34 @@ class ScopedEnv {
   const char* name_;
 };
 
-// A fresh, empty folder "<tmp>/bodyskin_<name>_<pid>".
+// The scratch folders this test program made, removed when it exits (each test runs in a
+// process of its own under ctest, so a run leaves nothing in <tmp>).
+class ScratchDirs {
+ public:
+  static void add(const std::filesystem::path& d) {
+    static ScratchDirs dirs;
+    dirs.paths_.push_back(d);
+  }
+  ~ScratchDirs() {
+    for (const auto& d : paths_) {
+      std::error_code ec;
+      std::filesystem::permissions(d, std::filesystem::perms::owner_all,
+                                   std::filesystem::perm_options::add, ec);
+      std::filesystem::remove_all(d, ec);
+    }
+  }
+
+ private:
+  std::vector<std::filesystem::path> paths_;
+};
+
+// A fresh, empty folder "<tmp>/bodyskin_<name>_<pid>", removed when the program exits.
 inline std::filesystem::path scratch_dir(const std::string& name) {
   std::filesystem::path d = std::filesystem::temp_directory_path() /
                             ("bodyskin_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  ScratchDirs::add(d);
   return d;
 }
 

@@ -1,4 +1,6 @@
 # Programs that measure the pipeline against the ground truth (not tests, not benchmarks).
+# Outside `all` (the top CMakeLists.txt); `measuring_tools` builds every one.
+add_custom_target(measuring_tools)
 add_executable(evaluate_bodies evaluate_bodies.cpp)
 target_link_libraries(evaluate_bodies PRIVATE bodyskin_reconstruct bodyskin_tessellate bodyskin_simulate
                       bodyskin_io bodyskin_core nlohmann_json::nlohmann_json)
@@ -47,4 +49,9 @@ if(TARGET meshoptimizer::meshoptimizer)
     BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies")
 else()
   message(STATUS "meshoptimizer not found (libmeshoptimizer-dev): tools/make_scanner_meshes and evaluate_corpus are not built")
+endif()
+
+add_dependencies(measuring_tools evaluate_bodies evaluate_meshes)
+if(TARGET make_scanner_meshes)
+  add_dependencies(measuring_tools make_scanner_meshes evaluate_corpus)
 endif()

@@ -440,7 +440,9 @@ SimulatedScan thinned_above(const TriMesh& mesh, double z_dense, std::uint32_t k
 TEST(Clean, DensityStepsTenfoldWithHeight) {
   REQUIRE_BODY();
   const TriMesh mesh = placed_body({});
-  for (const double z_dense : {500.0, 1000.0}) {
+  // The dense feet alone with small inputs (tests/sanitized.h): the same code, one scan.
+  for (const double z_dense :
+       test::small_inputs() ? std::vector<double>{500.0} : std::vector<double>{500.0, 1000.0}) {
     SCOPED_TRACE(z_dense);
     const SimulatedScan scan = thinned_above(mesh, z_dense, 10);
     // Stages 1 and 2 (intensity, floor and walls): the body stays whole.

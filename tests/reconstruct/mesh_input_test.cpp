@@ -115,7 +115,10 @@ INSTANTIATE_TEST_SUITE_P(ScannerMeshes, ScannerMesh, ::testing::ValuesIn(other_m
 // within 0.2 %. (The 1.95 m versions of the same two bodies are still +1.6-1.9 %:
 // tools/evaluate_corpus.)
 TEST(MeshInput, TPoseMeshesAreWithinTheTargets) {
-  for (const char* name : {"mh_raw_15k", "mh_male_15k"}) {
+  // One body with small inputs (tests/sanitized.h): the same code, half the reconstructions.
+  for (const char* name : test::small_inputs()
+                              ? std::vector<const char*>{"mh_raw_15k"}
+                              : std::vector<const char*>{"mh_raw_15k", "mh_male_15k"}) {
     SCOPED_TRACE(name);
     auto scan = read_scan(mesh_path(name));
     ASSERT_TRUE(scan.ok()) << scan.error().message;

@@ -12,10 +12,13 @@
 #include <numbers>
 #include <random>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "core/axes.h"
 #include "io/mesh_reader.h"
 #include "reconstruct/plausibility.h"
+#include "sanitized.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/depth_camera.h"
 #include "simulate/placement.h"
@@ -187,7 +190,9 @@ TEST(Reconstruct, ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch) {
   auto legs = pose_legs(mesh, 10);
   ASSERT_TRUE(legs.ok()) << legs.error().message;
   for (const double turn : {30.0, 74.0, 111.0}) {
-    for (const std::uint64_t seed : {2u, 3u}) {
+    // One seed per turn with small inputs (tests/sanitized.h): the same code, half the scans.
+    for (const std::uint64_t seed : test::small_inputs() ? std::vector<std::uint64_t>{2u}
+                                                         : std::vector<std::uint64_t>{2u, 3u}) {
       SCOPED_TRACE(testing::Message() << "turn " << turn << " seed " << seed);
       TriMesh turned = mesh;
       stand_in_scanner(turned, {turn, 0, 0, 0});
@@ -405,6 +410,9 @@ TEST(Reconstruct, DensityTenTimesHigherInOneRegionThanElsewhere) {
     std::function<bool(const Eigen::Vector3d&)> is_dense;
     bool crotch_checked;
   };
+  // With small inputs (tests/sanitized.h) one step with height and one from front to back:
+  // the same stages (the wall filter's sparse sides, the fragments' joins) on two scans.
+  const bool small = test::small_inputs();
   const Region regions[] = {
       {"dense below 500 mm", [](const Eigen::Vector3d& q) { return q.z() < 500; }, true},
       {"dense in every other 200 mm band",
@@ -414,6 +422,9 @@ TEST(Reconstruct, DensityTenTimesHigherInOneRegionThanElsewhere) {
       {"dense behind", behind, true},
   };
   for (const Region& region : regions) {
+    if (small && region.name != std::string("dense below 500 mm") &&
+        region.name != std::string("dense behind"))
+      continue;
     SCOPED_TRACE(region.name);
     auto r = reconstruct(thinned(region.is_dense), {});
     ASSERT_TRUE(r.ok()) << r.error().message;
