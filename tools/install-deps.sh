@@ -21,6 +21,9 @@ packages=(
   # exporters: OpenCASCADE 7.6 (its CMake targets also link libtbb), tinygltf, Draco
   libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
   libocct-data-exchange-dev libtbb-dev libtinygltf-dev libdraco-dev
+  # the views (--views; exporters/render): OpenCASCADE's V3d viewer on Mesa's OpenGL, in an
+  # Xvfb when there is no display
+  libocct-visualization-dev libgl1-mesa-dri
   # readers of the written files in the tests: FreeCAD (freecadcmd), Node.js for the
   # Khronos glTF validator and Google's Draco decoder (npm ci, tests/exporters/js)
   freecad xvfb xauth

@@ -8,8 +8,10 @@
 #
 # Left out (ctest -E), as they only run third-party programs on our output and run in the
 # normal build: FreeCadImport.* (not even built there) and freecad_plugin_* (freecadcmd), gltf_node_check (the
-# Khronos validator under node), clang_format. The sample body's STEP/IGES read-backs
-# (SampleBody.Step*, SampleBody.Iges*) too: nearly all of their time is OCCT's own writers
+# Khronos validator under node), clang_format, and the views (Cli.ReconstructWithViews...;
+# RenderViews.* is not even built there): nearly all their time is Mesa's software OpenGL
+# and the X server, not instrumented, and Mesa's own allocations would be leaks to
+# LeakSanitizer. The sample body's STEP/IGES read-backs (SampleBody.Step*, SampleBody.Iges*) too: nearly all of their time is OCCT's own writers
 # and readers, which are not instrumented; the builder itself runs under the sanitizers in
 # the test-surface cases (BuildSolid.*, WriteStep.*, WriteIges.*). OCCT and FreeCAD are
 # not built with the sanitizers; tests/sanitizers/lsan.supp silences leaks whose frames
@@ -32,7 +34,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/sanitizer-build.sh
-THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)'
+THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)|^Cli\.ReconstructWithViews'
 LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInfinityAreUsageErrorsForEveryFloatOption|NonUtf8FileNamesAreEscapedInEveryJsonOutput|AnOutputFailingLateLeavesEveryPreviousOutputAsItWas|ATooFineToleranceFailsEarlyAndSaysWhatFits|ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
 # And the variations on a scanned body (placements, heights, noise, turns: 5-17 s each
 # instrumented, the simulator's ray casting most of it); one of each family stays in the

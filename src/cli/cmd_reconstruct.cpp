@@ -17,6 +17,7 @@
 #include "core/source_date.h"
 #include "core/temp_registry.h"
 #include "exporters/export.h"
+#include "exporters/render/render_views.h"
 #include "io/scan_reader.h"
 #include "reconstruct/plausibility.h"
 #include "reconstruct/reconstruct.h"
@@ -26,7 +27,7 @@ namespace bodyskin::cli {
 namespace {
 
 struct ReconstructCliOptions {
-  std::string scan, report, debug_dir;
+  std::string scan, report, debug_dir, views_dir;
   std::vector<std::string> outputs;
   ExportOptions exports;
   bool no_draco = false;
@@ -141,6 +142,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
   j["warnings"] = nlohmann::json::array();  // the plausibility checks' (plausibility.h)
   j["patch_size_mm"] = o.pipeline.join.patch_size_mm;
   j["outputs"] = o.outputs;
+  if (!o.views_dir.empty()) j["views"] = body_view_paths(o.views_dir);
   j["timings_ms"] = nlohmann::json::object();
   if (!run) return j;
   using enum PipelineStage;
@@ -290,6 +292,7 @@ int fail_with_evidence(const ReconstructCliOptions& o, OutputSet& outputs, Evide
     ev.report["error"] = {
         {"stage", stage}, {"message", e.message}, {"exit_code", static_cast<int>(e.code)}};
     ev.report["outputs"] = nlohmann::json::array();  // none was written
+    if (ev.report.contains("views")) ev.report["views"] = nlohmann::json::array();
     if (Status s = write_report(o.report, ev.report); s.ok()) {
       keep.push_back(o.report);
     } else {
@@ -307,7 +310,7 @@ int fail_with_evidence(const ReconstructCliOptions& o, OutputSet& outputs, Evide
 }
 
 // Every file the run writes, each named by its option for the messages: -o (and a .gltf's
-// buffer), --report, --debug-dir's files.
+// buffer), --report, --debug-dir's files, --views' pictures.
 std::vector<NamedOutput> outputs_of(const ReconstructCliOptions& o) {
   std::vector<NamedOutput> out;
   for (const std::string& path : o.outputs) {
@@ -320,6 +323,9 @@ std::vector<NamedOutput> outputs_of(const ReconstructCliOptions& o) {
     for (const std::string& file : debug_output_paths(o.debug_dir)) {
       out.push_back({"--debug-dir", file});
     }
+  }
+  if (!o.views_dir.empty()) {
+    for (const std::string& file : body_view_paths(o.views_dir)) out.push_back({"--views", file});
   }
   return out;
 }
@@ -353,15 +359,17 @@ int run(ReconstructCliOptions o) {
   }
   const std::vector<NamedOutput> named = outputs_of(o);
   if (Status s = check_distinct_outputs({o.scan}, named); !s.ok()) return report(s.error());
-  // The debug folder is made now, for its files' temporaries; removed again if the run
-  // fails and it was new.
-  bool made_debug_dir = false;
-  if (!o.debug_dir.empty()) {
+  // The debug and views folders are made now, for their files' temporaries; removed again
+  // if the run fails and they were new.
+  std::vector<std::string> made_dirs;
+  for (const auto& [dir, what] :
+       {std::pair{o.debug_dir, "debug"}, std::pair{o.views_dir, "views"}}) {
+    if (dir.empty()) continue;
     std::error_code ec;
-    made_debug_dir = std::filesystem::create_directories(o.debug_dir, ec);
+    if (std::filesystem::create_directories(dir, ec)) made_dirs.push_back(dir);
     if (ec) {
-      return report(
-          output_error("cannot create the debug folder " + o.debug_dir + ": " + ec.message()));
+      return report(output_error(std::string("cannot create the ") + what + " folder " + dir +
+                                 ": " + ec.message()));
     }
   }
   std::vector<std::string> paths;
@@ -372,11 +380,11 @@ int run(ReconstructCliOptions o) {
     auto set = OutputSet::open(paths);
     code = set.ok() ? reconstruct_and_write(o, transform, selection, **set) : report(set.error());
   }
-  // A new debug folder that holds nothing after a failure (the set removed its files, and no
+  // A new folder that holds nothing after a failure (the set removed its files, and no
   // stage's files were kept) goes again.
-  std::error_code ec;
-  if (code != 0 && made_debug_dir && std::filesystem::is_empty(o.debug_dir, ec)) {
-    std::filesystem::remove(o.debug_dir, ec);
+  for (const std::string& dir : made_dirs) {
+    std::error_code ec;
+    if (code != 0 && std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
   }
   return code;
 }
@@ -499,6 +507,14 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     progress.end();
     if (!s.ok()) return fail_with_evidence(o, outputs, {rep, debug_files, ""}, "write", s.error());
   }
+  if (!o.views_dir.empty()) {
+    progress.begin("views " + o.views_dir);
+    Status s =
+        render_views(r->patches.surface, body_views(r->segmentation.landmarks, r->patches.surface),
+                     body_view_paths(o.views_dir));
+    progress.end();
+    if (!s.ok()) return fail_with_evidence(o, outputs, {rep, debug_files, ""}, "write", s.error());
+  }
   if (!o.report.empty()) {
     if (Status s = write_report(o.report, rep); !s.ok()) return report(s.error());
   }
@@ -605,6 +621,10 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--debug-dir", o->debug_dir,
                   "Write every stage's output (PLY, OBJ) here; after a failure, those of the "
                   "stages that ran");
+  cmd->add_option("--views", o->views_dir,
+                  "Write PNG pictures of the surface here: the whole body from three sides and "
+                  "close-ups of the armpits, shoulders and crotch (OpenGL offscreen; an Xvfb is "
+                  "started when DISPLAY is not set)");
   cmd->add_flag("-v,--verbose", o->verbose,
                 "Progress per stage even when stderr is not a terminal");
   return [o] { return run(*o); };

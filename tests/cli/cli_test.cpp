@@ -182,6 +182,35 @@ TEST_F(Cli, InfoOnTheBundledSample) {
   EXPECT_NE(r.out.find("up z (auto"), std::string::npos) << r.out;
 }
 
+// --views: the eleven pictures of exporters/render (the whole body, the joins), listed in
+// the report; with the viewer unable to start (no DISPLAY, no Xvfb on PATH) the run fails
+// as an output error and writes none of its files.
+TEST_F(Cli, ReconstructWithViewsWritesThePicturesAndListsThem) {
+  const fs::path rep = dir_ / "report.json", views = dir_ / "views", stl = dir_ / "body.stl";
+  const std::string args = std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR +
+                           "/neutral_scan.ply -o " + stl.string() + " --report " + rep.string() +
+                           " --views " + views.string();
+  {
+    test::ScopedEnv no_display("DISPLAY", "");
+    test::ScopedEnv no_xvfb("PATH", (dir_ / "nothing").c_str());
+    CliRun r = run(args);
+    EXPECT_EQ(r.code, 4) << r.err;
+    EXPECT_NE(r.err.find("error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("Xvfb"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(stl));
+    EXPECT_FALSE(fs::exists(views)) << "a new views folder left behind";
+  }
+  CliRun r = run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(rep));
+  ASSERT_EQ(j["views"].size(), 11u);
+  for (const auto& v : j["views"]) {
+    const std::string png = slurp(v.get<std::string>());
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << v;
+  }
+  EXPECT_EQ(test::files_in(views), 11u);
+}
+
 TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
   const fs::path rep = dir_ / "report.json", dbg = dir_ / "debug";
   CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR +
