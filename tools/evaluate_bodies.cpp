@@ -253,6 +253,12 @@ int main(int argc, char** argv) {
       opts.join.field.sectors = std::stoi(next());
     else if (a == "--foot-turning")
       opts.join.foot_turning_share = std::stod(next());
+    else if (a == "--fit-fairness")
+      opts.fit.fairness = std::stod(next());
+    else if (a == "--no-fit")
+      opts.fit.enabled = false;
+    else if (a == "--shoulder-blend")
+      opts.join.shoulder_blend_mm = std::stod(next());
     else if (a == "--slice")
       opts.join.field.slice_mm = std::stod(next());
     else if (a == "--arms-in")
@@ -260,12 +266,12 @@ int main(int argc, char** argv) {
     else if (a == "--rotate")
       place.rotate_deg = std::stod(next());
     else {
-      std::fprintf(
-          stderr,
-          "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
-          "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
-          "[--sectors N] [--slice MM] [--foot-turning SHARE] [--arms-in DEG] [--rotate DEG] "
-          "[--vertices CSV]\n");
+      std::fprintf(stderr,
+                   "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
+                   "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
+                   "[--sectors N] [--slice MM] [--foot-turning SHARE] [--fit-fairness W] "
+                   "[--no-fit] [--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
+                   "[--vertices CSV]\n");
       return 2;
     }
   }

@@ -35,6 +35,7 @@ struct ReconstructCliOptions {
   ReconstructOptions pipeline;
   float min_intensity = -1;  // < 0: from the histogram
   bool verbose = false;
+  bool no_fit = false;                 // --no-fit
   bool require_complete = false;       // --require-complete: coverage warnings are errors
   bool vertices_only = false;          // --vertices-only: a mesh's faces ignored
   std::optional<std::string> patches;  // --patches: the part to write (none: the whole body)
@@ -217,6 +218,12 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
     j["mesh"] = {{"crotch_seam_edges", r.body_mesh.crotch_seam_edges},
                  {"armpit_seam_edges", r.body_mesh.armpit_seam_edges}};
   }
+  if (run->completed(kFit)) {
+    j["fit"] = {{"vertices", r.fit.vertices},
+                {"fitted_vertices", r.fit.fitted},
+                {"mean_move_mm", r.fit.mean_move_mm},
+                {"max_move_mm", r.fit.max_move_mm}};
+  }
   if (run->completed(kPatch)) {
     const PatchStats& ps = r.patches.stats;
     j["mesh"].update({{"extraordinary_vertices", ps.extraordinary_vertices},
@@ -337,6 +344,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
 int run(ReconstructCliOptions o) {
   install_interrupt_cleanup("reconstruct");
   o.exports.draco = !o.no_draco;
+  o.pipeline.fit.enabled = !o.no_fit;
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
   if (auto epoch = source_date_epoch(); !epoch.ok()) return report(epoch.error());
@@ -615,6 +623,14 @@ Runner add_reconstruct_command(CLI::App& app) {
                   "Grid mean-filter passes (-1: from the measured noise)")
       ->check(CLI::Range(-1, 20))
       ->capture_default_str();
+  cmd->add_option("--fit-fairness", o->pipeline.fit.fairness,
+                  "Fit stage: weight of the smoothness of the vertices' displacements against "
+                  "the points (larger: smoother, less close to the points)")
+      ->check(finite_number())
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  cmd->add_flag("--no-fit", o->no_fit,
+                "Leave the vertices where the grid put them (no least-squares fit to the points)");
   cmd->add_flag("--require-complete", o->require_complete,
                 "Fail (exit 5) when the scan misses a region of the torso or a leg over 90 deg "
                 "x 100 mm (a capture from one side), instead of warning");

@@ -447,7 +447,19 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
     std::vector<int> row(nh);
     for (int j = 0; j < nh; ++j) {
       const double z = h < zb ? h + rise[j] * (1 - (h - za) / (zb - za)) : h;
-      row[j] = b.add(head->eval(hsig[j], z));
+      Vec3 p = head->eval(hsig[j], z);
+      const double blend = options.shoulder_blend_mm;
+      if (!held_out && h - za < blend) {
+        // Just above the armpits the head's field is a poor guide (its slices hold the torso
+        // and the arms' roots merging; their sector medians mix both): the first rows go on
+        // straight up from the row below the join (torso and arms) and turn into the head's
+        // field over `blend`, smoothly.
+        const Vec3& base = b.m.vertices[hrow0[j]];
+        const Vec3 up(base.x(), base.y(), z);
+        const double t = (h - za) / blend, s = t * t * (3 - 2 * t);
+        p = (1 - s) * up + s * p;
+      }
+      row[j] = b.add(p);
     }
     H.push_back(std::move(row));
   }

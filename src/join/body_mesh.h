@@ -34,6 +34,14 @@ struct JoinOptions {
   // Measured on the shared bodies: 0 -> 0.65 lowers the legs' worst mean vertex
   // distance from 2.08 to 2.02 mm (toe tips), more moves columns off the foot's sides.
   double foot_turning_share = 0.65;
+  // Arms down, the head's rows go on straight up from the armpits' row and turn into the
+  // head's field over this height (smoothstep): the field's lowest slices mix the torso and
+  // the arms' roots, and their rows folded under the row below (the lip at armpit height).
+  // Measured on the four bodies, seed 1, with the fit (tools/evaluate_bodies): 0 / 40 / 60 mm:
+  // crossing triangle pairs 2268 / 1652 / 1569, armpit p95 distance 5.6-11.9 / 6.7-9.4 /
+  // 7.1-9.5 mm and normal p95 56-84 / 56-65 / 55-64 deg, area -1.3 … -2.3 / -1.6 … -2.2 /
+  // -1.6 … -2.2 %.
+  double shoulder_blend_mm = 40.0;
   FieldOptions field;
 };
 

@@ -158,6 +158,11 @@ Status grid_join_step(const ReconstructOptions& o, Reconstruction& r) {
   return ok_status();
 }
 
+Status fit_step(const ReconstructOptions& o, Reconstruction& r) {
+  r.fit = fit_vertices(r.body_mesh.mesh, r.clean.body.positions, o.fit);
+  return ok_status();
+}
+
 Status patch_step(Reconstruction& r) {
   auto patches = build_patches(r.body_mesh.mesh);
   BODYSKIN_TRY(patches);
@@ -191,6 +196,8 @@ const char* to_string(PipelineStage stage) {
       return "segment";
     case PipelineStage::kGridJoin:
       return "grid+join";
+    case PipelineStage::kFit:
+      return "fit";
     case PipelineStage::kPatch:
       return "patch";
     case PipelineStage::kMeasure:
@@ -206,7 +213,7 @@ ReconstructRun run_reconstruction(PointCloud scan, const ReconstructOptions& o,
   r.input_points = scan.size();
   struct Step {
     PipelineStage stage;
-    bool runs;  // the sample stage only for a mesh (a scan with faces)
+    bool runs;  // the sample stage only for a mesh (a scan with faces); fit unless disabled
     std::function<Status()> step;
   };
   const Step steps[] = {
@@ -216,6 +223,7 @@ ReconstructRun run_reconstruction(PointCloud scan, const ReconstructOptions& o,
       {PipelineStage::kClean, true, [&] { return clean_step(scan, o, r); }},
       {PipelineStage::kSegment, true, [&] { return segment_step(o, r); }},
       {PipelineStage::kGridJoin, true, [&] { return grid_join_step(o, r); }},
+      {PipelineStage::kFit, o.fit.enabled, [&] { return fit_step(o, r); }},
       {PipelineStage::kPatch, true, [&] { return patch_step(r); }},
       {PipelineStage::kMeasure, true, [&] { return measure_step(o, r); }},
   };

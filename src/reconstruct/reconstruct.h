@@ -16,6 +16,7 @@
 #include "core/patch_surface.h"
 #include "core/point_cloud.h"
 #include "core/result.h"
+#include "fit/fit_vertices.h"
 #include "join/body_mesh.h"
 #include "measure/coverage.h"
 #include "measure/measure.h"
@@ -50,6 +51,7 @@ struct ReconstructOptions {
   CleanOptions clean;
   SegmentOptions segment;
   JoinOptions join;
+  FitOptions fit;
   MeasureOptions measure;
   CoverageOptions coverage;
 };
@@ -69,9 +71,9 @@ struct MeshInput {
 };
 
 // The stages, in the order they run.
-enum class PipelineStage { kAxes, kSample, kClean, kSegment, kGridJoin, kPatch, kMeasure };
-// "axes", "sample" (a mesh input only), "clean", "segment", "grid+join", "patch", "measure": the
-// names of timings_ms, of the stage callback and of a failed run's report (`error.stage`).
+enum class PipelineStage { kAxes, kSample, kClean, kSegment, kGridJoin, kFit, kPatch, kMeasure };
+// "axes", "sample" (a mesh input only), "clean", "segment", "grid+join", "fit", "patch", "measure":
+// the names of timings_ms, of the stage callback and of a failed run's report (`error.stage`).
 const char* to_string(PipelineStage stage);
 
 struct Reconstruction {
@@ -81,7 +83,8 @@ struct Reconstruction {
   CleanResult clean;               // the body points (mm, Z up) and what was removed
   SegmentFigures segment_figures;  // the slices and clusters segment_body went through
   Segmentation segmentation;       // per body point
-  BodyMesh body_mesh;              // the joined quad mesh
+  BodyMesh body_mesh;              // the joined quad mesh, its vertices fitted to the points
+  FitStats fit;                    // how far the fit moved them
   PatchResult patches;             // the surface
   SurfaceMeasures measures;
   Coverage coverage;  // of the quad mesh (= patches) by the body points

@@ -722,7 +722,7 @@ TEST(ReconstructFailure, SegmentKeepsTheCleanPointsAndItsSlicesAndClusters) {
 TEST(ReconstructFailure, NoneOnASoundScanAndTheSegmentFiguresAgree) {
   const Reconstruction& r = baseline();
   EXPECT_EQ(stage_names(r), (std::vector<std::string>{"axes", "clean", "segment", "grid+join",
-                                                      "patch", "measure"}));
+                                                      "fit", "patch", "measure"}));
   const SegmentFigures& f = r.segment_figures;
   EXPECT_EQ(f.slices, r.segmentation.slices);
   EXPECT_EQ(f.slice_mm, r.segmentation.slice_mm);
