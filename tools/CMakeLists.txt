@@ -6,19 +6,8 @@ target_link_libraries(evaluate_bodies PRIVATE bodyskin_reconstruct bodyskin_tess
                       bodyskin_io bodyskin_core nlohmann_json::nlohmann_json)
 target_compile_definitions(evaluate_bodies PRIVATE
   BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies")
-# Self-intersections of the surface (issue 14): CGAL (Debian's libcgal-dev, header-only, with
-# GMP; tools/install-deps.sh) for the measuring tools only. Without it evaluate_bodies does
-# not count them.
-find_package(CGAL CONFIG QUIET)
-if(TARGET CGAL::CGAL)
-  add_library(bodyskin_self_intersections STATIC self_intersections.cpp)
-  set_target_properties(bodyskin_self_intersections PROPERTIES UNITY_BUILD OFF)
-  target_link_libraries(bodyskin_self_intersections PUBLIC bodyskin_core PRIVATE CGAL::CGAL)
-  target_link_libraries(evaluate_bodies PRIVATE bodyskin_self_intersections)
-  target_compile_definitions(evaluate_bodies PRIVATE BODYSKIN_HAVE_CGAL=1)
-else()
-  message(STATUS "CGAL not found (libcgal-dev): evaluate_bodies does not count self-intersections")
-endif()
+# Self-intersections of the surface (issue 14): src/measure/crossings.h (CGAL).
+target_link_libraries(evaluate_bodies PRIVATE bodyskin_crossings)
 
 # The mesh inputs of issue 13 against their own area and volume.
 add_executable(evaluate_meshes evaluate_meshes.cpp)

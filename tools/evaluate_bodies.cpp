@@ -26,14 +26,12 @@
 #include "core/axes.h"
 #include "core/closest_point.h"
 #include "io/mesh_reader.h"
+#include "measure/crossings.h"
 #include "reconstruct/reconstruct.h"
 #include "simulate/body_line_scanner.h"
 #include "simulate/placement.h"
 #include "simulate/pose.h"
 #include "tessellate/tessellate.h"
-#if BODYSKIN_HAVE_CGAL
-#include "self_intersections.h"
-#endif
 
 using namespace bodyskin;
 
@@ -473,7 +471,6 @@ int main(int argc, char** argv) {
         std::printf("\n");
         row["shape"] = sj;
       }
-#if BODYSKIN_HAVE_CGAL
       {
         // Crossing triangles of the 8 x 8 tessellation, by the group of their patches (a
         // pair counted in each of its two triangles' segment groups when they differ).
@@ -508,10 +505,19 @@ int main(int argc, char** argv) {
               {std::lround(c.x()), std::lround(c.y()), std::lround(c.z())});
         }
         if (x.refused) std::printf("; %d triangles refused (non-manifold)", x.refused);
+        // The reconstruction's own check (the report's self_intersections: 4 x 4), against it.
+        if (r->crossings) {
+          std::size_t both = 0;
+          for (int q : r->crossings->patches) both += crossing[q] ? 1 : 0;
+          std::printf("; the report's (%d x %d): %zu patches, %zu of them among these",
+                      r->crossings->segments_per_side, r->crossings->segments_per_side,
+                      r->crossings->patches.size(), both);
+          sx["report_patches"] = r->crossings->patches.size();
+          sx["report_patches_among"] = both;
+        }
         std::printf("\n");
         row["self_intersections"] = sx;
       }
-#endif
       all.push_back(row);
       if (!m.watertight) ++failures;
     }

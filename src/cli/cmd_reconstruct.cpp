@@ -97,6 +97,9 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// The report lists at most this many crossing patches (self_intersections.where).
+constexpr std::size_t kMaxCrossingsListed = 200;
+
 // The report's `input`: a point cloud, or a mesh whose surface was sampled.
 nlohmann::json input_json(const MeshInput& m) {
   if (!m.sampled) return {{"kind", "points"}};
@@ -250,6 +253,20 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
     j["degenerate_sides"] = m.degenerate_sides;
     j["open_sides"] = m.open_sides;
     j["mismatched_edges"] = m.mismatched_edges;
+    if (r.crossings) {
+      const SurfaceCrossings& c = *r.crossings;
+      nlohmann::json where = nlohmann::json::array();
+      for (std::size_t k = 0; k < c.patches.size() && k < kMaxCrossingsListed; ++k) {
+        where.push_back({{"patch", c.patches[k]},
+                         {"segment", to_string(r.patches.surface.patches[c.patches[k]].segment)},
+                         {"at_mm", vec(c.middles[k])}});
+      }
+      j["self_intersections"] = {{"segments_per_side", c.segments_per_side},
+                                 {"triangle_pairs", c.triangle_pairs},
+                                 {"patches", c.patches.size()},
+                                 {"refused_triangles", c.refused},
+                                 {"where", where}};
+    }
     // What the scan measured of each segment (measure/coverage.h).
     const Coverage& cv = r.coverage;
     nlohmann::json cseg = nlohmann::json::object();
@@ -465,6 +482,10 @@ int reconstruct_and_write(ReconstructCliOptions& o,
         reconstruct_error(o.scan + ": --require-complete: " + incomplete.front()));
   }
   warnings.insert(warnings.end(), incomplete.begin(), incomplete.end());
+  if (r->crossings) {
+    for (const std::string& w : crossing_warnings(*r->crossings, r->patches.surface))
+      warnings.push_back(w);
+  }
   for (const std::string& w : warnings)
     std::fprintf(stderr, "warning: %s: %s\n", o.scan.c_str(), w.c_str());
 

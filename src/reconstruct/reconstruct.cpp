@@ -173,6 +173,7 @@ Status patch_step(Reconstruction& r) {
 Status measure_step(const ReconstructOptions& o, Reconstruction& r) {
   r.measures = measure_surface(r.patches.surface, o.measure);
   r.coverage = measure_coverage(r.body_mesh.mesh, r.clean.body.positions, o.coverage);
+  if (o.check_crossings) r.crossings = surface_crossings(r.patches.surface);
   return ok_status();
 }
 

@@ -19,6 +19,7 @@
 #include "fit/fit_vertices.h"
 #include "join/body_mesh.h"
 #include "measure/coverage.h"
+#include "measure/crossings.h"
 #include "measure/measure.h"
 #include "patch/hermite_patches.h"
 #include "sample/surface_sample.h"
@@ -54,6 +55,7 @@ struct ReconstructOptions {
   FitOptions fit;
   MeasureOptions measure;
   CoverageOptions coverage;
+  bool check_crossings = true;  // measure: surface_crossings (measure/crossings.h)
 };
 
 // What the reconstruction saw of a mesh input (all zero for a point cloud).
@@ -87,7 +89,8 @@ struct Reconstruction {
   FitStats fit;                    // how far the fit moved them
   PatchResult patches;             // the surface
   SurfaceMeasures measures;
-  Coverage coverage;  // of the quad mesh (= patches) by the body points
+  Coverage coverage;                          // of the quad mesh (= patches) by the body points
+  std::optional<SurfaceCrossings> crossings;  // where the surface crosses itself, if checked
   std::vector<std::pair<std::string, double>> timings_ms;  // stage -> ms, in order
 };
 

@@ -241,6 +241,17 @@ TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
        {"clean.ply", "segment_torso.ply", "quadmesh.obj", "control_nets.obj", "surface.obj"}) {
     EXPECT_TRUE(fs::exists(dbg / f)) << f;
   }
+  // Where the surface crosses itself (measure/crossings.h): counted, placed, and warned of.
+  const auto& x = j["self_intersections"];
+  ASSERT_TRUE(x.is_object());
+  EXPECT_EQ(x["segments_per_side"], 4);
+  EXPECT_EQ(x["where"].size(), std::min<std::size_t>(x["patches"].get<std::size_t>(), 200));
+  for (const auto& w : x["where"]) {
+    EXPECT_TRUE(j["segments"].contains(w["segment"].get<std::string>())) << w;
+    EXPECT_EQ(w["at_mm"].size(), 3u);
+  }
+  const bool warned = r.err.find("crosses itself") != std::string::npos;
+  EXPECT_EQ(warned, x["patches"].get<int>() > 0) << r.err;
 }
 
 // ---------------------------------------------------------------- failed runs

@@ -1,0 +1,74 @@
+#include "measure/crossings.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iterator>
+
+#include "tessellate/tessellate.h"
+
+namespace bodyskin {
+
+SelfIntersections self_intersections(const TriMesh& mesh) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Mesh = CGAL::Surface_mesh<K::Point_3>;
+  Mesh m;
+  std::vector<Mesh::Vertex_index> v;
+  v.reserve(mesh.vertices.size());
+  for (const auto& p : mesh.vertices) v.push_back(m.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
+  SelfIntersections out;
+  std::vector<int> triangle_of;  // per CGAL face, the input triangle
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& c = mesh.triangles[t];
+    const Mesh::Face_index f = m.add_face(v[c[0]], v[c[1]], v[c[2]]);
+    if (f == Mesh::null_face()) {
+      ++out.refused;
+      continue;
+    }
+    if (triangle_of.size() <= static_cast<std::size_t>(f)) triangle_of.resize(f + 1, -1);
+    triangle_of[f] = static_cast<int>(t);
+  }
+  std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(m, std::back_inserter(pairs));
+  for (const auto& [a, b] : pairs) {
+    const int ta = triangle_of[a], tb = triangle_of[b];
+    out.pairs.emplace_back(std::min(ta, tb), std::max(ta, tb));
+  }
+  std::sort(out.pairs.begin(), out.pairs.end());
+  return out;
+}
+
+SurfaceCrossings surface_crossings(const PatchSurface& surface, int n) {
+  SurfaceCrossings out;
+  out.segments_per_side = n;
+  const Tessellation t = tessellate_uniform(surface, n);
+  const SelfIntersections x = self_intersections(t.mesh);
+  out.triangle_pairs = static_cast<int>(x.pairs.size());
+  out.refused = x.refused;
+  std::vector<char> crossing(surface.patches.size(), 0);
+  for (const auto& [a, b] : x.pairs)
+    crossing[t.triangle_patch[a]] = crossing[t.triangle_patch[b]] = 1;
+  for (std::size_t p = 0; p < crossing.size(); ++p) {
+    if (!crossing[p]) continue;
+    out.patches.push_back(static_cast<int>(p));
+    out.middles.push_back(patch_point(surface.patches[p].cp, 0.5, 0.5));
+  }
+  return out;
+}
+
+std::vector<std::string> crossing_warnings(const SurfaceCrossings& c, const PatchSurface& surface) {
+  if (c.patches.empty()) return {};
+  const Eigen::Vector3d& at = c.middles.front();
+  char where[96];
+  std::snprintf(where, sizeof where, "%.0f, %.0f, %.0f mm", at.x(), at.y(), at.z());
+  return {"the surface crosses itself in " + std::to_string(c.patches.size()) + " patches (" +
+          std::to_string(c.triangle_pairs) + " crossing triangle pairs; the first in the " +
+          to_string(surface.patches[c.patches.front()].segment) + " at " + where +
+          "; all in the report's self_intersections): a CAD kernel may refuse booleans, "
+          "offsets and shells of the solid"};
+}
+
+}  // namespace bodyskin
