@@ -138,7 +138,21 @@ std::string counter_name(std::string stage) {
   return stage + "_ms";
 }
 
-void BM_Reconstruct(benchmark::State& state, std::size_t index) {
+// The pipeline before issue 14's additions (no fit stage, no crossings check, no shoulder
+// blend): the baseline its cost is measured against in the same run (at most 1.5x asked).
+bodyskin::ReconstructOptions baseline_options() {
+  bodyskin::ReconstructOptions o;
+  o.fit.enabled = false;
+  o.check_crossings = false;
+  o.join.shoulder_blend_mm = 0;
+  return o;
+}
+
+std::string baseline_name(const ScanSpec& s) { return std::string("BM_Baseline/") + s.name; }
+
+void BM_Reconstruct(benchmark::State& state, std::size_t index, bool baseline) {
+  const bodyskin::ReconstructOptions options =
+      baseline ? baseline_options() : bodyskin::ReconstructOptions{};
   if (!body().error.empty()) return state.SkipWithError(body().error.c_str());
   Scan& s = scan(index);
   if (!s.error.empty()) return state.SkipWithError(s.error.c_str());
@@ -149,7 +163,7 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
     PointCloud copy = s.cloud;
     std::optional<bodyskin::Result<bodyskin::Reconstruction>> r;
     state.ResumeTiming();
-    r.emplace(bodyskin::reconstruct(std::move(copy), {}));
+    r.emplace(bodyskin::reconstruct(std::move(copy), options));
     state.PauseTiming();
     if (!r->ok()) {
       state.ResumeTiming();
@@ -157,6 +171,11 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
       break;
     }
     const bodyskin::Reconstruction& rec = **r;
+    if (baseline) {  // the baseline's own figures do not enter the per-stage table
+      r.reset();
+      state.ResumeTiming();
+      continue;
+    }
     for (const auto& [stage, ms] : rec.timings_ms) {  // a mesh input adds its sample stage
       auto& order = stage_order();
       if (std::find(order.begin(), order.end(), stage) == order.end()) order.push_back(stage);
@@ -169,7 +188,7 @@ void BM_Reconstruct(benchmark::State& state, std::size_t index) {
     r.reset();  // free the reconstruction outside the timed region
     state.ResumeTiming();
   }
-  if (state.error_occurred()) return;
+  if (state.error_occurred() || baseline) return;
   for (const auto& [stage, ms] : stage_ms) {
     state.counters[counter_name(stage)] =
         benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
@@ -286,6 +305,19 @@ void print_summary(const SummaryReporter& reporter) {
     std::printf("\n");
   }
 
+  // Against the baseline of the same run.
+  std::printf(
+      "\nagainst the pipeline without the fit stage, the crossings check and the shoulder "
+      "blend (issue 14: at most 1.5x)\n");
+  for (std::size_t i = 0; i < kScanCount; ++i) {
+    const SummaryReporter::Entry* e = reporter.find(benchmark_name(kScans[i]));
+    const SummaryReporter::Entry* b = reporter.find(baseline_name(kScans[i]));
+    if (!e || !b || e->iterations <= 0 || b->iterations <= 0) continue;
+    const double ms = e->seconds * 1e3 / e->iterations, base = b->seconds * 1e3 / b->iterations;
+    std::printf("%-11s %9.1f ms vs %9.1f ms: x%.2f -> %s\n", kScans[i].name, ms, base, ms / base,
+                ms / base <= 1.5 ? "met" : "NOT met");
+  }
+
   if (largest) {
     const double ms = largest->seconds * 1e3 / largest->iterations;
     const double per_1m = ms * 1e6 / largest->points;
@@ -300,10 +332,13 @@ void print_summary(const SummaryReporter& reporter) {
 
 int main(int argc, char** argv) {
   for (std::size_t i = 0; i < kScanCount; ++i) {
-    benchmark::RegisterBenchmark(benchmark_name(kScans[i]).c_str(), BM_Reconstruct, i)
-        ->Unit(benchmark::kMillisecond)
-        ->Iterations(kScans[i].iterations)
-        ->UseRealTime();
+    for (const bool baseline : {false, true}) {
+      const std::string name = baseline ? baseline_name(kScans[i]) : benchmark_name(kScans[i]);
+      benchmark::RegisterBenchmark(name.c_str(), BM_Reconstruct, i, baseline)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(kScans[i].iterations)
+          ->UseRealTime();
+    }
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -7,7 +7,7 @@ target_link_libraries(evaluate_bodies PRIVATE bodyskin_reconstruct bodyskin_tess
 target_compile_definitions(evaluate_bodies PRIVATE
   BODYSKIN_DEFAULT_BODIES_DIR="${PROJECT_SOURCE_DIR}/tests/data/bodies")
 # Self-intersections of the surface (issue 14): src/measure/crossings.h (CGAL).
-target_link_libraries(evaluate_bodies PRIVATE bodyskin_crossings)
+target_link_libraries(evaluate_bodies PRIVATE bodyskin_crossings bodyskin_render)
 
 # The mesh inputs of issue 13 against their own area and volume.
 add_executable(evaluate_meshes evaluate_meshes.cpp)

@@ -8,7 +8,8 @@
 // 14: from the surface to the mesh, distance and normal deviation by segment and near the
 // joins; measure_shape).
 //
-//   build/tools/evaluate_bodies [--bodies DIR] [--seeds 1,2,3] [--noise MM] [--json FILE]
+//   build/tools/evaluate_bodies [--bodies DIR] [--seeds 1,2,3] [--noise MM] [--json FILE] [--views
+//   DIR]
 //                               [--arms-in DEG] (the arms turned as simulate --arms-in)
 //                               [--rotate DEG] (the body turned about the vertical)
 #include <algorithm>
@@ -25,6 +26,7 @@
 
 #include "core/axes.h"
 #include "core/closest_point.h"
+#include "exporters/render/render_views.h"
 #include "io/mesh_reader.h"
 #include "measure/crossings.h"
 #include "reconstruct/reconstruct.h"
@@ -207,6 +209,7 @@ std::vector<std::string> split(const std::string& s, char c) {
 
 int main(int argc, char** argv) {
   std::string dir = BODYSKIN_DEFAULT_BODIES_DIR, json_path, vertices_path;
+  std::string views_dir;  // --views: PNGs of each run (exporters/render)
   bool print_bands = false, print_sections = false;
   std::vector<std::uint64_t> seeds = {1, 2, 3};
   std::vector<std::string> bodies = {"mh_body_raw", "mh_body_neutral", "mh_body_female",
@@ -239,6 +242,8 @@ int main(int argc, char** argv) {
       opts.join.patch_size_mm = std::stod(next());
     else if (a == "--json")
       json_path = next();
+    else if (a == "--views")
+      views_dir = next();
     else if (a == "--bands")
       print_bands = true;
     else if (a == "--sections")
@@ -253,6 +258,8 @@ int main(int argc, char** argv) {
       opts.join.foot_turning_share = std::stod(next());
     else if (a == "--fit-fairness")
       opts.fit.fairness = std::stod(next());
+    else if (a == "--fit-reach")
+      opts.fit.reach_mm = std::stod(next());
     else if (a == "--no-fit")
       opts.fit.enabled = false;
     else if (a == "--shoulder-blend")
@@ -264,12 +271,13 @@ int main(int argc, char** argv) {
     else if (a == "--rotate")
       place.rotate_deg = std::stod(next());
     else {
-      std::fprintf(stderr,
-                   "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
-                   "MM] [--patch-size MM] [--json FILE] [--bands] [--sections] [--smooth N] "
-                   "[--sectors N] [--slice MM] [--foot-turning SHARE] [--fit-fairness W] "
-                   "[--no-fit] [--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
-                   "[--vertices CSV]\n");
+      std::fprintf(
+          stderr,
+          "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
+          "MM] [--patch-size MM] [--json FILE] [--views DIR] [--bands] [--sections] [--smooth N] "
+          "[--sectors N] [--slice MM] [--foot-turning SHARE] [--fit-fairness W] "
+          "[--no-fit] [--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
+          "[--vertices CSV]\n");
       return 2;
     }
   }
@@ -308,6 +316,15 @@ int main(int argc, char** argv) {
         all.push_back(row);
         ++failures;
         continue;
+      }
+      if (!views_dir.empty()) {
+        // The standard views (exporters/render) of each run, in a folder of its own.
+        const std::string dir = views_dir + "/" + name + "_s" + std::to_string(seed);
+        std::filesystem::create_directories(dir);
+        const Status v = render_views(r->patches.surface,
+                                      body_views(r->segmentation.landmarks, r->patches.surface),
+                                      body_view_paths(dir));
+        if (!v.ok()) std::fprintf(stderr, "error: %s\n", v.error().message.c_str());
       }
       const SurfaceMeasures& m = r->measures;
       const Tessellation t = tessellate_uniform(r->patches.surface, kTessellation);

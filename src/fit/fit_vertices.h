@@ -28,11 +28,17 @@
 
 namespace bodyskin {
 
+// Measured on the neutral body, seed 1 (tools/evaluate_bodies --fit-reach R --fit-fairness W;
+// torso distance mean / p95 mm, normal p50 deg, area %): no fit 0.77 / 2.06 / 3.4 / -1.0;
+// R 25 W 3: 0.69 / 1.91 / 3.2 / -1.6; R 35 W 3: 0.61 / 1.55 / 2.8 / -1.7; R 45 W 3: 0.61 /
+// 1.49 / 2.5 / -1.8; R 60 W 3: 0.65 / 1.69 / 2.4 / -2.1; R 45 W 1: 0.58 / 1.44 / 2.1 / -1.9.
+// Fairness 0.1 or 0.3 gave lumpier surfaces (torso 0.98-1.17 mm at R 25), 10 blurred them.
+// The area falls as the scanner's noise is averaged out: a lumpy surface has more area.
 struct FitOptions {
   bool enabled = true;
-  double reach_mm = 0;     // across the normal; 0: the median edge length
+  double reach_mm = 0;     // across the normal; 0: 1.8 patch sizes (reconstruct.cpp), 45 mm
   double window_mm = 6.0;  // along the normal, each side
-  double fairness = 3.0;   // weight of |L D|^2 against the data
+  double fairness = 1.0;   // weight of |L D|^2 against the data
   int passes = 2;
 };
 
@@ -41,7 +47,8 @@ struct FitStats {
   double mean_move_mm = 0, max_move_mm = 0;
 };
 
-// Moves mesh.vertices; the topology is unchanged. `points`: the body points (mm).
+// Moves mesh.vertices; the topology is unchanged. `points`: the body points (mm). A reach of
+// 0 here is the median edge length.
 FitStats fit_vertices(QuadMesh& mesh, const std::vector<Eigen::Vector3d>& points,
                       const FitOptions& options = {});
 

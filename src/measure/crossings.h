@@ -39,9 +39,10 @@ struct SurfaceCrossings {
   std::vector<int> patches;              // the patches with a crossing triangle, ascending
   std::vector<Eigen::Vector3d> middles;  // each one's middle, S(1/2, 1/2), mm
 };
-// 4 x 4: the folds of the joins are a few patches wide and show at 4 as at 8 (the four
-// bodies of tests/data/bodies: the same patches but for 0-3 of 4-66), at a sixth of the time
-// (0.3 s for a body of 5,000 patches on 2 cores, the reconstruction's largest share).
+// 4 x 4: the folds of the joins are a few patches wide and most show at 4 as at 8 (the four
+// bodies of tests/data/bodies x seeds 1-3, turned 0 and 35 degrees: 3-64 patches at 4 where
+// 8 finds 7-67, all but 0-2 of them among 8's), at a third of the time (0.3 s for a body of
+// 5,000 patches, the reconstruction's largest share; tools/evaluate_bodies prints both).
 SurfaceCrossings surface_crossings(const PatchSurface& surface, int segments_per_side = 4);
 
 // One sentence when the surface crosses itself (none otherwise), naming how many patches

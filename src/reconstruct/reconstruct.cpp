@@ -158,8 +158,13 @@ Status grid_join_step(const ReconstructOptions& o, Reconstruction& r) {
   return ok_status();
 }
 
+// The fit's reach in patch sizes (fit/fit_vertices.h: FitOptions, measured).
+constexpr double kFitReachPatches = 1.8;
+
 Status fit_step(const ReconstructOptions& o, Reconstruction& r) {
-  r.fit = fit_vertices(r.body_mesh.mesh, r.clean.body.positions, o.fit);
+  FitOptions fo = o.fit;
+  if (!(fo.reach_mm > 0)) fo.reach_mm = kFitReachPatches * o.join.patch_size_mm;
+  r.fit = fit_vertices(r.body_mesh.mesh, r.clean.body.positions, fo);
   return ok_status();
 }
 

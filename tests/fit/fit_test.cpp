@@ -70,8 +70,8 @@ double mean_radius(const QuadMesh& m) {
 
 // Vertices with up to 2 mm of random radial error (1.16 mm rms) on a 150 mm sphere whose
 // points say where the surface is, as sparse and noisy as the body scanner's (0.015 a mm^2,
-// 1 mm): with the default fairness the error falls to 0.70 mm rms (fairness 0.1: 0.40, 1:
-// 0.50, 10: 0.91; on the bodies the default is the one that keeps the shape best, see
+// 1 mm): with the default fairness and a reach of one edge the error falls to 0.50 mm rms
+// (fairness 0.1: 0.40, 3: 0.70, 10: 0.91; on the bodies fairness 1 keeps the shape best, see
 // FitOptions), and the mean radius stays (no shrinking: the fairness acts on the
 // displacements, and the quadric takes the curvature that a plane fit would flatten).
 TEST(FitVertices, LumpyVerticesOnASphereComeOntoItsPoints) {
