@@ -282,8 +282,8 @@ std::vector<RenderView> body_views(const Landmarks& lm, const PatchSurface& surf
       {"", lm.right_armpit + Vec3(0, 0, 40), dir(-f - 0.6 * l), z, 320},
       {"", shoulders, f, z, std::max(400.0, 1.4 * span)},
       {"", shoulders, -f, z, std::max(400.0, 1.4 * span)},
-      {"", lm.crotch, dir(f - 0.5 * z), z, 360},
-      {"", lm.crotch, dir(-f - 0.5 * z), z, 360},
+      {"", lm.crotch + Vec3(0, 0, 30), dir(f - 0.5 * z), z, 360},
+      {"", lm.crotch + Vec3(0, 0, 30), dir(-f - 0.5 * z), z, 360},
   };
   for (std::size_t i = 0; i < views.size(); ++i) views[i].name = kBodyViewNames[i];
   return views;

@@ -24,6 +24,11 @@ SAMPLE = os.path.normpath(os.path.join(HERE, "..", "..", "samples", "neutral_sca
 # Area and volume of the loaded solid against the report: the issue's 1e-6 relative.
 # FreeCAD (OpenCASCADE GProp) and the CLI integrate the same exact bicubic patches.
 REL_TOL = 1e-6
+# A segment's faces against the report's segment area: the check that face i is patch i
+# (one patch in the wrong segment moves a segment's area by 1e-3 or more). OCCT's face
+# integration and the report's 8-point Gauss rule differ by up to 1.2e-6 on one segment
+# of the fitted surface (right_leg, 0.35 mm2 of 314,491); the whole solid is held to REL_TOL.
+SEGMENT_REL_TOL = 1e-5
 # STL of selected faces against their exact area: a 0.1 mm chordal tessellation of
 # ~50 mm patches (curvature radius >= ~30 mm) loses well under 0.1 % of the area.
 MESH_AREA_REL_TOL = 1e-3
@@ -84,7 +89,7 @@ class SampleImport:
             # per-segment area, which a wrong face order would not give.
             area = sum(f.Area for f in seg.Shape.Faces)
             expect = self.report.segments[seg.Segment].area_m2 * 1e6
-            self.assertLess(rel(area, expect), REL_TOL,
+            self.assertLess(rel(area, expect), SEGMENT_REL_TOL,
                             f"{seg.Segment}: faces {area} mm2, report {expect} mm2")
             self.assertEqual(seg.SurfaceArea.Value, expect)
             self.assertEqual(len(seg.Shape.Faces), self.report.patch_segments.count(seg.Segment))

@@ -21,6 +21,11 @@ constexpr int kMinPoints = 10;
 // The points' weighted centroid, across the normal, at most this share of the reach from the
 // vertex.
 constexpr double kMaxCentroidShift = 0.35;
+// At most this many points are used: every k-th of a denser cloud (a mesh input's ~250k
+// surface samples, a dense scan's millions). A vertex then still has ~100-1,000 points in
+// reach, where the estimate no longer improves, and the stage's cost stays that of a
+// body scanner's ~20-100k points.
+constexpr std::size_t kMaxPoints = 100'000;
 // Residuals beyond this many robust deviations (1.4826 MAD) are dropped before the refit.
 constexpr double kOutlierDeviations = 3.0;
 
@@ -180,8 +185,25 @@ FitStats fit_vertices(QuadMesh& mesh, const std::vector<Vec3>& points, const Fit
     std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
     reach = len[len.size() / 2];
   }
-  const PointCells cells(points, reach);
-  const double sigma = 0.5 * reach;
+  std::vector<Vec3> thinned;
+  const std::size_t stride = (points.size() + kMaxPoints - 1) / kMaxPoints;
+  if (stride > 1) {
+    thinned.reserve(points.size() / stride + 1);
+    for (std::size_t i = 0; i < points.size(); i += stride) thinned.push_back(points[i]);
+  }
+  const PointCells cells(stride > 1 ? thinned : points, reach);
+  // Each vertex's own reach: at most reach_edges times its edges' mean length, so that
+  // where the patches are small (hands, feet, the rows crowding where the outline turns)
+  // the quadric spans the same few patches and does not flatten what they follow.
+  std::vector<double> reach_of(n, reach);
+  if (o.reach_edges > 0) {
+    for (int v = 0; v < n; ++v) {
+      if (nb[v].empty()) continue;
+      double sum = 0;
+      for (int u : nb[v]) sum += (mesh.vertices[u] - mesh.vertices[v]).norm();
+      reach_of[v] = std::min(reach, o.reach_edges * sum / static_cast<double>(nb[v].size()));
+    }
+  }
 
   // L: rows v, L_vv = 1, L_vu = -1 / deg(v).
   std::vector<Eigen::Triplet<double>> lt;
@@ -204,16 +226,17 @@ FitStats fit_vertices(QuadMesh& mesh, const std::vector<Vec3>& points, const Fit
     for (int v = 0; v < n; ++v) {
       const Vec3& p0 = mesh.vertices[v];
       const Vec3& nv = normals[v];
+      const double r = reach_of[v], sigma = 0.5 * r;
       local.clear();
-      cells.around(p0, std::hypot(reach, o.window_mm), [&](const Vec3& p) {
+      cells.around(p0, std::hypot(r, o.window_mm), [&](const Vec3& p) {
         const Vec3 d = p - p0;
         const double s = d.dot(nv);
         if (std::abs(s) > o.window_mm) return;
         const double across2 = (d - s * nv).squaredNorm();
-        if (across2 > reach * reach) return;
+        if (across2 > r * r) return;
         local.push_back({d, std::exp(-across2 / (2 * sigma * sigma))});
       });
-      const auto [height, weight] = surface_height(local, nv, reach, o.window_mm);
+      const auto [height, weight] = surface_height(local, nv, r, o.window_mm);
       if (weight <= 0) continue;
       w[v] = std::min(1.0, weight / kFullWeight);
       rhs.row(v) = w[v] * height * nv.transpose();
