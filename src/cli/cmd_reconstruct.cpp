@@ -226,6 +226,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
                 {"fitted_vertices", r.fit.fitted},
                 {"mean_move_mm", r.fit.mean_move_mm},
                 {"max_move_mm", r.fit.max_move_mm}};
+    if (!r.fit_skipped.empty()) j["fit"]["skipped"] = r.fit_skipped;
   }
   if (run->completed(kPatch)) {
     const PatchStats& ps = r.patches.stats;

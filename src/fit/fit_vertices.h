@@ -34,17 +34,17 @@ namespace bodyskin {
 // 1.49 / 2.5 / -1.8; R 60 W 3: 0.65 / 1.69 / 2.4 / -2.1; R 45 W 1: 0.58 / 1.44 / 2.1 / -1.9.
 // Fairness 0.1 or 0.3 gave lumpier surfaces (torso 0.98-1.17 mm at R 25), 10 blurred them.
 // The area falls as the scanner's noise is averaged out: a lumpy surface has more area.
-// reach_edges 1.8 keeps the reach to the patches' own size where they are small (hands,
-// feet, crowded rows, a raised arm): the arms swung 30 degrees up (70-75 out), turned 35,
-// came out -1.60 % of area with a fixed 45 mm and -1.27 % with it (-1.35 % without the fit);
-// on the four bodies the torso's figures stay (distance p95 1.5-2.0 mm, 1.4-1.9 at a fixed
-// reach).
+// reach_edges (a vertex's reach capped at that many of its mean edge length) was tried for
+// the raised arms: at 1.8 it kept the scanner's raised-arm scans within 1.5 % of area (-1.27 %
+// where a fixed 45 mm gave -1.60 %) but pushed the T-pose mesh inputs of
+// tools/evaluate_corpus to +2.3 % (47 of 60 within 1.5 %; 2.5: 52; a fixed reach: 57; no fit:
+// 56). Off by default; reconstruct.cpp does not fit bodies with their arms held out.
 struct FitOptions {
   bool enabled = true;
-  double reach_mm = 0;       // across the normal; 0: 1.8 patch sizes (reconstruct.cpp), 45 mm
-  double reach_edges = 1.8;  // > 0: a vertex's reach at most this many times its mean edge
-  double window_mm = 6.0;    // along the normal, each side
-  double fairness = 1.0;     // weight of |L D|^2 against the data
+  double reach_mm = 0;     // across the normal; 0: 1.8 patch sizes (reconstruct.cpp), 45 mm
+  double reach_edges = 0;  // > 0: a vertex's reach at most this many times its mean edge
+  double window_mm = 6.0;  // along the normal, each side
+  double fairness = 1.0;   // weight of |L D|^2 against the data
   int passes = 2;
 };
 

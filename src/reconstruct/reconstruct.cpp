@@ -162,6 +162,16 @@ Status grid_join_step(const ReconstructOptions& o, Reconstruction& r) {
 constexpr double kFitReachPatches = 1.8;
 
 Status fit_step(const ReconstructOptions& o, Reconstruction& r) {
+  // Arms held out (a T-pose), the fit is left out: it took the scanner's raised-arm scans
+  // below 1.5 % of their area (-1.60 %, -1.35 % without), and capped to keep them, it put
+  // the T-pose meshes of tools/evaluate_corpus over (fit/fit_vertices.h). Their shoulder
+  // rows (issue 14) first.
+  if (r.segmentation.landmarks.arms_held_out) {
+    r.fit = {};
+    r.fit.vertices = static_cast<int>(r.body_mesh.mesh.vertices.size());
+    r.fit_skipped = "arms held out";
+    return ok_status();
+  }
   FitOptions fo = o.fit;
   if (!(fo.reach_mm > 0)) fo.reach_mm = kFitReachPatches * o.join.patch_size_mm;
   r.fit = fit_vertices(r.body_mesh.mesh, r.clean.body.positions, fo);

@@ -87,6 +87,7 @@ struct Reconstruction {
   Segmentation segmentation;       // per body point
   BodyMesh body_mesh;              // the joined quad mesh, its vertices fitted to the points
   FitStats fit;                    // how far the fit moved them
+  std::string fit_skipped;         // why the fit left the vertices alone ("" when it ran)
   PatchResult patches;             // the surface
   SurfaceMeasures measures;
   Coverage coverage;                          // of the quad mesh (= patches) by the body points
