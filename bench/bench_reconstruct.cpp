@@ -151,8 +151,11 @@ bodyskin::ReconstructOptions baseline_options() {
 std::string baseline_name(const ScanSpec& s) { return std::string("BM_Baseline/") + s.name; }
 
 void BM_Reconstruct(benchmark::State& state, std::size_t index, bool baseline) {
-  const bodyskin::ReconstructOptions options =
-      baseline ? baseline_options() : bodyskin::ReconstructOptions{};
+  bodyskin::ReconstructOptions options = baseline_options();
+  if (!baseline) {  // as `bodyskin reconstruct` runs it
+    options = bodyskin::ReconstructOptions{};
+    options.check_crossings = true;
+  }
   if (!body().error.empty()) return state.SkipWithError(body().error.c_str());
   Scan& s = scan(index);
   if (!s.error.empty()) return state.SkipWithError(s.error.c_str());

@@ -218,6 +218,7 @@ int main(int argc, char** argv) {
   double arms_in = 0;  // simulate --arms-in: degrees toward the torso (-50: a T-pose)
   Placement place;     // --rotate: the body turned about the vertical
   ReconstructOptions opts;
+  opts.check_crossings = true;  // the report's own 4 x 4 count, printed beside the 8 x 8
   opts.units = Units::kMillimetres;
   opts.up = UpAxis::kZ;
   for (int i = 1; i < argc; ++i) {

@@ -363,6 +363,7 @@ int run(ReconstructCliOptions o) {
   install_interrupt_cleanup("reconstruct");
   o.exports.draco = !o.no_draco;
   o.pipeline.fit.enabled = !o.no_fit;
+  o.pipeline.check_crossings = true;  // the report's self_intersections
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
   if (auto epoch = source_date_epoch(); !epoch.ok()) return report(epoch.error());

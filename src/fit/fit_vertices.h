@@ -32,7 +32,8 @@ namespace bodyskin {
 // torso distance mean / p95 mm, normal p50 deg, area %): no fit 0.77 / 2.06 / 3.4 / -1.0;
 // R 25 W 3: 0.69 / 1.91 / 3.2 / -1.6; R 35 W 3: 0.61 / 1.55 / 2.8 / -1.7; R 45 W 3: 0.61 /
 // 1.49 / 2.5 / -1.8; R 60 W 3: 0.65 / 1.69 / 2.4 / -2.1; R 45 W 1: 0.58 / 1.44 / 2.1 / -1.9.
-// Fairness 0.1 or 0.3 gave lumpier surfaces (torso 0.98-1.17 mm at R 25), 10 blurred them.
+// Fairness 0.1 or 0.3 gave lumpier surfaces (torso 0.94-1.17 mm, all four bodies, with a
+// reach of one median edge), 10 blurred them (0.77-0.91).
 // The area falls as the scanner's noise is averaged out: a lumpy surface has more area.
 // reach_edges (a vertex's reach capped at that many of its mean edge length) was tried for
 // the raised arms: at 1.8 it kept the scanner's raised-arm scans within 1.5 % of area (-1.27 %

@@ -55,7 +55,9 @@ struct ReconstructOptions {
   FitOptions fit;
   MeasureOptions measure;
   CoverageOptions coverage;
-  bool check_crossings = true;  // measure: surface_crossings (measure/crossings.h)
+  // measure: surface_crossings (measure/crossings.h), 0.3 s a body; `bodyskin reconstruct`
+  // turns it on for its report, the library's callers (tests, tools) when they want it.
+  bool check_crossings = false;
 };
 
 // What the reconstruction saw of a mesh input (all zero for a point cloud).
