@@ -43,6 +43,11 @@ LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInf
 LONG_TESTS+='|^Segment\.(OneAndTwoMetresTall|ThroughTheCleanStage|ContinuousHeightsAreBinned|BodyOffTheScannerAxis|SliceThicknessIsTheScannersSpacing)$'
 LONG_TESTS+='|^Bodies/TruthBody\.(RotationsAboutTheVertical|NoiseThreeMillimetres|MissingBandAtTheFront)|^SegmentFails\.(OnlyTheLegs|BodyLyingDown)$|^Clean\.TallBodiesInABoothForTheirHeight$'
 LONG_TESTS+='|^Reconstruct\.(TallBodiesInABoothForTheirHeight|ThinSlicesOfADenseScan|TurnedAboutTheVertical|NoiseFreeAndThreeMillimetreNoise|TwoPercentOutliers|OffTheScannerAxis|ScaledBodiesInOtherUnits)$'
+# The density steps (issue 13): three reconstructions of a dense scan (1.5 mm, 96 LEDs), 40 s
+# instrumented since the fit stage (its quadrics over up to 100k points). The wall filter's
+# sparse sides and the fragments' joins run in the depth-camera tests of the quick level
+# (Reconstruct.ScanMissingTheBack..., DepthCameraCaptures...), the fit in every reconstruction.
+LONG_TESTS+='|^Reconstruct\.DensityTenTimesHigherInOneRegionThanElsewhere$'
 # The sample body reconstructed and tessellated for an STL that outgrows a file-size limit,
 # as Cli.AnOutputFailingLate...; the other FailedRun tests stop before the surface.
 LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'
