@@ -261,8 +261,6 @@ int main(int argc, char** argv) {
       opts.fit.fairness = std::stod(next());
     else if (a == "--fit-reach")
       opts.fit.reach_mm = std::stod(next());
-    else if (a == "--fit-reach-edges")
-      opts.fit.reach_edges = std::stod(next());
     else if (a == "--no-fit")
       opts.fit.enabled = false;
     else if (a == "--shoulder-blend")

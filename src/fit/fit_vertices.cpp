@@ -192,18 +192,7 @@ FitStats fit_vertices(QuadMesh& mesh, const std::vector<Vec3>& points, const Fit
     for (std::size_t i = 0; i < points.size(); i += stride) thinned.push_back(points[i]);
   }
   const PointCells cells(stride > 1 ? thinned : points, reach);
-  // Each vertex's own reach: at most reach_edges times its edges' mean length, so that
-  // where the patches are small (hands, feet, the rows crowding where the outline turns)
-  // the quadric spans the same few patches and does not flatten what they follow.
-  std::vector<double> reach_of(n, reach);
-  if (o.reach_edges > 0) {
-    for (int v = 0; v < n; ++v) {
-      if (nb[v].empty()) continue;
-      double sum = 0;
-      for (int u : nb[v]) sum += (mesh.vertices[u] - mesh.vertices[v]).norm();
-      reach_of[v] = std::min(reach, o.reach_edges * sum / static_cast<double>(nb[v].size()));
-    }
-  }
+  const double sigma = 0.5 * reach;
 
   // L: rows v, L_vv = 1, L_vu = -1 / deg(v).
   std::vector<Eigen::Triplet<double>> lt;
@@ -226,7 +215,7 @@ FitStats fit_vertices(QuadMesh& mesh, const std::vector<Vec3>& points, const Fit
     for (int v = 0; v < n; ++v) {
       const Vec3& p0 = mesh.vertices[v];
       const Vec3& nv = normals[v];
-      const double r = reach_of[v], sigma = 0.5 * r;
+      const double r = reach;
       local.clear();
       cells.around(p0, std::hypot(r, o.window_mm), [&](const Vec3& p) {
         const Vec3 d = p - p0;

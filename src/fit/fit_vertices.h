@@ -35,15 +35,14 @@ namespace bodyskin {
 // Fairness 0.1 or 0.3 gave lumpier surfaces (torso 0.94-1.17 mm, all four bodies, with a
 // reach of one median edge), 10 blurred them (0.77-0.91).
 // The area falls as the scanner's noise is averaged out: a lumpy surface has more area.
-// reach_edges (a vertex's reach capped at that many of its mean edge length) was tried for
-// the raised arms: at 1.8 it kept the scanner's raised-arm scans within 1.5 % of area (-1.27 %
+// A vertex's reach capped at k times its mean edge length was tried for the raised arms
+// (and removed): at k = 1.8 it kept the scanner's raised-arm scans within 1.5 % of area (-1.27 %
 // where a fixed 45 mm gave -1.60 %) but pushed the T-pose mesh inputs of
 // tools/evaluate_corpus to +2.3 % (47 of 60 within 1.5 %; 2.5: 52; a fixed reach: 57; no fit:
-// 56). Off by default; reconstruct.cpp does not fit bodies with their arms held out.
+// 56). reconstruct.cpp does not fit bodies with their arms held out instead.
 struct FitOptions {
   bool enabled = true;
   double reach_mm = 0;     // across the normal; 0: 1.8 patch sizes (reconstruct.cpp), 45 mm
-  double reach_edges = 0;  // > 0: a vertex's reach at most this many times its mean edge
   double window_mm = 6.0;  // along the normal, each side
   double fairness = 1.0;   // weight of |L D|^2 against the data
   int passes = 2;
