@@ -263,6 +263,8 @@ int main(int argc, char** argv) {
       opts.fit.reach_mm = std::stod(next());
     else if (a == "--no-fit")
       opts.fit.enabled = false;
+    else if (a == "--no-untangle")
+      opts.untangle.enabled = false;
     else if (a == "--shoulder-blend")
       opts.join.shoulder_blend_mm = std::stod(next());
     else if (a == "--slice")
@@ -277,7 +279,7 @@ int main(int argc, char** argv) {
           "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
           "MM] [--patch-size MM] [--json FILE] [--views DIR] [--bands] [--sections] [--smooth N] "
           "[--sectors N] [--slice MM] [--foot-turning SHARE] [--fit-fairness W] "
-          "[--no-fit] [--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
+          "[--no-fit] [--no-untangle] [--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
           "[--vertices CSV]\n");
       return 2;
     }
@@ -399,6 +401,8 @@ int main(int argc, char** argv) {
           percentile(headd, 0.95));
       row["area_m2"] = m.area_mm2 / 1e6;
       row["volume_m3"] = m.volume_mm3 / 1e9;
+      for (const Segment sg : kAllSegments)
+        row["segment_area_m2"][to_string(sg)] = m.segment_area_mm2[index_of(sg)] / 1e6;
       row["area_error_pct"] = area_err;
       row["volume_error_pct"] = vol_err;
       row["watertight"] = m.watertight;

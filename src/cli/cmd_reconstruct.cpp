@@ -36,6 +36,7 @@ struct ReconstructCliOptions {
   float min_intensity = -1;  // < 0: from the histogram
   bool verbose = false;
   bool no_fit = false;                 // --no-fit
+  bool no_untangle = false;            // --no-untangle
   bool require_complete = false;       // --require-complete: coverage warnings are errors
   bool vertices_only = false;          // --vertices-only: a mesh's faces ignored
   std::optional<std::string> patches;  // --patches: the part to write (none: the whole body)
@@ -242,6 +243,15 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
     for (const Patch& p : r.patches.surface.patches) patch_segments.push_back(to_string(p.segment));
     j["patch_segments"] = patch_segments;
   }
+  if (run->completed(kUntangle)) {
+    const UntangleStats& u = r.untangle;
+    j["untangle"] = {{"enabled", o.pipeline.untangle.enabled},
+                     {"rounds", u.rounds},
+                     {"patches_before", u.patches_before},
+                     {"triangle_pairs_before", u.triangle_pairs_before},
+                     {"moved_vertices", u.moved_vertices},
+                     {"max_move_mm", u.max_move_mm}};
+  }
   if (run->completed(kMeasure)) {
     const SurfaceMeasures& m = r.measures;
     j["area_m2"] = m.area_mm2 / kMm2PerM2;
@@ -363,6 +373,7 @@ int run(ReconstructCliOptions o) {
   install_interrupt_cleanup("reconstruct");
   o.exports.draco = !o.no_draco;
   o.pipeline.fit.enabled = !o.no_fit;
+  o.pipeline.untangle.enabled = !o.no_untangle;
   o.pipeline.check_crossings = true;  // the report's self_intersections
   // Every output's format and directory are checked before the work starts.
   if (Status s = check_export_paths(o.outputs); !s.ok()) return report(s.error());
@@ -654,6 +665,9 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-fit", o->no_fit,
                 "Leave the vertices where the grid put them (no least-squares fit to the points)");
+  cmd->add_flag("--no-untangle", o->no_untangle,
+                "Leave the surface as the patch stage built it where it crosses itself (no "
+                "smoothing of the folds; they are still found and reported)");
   cmd->add_flag("--require-complete", o->require_complete,
                 "Fail (exit 5) when the scan misses a region of the torso or a leg over 90 deg "
                 "x 100 mm (a capture from one side), instead of warning");

@@ -59,6 +59,38 @@ SurfaceCrossings surface_crossings(const PatchSurface& surface, int n) {
   return out;
 }
 
+SurfaceCrossings surface_crossings(const PatchSurface& surface, const std::vector<int>& patches,
+                                   int n) {
+  std::vector<int> local(surface.patches.size(), -1);
+  PatchSurface sub;
+  for (const int p : patches) {
+    if (local[p] >= 0) continue;
+    local[p] = static_cast<int>(sub.patches.size());
+    sub.patches.push_back(surface.patches[p]);
+  }
+  std::vector<int> global(sub.patches.size());
+  for (std::size_t p = 0; p < local.size(); ++p)
+    if (local[p] >= 0) global[local[p]] = static_cast<int>(p);
+  sub.adjacency.resize(sub.patches.size());
+  for (std::size_t q = 0; q < sub.patches.size(); ++q) {
+    for (int s = 0; s < 4; ++s) {
+      PatchSide side = surface.adjacency[global[q]][s];
+      if (side.patch >= 0) side.patch = local[side.patch];
+      if (side.patch < 0) side = PatchSide{};
+      sub.adjacency[q][s] = side;
+    }
+  }
+  SurfaceCrossings out = surface_crossings(sub, n);
+  std::vector<std::pair<int, Eigen::Vector3d>> found;
+  for (std::size_t i = 0; i < out.patches.size(); ++i)
+    found.emplace_back(global[out.patches[i]], out.middles[i]);
+  std::sort(found.begin(), found.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0; i < found.size(); ++i)
+    out.patches[i] = found[i].first, out.middles[i] = found[i].second;
+  return out;
+}
+
 std::vector<std::string> crossing_warnings(const SurfaceCrossings& c, const PatchSurface& surface) {
   if (c.patches.empty()) return {};
   const Eigen::Vector3d& at = c.middles.front();

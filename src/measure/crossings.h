@@ -44,6 +44,10 @@ struct SurfaceCrossings {
 // 8 finds 7-67, all but 0-2 of them among 8's), at a third of the time (0.3 s for a body of
 // 5,000 patches, the reconstruction's largest share; tools/evaluate_bodies prints both).
 SurfaceCrossings surface_crossings(const PatchSurface& surface, int segments_per_side = 4);
+// Those among `patches` only (indices into `surface`, any order): the sub-surface they
+// form, its sides to the patches left out open. Crossings with a patch left out are not seen.
+SurfaceCrossings surface_crossings(const PatchSurface& surface, const std::vector<int>& patches,
+                                   int segments_per_side = 4);
 
 // One sentence when the surface crosses itself (none otherwise), naming how many patches
 // and the first one's segment and place.

@@ -2,4 +2,4 @@ add_library(bodyskin_reconstruct STATIC
   reconstruct.cpp
   plausibility.cpp
 )
-target_link_libraries(bodyskin_reconstruct PUBLIC bodyskin_clean bodyskin_sample bodyskin_segment bodyskin_join bodyskin_fit bodyskin_patch bodyskin_measure bodyskin_crossings bodyskin_core PRIVATE bodyskin_warnings)
+target_link_libraries(bodyskin_reconstruct PUBLIC bodyskin_clean bodyskin_sample bodyskin_segment bodyskin_join bodyskin_fit bodyskin_patch bodyskin_measure bodyskin_crossings bodyskin_untangle bodyskin_core PRIVATE bodyskin_warnings)

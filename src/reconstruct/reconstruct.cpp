@@ -185,10 +185,18 @@ Status patch_step(Reconstruction& r) {
   return ok_status();
 }
 
+Status untangle_step(const ReconstructOptions& o, Reconstruction& r) {
+  SurfaceCrossings c;
+  auto st = untangle(r.body_mesh.mesh, r.patches, c, o.untangle);
+  BODYSKIN_TRY(st);
+  r.untangle = *st;
+  r.crossings = std::move(c);
+  return ok_status();
+}
+
 Status measure_step(const ReconstructOptions& o, Reconstruction& r) {
   r.measures = measure_surface(r.patches.surface, o.measure);
   r.coverage = measure_coverage(r.body_mesh.mesh, r.clean.body.positions, o.coverage);
-  if (o.check_crossings) r.crossings = surface_crossings(r.patches.surface);
   return ok_status();
 }
 
@@ -216,6 +224,8 @@ const char* to_string(PipelineStage stage) {
       return "fit";
     case PipelineStage::kPatch:
       return "patch";
+    case PipelineStage::kUntangle:
+      return "untangle";
     case PipelineStage::kMeasure:
       return "measure";
   }
@@ -241,6 +251,7 @@ ReconstructRun run_reconstruction(PointCloud scan, const ReconstructOptions& o,
       {PipelineStage::kGridJoin, true, [&] { return grid_join_step(o, r); }},
       {PipelineStage::kFit, o.fit.enabled, [&] { return fit_step(o, r); }},
       {PipelineStage::kPatch, true, [&] { return patch_step(r); }},
+      {PipelineStage::kUntangle, o.check_crossings, [&] { return untangle_step(o, r); }},
       {PipelineStage::kMeasure, true, [&] { return measure_step(o, r); }},
   };
   StageTimer timer(r, on_stage);

@@ -24,6 +24,7 @@
 #include "patch/hermite_patches.h"
 #include "sample/surface_sample.h"
 #include "segment/segment.h"
+#include "untangle/untangle.h"
 
 namespace bodyskin {
 
@@ -58,6 +59,8 @@ struct ReconstructOptions {
   // measure: surface_crossings (measure/crossings.h), 0.3 s a body; `bodyskin reconstruct`
   // turns it on for its report, the library's callers (tests, tools) when they want it.
   bool check_crossings = false;
+  // After the patch stage, when check_crossings: smooth where the surface crosses itself.
+  UntangleOptions untangle;
 };
 
 // What the reconstruction saw of a mesh input (all zero for a point cloud).
@@ -75,8 +78,19 @@ struct MeshInput {
 };
 
 // The stages, in the order they run.
-enum class PipelineStage { kAxes, kSample, kClean, kSegment, kGridJoin, kFit, kPatch, kMeasure };
-// "axes", "sample" (a mesh input only), "clean", "segment", "grid+join", "fit", "patch", "measure":
+enum class PipelineStage {
+  kAxes,
+  kSample,
+  kClean,
+  kSegment,
+  kGridJoin,
+  kFit,
+  kPatch,
+  kUntangle,
+  kMeasure
+};
+// "axes", "sample" (a mesh input only), "clean", "segment", "grid+join", "fit", "patch",
+// "untangle" (when check_crossings), "measure":
 // the names of timings_ms, of the stage callback and of a failed run's report (`error.stage`).
 const char* to_string(PipelineStage stage);
 
@@ -94,6 +108,7 @@ struct Reconstruction {
   SurfaceMeasures measures;
   Coverage coverage;                          // of the quad mesh (= patches) by the body points
   std::optional<SurfaceCrossings> crossings;  // where the surface crosses itself, if checked
+  UntangleStats untangle;                     // what the untangle stage did
   std::vector<std::pair<std::string, double>> timings_ms;  // stage -> ms, in order
 };
 

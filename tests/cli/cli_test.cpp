@@ -252,6 +252,14 @@ TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
   }
   const bool warned = r.err.find("crosses itself") != std::string::npos;
   EXPECT_EQ(warned, x["patches"].get<int>() > 0) << r.err;
+  // The untangle stage (untangle/untangle.h) smoothed the folds it found: no more crossing
+  // patches after it than before, and vertices moved when there were some.
+  const auto& u = j["untangle"];
+  ASSERT_TRUE(u.is_object());
+  EXPECT_TRUE(u["enabled"].get<bool>());
+  EXPECT_LE(x["patches"].get<int>(), u["patches_before"].get<int>());
+  EXPECT_EQ(u["rounds"].get<int>() > 0, u["patches_before"].get<int>() > 0);
+  EXPECT_EQ(u["moved_vertices"].get<int>() > 0, u["rounds"].get<int>() > 0);
 }
 
 // ---------------------------------------------------------------- failed runs
@@ -429,7 +437,7 @@ TEST_F(FailedRun, AFailedExportWritesTheWholeReportWithTheError) {
   EXPECT_TRUE(j["watertight"].get<bool>());
   EXPECT_GT(j["area_m2"].get<double>(), 1.5);
   EXPECT_EQ(timed_stages(j), (std::set<std::string>{"axes", "clean", "segment", "grid+join", "fit",
-                                                    "patch", "measure"}));
+                                                    "patch", "untangle", "measure"}));
 }
 
 TEST_F(Cli, ReconstructWarnsWhenTheScanHasNoIntensity) {

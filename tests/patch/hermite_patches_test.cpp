@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "measure/measure.h"
+#include "quad_meshes.h"
 #include "tessellate/tessellate.h"
 
 namespace bodyskin {
@@ -17,6 +18,7 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
+using test::uv_sphere;
 
 // Normals of two patches along a shared smooth edge agree to rounding error: the
 // construction is exactly G1 (hermite_patches.h), so anything above 1e-6 degrees is a
@@ -95,36 +97,6 @@ QuadMesh capped_pentagon_prism() {
     m.quads.push_back({21, n + r0, n + r1, n + r2});  // top: seen from above
   }
   m.quad_segment.assign(m.quads.size(), Segment::kTorso);
-  return m;
-}
-
-// A UV sphere: `rings` rows of `p` vertices between two poles, pole quads {P,P,a,b}.
-QuadMesh uv_sphere(int p, int rings, const Vec3& axes) {
-  QuadMesh m;
-  for (int r = 0; r < rings; ++r) {
-    const double phi = kPi * (r + 1) / (rings + 1);
-    for (int i = 0; i < p; ++i) {
-      const double th = 2 * kPi * i / p;
-      m.vertices.push_back(
-          Vec3(std::sin(phi) * std::cos(th), std::sin(phi) * std::sin(th), -std::cos(phi))
-              .cwiseProduct(axes));
-    }
-  }
-  const int south = static_cast<int>(m.vertices.size());
-  m.vertices.push_back(Vec3(0, 0, -axes.z()));
-  const int north = south + 1;
-  m.vertices.push_back(Vec3(0, 0, axes.z()));
-  auto at = [p](int r, int i) { return r * p + (i % p + p) % p; };
-  for (int r = 0; r + 1 < rings; ++r) {
-    for (int i = 0; i < p; ++i)
-      m.quads.push_back({at(r, i), at(r, i + 1), at(r + 1, i + 1), at(r + 1, i)});
-  }
-  for (int i = 0; i < p; ++i) {
-    // Triangles (pole, a, b) counter-clockwise seen from outside.
-    m.quads.push_back({south, south, at(0, i + 1), at(0, i)});
-    m.quads.push_back({north, north, at(rings - 1, i), at(rings - 1, i + 1)});
-  }
-  m.quad_segment.assign(m.quads.size(), Segment::kHead);
   return m;
 }
 

@@ -1,0 +1,160 @@
+#include "untangle/untangle.h"
+
+#include <algorithm>
+
+namespace bodyskin {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+// Taubin's factors (Taubin 1995, "A signal processing approach to fair surface design"):
+// lambda > 0 smooths, mu < -lambda inflates back; the pass band ends at 1/lambda + 1/mu.
+constexpr double kLambda = 0.5, kMu = -0.53;
+// The patches checked after a round: those within this many patch rings of a moved vertex
+// (a fold a smoothing leaves or makes is next to what moved).
+constexpr int kCheckRings = 2;
+
+struct MeshLinks {
+  std::vector<std::vector<int>>
+      neighbours;                       // per vertex, by an edge (a pole's collapsed side left out)
+  std::vector<std::vector<int>> quads;  // per vertex, the quads it is a corner of
+};
+
+MeshLinks links(const QuadMesh& m) {
+  MeshLinks l;
+  l.neighbours.resize(m.vertices.size());
+  l.quads.resize(m.vertices.size());
+  for (std::size_t q = 0; q < m.quads.size(); ++q) {
+    const auto& c = m.quads[q];
+    for (int k = 0; k < 4; ++k) {
+      const int a = c[k], b = c[(k + 1) % 4];
+      if (k == 0 || c[k] != c[k - 1]) l.quads[a].push_back(static_cast<int>(q));
+      if (a == b) continue;
+      l.neighbours[a].push_back(b);
+      l.neighbours[b].push_back(a);
+    }
+  }
+  for (auto* lists : {&l.neighbours, &l.quads}) {
+    for (auto& v : *lists) {
+      std::sort(v.begin(), v.end());
+      v.erase(std::unique(v.begin(), v.end()), v.end());
+    }
+  }
+  return l;
+}
+
+// `sel` (per vertex) grown by `rings` edge rings.
+void grow(std::vector<char>& sel, const MeshLinks& l, int rings) {
+  for (int r = 0; r < rings; ++r) {
+    std::vector<char> grown = sel;
+    for (std::size_t v = 0; v < sel.size(); ++v)
+      if (sel[v])
+        for (const int w : l.neighbours[v]) grown[w] = 1;
+    sel.swap(grown);
+  }
+}
+
+// The quads with a corner in `sel`.
+std::vector<int> quads_of(const std::vector<char>& sel, const MeshLinks& l) {
+  std::vector<int> out;
+  for (std::size_t v = 0; v < sel.size(); ++v)
+    if (sel[v]) out.insert(out.end(), l.quads[v].begin(), l.quads[v].end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+void taubin(QuadMesh& mesh, const std::vector<int>& moving, const MeshLinks& l, int passes,
+            bool tangential) {
+  std::vector<Vec3> next(moving.size());
+  for (int pass = 0; pass < 2 * passes; ++pass) {
+    const double f = pass % 2 == 0 ? kLambda : kMu;
+    for (std::size_t i = 0; i < moving.size(); ++i) {
+      const int v = moving[i];
+      Vec3 mean = Vec3::Zero();
+      for (const int w : l.neighbours[v]) mean += mesh.vertices[w];
+      mean /= static_cast<double>(l.neighbours[v].size());
+      Vec3 d = f * (mean - mesh.vertices[v]);
+      if (tangential) {
+        // The normal of the fan of the neighbours (in their ring order, when the vertex's
+        // quads give one; else the mean of the cross products against the centroid).
+        Vec3 n = Vec3::Zero();
+        for (const int q : l.quads[v]) {
+          const auto& c = mesh.quads[q];
+          for (int k = 0; k < 4; ++k) {
+            if (c[k] != v) continue;
+            const Vec3& p = mesh.vertices[v];
+            n += (mesh.vertices[c[(k + 1) % 4]] - p).cross(mesh.vertices[c[(k + 3) % 4]] - p);
+            break;
+          }
+        }
+        if (n.norm() > 0) n.normalize();
+        d -= n * n.dot(d);
+      }
+      next[i] = mesh.vertices[v] + d;
+    }
+    for (std::size_t i = 0; i < moving.size(); ++i) mesh.vertices[moving[i]] = next[i];
+  }
+}
+
+}  // namespace
+
+Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCrossings& crossings,
+                               const UntangleOptions& o, int segments_per_side) {
+  UntangleStats st;
+  crossings = surface_crossings(patches.surface, segments_per_side);
+  st.patches_before = static_cast<int>(crossings.patches.size());
+  st.triangle_pairs_before = crossings.triangle_pairs;
+  if (!o.enabled || crossings.patches.empty()) return st;
+  const MeshLinks l = links(mesh);
+  const std::vector<Vec3> original = mesh.vertices;
+  std::vector<Vec3> best = mesh.vertices;  // the positions of the fewest crossings so far
+  std::vector<int> crossing = crossings.patches;
+  bool tangential = o.tangential_rounds > 0, current = true;
+  int tangential_done = 0;
+  std::size_t best_count = crossing.size();
+  for (int round = 0; round < o.max_rounds && !crossing.empty(); ++round) {
+    std::vector<char> sel(mesh.vertices.size(), 0);
+    for (const int p : crossing)
+      for (const int v : mesh.quads[p]) sel[v] = 1;
+    grow(sel, l, o.ring + round);
+    std::vector<int> moving;
+    for (std::size_t v = 0; v < sel.size(); ++v)
+      if (sel[v] && !l.neighbours[v].empty()) moving.push_back(static_cast<int>(v));
+    taubin(mesh, moving, l, o.passes, tangential);
+    auto rebuilt = build_patches(mesh);
+    BODYSKIN_TRY(rebuilt);
+    patches = std::move(*rebuilt);
+    ++st.rounds;
+    // The region checked holds every patch that crossed before the round.
+    grow(sel, l, kCheckRings);
+    const SurfaceCrossings local =
+        surface_crossings(patches.surface, quads_of(sel, l), segments_per_side);
+    if (local.patches.size() < best_count) {
+      best = mesh.vertices;
+      best_count = local.patches.size();
+      current = true;
+    } else {
+      current = false;
+    }
+    crossing = local.patches;
+    if (tangential && ++tangential_done >= o.tangential_rounds) tangential = false;
+  }
+  if (!current) mesh.vertices = best;
+  if (!current) {
+    auto rebuilt = build_patches(mesh);
+    BODYSKIN_TRY(rebuilt);
+    patches = std::move(*rebuilt);
+  }
+  for (std::size_t v = 0; v < original.size(); ++v) {
+    const double d = (mesh.vertices[v] - original[v]).norm();
+    if (d == 0) continue;
+    ++st.moved_vertices;
+    st.max_move_mm = std::max(st.max_move_mm, d);
+  }
+  crossings = surface_crossings(patches.surface, segments_per_side);
+  return st;
+}
+
+}  // namespace bodyskin

@@ -1,0 +1,2 @@
+bodyskin_add_test(test_untangle SOURCES untangle_test.cpp LIBS bodyskin_untangle bodyskin_patch bodyskin_crossings)
+target_include_directories(test_untangle PRIVATE ${PROJECT_SOURCE_DIR}/tests/patch)

@@ -1,0 +1,116 @@
+// The untangle stage on a closed quad mesh with a fold made on purpose: the crossings are
+// found, smoothed away where they are, and nothing else moves.
+#include "untangle/untangle.h"
+
+#include <gtest/gtest.h>
+
+#include "quad_meshes.h"
+
+namespace bodyskin {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+constexpr int kColumns = 16, kRows = 9;
+const Vec3 kAxes(100, 100, 100);
+
+int at(int row, int column) { return row * kColumns + column; }
+
+// A sphere whose equator vertex 0 is pushed up past the row above it (still on the
+// sphere): the band between the two rows turns over there, a fold like a row of the
+// shoulders pushed under the one above it.
+QuadMesh folded_sphere() {
+  QuadMesh m = test::uv_sphere(kColumns, kRows, kAxes);
+  const Vec3& above = m.vertices[at(5, 0)];
+  Vec3& v = m.vertices[at(4, 0)];
+  v = Vec3(v.x(), v.y(), above.z() + 12).normalized() * 100;
+  return m;
+}
+
+struct Untangled {
+  QuadMesh mesh;
+  PatchResult patches;
+  SurfaceCrossings crossings;
+  UntangleStats stats;
+};
+
+Untangled run(QuadMesh m, const UntangleOptions& o = {}) {
+  Untangled r;
+  auto p = build_patches(m);
+  EXPECT_TRUE(p.ok());
+  r.patches = std::move(*p);
+  auto st = untangle(m, r.patches, r.crossings, o);
+  EXPECT_TRUE(st.ok()) << st.error().message;
+  r.stats = *st;
+  r.mesh = std::move(m);
+  return r;
+}
+
+TEST(Untangle, ASurfaceThatDoesNotCrossItselfIsLeftAlone) {
+  const QuadMesh m = test::uv_sphere(kColumns, kRows, kAxes);
+  const Untangled r = run(m);
+  EXPECT_EQ(r.stats.patches_before, 0);
+  EXPECT_EQ(r.stats.rounds, 0);
+  EXPECT_EQ(r.stats.moved_vertices, 0);
+  EXPECT_TRUE(r.crossings.patches.empty());
+  EXPECT_EQ(r.mesh.vertices, m.vertices);
+}
+
+TEST(Untangle, AFoldIsSmoothedAwayWhereItIsAndNowhereElse) {
+  const QuadMesh m = folded_sphere();
+  const Untangled r = run(m);
+  ASSERT_GT(r.stats.patches_before, 0);  // the fold crosses
+  EXPECT_GT(r.stats.rounds, 0);
+  EXPECT_TRUE(r.crossings.patches.empty()) << r.crossings.patches.size() << " patches cross";
+  EXPECT_EQ(r.crossings.triangle_pairs, 0);
+  // What moved is near the fold: within 3 edges of the pushed vertex (a ring more than the
+  // crossing patches' corners each round, rounds x ring), the rest exactly as it was.
+  EXPECT_GT(r.stats.moved_vertices, 0);
+  const Vec3& fold = m.vertices[at(4, 0)];
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+    if (r.mesh.vertices[v] == m.vertices[v]) continue;
+    EXPECT_LT((m.vertices[v] - fold).norm(), 4 * 40.0) << "vertex " << v;
+  }
+  // The patches are those of the moved mesh.
+  auto again = build_patches(r.mesh);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->surface.patches[0].cp, r.patches.surface.patches[0].cp);
+}
+
+TEST(Untangle, DisabledItReportsTheCrossingsAndMovesNothing) {
+  const QuadMesh m = folded_sphere();
+  UntangleOptions o;
+  o.enabled = false;
+  const Untangled r = run(m, o);
+  EXPECT_GT(r.stats.patches_before, 0);
+  EXPECT_EQ(static_cast<int>(r.crossings.patches.size()), r.stats.patches_before);
+  EXPECT_EQ(r.crossings.triangle_pairs, r.stats.triangle_pairs_before);
+  EXPECT_EQ(r.stats.rounds, 0);
+  EXPECT_EQ(r.mesh.vertices, m.vertices);
+}
+
+// The local check (measure/crossings.h) sees the fold among the patches around it as the
+// whole surface's check does, and nothing among patches away from it.
+TEST(Untangle, TheLocalCheckFindsWhatTheWholeCheckFinds) {
+  const QuadMesh m = folded_sphere();
+  auto p = build_patches(m);
+  ASSERT_TRUE(p.ok());
+  const SurfaceCrossings all = surface_crossings(p->surface);
+  ASSERT_FALSE(all.patches.empty());
+  std::vector<int> every(p->surface.patches.size());
+  for (std::size_t q = 0; q < every.size(); ++q) every[q] = static_cast<int>(q);
+  const SurfaceCrossings local = surface_crossings(p->surface, every);
+  EXPECT_EQ(local.patches, all.patches);
+  EXPECT_EQ(local.triangle_pairs, all.triangle_pairs);
+  std::vector<int> away;  // the southern half: rows 0-2, far below the fold
+  for (std::size_t q = 0; q < m.quads.size(); ++q) {
+    bool south = true;
+    for (const int v : m.quads[q]) south = south && m.vertices[v].z() < -40;
+    if (south) away.push_back(static_cast<int>(q));
+  }
+  ASSERT_FALSE(away.empty());
+  EXPECT_TRUE(surface_crossings(p->surface, away).patches.empty());
+}
+
+}  // namespace
+}  // namespace bodyskin
