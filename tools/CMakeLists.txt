@@ -9,6 +9,11 @@ target_compile_definitions(evaluate_bodies PRIVATE
 # Self-intersections of the surface (issue 14): src/measure/crossings.h (CGAL).
 target_link_libraries(evaluate_bodies PRIVATE bodyskin_crossings bodyskin_render)
 
+# A STEP file's solid as a CAD kernel checks it before a boolean (issue 14 point 5): OCCT's
+# BOPAlgo_ArgumentAnalyzer, through exporters/step_iges/brep.h.
+add_executable(check_step_solid check_step_solid.cpp)
+target_link_libraries(check_step_solid PRIVATE bodyskin_step_iges bodyskin_occt bodyskin_core)
+
 # The mesh inputs of issue 13 against their own area and volume.
 add_executable(evaluate_meshes evaluate_meshes.cpp)
 target_link_libraries(evaluate_meshes PRIVATE bodyskin_reconstruct bodyskin_io bodyskin_core)
@@ -40,7 +45,7 @@ else()
   message(STATUS "meshoptimizer not found (libmeshoptimizer-dev): tools/make_scanner_meshes and evaluate_corpus are not built")
 endif()
 
-add_dependencies(measuring_tools evaluate_bodies evaluate_meshes)
+add_dependencies(measuring_tools evaluate_bodies evaluate_meshes check_step_solid)
 if(TARGET make_scanner_meshes)
   add_dependencies(measuring_tools make_scanner_meshes evaluate_corpus)
 endif()

@@ -11,7 +11,8 @@
 # Khronos validator under node), clang_format, and the views (Cli.ReconstructWithViews...;
 # RenderViews.* is not even built there): nearly all their time is Mesa's software OpenGL
 # and the X server, not instrumented, and Mesa's own allocations would be leaks to
-# LeakSanitizer. The sample body's STEP/IGES read-backs (SampleBody.Step*, SampleBody.Iges*) too: nearly all of their time is OCCT's own writers
+# LeakSanitizer. BuildSolid.AFoldedSurfaceInterferes...: 8 s of OCCT's BOPAlgo_CheckerSI on a
+# small sphere. The sample body's STEP/IGES read-backs (SampleBody.Step*, SampleBody.Iges*) too: nearly all of their time is OCCT's own writers
 # and readers, which are not instrumented; the builder itself runs under the sanitizers in
 # the test-surface cases (BuildSolid.*, WriteStep.*, WriteIges.*). OCCT and FreeCAD are
 # not built with the sanitizers; tests/sanitizers/lsan.supp silences leaks whose frames
@@ -34,7 +35,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/sanitizer-build.sh
-THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)|^Cli\.ReconstructWithViews'
+THIRD_PARTY='^FreeCadImport\.|^freecad_plugin_|^gltf_node_check$|^clang_format$|^SampleBody\.(Step|Iges)|^Cli\.ReconstructWithViews|^BuildSolid\.AFoldedSurfaceInterferes'
 LONG_TESTS='^SampleBody\.|^GltfSampleBody\.|^gltf_sample_write$|^Cli\.(NanAndInfinityAreUsageErrorsForEveryFloatOption|NonUtf8FileNamesAreEscapedInEveryJsonOutput|AnOutputFailingLateLeavesEveryPreviousOutputAsItWas|ATooFineToleranceFailsEarlyAndSaysWhatFits|ReconstructWritesAPartOfTheBodyMovedByATransform|ReconstructWritesEveryOutputInOneRun|IgesFailingInItsWriterProcessIsTheCommandsErrorAndLeavesNothing|OutputInAnUnwritableDirectoryIsAnOutputErrorAndLeavesNothing)$|^BatchCli\.(JobsOneAndTwoGiveIdenticalFiguresAndGeometry|TwelveScansBadOnesKilledWorkerAndKilledBatchResume|ShardsThroughGnuParallelMergeToTheUnshardedSummary|ProgressOnATerminalQuietInLogs)$'
 # And the variations on a scanned body (placements, heights, noise, turns: 5-17 s each
 # instrumented, the simulator's ray casting most of it); one of each family stays in the

@@ -5,7 +5,7 @@ add_library(bodyskin_occt INTERFACE)
 target_include_directories(bodyskin_occt SYSTEM INTERFACE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(bodyskin_occt INTERFACE
   TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo TKShHealing
-  TKXSBase TKSTEPBase TKSTEPAttr TKSTEP209 TKSTEP TKIGES
+  TKBO TKXSBase TKSTEPBase TKSTEPAttr TKSTEP209 TKSTEP TKIGES
   TKCDF TKLCAF TKCAF TKXCAF TKXDESTEP)
 
 add_library(bodyskin_step_iges STATIC

@@ -1,5 +1,7 @@
 #include "exporters/step_iges/brep.h"
 
+#include <BOPAlgo_ArgumentAnalyzer.hxx>
+#include <BOPAlgo_CheckResult.hxx>
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
 #include <BRepCheck_Analyzer.hxx>
@@ -403,6 +405,35 @@ Status check_solid(const TopoDS_Shape& solid, bool analyzer) {
       }
     }
     return ok_status();
+  } catch (const Standard_Failure& e) {
+    return internal(std::string("OpenCASCADE: ") + e.GetMessageString());
+  }
+}
+
+Result<int> self_interfering_face_pairs(const TopoDS_Shape& solid) {
+  try {
+    BOPAlgo_ArgumentAnalyzer a;
+    a.SetShape1(solid);
+    // Self-interference only: the other modes check what check_solid does, or suit two
+    // arguments of a boolean.
+    a.ArgumentTypeMode() = false;
+    a.SelfInterMode() = true;
+    a.SmallEdgeMode() = false;
+    a.RebuildFaceMode() = false;
+    a.TangentMode() = false;
+    a.MergeVertexMode() = false;
+    a.MergeEdgeMode() = false;
+    a.ContinuityMode() = false;
+    a.CurveOnSurfaceMode() = false;
+    a.Perform();
+    int pairs = 0;
+    for (const BOPAlgo_CheckResult& r : a.GetCheckResult()) {
+      if (r.GetCheckStatus() == BOPAlgo_SelfIntersect) ++pairs;
+    }
+    if (a.HasFaulty() && pairs == 0) {
+      return internal("BOPAlgo_ArgumentAnalyzer found the solid faulty, not by self-interference");
+    }
+    return pairs;
   } catch (const Standard_Failure& e) {
     return internal(std::string("OpenCASCADE: ") + e.GetMessageString());
   }

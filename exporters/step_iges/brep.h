@@ -89,6 +89,14 @@ Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces,
 // `analyzer`, BRepCheck_Analyzer valid too. kInternal error naming the failure.
 Status check_solid(const TopoDS_Shape& solid, bool analyzer = true);
 
+// The pairs of faces of `solid` that interfere with each other (cross, or touch other than
+// along the edges and vertices they share), by OCCT's BOPAlgo_ArgumentAnalyzer in its
+// self-interference mode (BOPAlgo_CheckerSI): what a boolean, an offset or a shell of the
+// solid stumbles on (issue 14 point 5; measure/crossings.h finds the same folds on a
+// tessellation, in a fraction of the time). 0 for a valid solid. Slow: 100-120 s for the
+// 5,000 faces of a body on one core. kInternal error on an OCCT exception.
+Result<int> self_interfering_face_pairs(const TopoDS_Shape& solid);
+
 // The baseline the direct build replaces: one BRepBuilderAPI_MakeFace per patch, joined
 // by BRepBuilderAPI_Sewing (tolerance 1e-6 mm). For bench/bench_step_iges.cpp.
 TopoDS_Shape sew_faces_baseline(const PatchSurface& surface);

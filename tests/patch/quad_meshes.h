@@ -38,4 +38,18 @@ inline QuadMesh uv_sphere(int p, int rings, const Eigen::Vector3d& axes) {
   return m;
 }
 
+// A sphere of radius 100 (10 columns, 5 rows) whose equator vertex 0 is pushed up past the
+// row above it (still on the sphere): the band between the two rows turns over there, a
+// fold like a row of the shoulders pushed under the one above it. Its patches cross.
+inline constexpr int kFoldColumns = 10, kFoldRows = 5;
+inline const Eigen::Vector3d kFoldAxes(100, 100, 100);
+inline int at(int row, int column) { return row * kFoldColumns + column; }
+inline QuadMesh folded_sphere() {
+  QuadMesh m = uv_sphere(kFoldColumns, kFoldRows, kFoldAxes);
+  const Eigen::Vector3d& above = m.vertices[at(kFoldRows / 2 + 1, 0)];
+  Eigen::Vector3d& v = m.vertices[at(kFoldRows / 2, 0)];
+  v = Eigen::Vector3d(v.x(), v.y(), above.z() + 12).normalized() * 100;
+  return m;
+}
+
 }  // namespace bodyskin::test

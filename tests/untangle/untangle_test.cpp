@@ -11,21 +11,8 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-constexpr int kColumns = 16, kRows = 9;
-const Vec3 kAxes(100, 100, 100);
-
-int at(int row, int column) { return row * kColumns + column; }
-
-// A sphere whose equator vertex 0 is pushed up past the row above it (still on the
-// sphere): the band between the two rows turns over there, a fold like a row of the
-// shoulders pushed under the one above it.
-QuadMesh folded_sphere() {
-  QuadMesh m = test::uv_sphere(kColumns, kRows, kAxes);
-  const Vec3& above = m.vertices[at(5, 0)];
-  Vec3& v = m.vertices[at(4, 0)];
-  v = Vec3(v.x(), v.y(), above.z() + 12).normalized() * 100;
-  return m;
-}
+using test::at;
+using test::folded_sphere;
 
 struct Untangled {
   QuadMesh mesh;
@@ -47,7 +34,7 @@ Untangled run(QuadMesh m, const UntangleOptions& o = {}) {
 }
 
 TEST(Untangle, ASurfaceThatDoesNotCrossItselfIsLeftAlone) {
-  const QuadMesh m = test::uv_sphere(kColumns, kRows, kAxes);
+  const QuadMesh m = test::uv_sphere(test::kFoldColumns, test::kFoldRows, test::kFoldAxes);
   const Untangled r = run(m);
   EXPECT_EQ(r.stats.patches_before, 0);
   EXPECT_EQ(r.stats.rounds, 0);
@@ -63,10 +50,10 @@ TEST(Untangle, AFoldIsSmoothedAwayWhereItIsAndNowhereElse) {
   EXPECT_GT(r.stats.rounds, 0);
   EXPECT_TRUE(r.crossings.patches.empty()) << r.crossings.patches.size() << " patches cross";
   EXPECT_EQ(r.crossings.triangle_pairs, 0);
-  // What moved is near the fold: within 3 edges of the pushed vertex (a ring more than the
-  // crossing patches' corners each round, rounds x ring), the rest exactly as it was.
+  // What moved is near the fold: within 160 mm of the pushed vertex (under three of this
+  // sphere's 63 mm edges), the rest exactly as it was.
   EXPECT_GT(r.stats.moved_vertices, 0);
-  const Vec3& fold = m.vertices[at(4, 0)];
+  const Vec3& fold = m.vertices[at(test::kFoldRows / 2, 0)];
   for (std::size_t v = 0; v < m.vertices.size(); ++v) {
     if (r.mesh.vertices[v] == m.vertices[v]) continue;
     EXPECT_LT((m.vertices[v] - fold).norm(), 4 * 40.0) << "vertex " << v;

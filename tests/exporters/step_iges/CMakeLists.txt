@@ -2,7 +2,7 @@
 # imported by FreeCAD (freecadcmd, installed by tools/install-deps.sh).
 bodyskin_add_test(test_step_iges SOURCES step_iges_test.cpp
   LIBS bodyskin_step_iges bodyskin_occt bodyskin_reconstruct bodyskin_io COST 20)
-target_include_directories(test_step_iges PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(test_step_iges PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/tests/patch)
 
 # FreeCAD is not instrumented: the sanitizer suite leaves these out (tools/run-sanitizers.sh),
 # so its build does not compile them.

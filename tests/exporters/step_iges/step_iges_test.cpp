@@ -32,9 +32,12 @@
 #include "io/scan_reader.h"
 #include "measure/measure.h"
 #include "measure/test_surfaces.h"
+#include "patch/hermite_patches.h"
+#include "quad_meshes.h"
 #include "reconstruct/reconstruct.h"
 #include "sample_body.h"
 #include "test_files.h"
+#include "untangle/untangle.h"
 
 namespace bodyskin {
 namespace {
@@ -114,6 +117,30 @@ TEST(BuildSolid, CubeSphereAndTorusAreValidClosedSolids) {
     ASSERT_TRUE(solid.ok()) << solid.error().message;
     expect_solid(*solid, m, static_cast<int>(s.patches.size()));
   }
+}
+
+// Issue 14 point 5: a surface that crosses itself is a solid whose faces interfere, for
+// OCCT's boolean checker as for the crossings check (measure/crossings.h); untangled, for
+// neither. 8 s, nearly all of it in BOPAlgo_CheckerSI (the body's solid takes 100-120 s:
+// tools/check_step_solid).
+TEST(BuildSolid, AFoldedSurfaceInterferesWithItselfUntilUntangled) {
+  QuadMesh m = test::folded_sphere();
+  auto patches = build_patches(m);
+  ASSERT_TRUE(patches.ok());
+  Result<TopoDS_Solid> folded = brep::build_solid(patches->surface, StepFaces::kPatch);
+  ASSERT_TRUE(folded.ok()) << folded.error().message;  // a valid B-rep all the same
+  Result<int> before = brep::self_interfering_face_pairs(*folded);
+  ASSERT_TRUE(before.ok()) << before.error().message;
+  EXPECT_GT(*before, 0);
+
+  SurfaceCrossings left;
+  ASSERT_TRUE(untangle(m, *patches, left).ok());
+  ASSERT_TRUE(left.patches.empty());
+  Result<TopoDS_Solid> untangled = brep::build_solid(patches->surface, StepFaces::kPatch);
+  ASSERT_TRUE(untangled.ok()) << untangled.error().message;
+  Result<int> after = brep::self_interfering_face_pairs(*untangled);
+  ASSERT_TRUE(after.ok()) << after.error().message;
+  EXPECT_EQ(*after, 0);
 }
 
 TEST(BuildSolid, TurnedPatchDomainsGiveTheSameSolid) {
