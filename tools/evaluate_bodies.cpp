@@ -265,6 +265,10 @@ int main(int argc, char** argv) {
       opts.fit.enabled = false;
     else if (a == "--no-untangle")
       opts.untangle.enabled = false;
+    else if (a == "--untangle-rounds")
+      opts.untangle.max_rounds = std::stoi(next());
+    else if (a == "--untangle-tangential")
+      opts.untangle.tangential_rounds = std::stoi(next());
     else if (a == "--shoulder-blend")
       opts.join.shoulder_blend_mm = std::stod(next());
     else if (a == "--slice")
@@ -279,7 +283,8 @@ int main(int argc, char** argv) {
           "usage: evaluate_bodies [--bodies DIR] [--only a,b] [--seeds 1,2,3] [--noise "
           "MM] [--patch-size MM] [--json FILE] [--views DIR] [--bands] [--sections] [--smooth N] "
           "[--sectors N] [--slice MM] [--foot-turning SHARE] [--fit-fairness W] "
-          "[--no-fit] [--no-untangle] [--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
+          "[--no-fit] [--no-untangle] [--untangle-rounds N] [--untangle-tangential N] "
+          "[--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
           "[--vertices CSV]\n");
       return 2;
     }
@@ -536,6 +541,15 @@ int main(int argc, char** argv) {
                       r->crossings->patches.size(), both);
           sx["report_patches"] = r->crossings->patches.size();
           sx["report_patches_among"] = both;
+          // The untangle stage's last check is incremental (untangle/untangle.cpp): the
+          // whole surface's check at the same tessellation must give the same pairs.
+          const SurfaceCrossings whole =
+              surface_crossings(r->patches.surface, r->crossings->segments_per_side);
+          if (whole.pairs != r->crossings->pairs) {
+            std::printf("; MISMATCH: a whole check finds %zu patches, %d triangle pairs",
+                        whole.patches.size(), whole.triangle_pairs);
+            ++failures;
+          }
         }
         std::printf("\n");
         row["self_intersections"] = sx;

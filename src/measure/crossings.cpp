@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iterator>
+#include <map>
 
 #include "tessellate/tessellate.h"
 
@@ -41,21 +42,36 @@ SelfIntersections self_intersections(const TriMesh& mesh) {
   return out;
 }
 
+void summarize_pairs(SurfaceCrossings& c, const PatchSurface& surface) {
+  std::sort(c.pairs.begin(), c.pairs.end());
+  c.triangle_pairs = 0;
+  std::vector<char> crossing(surface.patches.size(), 0);
+  for (const PatchPair& p : c.pairs) {
+    c.triangle_pairs += p.triangle_pairs;
+    crossing[p.a] = crossing[p.b] = 1;
+  }
+  c.patches.clear();
+  c.middles.clear();
+  for (std::size_t p = 0; p < crossing.size(); ++p) {
+    if (!crossing[p]) continue;
+    c.patches.push_back(static_cast<int>(p));
+    c.middles.push_back(patch_point(surface.patches[p].cp, 0.5, 0.5));
+  }
+}
+
 SurfaceCrossings surface_crossings(const PatchSurface& surface, int n) {
   SurfaceCrossings out;
   out.segments_per_side = n;
   const Tessellation t = tessellate_uniform(surface, n);
   const SelfIntersections x = self_intersections(t.mesh);
-  out.triangle_pairs = static_cast<int>(x.pairs.size());
   out.refused = x.refused;
-  std::vector<char> crossing(surface.patches.size(), 0);
-  for (const auto& [a, b] : x.pairs)
-    crossing[t.triangle_patch[a]] = crossing[t.triangle_patch[b]] = 1;
-  for (std::size_t p = 0; p < crossing.size(); ++p) {
-    if (!crossing[p]) continue;
-    out.patches.push_back(static_cast<int>(p));
-    out.middles.push_back(patch_point(surface.patches[p].cp, 0.5, 0.5));
+  std::map<std::pair<int, int>, int> by_patch;
+  for (const auto& [a, b] : x.pairs) {
+    const int pa = t.triangle_patch[a], pb = t.triangle_patch[b];
+    ++by_patch[{std::min(pa, pb), std::max(pa, pb)}];
   }
+  for (const auto& [ab, count] : by_patch) out.pairs.push_back({ab.first, ab.second, count});
+  summarize_pairs(out, surface);
   return out;
 }
 
@@ -81,13 +97,12 @@ SurfaceCrossings surface_crossings(const PatchSurface& surface, const std::vecto
     }
   }
   SurfaceCrossings out = surface_crossings(sub, n);
-  std::vector<std::pair<int, Eigen::Vector3d>> found;
-  for (std::size_t i = 0; i < out.patches.size(); ++i)
-    found.emplace_back(global[out.patches[i]], out.middles[i]);
-  std::sort(found.begin(), found.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (std::size_t i = 0; i < found.size(); ++i)
-    out.patches[i] = found[i].first, out.middles[i] = found[i].second;
+  for (PatchPair& p : out.pairs) {
+    const int a = global[p.a], b = global[p.b];
+    p.a = std::min(a, b);
+    p.b = std::max(a, b);
+  }
+  summarize_pairs(out, surface);
   return out;
 }
 

@@ -32,13 +32,23 @@ struct SelfIntersections {
 };
 SelfIntersections self_intersections(const TriMesh& mesh);
 
+// Two patches whose triangles cross (a == b: a patch folded onto itself).
+struct PatchPair {
+  int a = 0, b = 0;        // a <= b
+  int triangle_pairs = 0;  // how many of their triangles' pairs cross
+  auto operator<=>(const PatchPair&) const = default;
+};
+
 struct SurfaceCrossings {
   int segments_per_side = 0;             // the tessellation tested
   int triangle_pairs = 0;                // crossing pairs of its triangles
   int refused = 0;                       // triangles not tested (non-manifold)
+  std::vector<PatchPair> pairs;          // by patch, ascending
   std::vector<int> patches;              // the patches with a crossing triangle, ascending
   std::vector<Eigen::Vector3d> middles;  // each one's middle, S(1/2, 1/2), mm
 };
+// triangle_pairs, patches and middles from `c.pairs` (sorted on the way).
+void summarize_pairs(SurfaceCrossings& c, const PatchSurface& surface);
 // 4 x 4: the folds of the joins are a few patches wide and most show at 4 as at 8 (the four
 // bodies of tests/data/bodies x seeds 1-3, turned 0 and 35 degrees: 3-64 patches at 4 where
 // 8 finds 7-67, all but 0-2 of them among 8's), at a third of the time (0.3 s for a body of

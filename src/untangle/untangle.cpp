@@ -1,5 +1,6 @@
 #include "untangle/untangle.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 
 namespace bodyskin {
@@ -98,6 +99,41 @@ void taubin(QuadMesh& mesh, const std::vector<int>& moving, const MeshLinks& l, 
   }
 }
 
+// The whole surface's crossings after the rounds, from `first` (those before them) and a
+// check of what changed: the pairs of patches whose control nets are as they were are
+// those of `first`; the pairs with a changed patch are found again among the patches whose
+// control-net boxes meet a changed one's (a patch and its tessellation lie in the box of
+// its control net), which is all of them, at a fraction of the whole check's time.
+SurfaceCrossings recheck(const PatchSurface& surface, const std::vector<Patch>& before,
+                         const SurfaceCrossings& first, int segments_per_side) {
+  const std::size_t np = surface.patches.size();
+  std::vector<char> changed(np, 0);
+  std::vector<Eigen::AlignedBox3d> box(np);
+  std::vector<int> moved;
+  for (std::size_t p = 0; p < np; ++p) {
+    for (const auto& row : surface.patches[p].cp)
+      for (const Vec3& c : row) box[p].extend(c);
+    if (surface.patches[p].cp != before[p].cp) changed[p] = 1, moved.push_back(static_cast<int>(p));
+  }
+  if (moved.empty()) return first;
+  std::vector<int> candidates;
+  for (std::size_t p = 0; p < np; ++p) {
+    bool near = changed[p] != 0;
+    for (std::size_t k = 0; k < moved.size() && !near; ++k) near = box[p].intersects(box[moved[k]]);
+    if (near) candidates.push_back(static_cast<int>(p));
+  }
+  const SurfaceCrossings again = surface_crossings(surface, candidates, segments_per_side);
+  SurfaceCrossings out;
+  out.segments_per_side = segments_per_side;
+  out.refused = first.refused;  // the topology is as it was
+  for (const PatchPair& pp : first.pairs)
+    if (!changed[pp.a] && !changed[pp.b]) out.pairs.push_back(pp);
+  for (const PatchPair& pp : again.pairs)
+    if (changed[pp.a] || changed[pp.b]) out.pairs.push_back(pp);
+  summarize_pairs(out, surface);
+  return out;
+}
+
 }  // namespace
 
 Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCrossings& crossings,
@@ -109,6 +145,7 @@ Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCros
   if (!o.enabled || crossings.patches.empty()) return st;
   const MeshLinks l = links(mesh);
   const std::vector<Vec3> original = mesh.vertices;
+  const std::vector<Patch> initial = patches.surface.patches;
   std::vector<Vec3> best = mesh.vertices;  // the positions of the fewest crossings so far
   std::vector<int> crossing = crossings.patches;
   bool tangential = o.tangential_rounds > 0, current = true;
@@ -153,7 +190,7 @@ Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCros
     ++st.moved_vertices;
     st.max_move_mm = std::max(st.max_move_mm, d);
   }
-  crossings = surface_crossings(patches.surface, segments_per_side);
+  crossings = recheck(patches.surface, initial, crossings, segments_per_side);
   return st;
 }
 

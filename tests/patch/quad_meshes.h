@@ -44,9 +44,10 @@ inline QuadMesh uv_sphere(int p, int rings, const Eigen::Vector3d& axes) {
 inline constexpr int kFoldColumns = 10, kFoldRows = 5;
 inline const Eigen::Vector3d kFoldAxes(100, 100, 100);
 inline int at(int row, int column) { return row * kFoldColumns + column; }
-inline QuadMesh folded_sphere() {
+// `rows_up` 2: past the second row above instead, a deeper fold.
+inline QuadMesh folded_sphere(int rows_up = 1) {
   QuadMesh m = uv_sphere(kFoldColumns, kFoldRows, kFoldAxes);
-  const Eigen::Vector3d& above = m.vertices[at(kFoldRows / 2 + 1, 0)];
+  const Eigen::Vector3d& above = m.vertices[at(kFoldRows / 2 + rows_up, 0)];
   Eigen::Vector3d& v = m.vertices[at(kFoldRows / 2, 0)];
   v = Eigen::Vector3d(v.x(), v.y(), above.z() + 12).normalized() * 100;
   return m;

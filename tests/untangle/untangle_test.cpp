@@ -64,6 +64,40 @@ TEST(Untangle, AFoldIsSmoothedAwayWhereItIsAndNowhereElse) {
   EXPECT_EQ(again->surface.patches[0].cp, r.patches.surface.patches[0].cp);
 }
 
+// The folded sphere and a second sphere run into its other side (a hand in a thigh): the
+// fold is smoothed away, the overlap stays.
+QuadMesh folded_and_overlapped() {
+  QuadMesh m = folded_sphere();
+  const QuadMesh other = test::uv_sphere(test::kFoldColumns, test::kFoldRows, test::kFoldAxes);
+  const int offset = static_cast<int>(m.vertices.size());
+  for (const Vec3& v : other.vertices) m.vertices.push_back(v + Vec3(-150, 0, 0));
+  for (auto q : other.quads) {
+    for (int& c : q) c += offset;
+    m.quads.push_back(q);
+  }
+  m.quad_segment.resize(m.quads.size(), Segment::kHead);
+  return m;
+}
+
+// The last check is incremental (only what changed is checked again); it gives what a
+// check of the whole surface gives.
+TEST(Untangle, TheCrossingsLeftAreThoseOfTheWholeSurface) {
+  for (const int rounds : {1, 2, 6}) {
+    UntangleOptions o;
+    o.max_rounds = rounds;
+    const Untangled r = run(folded_and_overlapped(), o);
+    ASSERT_GT(r.stats.rounds, 0);
+    ASSERT_GT(r.stats.moved_vertices, 0);
+    const SurfaceCrossings whole = surface_crossings(r.patches.surface);
+    EXPECT_FALSE(whole.patches.empty());  // the overlap
+    EXPECT_LT(whole.patches.size(), static_cast<std::size_t>(r.stats.patches_before));
+    EXPECT_EQ(r.crossings.pairs, whole.pairs) << rounds;
+    EXPECT_EQ(r.crossings.patches, whole.patches) << rounds;
+    EXPECT_EQ(r.crossings.triangle_pairs, whole.triangle_pairs) << rounds;
+    EXPECT_EQ(r.crossings.middles, whole.middles) << rounds;
+  }
+}
+
 TEST(Untangle, DisabledItReportsTheCrossingsAndMovesNothing) {
   const QuadMesh m = folded_sphere();
   UntangleOptions o;
