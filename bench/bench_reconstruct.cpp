@@ -138,8 +138,9 @@ std::string counter_name(std::string stage) {
   return stage + "_ms";
 }
 
-// The pipeline before issue 14's additions (no fit stage, no crossings check, no shoulder
-// blend): the baseline its cost is measured against in the same run (at most 1.5x asked).
+// The pipeline before issue 14's additions (no fit stage, no untangle stage and its
+// crossings checks, no shoulder blend): the baseline its cost is measured against in the same run
+// (at most 1.5x asked).
 bodyskin::ReconstructOptions baseline_options() {
   bodyskin::ReconstructOptions o;
   o.fit.enabled = false;
@@ -310,8 +311,8 @@ void print_summary(const SummaryReporter& reporter) {
 
   // Against the baseline of the same run.
   std::printf(
-      "\nagainst the pipeline without the fit stage, the crossings check and the shoulder "
-      "blend (issue 14: at most 1.5x)\n");
+      "\nagainst the pipeline without the fit stage, the untangle stage (its crossings checks "
+      "too) and the shoulder blend (issue 14: at most 1.5x)\n");
   for (std::size_t i = 0; i < kScanCount; ++i) {
     const SummaryReporter::Entry* e = reporter.find(benchmark_name(kScans[i]));
     const SummaryReporter::Entry* b = reporter.find(baseline_name(kScans[i]));
