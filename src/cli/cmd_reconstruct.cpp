@@ -251,6 +251,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
                      {"triangle_pairs_before", u.triangle_pairs_before},
                      {"moved_vertices", u.moved_vertices},
                      {"max_move_mm", u.max_move_mm}};
+    if (!r.untangle_skipped.empty()) j["untangle"]["skipped"] = r.untangle_skipped;
   }
   if (run->completed(kMeasure)) {
     const SurfaceMeasures& m = r.measures;

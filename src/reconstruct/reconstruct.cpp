@@ -186,8 +186,18 @@ Status patch_step(Reconstruction& r) {
 }
 
 Status untangle_step(const ReconstructOptions& o, Reconstruction& r) {
+  UntangleOptions uo = o.untangle;
+  // Arms held out (a T-pose), the crossings are checked but not smoothed: the folds are all
+  // along the arms' rings at the shoulders, and smoothing them halved the crossing patches
+  // of the four bodies (tools/evaluate_bodies --arms-in -50, seed 1: 381 -> 203) but took
+  // their area from -0.04 … -0.43 % to -1.26 … -1.79 % (tangential rounds alone: 380, no
+  // gain). As the fit stage, left for the shoulder rows of issue 14.
+  if (uo.enabled && r.segmentation.landmarks.arms_held_out) {
+    uo.enabled = false;
+    r.untangle_skipped = "arms held out";
+  }
   SurfaceCrossings c;
-  auto st = untangle(r.body_mesh.mesh, r.patches, c, o.untangle);
+  auto st = untangle(r.body_mesh.mesh, r.patches, c, uo);
   BODYSKIN_TRY(st);
   r.untangle = *st;
   r.crossings = std::move(c);

@@ -109,6 +109,7 @@ struct Reconstruction {
   Coverage coverage;                          // of the quad mesh (= patches) by the body points
   std::optional<SurfaceCrossings> crossings;  // where the surface crosses itself, if checked
   UntangleStats untangle;                     // what the untangle stage did
+  std::string untangle_skipped;               // why it only checked ("" when it could smooth)
   std::vector<std::pair<std::string, double>> timings_ms;  // stage -> ms, in order
 };
 

@@ -230,10 +230,20 @@ TEST(Reconstruct, ArmsHeldOutSidewaysAreGriddedAlongTheirOwnAxes) {
       TriMesh turned = posed;
       stand_in_scanner(turned, {turn, 0, 0, 0});
       SimulatedScan scan = simulate_scan(turned, {});
-      auto r = reconstruct(std::move(scan.cloud), {});
+      // Once as `bodyskin reconstruct` runs it: held out, the untangle stage checks the
+      // crossings but does not smooth them (reconstruct.cpp, untangle_step).
+      ReconstructOptions options;
+      options.check_crossings = degrees == -50.0 && turn == 0.0;
+      auto r = reconstruct(std::move(scan.cloud), options);
       ASSERT_TRUE(r.ok()) << r.error().message;
       const Landmarks& lm = r->segmentation.landmarks;
       EXPECT_TRUE(lm.arms_held_out);
+      if (options.check_crossings) {
+        EXPECT_EQ(r->untangle_skipped, "arms held out");
+        EXPECT_EQ(r->untangle.rounds, 0);
+        ASSERT_TRUE(r->crossings.has_value());
+        EXPECT_EQ(static_cast<int>(r->crossings->patches.size()), r->untangle.patches_before);
+      }
       EXPECT_TRUE(r->measures.watertight);
       const auto& seg = r->measures.segment_area_mm2;
       const double left = seg[index_of(Segment::kLeftArm)],
