@@ -106,6 +106,10 @@ double share(int n, int of) { return of ? static_cast<double>(n) / of : 0; }
 int main(int argc, char** argv) {
   bool rows = false;
   std::string keep, only;
+  // As `bodyskin reconstruct` runs it: the crossings checked and smoothed (the untangle
+  // stage); --no-untangle leaves them, --library runs the library's defaults (no check).
+  ReconstructOptions options;
+  options.check_crossings = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--rows") {
@@ -114,8 +118,14 @@ int main(int argc, char** argv) {
       keep = argv[++i];
     } else if (a == "--only" && i + 1 < argc) {
       only = argv[++i];
+    } else if (a == "--no-untangle") {
+      options.untangle.enabled = false;
+    } else if (a == "--library") {
+      options = ReconstructOptions{};
     } else {
-      std::fprintf(stderr, "usage: evaluate_corpus [--rows] [--keep DIR] [--only TEXT]\n");
+      std::fprintf(stderr,
+                   "usage: evaluate_corpus [--rows] [--keep DIR] [--only TEXT] [--no-untangle] "
+                   "[--library]\n");
       return 2;
     }
   }
@@ -178,7 +188,7 @@ int main(int argc, char** argv) {
             return 3;
           }
           const auto t0 = std::chrono::steady_clock::now();
-          auto r = reconstruct(std::move(*scan), ReconstructOptions{});
+          auto r = reconstruct(std::move(*scan), options);
           row.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                        .count();
           if (r.ok()) {
