@@ -16,10 +16,11 @@ constexpr double kLambda = 0.5, kMu = -0.53;
 // (a fold a smoothing leaves or makes is next to what moved).
 constexpr int kCheckRings = 2;
 
+// Per vertex: its neighbours by an edge (a pole quad's collapsed side is no edge), and the
+// quads it is a corner of.
 struct MeshLinks {
-  std::vector<std::vector<int>>
-      neighbours;                       // per vertex, by an edge (a pole's collapsed side left out)
-  std::vector<std::vector<int>> quads;  // per vertex, the quads it is a corner of
+  std::vector<std::vector<int>> neighbours;
+  std::vector<std::vector<int>> quads;
 };
 
 MeshLinks links(const QuadMesh& m) {
@@ -78,8 +79,9 @@ void taubin(QuadMesh& mesh, const std::vector<int>& moving, const MeshLinks& l, 
       mean /= static_cast<double>(l.neighbours[v].size());
       Vec3 d = f * (mean - mesh.vertices[v]);
       if (tangential) {
-        // The normal of the fan of the neighbours (in their ring order, when the vertex's
-        // quads give one; else the mean of the cross products against the centroid).
+        // The vertex's normal: the sum of its quads' corner normals (the edge to the next
+        // corner x the edge to the previous one). A pole has none (its quads' corners next
+        // to it are itself) and stays where it is in these rounds.
         Vec3 n = Vec3::Zero();
         for (const int q : l.quads[v]) {
           const auto& c = mesh.quads[q];
@@ -90,8 +92,12 @@ void taubin(QuadMesh& mesh, const std::vector<int>& moving, const MeshLinks& l, 
             break;
           }
         }
-        if (n.norm() > 0) n.normalize();
-        d -= n * n.dot(d);
+        if (n.norm() > 0) {
+          n.normalize();
+          d -= n * n.dot(d);
+        } else {
+          d.setZero();
+        }
       }
       next[i] = mesh.vertices[v] + d;
     }
