@@ -161,13 +161,21 @@ Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCros
     std::vector<char> sel(mesh.vertices.size(), 0);
     for (const int p : crossing)
       for (const int v : mesh.quads[p]) sel[v] = 1;
-    grow(sel, l, o.ring + round);
+    // The tangential rounds reach a ring further each; the free ones move the crossing
+    // patches' corners alone (UntangleOptions::ring).
+    grow(sel, l, tangential ? o.ring + round : 0);
     std::vector<int> moving;
     for (std::size_t v = 0; v < sel.size(); ++v)
       if (sel[v] && !l.neighbours[v].empty()) moving.push_back(static_cast<int>(v));
     taubin(mesh, moving, l, o.passes, tangential);
     auto rebuilt = build_patches(mesh);
-    BODYSKIN_TRY(rebuilt);
+    if (!rebuilt.ok()) {
+      // The smoothed mesh is one the patch stage refuses (a tangent plane lost where
+      // vertices met): the round is undone and the rounds end.
+      mesh.vertices = best;
+      current = false;
+      break;
+    }
     patches = std::move(*rebuilt);
     ++st.rounds;
     // The region checked holds every patch that crossed before the round.
@@ -184,8 +192,8 @@ Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCros
     crossing = local.patches;
     if (tangential && ++tangential_done >= o.tangential_rounds) tangential = false;
   }
-  if (!current) mesh.vertices = best;
   if (!current) {
+    mesh.vertices = best;
     auto rebuilt = build_patches(mesh);
     BODYSKIN_TRY(rebuilt);
     patches = std::move(*rebuilt);

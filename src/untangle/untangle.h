@@ -1,13 +1,15 @@
 // Untangle stage (issue 14 point 5): where the surface crosses itself, smooth the quad mesh
-// there and build the patches again, while that takes crossings away.
+// there and build the patches again.
 //
-// The folds are local: at the hands, the soles and the joins. Each round takes the
-// vertices of the crossing patches and `ring` rings of their neighbours (one ring more
-// each round), moves them by Taubin's smoothing (a Laplacian step and an inflating one, so
-// that the region does not shrink), builds the patches again and checks the patches
-// around the moved vertices. It stops when none of them crosses, when a round crossed no
-// fewer patches than the one before, or after max_rounds; a last check of the whole
-// surface gives the crossings that stay. The rest of the mesh is not moved.
+// The folds are local: at the hands, the soles and the joins. Each round moves the corners
+// of the crossing patches by Taubin's smoothing (a Laplacian step and an inflating one, so
+// that the region does not shrink): the first `tangential_rounds` in the vertices' tangent
+// planes only, with `ring` rings of neighbours and one more each round; the others freely,
+// the corners alone. Then the patches are built again and those around the moved vertices
+// checked; the positions with the fewest crossing patches are kept, and the rounds go on
+// while some cross, up to max_rounds. A last check gives the whole surface's crossings
+// (exactly, checking again only around what changed). The rest of the mesh is not moved.
+// A round whose mesh the patch stage refuses is undone and ends the rounds.
 //
 // What stays (tools/evaluate_bodies): folds at the armpits' extraordinary vertices, where
 // the patch stage puts the spoke ends on the tangent plane again whatever the mesh is
@@ -24,7 +26,13 @@ namespace bodyskin {
 struct UntangleOptions {
   bool enabled = true;
   int max_rounds = 6;
-  int ring = 0;    // neighbour rings of the crossing patches' vertices, first round
+  // The tangential rounds move the crossing patches' corners and this many rings of their
+  // neighbours in the first round, a ring more each round after; the free rounds move the
+  // corners alone. Measured on the meshes of tests/data/meshes (area against the mesh's,
+  // crossing patches left): rings growing in the free rounds too, male_10k -1.40 % (8),
+  // female_thin -2.05 % (10); the corners alone -1.10 % (5), -1.58 % (9); no untangling
+  // -0.65 % (77), -1.22 % (39). On the scans of tools/evaluate_bodies, the same surfaces.
+  int ring = 0;
   int passes = 4;  // Taubin passes a round
   // The first rounds move the vertices in their tangent planes only (the mesh's spacing
   // evened out, its shape kept), the later ones freely.
