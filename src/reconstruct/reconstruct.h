@@ -56,11 +56,12 @@ struct ReconstructOptions {
   FitOptions fit;
   MeasureOptions measure;
   CoverageOptions coverage;
-  // measure: surface_crossings (measure/crossings.h), 0.3 s a body; `bodyskin reconstruct`
-  // turns it on for its report, the library's callers (tests, tools) when they want it.
+  // The untangle stage (untangle/untangle.h): where the surface crosses itself
+  // (measure/crossings.h), found and smoothed; 0.3-0.5 s a body. `bodyskin reconstruct`
+  // turns it on, the library's callers (tests, tools) when they want it. Without it the
+  // stage does not run and `crossings` stays empty.
   bool check_crossings = false;
-  // After the patch stage, when check_crossings: smooth where the surface crosses itself.
-  UntangleOptions untangle;
+  UntangleOptions untangle;  // untangle.enabled false: the crossings found, not smoothed
 };
 
 // What the reconstruction saw of a mesh input (all zero for a point cloud).
