@@ -250,7 +250,8 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
                      {"patches_before", u.patches_before},
                      {"triangle_pairs_before", u.triangle_pairs_before},
                      {"moved_vertices", u.moved_vertices},
-                     {"max_move_mm", u.max_move_mm}};
+                     {"max_move_mm", u.max_move_mm},
+                     {"area_limited", u.area_limited}};
     if (!r.untangle_skipped.empty()) j["untangle"]["skipped"] = r.untangle_skipped;
   }
   if (run->completed(kMeasure)) {

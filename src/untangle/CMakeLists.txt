@@ -1,2 +1,2 @@
 add_library(bodyskin_untangle STATIC untangle.cpp)
-target_link_libraries(bodyskin_untangle PUBLIC bodyskin_patch bodyskin_crossings bodyskin_core PRIVATE bodyskin_warnings)
+target_link_libraries(bodyskin_untangle PUBLIC bodyskin_patch bodyskin_crossings bodyskin_core PRIVATE bodyskin_measure bodyskin_warnings)

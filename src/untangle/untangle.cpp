@@ -2,6 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+
+#include "measure/measure.h"
 
 namespace bodyskin {
 
@@ -157,6 +160,10 @@ Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCros
   bool tangential = o.tangential_rounds > 0, current = true;
   int tangential_done = 0;
   std::size_t best_count = crossing.size();
+  // The area budget (UntangleOptions::max_area_change), at 4 Gauss points a patch (the area
+  // to 1e-5 here: the change is what counts).
+  const auto area = [](const PatchSurface& s) { return measure_surface(s, {4, 1}).area_mm2; };
+  const double area0 = area(patches.surface);
   for (int round = 0; round < o.max_rounds && !crossing.empty(); ++round) {
     std::vector<char> sel(mesh.vertices.size(), 0);
     for (const int p : crossing)
@@ -178,6 +185,13 @@ Result<UntangleStats> untangle(QuadMesh& mesh, PatchResult& patches, SurfaceCros
     }
     patches = std::move(*rebuilt);
     ++st.rounds;
+    if (std::abs(area(patches.surface) / area0 - 1) > o.max_area_change) {
+      // Over the budget: the round is undone and the rounds end.
+      mesh.vertices = best;
+      current = false;
+      st.area_limited = true;
+      break;
+    }
     // The region checked holds every patch that crossed before the round.
     grow(sel, l, kCheckRings);
     const SurfaceCrossings local =

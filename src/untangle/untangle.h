@@ -37,6 +37,11 @@ struct UntangleOptions {
   // The first rounds move the vertices in their tangent planes only (the mesh's spacing
   // evened out, its shape kept), the later ones freely.
   int tangential_rounds = 2;
+  // A round that would take the surface's area further than this share from the patch
+  // stage's is undone and ends the rounds: unfolding removes a fold's doubled sheet, but
+  // free moves also flatten the fingers. Measured (tools/evaluate_corpus, 240 meshes: pass
+  // = area within 1.5 %, volume within 1 %): no limit 194 pass; untangling off 236.
+  double max_area_change = 0.002;
 };
 
 struct UntangleStats {
@@ -45,6 +50,7 @@ struct UntangleStats {
   int triangle_pairs_before = 0;  // and their crossing triangle pairs
   int moved_vertices = 0;         // vertices smoothed at least once
   double max_move_mm = 0;         // the largest move of one
+  bool area_limited = false;      // a round was undone for max_area_change
 };
 
 // `mesh` and `patches` are the patch stage's input and output, moved and rebuilt in place;

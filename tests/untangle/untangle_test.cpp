@@ -21,7 +21,15 @@ struct Untangled {
   UntangleStats stats;
 };
 
-Untangled run(QuadMesh m, const UntangleOptions& o = {}) {
+// The fixtures' folds are a large share of a small sphere's area (their unfolding changes
+// it by about 1 %): the tests lift the area budget, but the one that tests it.
+UntangleOptions unlimited() {
+  UntangleOptions o;
+  o.max_area_change = 1;
+  return o;
+}
+
+Untangled run(QuadMesh m, const UntangleOptions& o = unlimited()) {
   Untangled r;
   auto p = build_patches(m);
   EXPECT_TRUE(p.ok());
@@ -83,7 +91,7 @@ QuadMesh folded_and_overlapped() {
 // check of the whole surface gives.
 TEST(Untangle, TheCrossingsLeftAreThoseOfTheWholeSurface) {
   for (const int rounds : {1, 2, 6}) {
-    UntangleOptions o;
+    UntangleOptions o = unlimited();
     o.max_rounds = rounds;
     const Untangled r = run(folded_and_overlapped(), o);
     ASSERT_GT(r.stats.rounds, 0);
@@ -98,9 +106,23 @@ TEST(Untangle, TheCrossingsLeftAreThoseOfTheWholeSurface) {
   }
 }
 
+// A round that changes the area more than max_area_change allows is undone, and the
+// rounds end: the default budget (0.2 %) keeps this fold.
+TEST(Untangle, ARoundOverTheAreaBudgetIsUndone) {
+  const QuadMesh m = folded_sphere();
+  const Untangled r = run(m, UntangleOptions{});
+  EXPECT_TRUE(r.stats.area_limited);
+  EXPECT_EQ(r.stats.moved_vertices, 0);
+  EXPECT_EQ(r.mesh.vertices, m.vertices);
+  EXPECT_EQ(static_cast<int>(r.crossings.patches.size()), r.stats.patches_before);
+  const Untangled free = run(m);
+  EXPECT_FALSE(free.stats.area_limited);
+  EXPECT_TRUE(free.crossings.patches.empty());
+}
+
 TEST(Untangle, DisabledItReportsTheCrossingsAndMovesNothing) {
   const QuadMesh m = folded_sphere();
-  UntangleOptions o;
+  UntangleOptions o = unlimited();
   o.enabled = false;
   const Untangled r = run(m, o);
   EXPECT_GT(r.stats.patches_before, 0);

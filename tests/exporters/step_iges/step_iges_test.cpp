@@ -134,7 +134,9 @@ TEST(BuildSolid, AFoldedSurfaceInterferesWithItselfUntilUntangled) {
   EXPECT_GT(*before, 0);
 
   SurfaceCrossings left;
-  ASSERT_TRUE(untangle(m, *patches, left).ok());
+  UntangleOptions o;
+  o.max_area_change = 1;  // the fold is a large share of this small sphere's area
+  ASSERT_TRUE(untangle(m, *patches, left, o).ok());
   ASSERT_TRUE(left.patches.empty());
   Result<TopoDS_Solid> untangled = brep::build_solid(patches->surface, StepFaces::kPatch);
   ASSERT_TRUE(untangled.ok()) << untangled.error().message;
