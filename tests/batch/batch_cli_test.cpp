@@ -316,9 +316,9 @@ TEST_F(BatchCli, TwelveScansBadOnesKilledWorkerAndKilledBatchResume) {
   for (const char* id : {"S01", "S02", "S03", "S05", "S06", "S07", "S08", "S09"}) {
     EXPECT_EQ(first[id]["status"], "ok") << id << ": " << first[id]["error"];
     // The sample body is 1.6125 m2 (samples/). At this test's coarse 60 mm patches (kFast)
-    // its scans come out up to 3.2 % low (S03; the untangle stage's smoothed folds 0.2 % of it), so
-    // the bound is the CLI tests' robustness bound, 5 %; the accuracy targets are measured
-    // at the default patch size by tools/evaluate_bodies.
+    // its scans come out about 3 % low (S03 -3.0 %, -3.2 % while the untangle stage had no
+    // area budget), at the edge of issue 5's 3 %, which holds for the default patch size
+    // (tools/evaluate_bodies); the bound here is the CLI tests' robustness bound, 5 %.
     EXPECT_NEAR(std::stod(first[id]["area_m2"]) / 1.6125, 1.0, 0.05) << id;
   }
   EXPECT_TRUE(fs::exists(out / "S01" / "S01.stl"));
