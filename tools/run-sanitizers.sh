@@ -49,6 +49,10 @@ LONG_TESTS+='|^Reconstruct\.(TallBodiesInABoothForTheirHeight|ThinSlicesOfADense
 # sparse sides and the fragments' joins run in the depth-camera tests of the quick level
 # (Reconstruct.ScanMissingTheBack..., DepthCameraCaptures...), the fit in every reconstruction.
 LONG_TESTS+='|^Reconstruct\.DensityTenTimesHigherInOneRegionThanElsewhere$'
+# Five batches of the sample's scans to test what a resume keys on (27 s instrumented since
+# the untangle stage); a resume's reruns and completeness checks run in the quick level in
+# BatchCli.AGltfWithoutItsBin..., the results' scan keys in test_batch.
+LONG_TESTS+='|^BatchCli\.ResumeKeysOnTheScanNotOnTimesOrOrder$'
 # The sample body reconstructed and tessellated for an STL that outgrows a file-size limit,
 # as Cli.AnOutputFailingLate...; the other FailedRun tests stop before the surface.
 LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'
