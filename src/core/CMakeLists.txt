@@ -6,6 +6,7 @@ add_library(bodyskin_core STATIC
   axes.cpp
   closest_point.cpp
   patch_surface.cpp
+  quad_mesh.cpp
   source_date.cpp
   tri_mesh.cpp
 )

@@ -21,4 +21,8 @@ struct QuadMesh {
   std::vector<std::pair<int, int>> cusp_edges;  // vertex pairs: modelled tangent discontinuities
 };
 
+// The distinct neighbours of each vertex along the quads' sides (a pole quad's collapsed
+// side {p, p} is no side), ascending.
+std::vector<std::vector<int>> vertex_neighbours(const QuadMesh& m);
+
 }  // namespace bodyskin

@@ -91,24 +91,6 @@ std::vector<Vec3> vertex_normals(const QuadMesh& m) {
   return n;
 }
 
-// The distinct neighbours of each vertex along the quads' sides.
-std::vector<std::vector<int>> neighbours(const QuadMesh& m) {
-  std::vector<std::vector<int>> nb(m.vertices.size());
-  for (const auto& q : m.quads) {
-    for (int k = 0; k < 4; ++k) {
-      const int a = q[k], b = q[(k + 1) % 4];
-      if (a == b) continue;
-      nb[a].push_back(b);
-      nb[b].push_back(a);
-    }
-  }
-  for (auto& v : nb) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  }
-  return nb;
-}
-
 struct Local {
   Vec3 d;  // offset of the point from the vertex
   double w = 0;
@@ -172,7 +154,7 @@ FitStats fit_vertices(QuadMesh& mesh, const std::vector<Vec3>& points, const Fit
   const int n = static_cast<int>(mesh.vertices.size());
   stats.vertices = n;
   if (!o.enabled || n == 0 || points.empty()) return stats;
-  const std::vector<std::vector<int>> nb = neighbours(mesh);
+  const std::vector<std::vector<int>> nb = vertex_neighbours(mesh);
   double reach = o.reach_mm;
   if (!(reach > 0)) {
     std::vector<double> len;

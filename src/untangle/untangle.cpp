@@ -28,24 +28,11 @@ struct MeshLinks {
 
 MeshLinks links(const QuadMesh& m) {
   MeshLinks l;
-  l.neighbours.resize(m.vertices.size());
+  l.neighbours = vertex_neighbours(m);
   l.quads.resize(m.vertices.size());
-  for (std::size_t q = 0; q < m.quads.size(); ++q) {
-    const auto& c = m.quads[q];
-    for (int k = 0; k < 4; ++k) {
-      const int a = c[k], b = c[(k + 1) % 4];
-      if (k == 0 || c[k] != c[k - 1]) l.quads[a].push_back(static_cast<int>(q));
-      if (a == b) continue;
-      l.neighbours[a].push_back(b);
-      l.neighbours[b].push_back(a);
-    }
-  }
-  for (auto* lists : {&l.neighbours, &l.quads}) {
-    for (auto& v : *lists) {
-      std::sort(v.begin(), v.end());
-      v.erase(std::unique(v.begin(), v.end()), v.end());
-    }
-  }
+  for (std::size_t q = 0; q < m.quads.size(); ++q)
+    for (const int v : m.quads[q]) l.quads[v].push_back(static_cast<int>(q));
+  for (auto& v : l.quads) v.erase(std::unique(v.begin(), v.end()), v.end());  // ascending
   return l;
 }
 
