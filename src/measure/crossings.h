@@ -5,8 +5,8 @@
 // self_intersections: the pairs of triangles of a closed triangle mesh that cross, by
 // CGAL's Polygon_mesh_processing::self_intersections (two triangles intersect when they
 // meet other than in an edge or a vertex they share). CGAL (Debian's libcgal-dev,
-// header-only, with GMP) is included here and nowhere else: crossings.cpp is its one
-// translation unit.
+// header-only, with GMP) is included nowhere else than in its one translation unit,
+// cgal_self_intersections.cpp.
 //
 // surface_crossings: those of the surface's uniform tessellation (n x n a patch,
 // tessellate_uniform), by patch: the patches with a crossing triangle and where they are.
