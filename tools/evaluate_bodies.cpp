@@ -271,9 +271,6 @@ int main(int argc, char** argv) {
       opts.untangle.tangential_rounds = std::stoi(next());
     else if (a == "--shoulder-blend")
       opts.join.shoulder_blend_mm = std::stod(next());
-    else if (a == "--rows")  // SHORTEST,LONGEST,TURN_DEG (1,1,x: even rows)
-      std::sscanf(next().c_str(), "%lf,%lf,%lf", &opts.join.rows.shortest, &opts.join.rows.longest,
-                  &opts.join.rows.turn_deg);
     else if (a == "--slice")
       opts.join.field.slice_mm = std::stod(next());
     else if (a == "--arms-in")
@@ -287,7 +284,7 @@ int main(int argc, char** argv) {
           "MM] [--patch-size MM] [--json FILE] [--views DIR] [--bands] [--sections] [--smooth N] "
           "[--sectors N] [--slice MM] [--foot-turning SHARE] [--fit-fairness W] "
           "[--no-fit] [--no-untangle] [--untangle-rounds N] [--untangle-tangential N] "
-          "[--shoulder-blend MM] [--rows SHORTEST,LONGEST,TURN_DEG] [--arms-in DEG] [--rotate DEG] "
+          "[--shoulder-blend MM] [--arms-in DEG] [--rotate DEG] "
           "[--vertices CSV]\n");
       return 2;
     }

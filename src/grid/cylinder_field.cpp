@@ -509,8 +509,8 @@ double CylinderField::perimeter(double z) const {
   return len;
 }
 
-std::vector<double> CylinderField::row_heights(double z0, double z1, double spacing, int min_rows,
-                                               const RowDensity& density) const {
+std::vector<double> CylinderField::row_heights(double z0, double z1, double spacing,
+                                               int min_rows) const {
   // Profile length between z0 and z1: per slice interval, the longest path any column
   // of the grid takes: dz, the largest change of radius and the medial axis' shift.
   const int K = sectors_;
@@ -527,75 +527,18 @@ std::vector<double> CylinderField::row_heights(double z0, double z1, double spac
     const double dc = (frame_at(zb).centre - frame_at(za).centre).norm();
     len[i] = len[i - 1] + std::sqrt((zb - za) * (zb - za) + dr * dr + dc * dc);
   }
-  // The rows are even steps of the profile length measured in local spacings:
-  // w = integral of dl / h(l), h the spacing wanted there.
-  std::vector<double> w = len;
-  if (density.shortest != 1.0 || density.longest != 1.0) {
-    const std::vector<double> h = local_spacing(zs, len, spacing, density);
-    for (int i = 1; i <= kSamples; ++i)
-      w[i] = w[i - 1] + (len[i] - len[i - 1]) * spacing / (0.5 * (h[i - 1] + h[i]));
-  }
-  const int rows = std::max(min_rows, static_cast<int>(std::lround(w.back() / spacing)));
+  const int rows = std::max(min_rows, static_cast<int>(std::lround(len.back() / spacing)));
   std::vector<double> out(rows + 1);
   int j = 1;
   for (int r = 0; r <= rows; ++r) {
-    const double target = w.back() * r / rows;
-    while (j < kSamples && w[j] < target) ++j;
-    const double seg = w[j] - w[j - 1];
-    const double t = seg > 0 ? (target - w[j - 1]) / seg : 0.0;
+    const double target = len.back() * r / rows;
+    while (j < kSamples && len[j] < target) ++j;
+    const double seg = len[j] - len[j - 1];
+    const double t = seg > 0 ? (target - len[j - 1]) / seg : 0.0;
     out[r] = zs[j - 1] + t * (zs[j] - zs[j - 1]);
   }
   out.front() = z0;
   out.back() = z1;
-  return out;
-}
-
-std::vector<double> CylinderField::local_spacing(const std::vector<double>& zs,
-                                                 const std::vector<double>& len, double spacing,
-                                                 const RowDensity& density) const {
-  // Per sample, the fastest turning of any column's profile: the angle between the chords
-  // a quarter spacing below and above (shorter chords see the slices' noise), per mm of
-  // profile. The spacing where a profile turns by turn_deg over one row, clamped.
-  const int n = static_cast<int>(zs.size());
-  const int K = sectors_;
-  const double quarter = spacing;    // chords of one spacing: shorter ones see the slices' noise
-  std::vector<double> turn(n, 0.0);  // radians per mm
-  std::vector<std::vector<double>> by_sector(n, std::vector<double>(K, 0.0));
-  std::vector<Eigen::Vector3d> col(n);
-  for (int s = 0; s < K; ++s) {
-    const double sigma = (s + 0.5) / K;
-    for (int i = 0; i < n; ++i) col[i] = eval_local(sigma, zs[i]);
-    int lo = 0, hi = 0;
-    for (int i = 0; i < n; ++i) {
-      while (len[i] - len[lo] > quarter) ++lo;
-      while (hi + 1 < n && len[hi] - len[i] < quarter) ++hi;
-      const Eigen::Vector3d a = col[i] - col[lo], b = col[hi] - col[i];
-      const double la = a.norm(), lb = b.norm();
-      if (la < 1e-9 || lb < 1e-9) continue;
-      const double angle = std::acos(std::clamp(a.dot(b) / (la * lb), -1.0, 1.0));
-      by_sector[i][s] = angle / (0.5 * (la + lb));
-    }
-  }
-  const double q = 0.9;  // the turning of the 90th percentile of the columns (the max is noise)
-  for (int i = 0; i < n; ++i) {
-    auto& v = by_sector[i];
-    const auto k = static_cast<std::ptrdiff_t>(q * (K - 1));
-    std::nth_element(v.begin(), v.begin() + k, v.end());
-    turn[i] = v[k];
-  }
-  const double per_row = density.turn_deg * std::numbers::pi / 180.0;
-  std::vector<double> h(n);
-  for (int i = 0; i < n; ++i) {
-    const double want = turn[i] > 0 ? per_row / turn[i] : density.longest * spacing;
-    h[i] = std::clamp(want, density.shortest * spacing, density.longest * spacing);
-  }
-  // Graded: the spacing changes by at most kGrade of the distance along the profile, so that
-  // neighbouring rows' intervals differ little (the patch stage's Catmull-Rom tangents assume
-  // even steps; a step from one spacing to half of it bulges the short side).
-  const double grade = 0.15;
-  for (int i = 1; i < n; ++i) h[i] = std::min(h[i], h[i - 1] + grade * (len[i] - len[i - 1]));
-  for (int i = n - 2; i >= 0; --i) h[i] = std::min(h[i], h[i + 1] + grade * (len[i + 1] - len[i]));
-  std::vector<double> out = h;
   return out;
 }
 

@@ -41,12 +41,6 @@ struct FieldAxes {
   Eigen::Vector3d up{0, 0, 1};
 };
 
-// Row spacing by the profile's bending (CylinderField::row_heights).
-struct RowDensity {
-  double shortest = 1.0, longest = 1.0;  // shares of the spacing; both 1: even spacing
-  double turn_deg = 20.0;                // a column's profile turning over one row
-};
-
 class CylinderField {
  public:
   // Points of one segment, mm, Z up, kept where z0 <= p . axes.up <= z1. Fails
@@ -77,13 +71,7 @@ class CylinderField {
   // changes fast with height (the top of the foot, under the chin, the top of the
   // head) rows come closer together, so that patches are about as long as they are
   // wide and follow the profile. At least min_rows + 1 rows.
-  // With `density` (issue 14 point 4), the spacing follows the profile's bending: where
-  // a column's profile turns by more than turn_deg over one spacing (knee, ankle, heel,
-  // chin, the top of the head, a hand's tip) the rows come closer, down to
-  // shortest x spacing; where it is straight (thigh, shin, upper arm) they part, up to
-  // longest x spacing.
-  std::vector<double> row_heights(double z0, double z1, double spacing, int min_rows,
-                                  const RowDensity& density = {}) const;
+  std::vector<double> row_heights(double z0, double z1, double spacing, int min_rows) const;
 
   double z0() const { return z0_; }
   double z1() const { return z1_; }
@@ -109,9 +97,6 @@ class CylinderField {
   // The slices a, b = a or a + 1 around z and the weight t of b.
   void slice_position(double z, int* a, int* b, double* t) const;
   double radius_at(double sigma, double z) const;
-  // Per sample of zs (profile lengths len), the row spacing `density` asks for there.
-  std::vector<double> local_spacing(const std::vector<double>& zs, const std::vector<double>& len,
-                                    double spacing, const RowDensity& density) const;
 
   double z0_ = 0, z1_ = 0, step_ = 5;
   int sectors_ = 64;

@@ -251,7 +251,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
                                double sigma0, Segment s, double turning_share) {
     Tube t;
     const std::vector<double> zs =
-        refine_at_joins(f.row_heights(z0, z1, ps, kMinRows, options.rows), false, true);
+        refine_at_joins(f.row_heights(z0, z1, ps, kMinRows), false, true);
     const int n = static_cast<int>(zs.size()) - 1;
     for (int r = 0; r <= n; ++r) {
       const double z = zs[r];
@@ -313,7 +313,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   for (int v : trow0) loop.push_back(b.m.vertices[v]);
   const std::vector<double> tsig = loop_sigmas(*torso, loop);
   const std::vector<double> tz =
-      refine_at_joins(torso->row_heights(zc, za, ps, kMinRows, options.rows), true, true);
+      refine_at_joins(torso->row_heights(zc, za, ps, kMinRows), true, true);
   const int mt = static_cast<int>(tz.size()) - 1;
   std::vector<std::vector<int>> T{trow0};
   for (int r = 1; r <= mt; ++r) {
@@ -427,7 +427,7 @@ Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg
   const double top_gap = 0.4 * ps;
   const double zh1 = ztop - top_gap;
   const std::vector<double> hz =
-      refine_at_joins(head->row_heights(za, zh1, ps, kMinRows, options.rows), true, false);
+      refine_at_joins(head->row_heights(za, zh1, ps, kMinRows), true, false);
   const int mh = static_cast<int>(hz.size()) - 1;
   // Held out, the arms' top rows rise over the arms: the first row of the head stands
   // d_j above za at column j. Its rows start there and take until zb = za +

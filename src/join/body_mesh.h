@@ -42,11 +42,6 @@ struct JoinOptions {
   // 7.1-9.5 mm and normal p95 56-84 / 56-65 / 55-64 deg, area -1.3 … -2.3 / -1.6 … -2.2 /
   // -1.6 … -2.2 %.
   double shoulder_blend_mm = 40.0;
-  // Rows closer where the profile bends, farther where it is straight (issue 14 point 4;
-  // CylinderField::row_heights). Off: measured on the four bodies (seed 1), uneven rows
-  // fold at the feet, hands and head (crossing patches 9-105 against 0-7) and the legs'
-  // normal p95 rises from 19-25 to 28-42 deg (tools/evaluate_bodies --rows 0.5,1,25).
-  RowDensity rows{};
   FieldOptions field;
 };
 
