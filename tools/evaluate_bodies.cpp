@@ -252,9 +252,9 @@ int main(int argc, char** argv) {
     else if (a == "--vertices")
       vertices_path = next();
     else if (a == "--smooth")
-      opts.join.field.smooth_passes = std::stoi(next());
+      opts.grid.field.smooth_passes = std::stoi(next());
     else if (a == "--sectors")
-      opts.join.field.sectors = std::stoi(next());
+      opts.grid.field.sectors = std::stoi(next());
     else if (a == "--foot-turning")
       opts.join.foot_turning_share = std::stod(next());
     else if (a == "--fit-fairness")
@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
     else if (a == "--shoulder-blend")
       opts.join.shoulder_blend_mm = std::stod(next());
     else if (a == "--slice")
-      opts.join.field.slice_mm = std::stod(next());
+      opts.grid.field.slice_mm = std::stod(next());
     else if (a == "--arms-in")
       arms_in = std::stod(next());
     else if (a == "--rotate")

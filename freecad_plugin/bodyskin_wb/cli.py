@@ -27,7 +27,7 @@ OUTPUT_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".glb", ".gltf", ".stl", 
 
 # The pipeline stages `bodyskin reconstruct -v` reports, in order (src/cli Progress);
 # used only to scale the progress bar, unknown stages are shown all the same.
-RECONSTRUCT_STAGES = ("read", "axes", "clean", "segment", "grid+join", "fit", "patch", "untangle", "measure")
+RECONSTRUCT_STAGES = ("read", "axes", "clean", "segment", "grid", "join", "fit", "patch", "untangle", "measure")
 
 # Exit codes (bodyskin --help).
 EXIT_CODES = {

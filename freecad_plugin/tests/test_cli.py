@@ -115,7 +115,8 @@ class ProgressParserTest(unittest.TestCase):
     STDERR = ("  read                         ...       18 ms\n"
               "  clean                        ...       13 ms\n"
               "axes: units mm (auto, extent along up 2097 mm), up z\n"
-              "  grid+join                    ...        6 ms\n")
+              "  grid                         ...        6 ms\n"
+              "  join                         ...        2 ms\n")
 
     def events(self, chunks):
         p = cli.ProgressParser()
@@ -128,7 +129,8 @@ class ProgressParserTest(unittest.TestCase):
         return [("begin", "read", None), ("end", "read", 18.0),
                 ("begin", "clean", None), ("end", "clean", 13.0),
                 ("message", "axes: units mm (auto, extent along up 2097 mm), up z", None),
-                ("begin", "grid+join", None), ("end", "grid+join", 6.0)]
+                ("begin", "grid", None), ("end", "grid", 6.0),
+                ("begin", "join", None), ("end", "join", 2.0)]
 
     def test_whole_text(self):
         got = [(e.kind, e.text, e.ms) for e in self.events([self.STDERR])]

@@ -23,7 +23,7 @@ struct ScanResult {
   std::string id, scan, status, error;
   int exit_code = 0;  // the worker's exit code, or 128 + signal
   // The stage that failed, from the worker's report (its `error.stage`: read, axes, clean,
-  // segment, grid+join, patch, write), or "read" when the batch could not read the scan;
+  // segment, grid, join, patch, write), or "read" when the batch could not read the scan;
   // "" when ok, or when no report says (a crash, a timeout).
   std::string stage;
   // Figures of the report, when status is "ok".

@@ -202,7 +202,7 @@ nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun*
     j["facing_found"] = l.facing_found;
     j["arms_held_out"] = l.arms_held_out;
   }
-  if (run->completed(kGridJoin)) {
+  if (run->completed(kJoin)) {
     const SurfaceMeasures& m = r.measures;
     const bool measured = run->completed(kMeasure);
     nlohmann::json seg = nlohmann::json::object();
@@ -648,15 +648,18 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--min-intensity", o->min_intensity,
                   "Drop points below this intensity (default: from the histogram)")
       ->check(finite_number());
-  cmd->add_option("--slice", o->pipeline.join.field.slice_mm, "Grid slice thickness, mm")
+  // The grid stage's (grid/body_fields.h); --slice, --sectors and --smooth as before.
+  cmd->add_option("--grid-slice,--slice", o->pipeline.grid.field.slice_mm,
+                  "Grid stage: slice thickness of the segments' cylinders, mm")
       ->check(finite_number())
       ->check(CLI::Range(0.5, 50.0))
       ->capture_default_str();
-  cmd->add_option("--sectors", o->pipeline.join.field.sectors, "Grid sectors per slice")
+  cmd->add_option("--grid-sectors,--sectors", o->pipeline.grid.field.sectors,
+                  "Grid stage: sectors per slice, at most")
       ->check(CLI::Range(8, 1024))
       ->capture_default_str();
-  cmd->add_option("--smooth", o->pipeline.join.field.smooth_passes,
-                  "Grid mean-filter passes (-1: from the measured noise)")
+  cmd->add_option("--grid-smooth,--smooth", o->pipeline.grid.field.smooth_passes,
+                  "Grid stage: mean-filter passes (-1: from the measured noise)")
       ->check(CLI::Range(-1, 20))
       ->capture_default_str();
   cmd->add_option("--fit-fairness", o->pipeline.fit.fairness,

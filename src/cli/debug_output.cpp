@@ -109,7 +109,7 @@ Result<std::vector<std::string>> write_debug_outputs(const std::string& dir,
     }
     BODYSKIN_RETURN_IF_ERROR(next([&](const std::string& p) { return write_ply(p, part); }));
   }
-  if (!run.completed(PipelineStage::kGridJoin)) return written;
+  if (!run.completed(PipelineStage::kJoin)) return written;
   // The vertices after spoke placement, or as joined when patch failed.
   const bool patched = run.completed(PipelineStage::kPatch);
   BODYSKIN_RETURN_IF_ERROR(next([&](const std::string& p) {

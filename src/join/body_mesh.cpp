@@ -17,14 +17,6 @@ int even_at_least(double x, int minimum) {
 
 double wrap01(double s) { return s - std::floor(s); }
 
-// Points a slice across a held-out arm should hold (build_body_mesh).
-constexpr double kArmSlicePoints = 16.0;
-// The root of a held-out arm: its last kRootMm along its axis up to the plane through its
-// armpit, and the reach of its points from the arm's line there, in its median radius
-// (the 60 T-pose meshes of tools/evaluate_corpus within 1.5 % of area at 1.25 / 1.35 / 1.5 /
-// 1.75 / 2: 48 / 52 / 56 / 55 / 53; a peak, not a plateau: many are near the limit).
-constexpr double kRootMm = 50.0;
-constexpr double kRootRadiusShare = 1.5;
 // Over held-out arms, the head's rows are level from this many times the arm rings' top
 // above the armpits up (the T-pose meshes of tools/evaluate_corpus: 40 of 48 within 1.5 %
 // of area at 1.1 and 1.25, 38 at 1.5; at 2, the rows over the arms bent the neck's and
@@ -95,133 +87,20 @@ std::vector<double> refine_at_joins(std::vector<double> z, bool at_bottom, bool 
 
 }  // namespace
 
-Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg,
-                                 const JoinOptions& options) {
-  const Landmarks& lm = seg.landmarks;
+Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& options) {
   const double ps = options.patch_size_mm;
-  const double zc = lm.crotch.z();
-  const double za = std::min(lm.left_armpit.z(), lm.right_armpit.z());
-  const double ztop = lm.head_top.z();
-  if (!(zc < za && za < ztop)) {
-    return reconstruct_error(
-        "join: the crotch, armpits and top of the head are not in that order from the floor up");
-  }
-  FieldAxes axes{lm.left};
-  const bool held_out = lm.arms_held_out;
-
-  // Points per segment as the mesh divides the body: legs below the crotch, arms
-  // below the armpits (held out: as labelled, beyond the planes across them), torso
-  // between, head and shoulders above the armpits.
-  std::array<std::vector<Vec3>, kSegmentCount> pts;
-  std::array<double, kSegmentCount> zmin;
-  zmin.fill(1e300);
-  for (std::size_t i = 0; i < body.size(); ++i) {
-    const Vec3& p = body.positions[i];
-    Segment s = seg.label[i];
-    const bool arm = s == Segment::kLeftArm || s == Segment::kRightArm;
-    if (held_out && arm) {
-      // stays arm at any height
-    } else if (p.z() >= za)
-      s = Segment::kHead;
-    else if (s == Segment::kHead)
-      s = Segment::kTorso;
-    if ((s == Segment::kLeftLeg || s == Segment::kRightLeg) && p.z() > zc) s = Segment::kTorso;
-    if (s == Segment::kTorso && p.z() < zc) continue;  // stray: belongs to no tube here
-    pts[index_of(s)].push_back(p);
-    zmin[index_of(s)] = std::min(zmin[index_of(s)], p.z());
-  }
-  if (held_out) {
-    // Above the armpit the segmentation leaves to the head what is not beyond the torso's
-    // side: on an arm held forward, the plane across it passes in front of that side, and
-    // the front of the arm's root (beyond the plane) was modelled twice, by the arm's tube
-    // and by the head's field, a sheet inside the shoulder between them. The head's points
-    // beyond an arm's plane and near the arm's line (within kRootRadiusShare of the arm's
-    // median radius at its root) are the arm's.
-    struct Root {
-      Segment side;
-      Vec3 armpit, axis;
-    };
-    for (const Root& root : {Root{Segment::kLeftArm, lm.left_armpit, lm.left_arm_axis},
-                             Root{Segment::kRightArm, lm.right_armpit, lm.right_arm_axis}}) {
-      const Segment side = root.side;
-      const Vec3 armpit = root.armpit, axis = root.axis;
-      std::vector<Vec3>& arm = pts[index_of(side)];
-      const double top = -axis.dot(armpit);
-      std::vector<Vec3> at_root;
-      for (const Vec3& v : arm) {
-        if (-axis.dot(v) > top - kRootMm) at_root.push_back(v);
-      }
-      if (at_root.size() < 8) continue;
-      Vec3 c = Vec3::Zero();
-      for (const Vec3& v : at_root) c += v;
-      c /= static_cast<double>(at_root.size());
-      const auto off_line = [&](const Vec3& v) {
-        const Vec3 d = v - c;
-        return (d - d.dot(axis) * axis).norm();
-      };
-      std::vector<double> radii;
-      for (const Vec3& v : at_root) radii.push_back(off_line(v));
-      std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-      const double reach = kRootRadiusShare * radii[radii.size() / 2];
-      std::vector<Vec3>& head = pts[index_of(Segment::kHead)];
-      std::size_t kept = 0;
-      for (const Vec3& v : head) {
-        if (-axis.dot(v) < top && off_line(v) < reach)
-          arm.push_back(v);
-        else
-          head[kept++] = v;
-      }
-      head.resize(kept);
-    }
-  }
-  const double half = options.field.slice_mm;
-  auto field = [&](Segment s, double z0, double z1, const FieldOptions& fo) {
-    return CylinderField::build(pts[index_of(s)], z0, z1, axes, fo, to_string(s));
-  };
-  auto leg_l =
-      field(Segment::kLeftLeg, zmin[index_of(Segment::kLeftLeg)], zc + half, options.field);
-  BODYSKIN_TRY(leg_l);
-  auto leg_r =
-      field(Segment::kRightLeg, zmin[index_of(Segment::kRightLeg)], zc + half, options.field);
-  BODYSKIN_TRY(leg_r);
-  auto torso = field(Segment::kTorso, zc - half, za + half, options.field);
-  BODYSKIN_TRY(torso);
-  // Each arm is a tube from its hand up to its armpit: along Z (top at za) or, held out,
-  // along its own axis (grid/cylinder_field.h), the top at the plane through its armpit.
-  struct ArmTube {
-    Segment segment;
-    Vec3 armpit, axis;
-    double top = 0;  // the join's height along the tube
-  };
-  const ArmTube tube_l{Segment::kLeftArm, lm.left_armpit, lm.left_arm_axis,
-                       held_out ? -lm.left_arm_axis.dot(lm.left_armpit) : za};
-  const ArmTube tube_r{Segment::kRightArm, lm.right_armpit, lm.right_arm_axis,
-                       held_out ? -lm.right_arm_axis.dot(lm.right_armpit) : za};
-  const auto arm_field = [&](const ArmTube& t) {
-    const std::vector<Vec3>& q = pts[index_of(t.segment)];
-    if (!held_out) return field(t.segment, zmin[index_of(t.segment)], za + half, options.field);
-    double lo = 1e300;
-    for (const Vec3& v : q) lo = std::min(lo, -t.axis.dot(v));
-    // A scanner's levels cross a held-out arm along its length, each a row of points some
-    // spacing apart: slices across the arm as thin as the levels' catch a few points each
-    // (the default scan: ~8), and the radii ripple from slice to slice. Thick enough for
-    // kArmSlicePoints, at most 3x (measured on the four bodies x 2 seeds at arms -30 and -50
-    // degrees: the arms' mean vertex distance 4.4 mm in 5 mm slices, 3.8 in 10 (~17 points),
-    // 4.7 in 15).
-    FieldOptions fo = options.field;
-    const double per_mm = static_cast<double>(q.size()) / std::max(1.0, t.top - lo);
-    fo.slice_mm = std::clamp(kArmSlicePoints / per_mm, fo.slice_mm, 3 * fo.slice_mm);
-    return CylinderField::build(q, lo, t.top + half, FieldAxes{lm.forward, -t.axis}, fo,
-                                to_string(t.segment));
-  };
-  auto arm_l = arm_field(tube_l);
-  BODYSKIN_TRY(arm_l);
-  auto arm_r = arm_field(tube_r);
-  BODYSKIN_TRY(arm_r);
-  FieldOptions head_options = options.field;
-  head_options.fill_chords = held_out;
-  auto head = field(Segment::kHead, za - half, ztop, head_options);
-  BODYSKIN_TRY(head);
+  const double zc = fields.z_crotch;
+  const double za = fields.z_armpit;
+  const double ztop = fields.z_top;
+  const bool held_out = fields.arms_held_out;
+  const CylinderField* leg_l = &fields.of(Segment::kLeftLeg);
+  const CylinderField* leg_r = &fields.of(Segment::kRightLeg);
+  const CylinderField* torso = &fields.of(Segment::kTorso);
+  const CylinderField* arm_l = &fields.of(Segment::kLeftArm);
+  const CylinderField* arm_r = &fields.of(Segment::kRightArm);
+  const CylinderField* head = &fields.of(Segment::kHead);
+  const ArmTube& tube_l = fields.left_arm;
+  const ArmTube& tube_r = fields.right_arm;
 
   BodyMesh out;
   out.z_crotch = zc;

@@ -1,5 +1,6 @@
-// Join stage (paper section 3.5): sample the six segments' deformed cylinders and join
-// them into one closed whole-body quad mesh with 4-neighbour structure.
+// Join stage (paper section 3.5): sample the six segments' deformed cylinders (the grid
+// stage's fields, grid/body_fields.h) and join them into one closed whole-body quad mesh
+// with 4-neighbour structure.
 //
 // Topology (all rows horizontal, columns counter-clockwise seen from above):
 //  - each leg: rows from just above the sole up to the crotch; the sole is closed by a
@@ -19,11 +20,10 @@
 
 #include <array>
 
-#include "core/point_cloud.h"
 #include "core/quad_mesh.h"
 #include "core/result.h"
-#include "grid/cylinder_field.h"
-#include "segment/segment.h"
+#include "core/segments.h"
+#include "grid/body_fields.h"
 
 namespace bodyskin {
 
@@ -42,7 +42,6 @@ struct JoinOptions {
   // 7.1-9.5 mm and normal p95 56-84 / 56-65 / 55-64 deg, area -1.3 … -2.3 / -1.6 … -2.2 /
   // -1.6 … -2.2 %.
   double shoulder_blend_mm = 40.0;
-  FieldOptions field;
 };
 
 struct BodyMesh {
@@ -58,8 +57,8 @@ struct BodyMesh {
   double z_crotch = 0, z_armpit = 0;
 };
 
-// Precondition: `body` cleaned and labelled by `seg` (mm, Z up).
-Result<BodyMesh> build_body_mesh(const PointCloud& body, const Segmentation& seg,
-                                 const JoinOptions& options = {});
+// Fails (kReconstruct) when the armpits are too close together on the torso to join both
+// arms to it.
+Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& options = {});
 
 }  // namespace bodyskin

@@ -151,8 +151,15 @@ Status segment_step(const ReconstructOptions& o, Reconstruction& r) {
   return ok_status();
 }
 
-Status grid_join_step(const ReconstructOptions& o, Reconstruction& r) {
-  auto mesh = build_body_mesh(r.clean.body, r.segmentation, o.join);
+Status grid_step(const ReconstructOptions& o, Reconstruction& r) {
+  auto fields = build_fields(r.clean.body, r.segmentation, o.grid);
+  BODYSKIN_TRY(fields);
+  r.fields = std::move(*fields);
+  return ok_status();
+}
+
+Status join_step(const ReconstructOptions& o, Reconstruction& r) {
+  auto mesh = build_body_mesh(r.fields, o.join);
   BODYSKIN_TRY(mesh);
   r.body_mesh = std::move(*mesh);
   return ok_status();
@@ -214,7 +221,7 @@ Status measure_step(const ReconstructOptions& o, Reconstruction& r) {
 
 double mesh_sample_spacing(const ReconstructOptions& o) {
   if (o.sample.spacing_mm > 0) return o.sample.spacing_mm;
-  return std::min(kSpacingPerSlice * o.join.field.slice_mm,
+  return std::min(kSpacingPerSlice * o.grid.field.slice_mm,
                   kSpacingPerPatch * o.join.patch_size_mm);
 }
 
@@ -228,8 +235,10 @@ const char* to_string(PipelineStage stage) {
       return "clean";
     case PipelineStage::kSegment:
       return "segment";
-    case PipelineStage::kGridJoin:
-      return "grid+join";
+    case PipelineStage::kGrid:
+      return "grid";
+    case PipelineStage::kJoin:
+      return "join";
     case PipelineStage::kFit:
       return "fit";
     case PipelineStage::kPatch:
@@ -258,7 +267,8 @@ ReconstructRun run_reconstruction(PointCloud scan, const ReconstructOptions& o,
        [&] { return sample_mesh(scan, o, r.mesh_input); }},
       {PipelineStage::kClean, true, [&] { return clean_step(scan, o, r); }},
       {PipelineStage::kSegment, true, [&] { return segment_step(o, r); }},
-      {PipelineStage::kGridJoin, true, [&] { return grid_join_step(o, r); }},
+      {PipelineStage::kGrid, true, [&] { return grid_step(o, r); }},
+      {PipelineStage::kJoin, true, [&] { return join_step(o, r); }},
       {PipelineStage::kFit, o.fit.enabled, [&] { return fit_step(o, r); }},
       {PipelineStage::kPatch, true, [&] { return patch_step(r); }},
       {PipelineStage::kUntangle, o.check_crossings, [&] { return untangle_step(o, r); }},

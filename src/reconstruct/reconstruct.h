@@ -1,5 +1,6 @@
 // The whole pipeline of DESIGN.md from a scan to a measured PatchSurface:
-// axes -> [sample] -> clean -> landmarks + segment -> grid + join -> patch -> measure.
+// axes -> [sample] -> clean -> landmarks + segment -> grid -> join -> fit -> patch ->
+// [untangle] -> measure.
 // A scan with faces (a mesh: PointCloud::triangles) is a surface: after the axes its
 // surface is sampled uniformly by area (sample/surface_sample.h) and the samples go on
 // in place of its vertices.
@@ -17,6 +18,7 @@
 #include "core/point_cloud.h"
 #include "core/result.h"
 #include "fit/fit_vertices.h"
+#include "grid/body_fields.h"
 #include "join/body_mesh.h"
 #include "measure/coverage.h"
 #include "measure/crossings.h"
@@ -29,7 +31,7 @@
 namespace bodyskin {
 
 // How a mesh's surface is sampled. The spacing follows what the later stages resolve: the
-// grid's slices (join.field.slice_mm) and the patches (join.patch_size_mm).
+// grid's slices (grid.field.slice_mm) and the patches (join.patch_size_mm).
 struct MeshSampleOptions {
   bool use_faces = true;  // false: a mesh is read as its vertices alone (before issue 13)
   // Mean spacing of the samples, mm; 0: the smaller of kSpacingPerSlice x the grid's slice
@@ -52,6 +54,7 @@ struct ReconstructOptions {
   MeshSampleOptions sample;
   CleanOptions clean;
   SegmentOptions segment;
+  GridOptions grid;
   JoinOptions join;
   FitOptions fit;
   MeasureOptions measure;
@@ -84,13 +87,14 @@ enum class PipelineStage {
   kSample,
   kClean,
   kSegment,
-  kGridJoin,
+  kGrid,
+  kJoin,
   kFit,
   kPatch,
   kUntangle,
   kMeasure
 };
-// "axes", "sample" (a mesh input only), "clean", "segment", "grid+join", "fit", "patch",
+// "axes", "sample" (a mesh input only), "clean", "segment", "grid", "join", "fit", "patch",
 // "untangle" (when check_crossings), "measure":
 // the names of timings_ms, of the stage callback and of a failed run's report (`error.stage`).
 const char* to_string(PipelineStage stage);
@@ -102,6 +106,7 @@ struct Reconstruction {
   CleanResult clean;               // the body points (mm, Z up) and what was removed
   SegmentFigures segment_figures;  // the slices and clusters segment_body went through
   Segmentation segmentation;       // per body point
+  BodyFields fields;               // the six tubes' deformed cylinders
   BodyMesh body_mesh;              // the joined quad mesh, its vertices fitted to the points
   FitStats fit;                    // how far the fit moved them
   std::string fit_skipped;         // why the fit left the vertices alone ("" when it ran)

@@ -436,8 +436,8 @@ TEST_F(FailedRun, AFailedExportWritesTheWholeReportWithTheError) {
   EXPECT_EQ(j["outputs"], nlohmann::json::array());
   EXPECT_TRUE(j["watertight"].get<bool>());
   EXPECT_GT(j["area_m2"].get<double>(), 1.5);
-  EXPECT_EQ(timed_stages(j), (std::set<std::string>{"axes", "clean", "segment", "grid+join", "fit",
-                                                    "patch", "untangle", "measure"}));
+  EXPECT_EQ(timed_stages(j), (std::set<std::string>{"axes", "clean", "segment", "grid", "join",
+                                                    "fit", "patch", "untangle", "measure"}));
 }
 
 TEST_F(Cli, ReconstructWarnsWhenTheScanHasNoIntensity) {

@@ -1,1 +1,1 @@
-bodyskin_add_test(test_grid SOURCES cylinder_field_test.cpp LIBS bodyskin_grid)
+bodyskin_add_test(test_grid SOURCES cylinder_field_test.cpp body_fields_test.cpp LIBS bodyskin_grid)

@@ -731,7 +731,7 @@ TEST(ReconstructFailure, SegmentKeepsTheCleanPointsAndItsSlicesAndClusters) {
 // segmentation's own.
 TEST(ReconstructFailure, NoneOnASoundScanAndTheSegmentFiguresAgree) {
   const Reconstruction& r = baseline();
-  EXPECT_EQ(stage_names(r), (std::vector<std::string>{"axes", "clean", "segment", "grid+join",
+  EXPECT_EQ(stage_names(r), (std::vector<std::string>{"axes", "clean", "segment", "grid", "join",
                                                       "fit", "patch", "measure"}));
   const SegmentFigures& f = r.segment_figures;
   EXPECT_EQ(f.slices, r.segmentation.slices);
