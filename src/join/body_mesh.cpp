@@ -85,67 +85,79 @@ std::vector<double> refine_at_joins(std::vector<double> z, bool at_bottom, bool 
   return z;
 }
 
-}  // namespace
+// Three rows at least between joins and poles keep extraordinary vertices three
+// edges apart (patch/hermite_patches.h).
+constexpr int kMinRows = 3;
 
-Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& options) {
-  const double ps = options.patch_size_mm;
-  const double zc = fields.z_crotch;
-  const double za = fields.z_armpit;
-  const double ztop = fields.z_top;
-  const bool held_out = fields.arms_held_out;
-  const CylinderField* leg_l = &fields.of(Segment::kLeftLeg);
-  const CylinderField* leg_r = &fields.of(Segment::kRightLeg);
-  const CylinderField* torso = &fields.of(Segment::kTorso);
-  const CylinderField* arm_l = &fields.of(Segment::kLeftArm);
-  const CylinderField* arm_r = &fields.of(Segment::kRightArm);
-  const CylinderField* head = &fields.of(Segment::kHead);
-  const ArmTube& tube_l = fields.left_arm;
-  const ArmTube& tube_r = fields.right_arm;
-
-  BodyMesh out;
-  out.z_crotch = zc;
-  out.z_armpit = za;
+// The join's state, shared by its steps (legs, torso, arms, head, in that order: the
+// vertices and quads are numbered as they are added).
+struct Join {
+  Join(const BodyFields& f, const JoinOptions& o) : fields(f), options(o) {}
+  const BodyFields& fields;
+  const JoinOptions& options;
+  double ps = 0, zc = 0, za = 0, ztop = 0;
+  bool held_out = false;
+  // Columns of the legs and arms, and the edges of the crotch and armpit seams.
+  int p_leg = 0, p_arm = 0, kc = 0, ka = 0;
   Builder b;
+  BodyMesh out;
+};
 
-  // Columns: legs and arms from their circumference near the join, for patches of
-  // about `ps`; the seams take about a quarter of each.
-  const int p_leg =
-      even_at_least(std::max(leg_l->perimeter(zc - ps), leg_r->perimeter(zc - ps)) / ps, 12);
-  const int p_arm = even_at_least(
-      std::max(arm_l->perimeter(tube_l.top - ps), arm_r->perimeter(tube_r.top - ps)) / ps, 10);
-  const int kc = std::max(2, p_leg / 4);
-  const int ka = std::max(3, p_arm / 4);
-  out.crotch_seam_edges = kc;
-  out.armpit_seam_edges = ka;
+// Rows of one tube, row[r][j]: vertex indices.
+struct Tube {
+  std::vector<std::vector<int>> row;
+};
 
-  // Three rows at least between joins and poles keep extraordinary vertices three
-  // edges apart (patch/hermite_patches.h).
-  constexpr int kMinRows = 3;
+// The rows of `f` from z0 to z1 (the last interval halved: a join above), `cols` columns
+// from sigma0; the segment's grid figures into join.out.
+Tube sample_tube(Join& join, const CylinderField& f, double z0, double z1, int cols, double sigma0,
+                 Segment s, double turning_share) {
+  Tube t;
+  const std::vector<double> zs =
+      refine_at_joins(f.row_heights(z0, z1, join.ps, kMinRows), false, true);
+  const int n = static_cast<int>(zs.size()) - 1;
+  for (int r = 0; r <= n; ++r) {
+    const double z = zs[r];
+    std::vector<int> row(cols);
+    const std::vector<double> sig = f.column_sigmas(z, cols, sigma0, turning_share);
+    for (int c = 0; c < cols; ++c) row[c] = join.b.add(f.eval(sig[c], z));
+    t.row.push_back(std::move(row));
+  }
+  join.out.grid[index_of(s)].rows = n + 1;
+  join.out.grid[index_of(s)].columns = cols;
+  join.out.grid[index_of(s)].filled_fraction = f.filled_fraction();
+  join.out.grid[index_of(s)].noise_mm = f.noise_mm();
+  join.out.grid[index_of(s)].smooth_passes = f.smooth_passes();
+  return t;
+}
 
-  // --- Legs -----------------------------------------------------------------------
-  struct Tube {
-    std::vector<std::vector<int>> row;  // row[r][j]
-  };
-  const auto sample_tube = [&](const CylinderField& f, double z0, double z1, int cols,
-                               double sigma0, Segment s, double turning_share) {
-    Tube t;
-    const std::vector<double> zs =
-        refine_at_joins(f.row_heights(z0, z1, ps, kMinRows), false, true);
-    const int n = static_cast<int>(zs.size()) - 1;
-    for (int r = 0; r <= n; ++r) {
-      const double z = zs[r];
-      std::vector<int> row(cols);
-      const std::vector<double> sig = f.column_sigmas(z, cols, sigma0, turning_share);
-      for (int j = 0; j < cols; ++j) row[j] = b.add(f.eval(sig[j], z));
-      t.row.push_back(std::move(row));
-    }
-    out.grid[index_of(s)].rows = n + 1;
-    out.grid[index_of(s)].columns = cols;
-    out.grid[index_of(s)].filled_fraction = f.filled_fraction();
-    out.grid[index_of(s)].noise_mm = f.noise_mm();
-    out.grid[index_of(s)].smooth_passes = f.smooth_passes();
-    return t;
-  };
+// Columns: legs and arms from their circumference near the join, for patches of about
+// `ps`; the seams take about a quarter of each.
+void count_columns(Join& join) {
+  const CylinderField& leg_l = join.fields.of(Segment::kLeftLeg);
+  const CylinderField& leg_r = join.fields.of(Segment::kRightLeg);
+  const CylinderField& arm_l = join.fields.of(Segment::kLeftArm);
+  const CylinderField& arm_r = join.fields.of(Segment::kRightArm);
+  const double ps = join.ps, zc = join.zc;
+  join.p_leg = even_at_least(std::max(leg_l.perimeter(zc - ps), leg_r.perimeter(zc - ps)) / ps, 12);
+  join.p_arm = even_at_least(std::max(arm_l.perimeter(join.fields.left_arm.top - ps),
+                                      arm_r.perimeter(join.fields.right_arm.top - ps)) /
+                                 ps,
+                             10);
+  join.kc = std::max(2, join.p_leg / 4);
+  join.ka = std::max(3, join.p_arm / 4);
+  join.out.crotch_seam_edges = join.kc;
+  join.out.armpit_seam_edges = join.ka;
+}
+
+// Both legs up to the crotch, their inner arcs one seam of cusp edges, the soles closed by
+// poles. Returns the torso's first row: the legs' outer arcs and the seam's ends.
+std::vector<int> join_legs(Join& join) {
+  const CylinderField* leg_l = &join.fields.of(Segment::kLeftLeg);
+  const CylinderField* leg_r = &join.fields.of(Segment::kRightLeg);
+  const double ps = join.ps, zc = join.zc;
+  const int p_leg = join.p_leg, kc = join.kc;
+  Builder& b = join.b;
   // Sole rings a little above the lowest point, so the sole caps are nearly flat. The
   // height is measured (tools/evaluate_bodies, the four shared bodies x 3 seeds): the
   // legs' mean vertex distance is lowest at 9-10 mm (worst run 1.92 mm at 9; 2.02 at
@@ -155,10 +167,10 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
   const Vec3 cl = leg_l->centre(zc), cr = leg_r->centre(zc);
   const double sig_l = leg_l->sigma_of(cr) - 0.5 * kc / p_leg;
   const double sig_r = leg_r->sigma_of(cl) - 0.5 * kc / p_leg;
-  Tube L = sample_tube(*leg_l, leg_l->z0() + sole_gap, zc, p_leg, sig_l, Segment::kLeftLeg,
-                       options.foot_turning_share);
-  Tube R = sample_tube(*leg_r, leg_r->z0() + sole_gap, zc, p_leg, sig_r, Segment::kRightLeg,
-                       options.foot_turning_share);
+  Tube L = sample_tube(join, *leg_l, leg_l->z0() + sole_gap, zc, p_leg, sig_l, Segment::kLeftLeg,
+                       join.options.foot_turning_share);
+  Tube R = sample_tube(join, *leg_r, leg_r->z0() + sole_gap, zc, p_leg, sig_r, Segment::kRightLeg,
+                       join.options.foot_turning_share);
   // Crotch seam: L's inner vertex i meets R's inner vertex kc - i.
   std::vector<int> crotch_seam(kc + 1);
   auto& ltop = L.row.back();
@@ -181,12 +193,26 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
   b.pole_below(sole_l, L.row.front(), Segment::kLeftLeg);
   b.pole_below(sole_r, R.row.front(), Segment::kRightLeg);
 
-  // --- Torso ------------------------------------------------------------------------
   std::vector<int> trow0;
   trow0.push_back(crotch_seam[kc]);
-  for (int j = kc + 1; j < p_leg; ++j) trow0.push_back(ltop[j]);
+  for (int c = kc + 1; c < p_leg; ++c) trow0.push_back(ltop[c]);
   trow0.push_back(crotch_seam[0]);
-  for (int j = kc + 1; j < p_leg; ++j) trow0.push_back(rtop[j]);
+  for (int c = kc + 1; c < p_leg; ++c) trow0.push_back(rtop[c]);
+  return trow0;
+}
+
+// The torso's rows from the crotch (its first row, trow0) up to the armpits; their sigmas
+// in the torso's field. The torso's quads are added after the arms' (join_arms).
+struct TorsoRows {
+  std::vector<std::vector<int>> rows;
+  std::vector<double> sigma;  // per column
+};
+
+TorsoRows torso_rows(Join& join, const std::vector<int>& trow0) {
+  const CylinderField* torso = &join.fields.of(Segment::kTorso);
+  const double ps = join.ps, zc = join.zc, za = join.za;
+  Builder& b = join.b;
+  BodyMesh& out = join.out;
   const int nt = static_cast<int>(trow0.size());
   std::vector<Vec3> loop;
   for (int v : trow0) loop.push_back(b.m.vertices[v]);
@@ -203,8 +229,29 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
   }
   out.grid[index_of(Segment::kTorso)] = {mt + 1, nt, torso->filled_fraction(), torso->noise_mm(),
                                          torso->smooth_passes()};
+  return {std::move(T), tsig};
+}
 
-  // --- Arms and the armpit seams -------------------------------------------------
+// An arm's tube joined to the torso's top row along the armpit seam.
+struct ArmJoin {
+  Tube tube;
+  int start = 0;  // first torso column of the lateral arc
+  std::vector<int> seam;
+  int tip = -1;
+};
+
+// Both arms: their rows up to the armpits, each arm's inner arc shared with the torso's top
+// row beside it (the seam), the hand tips closed by poles; then the torso's quads. Fails
+// when the two seams would share a torso column.
+Result<std::array<ArmJoin, 2>> join_arms(Join& join, TorsoRows& torso_rows) {
+  const CylinderField* torso = &join.fields.of(Segment::kTorso);
+  const double ps = join.ps, za = join.za;
+  const bool held_out = join.held_out;
+  const int p_arm = join.p_arm, ka = join.ka;
+  Builder& b = join.b;
+  std::vector<std::vector<int>>& T = torso_rows.rows;
+  const std::vector<double>& tsig = torso_rows.sigma;
+  const int nt = static_cast<int>(tsig.size());
   std::vector<int>& ttop = T.back();
   const auto nearest_column = [&](const Vec3& target) {
     const double s = torso->sigma_of(target);
@@ -217,12 +264,6 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
     return best;
   };
   const double tip_gap = 0.5 * ps;
-  struct ArmJoin {
-    Tube tube;
-    int start = 0;  // first torso column of the lateral arc
-    std::vector<int> seam;
-    int tip = -1;
-  };
   const auto join_arm = [&](const CylinderField& arm, const ArmTube& at) {
     const Segment s = at.segment;
     ArmJoin a;
@@ -230,7 +271,7 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
     // the armpit below the arm.
     const Vec3 ca = arm.centre(at.top), ct = held_out ? at.armpit : torso->centre(za);
     const double sig = arm.sigma_of(ct) - 0.5 * ka / p_arm;
-    a.tube = sample_tube(arm, arm.z0() + tip_gap, at.top, p_arm, sig, s, 0.0);
+    a.tube = sample_tube(join, arm, arm.z0() + tip_gap, at.top, p_arm, sig, s, 0.0);
     a.start = ((nearest_column(ca) - ka / 2) % nt + nt) % nt;
     auto& top = a.tube.row.back();
     if (held_out) {
@@ -263,8 +304,8 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
     b.pole_below(a.tip, a.tube.row.front(), s);
     return a;
   };
-  ArmJoin AL = join_arm(*arm_l, tube_l);
-  ArmJoin AR = join_arm(*arm_r, tube_r);
+  ArmJoin AL = join_arm(join.fields.of(Segment::kLeftArm), join.fields.left_arm);
+  ArmJoin AR = join_arm(join.fields.of(Segment::kRightArm), join.fields.right_arm);
   const auto overlaps = [&](int s0, int s1) {
     for (int i = 0; i <= ka; ++i) {
       for (int k = 0; k <= ka; ++k) {
@@ -278,8 +319,23 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
         "join: the armpits are too close together on the torso to join the arms");
   }
   for (std::size_t r = 0; r + 1 < T.size(); ++r) b.band(T[r], T[r + 1], Segment::kTorso);
+  return std::array<ArmJoin, 2>{std::move(AL), std::move(AR)};
+}
 
-  // --- Head and shoulders ---------------------------------------------------------
+// Head and shoulders: rows from the torso's top row (each armpit arc replaced by its arm's
+// outer arc) up to just below the top of the head, closed there by a pole.
+void join_head(Join& join, const TorsoRows& torso_rows, const std::array<ArmJoin, 2>& arms) {
+  const CylinderField* head = &join.fields.of(Segment::kHead);
+  const double ps = join.ps, za = join.za, ztop = join.ztop;
+  const bool held_out = join.held_out;
+  const int p_arm = join.p_arm, ka = join.ka;
+  Builder& b = join.b;
+  BodyMesh& out = join.out;
+  const JoinOptions& options = join.options;
+  const std::vector<int>& ttop = torso_rows.rows.back();
+  const int nt = static_cast<int>(torso_rows.sigma.size());
+  const ArmJoin &AL = arms[0], &AR = arms[1];
+  std::vector<Vec3> loop;
   // The torso top row with each lateral arc replaced by its arm's outer arc.
   std::vector<int> hrow0;
   {
@@ -300,7 +356,6 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
     }
   }
   const int nh = static_cast<int>(hrow0.size());
-  loop.clear();
   for (int v : hrow0) loop.push_back(b.m.vertices[v]);
   const std::vector<double> hsig = loop_sigmas(*head, loop);
   const double top_gap = 0.4 * ps;
@@ -348,9 +403,27 @@ Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& op
   b.pole_above(crown, H.back(), Segment::kHead);
   out.grid[index_of(Segment::kHead)] = {mh + 1, nh, head->filled_fraction(), head->noise_mm(),
                                         head->smooth_passes()};
+}
 
-  out.mesh = std::move(b.m);
-  return out;
+}  // namespace
+
+Result<BodyMesh> build_body_mesh(const BodyFields& fields, const JoinOptions& options) {
+  Join join(fields, options);
+  join.ps = options.patch_size_mm;
+  join.zc = fields.z_crotch;
+  join.za = fields.z_armpit;
+  join.ztop = fields.z_top;
+  join.held_out = fields.arms_held_out;
+  join.out.z_crotch = join.zc;
+  join.out.z_armpit = join.za;
+  count_columns(join);
+  const std::vector<int> trow0 = join_legs(join);
+  TorsoRows torso = torso_rows(join, trow0);
+  auto arms = join_arms(join, torso);
+  BODYSKIN_TRY(arms);
+  join_head(join, torso, *arms);
+  join.out.mesh = std::move(join.b.m);
+  return std::move(join.out);
 }
 
 }  // namespace bodyskin
