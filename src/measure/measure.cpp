@@ -170,6 +170,240 @@ void add_join_cones(const PatchSurface& surface, const Vector3d& ref,
   }
 }
 
+// Gauss-Legendre node k of the rule in use: the Bernstein values and derivatives there,
+// and its weight.
+struct Basis {
+  double b[4], d[4], w;
+};
+using BasisTable = std::array<Basis, kMaxGaussPoints>;
+
+// What the steps of measure_surface share: the figures so far and what the later steps
+// need from the earlier ones.
+struct Measuring {
+  const PatchSurface& surface;
+  int np;
+  Vector3d ref;               // volume_reference
+  int samples;                // per shared edge and per collapsed side
+  std::vector<double> diag2;  // per patch: the control net's diagonal, squared
+  std::array<double, kSegmentCount> segment_three_vol{};  // 3 V per segment, before the cones
+  SurfaceMeasures m{};
+};
+
+// Volume about the centre of the control points' bounds instead of the origin: the
+// same value for a closed surface (the integral of n dA vanishes), less cancellation
+// for a body far from the origin, and invariant under translation.
+Vector3d volume_reference(const PatchSurface& surface) {
+  Vector3d lo = surface.patches[0].cp[0][0], hi = lo;
+  for (const Patch& p : surface.patches) {
+    for (const auto& row : p.cp) {
+      for (const auto& q : row) {
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Per patch: the scale of the thresholds for an undefined normal.
+std::vector<double> squared_diagonals(const PatchSurface& surface, int np) {
+  std::vector<double> diag2(static_cast<std::size_t>(np));
+  for (int p = 0; p < np; ++p) {
+    const double d = control_net_diagonal(surface.patches[p].cp);
+    diag2[static_cast<std::size_t>(p)] = d * d;
+  }
+  return diag2;
+}
+
+// The G1 samples' parameters along an edge: t = k / (samples - 1), or the midpoint.
+double sample_parameter(int k, int samples) {
+  return samples == 1 ? 0.5 : static_cast<double>(k) / (samples - 1);
+}
+
+// Area and 3 V of one patch (control points `c`, about the volume reference) by the
+// tensor rule of the first `ng` entries of `basis`.
+void integrate_patch(const ControlNet& c, const BasisTable& basis, int ng, double* area,
+                     double* three_vol) {
+  double pa = 0.0, pv = 0.0;
+  for (int iv = 0; iv < ng; ++iv) {
+    const Basis& bv = basis[iv];
+    Vector3d a[4], dv[4];  // contracted over the rows (v direction)
+    for (int j = 0; j < 4; ++j) {
+      a[j] = bv.b[0] * c[0][j] + bv.b[1] * c[1][j] + bv.b[2] * c[2][j] + bv.b[3] * c[3][j];
+      dv[j] = bv.d[0] * c[0][j] + bv.d[1] * c[1][j] + bv.d[2] * c[2][j] + bv.d[3] * c[3][j];
+    }
+    double ra = 0.0, rv = 0.0;
+    for (int iu = 0; iu < ng; ++iu) {
+      const Basis& bu = basis[iu];
+      const Vector3d s = bu.b[0] * a[0] + bu.b[1] * a[1] + bu.b[2] * a[2] + bu.b[3] * a[3];
+      const Vector3d su = bu.d[0] * a[0] + bu.d[1] * a[1] + bu.d[2] * a[2] + bu.d[3] * a[3];
+      const Vector3d sv = bu.b[0] * dv[0] + bu.b[1] * dv[1] + bu.b[2] * dv[2] + bu.b[3] * dv[3];
+      const Vector3d n = su.cross(sv);
+      ra += bu.w * n.norm();
+      rv += bu.w * s.dot(n);
+    }
+    pa += bv.w * ra;
+    pv += bv.w * rv;
+  }
+  *area = pa;
+  *three_vol = pv;
+}
+
+// ---- Area and volume ----
+// In all, per patch and per segment; the segments' 3 V stay in `ms` for the join cones.
+void measure_area_volume(Measuring& ms, int gauss_points) {
+  SurfaceMeasures& m = ms.m;
+  const GaussRule rule = gauss_legendre(gauss_points);
+  const int ng = static_cast<int>(rule.nodes.size());
+  BasisTable basis{};
+  for (int k = 0; k < ng; ++k) {
+    bernstein(rule.nodes[k], basis[k].b, basis[k].d);
+    basis[k].w = rule.weights[k];
+  }
+
+  double area = 0.0, three_vol = 0.0;
+  for (const Patch& p : ms.surface.patches) {
+    ControlNet c;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) c[i][j] = p.cp[i][j] - ms.ref;
+    }
+    double pa, pv;
+    integrate_patch(c, basis, ng, &pa, &pv);
+    area += pa;
+    three_vol += pv;
+    m.patch_area_mm2.push_back(pa);
+    const int seg = index_of(p.segment);
+    if (seg >= 0 && seg < kSegmentCount) {
+      m.segment_area_mm2[static_cast<std::size_t>(seg)] += pa;
+      ms.segment_three_vol[static_cast<std::size_t>(seg)] += pv;
+    }
+  }
+  m.area_mm2 = area;
+  m.volume_mm3 = three_vol / 3.0;
+}
+
+// The G1 figure along the shared, matching, non-cusp edge of side s of patch p.
+void measure_g1(Measuring& ms, int p, int s) {
+  SurfaceMeasures& m = ms.m;
+  const ControlNet& cp = ms.surface.patches[p].cp;
+  const PatchSide& link = ms.surface.adjacency[p][s];
+  const int q = link.patch, qs = link.side;
+  const ControlNet& cq = ms.surface.patches[q].cp;
+  const double d2p = ms.diag2[static_cast<std::size_t>(p)];
+  const double d2q = ms.diag2[static_cast<std::size_t>(q)];
+  for (int k = 0; k < ms.samples; ++k) {
+    const double t0 = sample_parameter(k, ms.samples);
+    Vector3d n1, n2;
+    bool ok = side_normal(cp, d2p, s, t0, &n1) &&
+              side_normal(cq, d2q, qs, link.reversed ? 1.0 - t0 : t0, &n2);
+    for (std::size_t st = 0; !ok && st < kNormalSteps.size(); ++st) {
+      // Step along the shared edge towards its middle: still the same surface point
+      // on both patches, off a collapsed corner.
+      const double t = t0 + 2.0 * kNormalSteps[st] * (0.5 - t0);
+      ok = side_normal(cp, d2p, s, t, &n1) &&
+           side_normal(cq, d2q, qs, link.reversed ? 1.0 - t : t, &n2);
+    }
+    if (!ok) {
+      ++m.g1_skipped_samples;
+      continue;
+    }
+    const double a = angle_deg(n1, n2);
+    if (a > m.g1_max_deg || m.g1_max_patch < 0) {
+      m.g1_max_deg = a;
+      m.g1_max_patch = p;
+      m.g1_max_side = s;
+    }
+  }
+}
+
+// ---- Sides, links, G1 ----
+// Every side by its link; each shared edge once, from its lower (patch, side).
+void measure_sides(Measuring& ms) {
+  SurfaceMeasures& m = ms.m;
+  for (int p = 0; p < ms.np; ++p) {
+    const Patch& patch = ms.surface.patches[p];
+    for (int s = 0; s < 4; ++s) {
+      const bool degenerate = side_is_degenerate(patch, s);
+      if (degenerate) ++m.degenerate_sides;
+      const LinkState state = check_link(ms.surface, p, s);
+      if (state == LinkState::kNone) {
+        if (!degenerate) ++m.open_sides;
+        continue;
+      }
+      if (state == LinkState::kAsymmetric) {
+        ++m.asymmetric_sides;
+        continue;
+      }
+      const PatchSide& link = ms.surface.adjacency[p][s];
+      const int q = link.patch, qs = link.side;
+      if (q < p || (q == p && qs < s)) continue;  // counted from the other side
+      ++m.shared_edges;
+      if (link.cusp) ++m.cusp_edges;
+      if (state == LinkState::kMismatched) {
+        ++m.mismatched_edges;  // no common surface point to compare normals at
+        continue;
+      }
+      if (link.cusp) continue;
+      measure_g1(ms, p, s);
+    }
+  }
+}
+
+// A collapsed side: where it is, how close another must be to meet it, its pole and its
+// limit normals.
+struct Collapsed {
+  Vector3d at;
+  double tol;
+  int group;
+  std::vector<Vector3d> normals;
+};
+
+std::vector<Collapsed> collapsed_sides(const Measuring& ms) {
+  std::vector<Collapsed> collapsed;
+  for (int p = 0; p < ms.np; ++p) {
+    const Patch& patch = ms.surface.patches[p];
+    const double d2 = ms.diag2[static_cast<std::size_t>(p)];
+    for (int s = 0; s < 4; ++s) {
+      if (!side_is_degenerate(patch, s)) continue;
+      Collapsed c{side_points(patch, s)[0], kDegenerateSideRelTol * std::sqrt(d2), -1, {}};
+      for (int k = 0; k < ms.samples; ++k) {
+        const double t = sample_parameter(k, ms.samples);
+        Vector3d nrm;
+        if (collapsed_side_normal(patch.cp, d2, s, t, &nrm)) c.normals.push_back(nrm);
+      }
+      collapsed.push_back(std::move(c));
+    }
+  }
+  return collapsed;
+}
+
+// ---- Poles: limit normals of every collapsed side meeting at one point ----
+void measure_poles(Measuring& ms) {
+  SurfaceMeasures& m = ms.m;
+  std::vector<Collapsed> collapsed = collapsed_sides(ms);
+  for (std::size_t i = 0; i < collapsed.size(); ++i) {
+    if (collapsed[i].group >= 0) continue;
+    collapsed[i].group = m.poles++;
+    std::vector<std::size_t> members = {i};
+    for (std::size_t j = i + 1; j < collapsed.size(); ++j) {
+      if (collapsed[j].group < 0 &&
+          (collapsed[j].at - collapsed[i].at).norm() <= collapsed[i].tol + collapsed[j].tol) {
+        collapsed[j].group = collapsed[i].group;
+        members.push_back(j);
+      }
+    }
+    std::vector<const Vector3d*> all;
+    for (std::size_t k : members) {
+      for (const Vector3d& nrm : collapsed[k].normals) all.push_back(&nrm);
+    }
+    for (std::size_t a = 0; a < all.size(); ++a) {
+      for (std::size_t b = a + 1; b < all.size(); ++b) {
+        m.pole_max_deg = std::max(m.pole_max_deg, angle_deg(*all[a], *all[b]));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 GaussRule gauss_legendre(int n) {
@@ -231,187 +465,25 @@ SurfaceMeasures measure_selection(const PatchSurface& surface, const SurfaceMeas
 }
 
 SurfaceMeasures measure_surface(const PatchSurface& surface, const MeasureOptions& options) {
-  SurfaceMeasures m;
   const int np = static_cast<int>(surface.patches.size());
-  if (np == 0) return m;  // nothing enclosed: not watertight
+  if (np == 0) return SurfaceMeasures{};  // nothing enclosed: not watertight
 
-  // ---- Area and volume ----
-  const GaussRule rule = gauss_legendre(options.gauss_points);
-  const int ng = static_cast<int>(rule.nodes.size());
-  struct Basis {
-    double b[4], d[4], w;
-  };
-  std::array<Basis, kMaxGaussPoints> basis{};
-  for (int k = 0; k < ng; ++k) {
-    bernstein(rule.nodes[k], basis[k].b, basis[k].d);
-    basis[k].w = rule.weights[k];
-  }
-
-  // Volume about the centre of the control points' bounds instead of the origin: the
-  // same value for a closed surface (the integral of n dA vanishes), less cancellation
-  // for a body far from the origin, and invariant under translation.
-  Vector3d lo = surface.patches[0].cp[0][0], hi = lo;
-  for (const Patch& p : surface.patches) {
-    for (const auto& row : p.cp) {
-      for (const auto& q : row) {
-        lo = lo.cwiseMin(q);
-        hi = hi.cwiseMax(q);
-      }
-    }
-  }
-  const Vector3d ref = 0.5 * (lo + hi);
-
-  double area = 0.0, three_vol = 0.0;
-  std::array<double, kSegmentCount> segment_three_vol{};
-  for (const Patch& p : surface.patches) {
-    ControlNet c;
-    for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) c[i][j] = p.cp[i][j] - ref;
-    }
-    double pa = 0.0, pv = 0.0;
-    for (int iv = 0; iv < ng; ++iv) {
-      const Basis& bv = basis[iv];
-      Vector3d a[4], dv[4];  // contracted over the rows (v direction)
-      for (int j = 0; j < 4; ++j) {
-        a[j] = bv.b[0] * c[0][j] + bv.b[1] * c[1][j] + bv.b[2] * c[2][j] + bv.b[3] * c[3][j];
-        dv[j] = bv.d[0] * c[0][j] + bv.d[1] * c[1][j] + bv.d[2] * c[2][j] + bv.d[3] * c[3][j];
-      }
-      double ra = 0.0, rv = 0.0;
-      for (int iu = 0; iu < ng; ++iu) {
-        const Basis& bu = basis[iu];
-        const Vector3d s = bu.b[0] * a[0] + bu.b[1] * a[1] + bu.b[2] * a[2] + bu.b[3] * a[3];
-        const Vector3d su = bu.d[0] * a[0] + bu.d[1] * a[1] + bu.d[2] * a[2] + bu.d[3] * a[3];
-        const Vector3d sv = bu.b[0] * dv[0] + bu.b[1] * dv[1] + bu.b[2] * dv[2] + bu.b[3] * dv[3];
-        const Vector3d n = su.cross(sv);
-        ra += bu.w * n.norm();
-        rv += bu.w * s.dot(n);
-      }
-      pa += bv.w * ra;
-      pv += bv.w * rv;
-    }
-    area += pa;
-    three_vol += pv;
-    m.patch_area_mm2.push_back(pa);
-    const int seg = index_of(p.segment);
-    if (seg >= 0 && seg < kSegmentCount) {
-      m.segment_area_mm2[static_cast<std::size_t>(seg)] += pa;
-      segment_three_vol[static_cast<std::size_t>(seg)] += pv;
-    }
-  }
-  m.area_mm2 = area;
-  m.volume_mm3 = three_vol / 3.0;
-
-  // ---- Sides, links, G1 ----
-  const int samples = std::max(options.g1_samples, 1);
-  std::vector<double> diag2(static_cast<std::size_t>(np));
-  for (int p = 0; p < np; ++p) {
-    const double d = control_net_diagonal(surface.patches[p].cp);
-    diag2[static_cast<std::size_t>(p)] = d * d;
-  }
-  for (int p = 0; p < np; ++p) {
-    const Patch& patch = surface.patches[p];
-    for (int s = 0; s < 4; ++s) {
-      const bool degenerate = side_is_degenerate(patch, s);
-      if (degenerate) ++m.degenerate_sides;
-      const LinkState state = check_link(surface, p, s);
-      if (state == LinkState::kNone) {
-        if (!degenerate) ++m.open_sides;
-        continue;
-      }
-      if (state == LinkState::kAsymmetric) {
-        ++m.asymmetric_sides;
-        continue;
-      }
-      const PatchSide& link = surface.adjacency[p][s];
-      const int q = link.patch, qs = link.side;
-      if (q < p || (q == p && qs < s)) continue;  // counted from the other side
-      ++m.shared_edges;
-      if (link.cusp) ++m.cusp_edges;
-      if (state == LinkState::kMismatched) {
-        ++m.mismatched_edges;  // no common surface point to compare normals at
-        continue;
-      }
-      if (link.cusp) continue;
-      const ControlNet& cq = surface.patches[q].cp;
-      for (int k = 0; k < samples; ++k) {
-        const double t0 = samples == 1 ? 0.5 : static_cast<double>(k) / (samples - 1);
-        Vector3d n1, n2;
-        bool ok = side_normal(patch.cp, diag2[static_cast<std::size_t>(p)], s, t0, &n1) &&
-                  side_normal(cq, diag2[static_cast<std::size_t>(q)], qs,
-                              link.reversed ? 1.0 - t0 : t0, &n2);
-        for (std::size_t st = 0; !ok && st < kNormalSteps.size(); ++st) {
-          // Step along the shared edge towards its middle: still the same surface point
-          // on both patches, off a collapsed corner.
-          const double t = t0 + 2.0 * kNormalSteps[st] * (0.5 - t0);
-          ok = side_normal(patch.cp, diag2[static_cast<std::size_t>(p)], s, t, &n1) &&
-               side_normal(cq, diag2[static_cast<std::size_t>(q)], qs, link.reversed ? 1.0 - t : t,
-                           &n2);
-        }
-        if (!ok) {
-          ++m.g1_skipped_samples;
-          continue;
-        }
-        const double a = angle_deg(n1, n2);
-        if (a > m.g1_max_deg || m.g1_max_patch < 0) {
-          m.g1_max_deg = a;
-          m.g1_max_patch = p;
-          m.g1_max_side = s;
-        }
-      }
-    }
-  }
+  Measuring ms{.surface = surface,
+               .np = np,
+               .ref = volume_reference(surface),
+               .samples = std::max(options.g1_samples, 1),
+               .diag2 = squared_diagonals(surface, np)};
+  measure_area_volume(ms, options.gauss_points);
+  measure_sides(ms);
+  SurfaceMeasures& m = ms.m;
   m.watertight = m.open_sides == 0 && m.mismatched_edges == 0 && m.asymmetric_sides == 0;
-  if (m.watertight) add_join_cones(surface, ref, &segment_three_vol);
+  if (m.watertight) add_join_cones(surface, ms.ref, &ms.segment_three_vol);
   for (int g = 0; g < kSegmentCount; ++g) {
     m.segment_volume_mm3[static_cast<std::size_t>(g)] =
-        m.watertight ? segment_three_vol[static_cast<std::size_t>(g)] / 3.0 : 0.0;
+        m.watertight ? ms.segment_three_vol[static_cast<std::size_t>(g)] / 3.0 : 0.0;
   }
-
-  // ---- Poles: limit normals of every collapsed side meeting at one point ----
-  struct Collapsed {
-    Vector3d at;
-    double tol;
-    int group;
-    std::vector<Vector3d> normals;
-  };
-  std::vector<Collapsed> collapsed;
-  for (int p = 0; p < np; ++p) {
-    const Patch& patch = surface.patches[p];
-    const double d2 = diag2[static_cast<std::size_t>(p)];
-    for (int s = 0; s < 4; ++s) {
-      if (!side_is_degenerate(patch, s)) continue;
-      Collapsed c{side_points(patch, s)[0], kDegenerateSideRelTol * std::sqrt(d2), -1, {}};
-      for (int k = 0; k < samples; ++k) {
-        const double t = samples == 1 ? 0.5 : static_cast<double>(k) / (samples - 1);
-        Vector3d nrm;
-        if (collapsed_side_normal(patch.cp, d2, s, t, &nrm)) c.normals.push_back(nrm);
-      }
-      collapsed.push_back(std::move(c));
-    }
-  }
-  for (std::size_t i = 0; i < collapsed.size(); ++i) {
-    if (collapsed[i].group >= 0) continue;
-    collapsed[i].group = m.poles++;
-    std::vector<std::size_t> members = {i};
-    for (std::size_t j = i + 1; j < collapsed.size(); ++j) {
-      if (collapsed[j].group < 0 &&
-          (collapsed[j].at - collapsed[i].at).norm() <= collapsed[i].tol + collapsed[j].tol) {
-        collapsed[j].group = collapsed[i].group;
-        members.push_back(j);
-      }
-    }
-    std::vector<const Vector3d*> all;
-    for (std::size_t k : members) {
-      for (const Vector3d& nrm : collapsed[k].normals) all.push_back(&nrm);
-    }
-    for (std::size_t a = 0; a < all.size(); ++a) {
-      for (std::size_t b = a + 1; b < all.size(); ++b) {
-        m.pole_max_deg = std::max(m.pole_max_deg, angle_deg(*all[a], *all[b]));
-      }
-    }
-  }
-
-  return m;
+  measure_poles(ms);
+  return std::move(ms.m);
 }
 
 }  // namespace bodyskin

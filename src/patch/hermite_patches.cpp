@@ -70,28 +70,58 @@ void fit_ellipse(const std::vector<Vec3>& w, double scale, Vec3* a, Vec3* b) {
 
 Vec3 project_to_plane(const Vec3& v, const Vec3& n) { return v - n * n.dot(v); }
 
-}  // namespace
+// A quad seen from one of its corners: the next corner counter-clockwise (`out`), the
+// previous one (`in`) and the opposite one (`diag`).
+struct Corner {
+  int out, in, diag, quad;
+};
 
-Result<PatchResult> build_patches(const QuadMesh& mesh) {
-  const int nv = static_cast<int>(mesh.vertices.size());
-  const int nq = static_cast<int>(mesh.quads.size());
-  if (nq == 0) return internal("the quad mesh is empty");
-  if (static_cast<int>(mesh.quad_segment.size()) != nq) return internal("quad_segment size");
+// The corner each side of a quad starts its walk at, and the one it ends at.
+constexpr int kSideFrom[4] = {0, 1, 3, 0};
+constexpr int kSideTo[4] = {1, 2, 2, 3};
 
-  PatchResult out;
-  std::vector<Vec3> pos = mesh.vertices;
+// What the steps of build_patches share. Each step fills its part from what the steps
+// before it left; the spoke ends move in `pos` (place_spokes), so every step after that
+// one sees the moved positions.
+struct PatchBuild {
+  explicit PatchBuild(const QuadMesh& m)
+      : mesh(m),
+        nv(static_cast<int>(m.vertices.size())),
+        nq(static_cast<int>(m.quads.size())),
+        pos(m.vertices),
+        kind(nv, Kind::kRegular),
+        ring(nv),
+        crease_edge(nv, -1),
+        pole_of(nv, -1),
+        tangent(nv),
+        moved_by(nv, -1),
+        twist(nv) {}
 
-  // Rings and poles.
-  std::vector<Kind> kind(nv, Kind::kRegular);
-  std::vector<int> pole_of(nv, -1);
-  std::vector<Pole> poles;
-  struct Corner {
-    int out, in, diag, quad;
-  };
-  std::vector<std::vector<Corner>> corners(nv);
+  bool is_cusp(int a, int b) const { return cusp.count(edge_key(a, b)) > 0; }
+
+  const QuadMesh& mesh;
+  int nv, nq;
+  std::vector<Vec3> pos;
+  std::vector<Kind> kind;
+  std::vector<Ring> ring;
+  std::vector<int> crease_edge;                 // the edge index j with cusp edges j and j+2
   std::map<int, std::map<int, int>> pole_next;  // pole -> (ring vertex -> next ring vertex)
-  for (int q = 0; q < nq; ++q) {
-    const auto& c = mesh.quads[q];
+  std::vector<Pole> poles;
+  std::vector<int> pole_of;
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edge_sides;  // -> (quad, side)
+  std::set<std::pair<int, int>> cusp;
+  std::vector<std::vector<Vec3>> tangent;  // per vertex, per edge j
+  std::vector<int> moved_by;               // the extraordinary vertex that moved a spoke end
+  std::vector<std::vector<Vec3>> twist;    // per vertex, per face slot
+  PatchResult out;
+};
+
+// Checks the indices, marks the poles (their quads are {P, P, a, b}) and collects every
+// other corner's view of its quad.
+Status read_quads(PatchBuild& b, std::vector<std::vector<Corner>>& corners) {
+  const int nv = b.nv;
+  for (int q = 0; q < b.nq; ++q) {
+    const auto& c = b.mesh.quads[q];
     for (int k = 0; k < 4; ++k) {
       if (c[k] < 0 || c[k] >= nv) return internal("quad " + std::to_string(q) + " has a bad index");
     }
@@ -100,8 +130,8 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
       if (c[2] == c[0] || c[3] == c[0] || c[2] == c[3]) {
         return internal("pole quad " + std::to_string(q) + " is degenerate");
       }
-      kind[c[0]] = Kind::kPole;
-      pole_next[c[0]][c[2]] = c[3];
+      b.kind[c[0]] = Kind::kPole;
+      b.pole_next[c[0]][c[2]] = c[3];
     } else {
       for (int k = 0; k < 4; ++k) {
         for (int l = k + 1; l < 4; ++l) {
@@ -113,17 +143,21 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
       corners[c[k]].push_back({c[(k + 1) % 4], c[(k + 3) % 4], c[(k + 2) % 4], q});
     }
   }
+  return ok_status();
+}
 
-  std::vector<Ring> ring(nv);
-  for (int v = 0; v < nv; ++v) {
-    if (kind[v] == Kind::kPole) {
+// Orders each vertex's corners into its ring (a closed fan); valence other than 4 makes
+// it extraordinary.
+Status order_rings(PatchBuild& b, const std::vector<std::vector<Corner>>& corners) {
+  for (int v = 0; v < b.nv; ++v) {
+    if (b.kind[v] == Kind::kPole) {
       if (!corners[v].empty())
         return internal("pole " + std::to_string(v) + " is also a quad corner");
       continue;
     }
     const auto& cs = corners[v];
     if (cs.empty()) continue;  // unused vertex
-    Ring& r = ring[v];
+    Ring& r = b.ring[v];
     std::vector<bool> used(cs.size(), false);
     std::size_t cur = 0;
     for (std::size_t step = 0; step < cs.size(); ++step) {
@@ -149,54 +183,58 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
         return internal("vertex " + std::to_string(v) + " is not a closed fan (non-manifold mesh)");
       }
     }
-    if (r.valence() != 4) kind[v] = Kind::kExtraordinary;
+    if (r.valence() != 4) b.kind[v] = Kind::kExtraordinary;
   }
+  return ok_status();
+}
 
-  // Edges: every non-degenerate edge in exactly two quads.
-  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edge_sides;  // -> (quad, side)
-  static constexpr int kSideFrom[4] = {0, 1, 3, 0};  // the corner each side starts its walk at
-  static constexpr int kSideTo[4] = {1, 2, 2, 3};
-  for (int q = 0; q < nq; ++q) {
-    const auto& c = mesh.quads[q];
+// Edges: every non-degenerate edge in exactly two quads; the cusp edges among them.
+Status collect_edges(PatchBuild& b) {
+  for (int q = 0; q < b.nq; ++q) {
+    const auto& c = b.mesh.quads[q];
     for (int s = 0; s < 4; ++s) {
-      const int a = c[kSideFrom[s]], b = c[kSideTo[s]];
-      if (a == b) continue;
-      edge_sides[edge_key(a, b)].push_back({q, s});
+      const int x = c[kSideFrom[s]], y = c[kSideTo[s]];
+      if (x == y) continue;
+      b.edge_sides[edge_key(x, y)].push_back({q, s});
     }
   }
-  for (const auto& [e, sides] : edge_sides) {
+  for (const auto& [e, sides] : b.edge_sides) {
     if (sides.size() != 2) {
       return internal("edge " + std::to_string(e.first) + "-" + std::to_string(e.second) +
                       " is in " + std::to_string(sides.size()) + " quads, not 2");
     }
   }
-  std::set<std::pair<int, int>> cusp;
-  for (const auto& [a, b] : mesh.cusp_edges) {
-    if (!edge_sides.count(edge_key(a, b))) return internal("a cusp edge is not a mesh edge");
-    cusp.insert(edge_key(a, b));
+  for (const auto& [x, y] : b.mesh.cusp_edges) {
+    if (!b.edge_sides.count(edge_key(x, y))) return internal("a cusp edge is not a mesh edge");
+    b.cusp.insert(edge_key(x, y));
   }
-  const auto is_cusp = [&](int a, int b) { return cusp.count(edge_key(a, b)) > 0; };
+  return ok_status();
+}
 
-  // Crease vertices: two opposite cusp edges at a regular vertex.
-  std::vector<int> crease_edge(nv, -1);  // the edge index j with cusp edges j and j+2
-  for (int v = 0; v < nv; ++v) {
-    if (kind[v] == Kind::kPole || ring[v].valence() == 0) continue;
-    const Ring& r = ring[v];
+// Crease vertices: two opposite cusp edges at a regular vertex.
+Status mark_creases(PatchBuild& b) {
+  for (int v = 0; v < b.nv; ++v) {
+    if (b.kind[v] == Kind::kPole || b.ring[v].valence() == 0) continue;
+    const Ring& r = b.ring[v];
     std::vector<int> cj;
     for (int j = 0; j < r.valence(); ++j) {
-      if (is_cusp(v, r.neighbour[j])) cj.push_back(j);
+      if (b.is_cusp(v, r.neighbour[j])) cj.push_back(j);
     }
     if (cj.empty()) continue;
-    if (kind[v] == Kind::kExtraordinary) continue;  // handled with its spokes
+    if (b.kind[v] == Kind::kExtraordinary) continue;  // handled with its spokes
     if (cj.size() != 2 || cj[1] - cj[0] != 2) {
       return internal("vertex " + std::to_string(v) + " has cusp edges that do not cross it");
     }
-    kind[v] = Kind::kCrease;
-    crease_edge[v] = cj[0];
+    b.kind[v] = Kind::kCrease;
+    b.crease_edge[v] = cj[0];
   }
+  return ok_status();
+}
 
-  // Poles: order the ring, fit the tangent plane.
-  for (auto& [p, next] : pole_next) {
+// Poles: order the ring, fit the tangent plane.
+Status fit_poles(PatchBuild& b) {
+  const std::vector<Vec3>& pos = b.pos;
+  for (auto& [p, next] : b.pole_next) {
     Pole pole;
     int start = next.begin()->first, cur = start;
     do {
@@ -223,16 +261,18 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
     // opposite ring points, i.e. about the in-plane offset of one ring point.
     fit_ellipse(w, 1.0, &pole.a, &pole.b);
     pole.dtheta = 2.0 * std::numbers::pi / n;
-    pole_of[p] = static_cast<int>(poles.size());
-    poles.push_back(std::move(pole));
+    b.pole_of[p] = static_cast<int>(b.poles.size());
+    b.poles.push_back(std::move(pole));
   }
+  return ok_status();
+}
 
-  // Extraordinary vertices: straight spokes in the tangent plane (see header).
-  std::vector<std::vector<Vec3>> tangent(nv);  // per vertex, per edge j
-  std::vector<int> moved_by(nv, -1);
-  for (int v = 0; v < nv; ++v) {
-    if (kind[v] != Kind::kExtraordinary) continue;
-    const Ring& r = ring[v];
+// Extraordinary vertices: straight spokes in the tangent plane (see header).
+Status place_spokes(PatchBuild& b) {
+  std::vector<Vec3>& pos = b.pos;
+  for (int v = 0; v < b.nv; ++v) {
+    if (b.kind[v] != Kind::kExtraordinary) continue;
+    const Ring& r = b.ring[v];
     const int n = r.valence();
     Vec3 normal = Vec3::Zero();
     for (int k = 0; k < n; ++k) {
@@ -243,90 +283,104 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
     normal.normalize();
     std::vector<Vec3> w(n);
     for (int k = 0; k < n; ++k) w[k] = project_to_plane(pos[r.neighbour[k]] - pos[v], normal);
-    Vec3 a, b;
-    fit_ellipse(w, 0.5, &a, &b);
-    tangent[v].resize(n);
+    Vec3 axis_a, axis_b;
+    fit_ellipse(w, 0.5, &axis_a, &axis_b);
+    auto& tangent = b.tangent[v];
+    tangent.resize(n);
     for (int k = 0; k < n; ++k) {
       const double t = 2.0 * std::numbers::pi * k / n;
-      tangent[v][k] = a * std::cos(t) + b * std::sin(t);
+      tangent[k] = axis_a * std::cos(t) + axis_b * std::sin(t);
       const int s = r.neighbour[k];
-      if (is_cusp(v, s)) continue;
-      if (kind[s] != Kind::kRegular) {
+      if (b.is_cusp(v, s)) continue;
+      if (b.kind[s] != Kind::kRegular) {
         return internal("vertex " + std::to_string(s) + " next to extraordinary vertex " +
                         std::to_string(v) + " is not regular (they must be three edges apart)");
       }
-      if (moved_by[s] >= 0) {
+      if (b.moved_by[s] >= 0) {
         return internal("vertex " + std::to_string(s) + " is next to two extraordinary vertices");
       }
-      moved_by[s] = v;
-      const Vec3 target = pos[v] + 2.0 * tangent[v][k];
-      out.stats.max_spoke_move_mm = std::max(out.stats.max_spoke_move_mm, (target - pos[s]).norm());
-      ++out.stats.moved_spoke_ends;
+      b.moved_by[s] = v;
+      const Vec3 target = pos[v] + 2.0 * tangent[k];
+      PatchStats& stats = b.out.stats;
+      stats.max_spoke_move_mm = std::max(stats.max_spoke_move_mm, (target - pos[s]).norm());
+      ++stats.moved_spoke_ends;
       pos[s] = target;
     }
   }
+  return ok_status();
+}
 
-  // Tangents of regular and crease vertices (after the spoke ends have moved).
-  for (int v = 0; v < nv; ++v) {
-    if (kind[v] != Kind::kRegular && kind[v] != Kind::kCrease) continue;
-    const Ring& r = ring[v];
+// Tangents of regular and crease vertices (after the spoke ends have moved).
+void regular_tangents(PatchBuild& b) {
+  const std::vector<Vec3>& pos = b.pos;
+  for (int v = 0; v < b.nv; ++v) {
+    if (b.kind[v] != Kind::kRegular && b.kind[v] != Kind::kCrease) continue;
+    const Ring& r = b.ring[v];
     if (r.valence() == 0) continue;
-    auto& t = tangent[v];
+    auto& t = b.tangent[v];
     t.resize(4);
     for (int j = 0; j < 4; ++j) t[j] = 0.5 * (pos[r.neighbour[j]] - pos[r.neighbour[(j + 2) % 4]]);
-    if (kind[v] == Kind::kCrease) {
-      const int j = crease_edge[v];
+    if (b.kind[v] == Kind::kCrease) {
+      const int j = b.crease_edge[v];
       t[(j + 1) % 4] = pos[r.neighbour[(j + 1) % 4]] - pos[v];  // one-sided across the cusp
       t[(j + 3) % 4] = pos[r.neighbour[(j + 3) % 4]] - pos[v];
     }
-    if (moved_by[v] >= 0) {
-      const int j = r.index_of(moved_by[v]);
-      t[j] = 1.5 * (pos[moved_by[v]] - pos[v]);
+    const int moved_by = b.moved_by[v];
+    if (moved_by >= 0) {
+      const int j = r.index_of(moved_by);
+      t[j] = 1.5 * (pos[moved_by] - pos[v]);
       t[(j + 2) % 4] = -t[j];
     }
   }
+}
 
-  // Twists per vertex and face slot, in the slot's canonical orientation
-  // (u toward neighbour[j], v toward neighbour[j+1]).
-  std::vector<std::vector<Vec3>> twist(nv);
-  for (int v = 0; v < nv; ++v) {
-    const Ring& r = ring[v];
+// Twists per vertex and face slot, in the slot's canonical orientation
+// (u toward neighbour[j], v toward neighbour[j+1]).
+void twists(PatchBuild& b) {
+  const std::vector<Vec3>& pos = b.pos;
+  for (int v = 0; v < b.nv; ++v) {
+    const Ring& r = b.ring[v];
     const int n = r.valence();
-    if (n == 0 || kind[v] == Kind::kPole) continue;
-    twist[v].assign(n, Vec3::Zero());
-    if (kind[v] == Kind::kExtraordinary) continue;  // zero twists (see header)
+    if (n == 0 || b.kind[v] == Kind::kPole) continue;
+    auto& twist = b.twist[v];
+    twist.assign(n, Vec3::Zero());
+    if (b.kind[v] == Kind::kExtraordinary) continue;  // zero twists (see header)
     const auto d = [&](int j) { return pos[r.diagonal[(j % 4 + 4) % 4]]; };
-    if (kind[v] == Kind::kRegular) {
-      for (int j = 0; j < 4; ++j) twist[v][j] = 0.25 * (d(j) - d(j + 3) - d(j + 1) + d(j + 2));
+    if (b.kind[v] == Kind::kRegular) {
+      for (int j = 0; j < 4; ++j) twist[j] = 0.25 * (d(j) - d(j + 3) - d(j + 1) + d(j + 2));
     } else {
-      const int j = crease_edge[v];
-      const Vec3& tj = tangent[v][j];
+      const int j = b.crease_edge[v];
+      const Vec3& tj = b.tangent[v][j];
       const Vec3 x = 0.5 * (d(j) - d(j + 1)) - tj;      // along edge j+1
       const Vec3 y = 0.5 * (d(j + 3) - d(j + 2)) - tj;  // along edge j+3
-      twist[v][j] = x;
-      twist[v][(j + 1) % 4] = -x;
-      twist[v][(j + 2) % 4] = -y;
-      twist[v][(j + 3) % 4] = y;
+      twist[j] = x;
+      twist[(j + 1) % 4] = -x;
+      twist[(j + 2) % 4] = -y;
+      twist[(j + 3) % 4] = y;
     }
   }
+}
 
-  // Patches.
-  out.surface.patches.resize(nq);
-  out.surface.adjacency.assign(nq, {});
+// Patches: each corner's four control points from its vertex's position, tangents and
+// twist.
+Status assemble_patches(PatchBuild& b) {
+  const QuadMesh& mesh = b.mesh;
+  b.out.surface.patches.resize(b.nq);
+  b.out.surface.adjacency.assign(b.nq, {});
   // Per corner k: +u and +v as (corner index of the neighbour, sign).
   static constexpr int kUTo[4] = {1, 0, 3, 2}, kUSign[4] = {1, -1, -1, 1};
   static constexpr int kVTo[4] = {3, 2, 1, 0}, kVSign[4] = {1, 1, -1, -1};
   static constexpr int kRow[4] = {0, 0, 3, 3}, kCol[4] = {0, 3, 3, 0};
-  for (int q = 0; q < nq; ++q) {
+  for (int q = 0; q < b.nq; ++q) {
     const auto& c = mesh.quads[q];
-    Patch& patch = out.surface.patches[q];
+    Patch& patch = b.out.surface.patches[q];
     patch.segment = mesh.quad_segment[q];
     const bool pole_quad = c[0] == c[1];
     for (int k = 0; k < 4; ++k) {
       const int w = c[k];
       Vec3 su, sv, suv;
       if (pole_quad && k < 2) {
-        const Pole& pole = poles[pole_of[w]];
+        const Pole& pole = b.poles[b.pole_of[w]];
         const int n = static_cast<int>(pole.ring.size());
         // Corner 0 looks at corner 3 = ring[i+1], corner 1 at corner 2 = ring[i].
         int i = -1;
@@ -338,37 +392,42 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
         sv = pole.radial(at);
         suv = -pole.dtheta * pole.radial_derivative(at);
       } else {
-        const Ring& r = ring[w];
+        const Ring& r = b.ring[w];
         const int ju = r.index_of(c[kUTo[k]]), jv = r.index_of(c[kVTo[k]]);
         const int slot = r.slot_of_face(q);
         if (ju < 0 || jv < 0 || slot < 0)
           return internal("quad " + std::to_string(q) + " corner lookup");
-        su = kUSign[k] * tangent[w][ju];
-        sv = kVSign[k] * tangent[w][jv];
-        suv = static_cast<double>(kUSign[k] * kVSign[k]) * twist[w][slot];
+        su = kUSign[k] * b.tangent[w][ju];
+        sv = kVSign[k] * b.tangent[w][jv];
+        suv = static_cast<double>(kUSign[k] * kVSign[k]) * b.twist[w][slot];
       }
       const int i0 = kRow[k], j0 = kCol[k];
       const int di = kVSign[k], dj = kUSign[k];  // step into the patch from the corner
       const double fi = di, fj = dj;
-      const Vec3& p = pos[w];
+      const Vec3& p = b.pos[w];
       patch.cp[i0][j0] = p;
       patch.cp[i0][j0 + dj] = p + fj * su / 3.0;
       patch.cp[i0 + di][j0] = p + fi * sv / 3.0;
       patch.cp[i0 + di][j0 + dj] = p + (fj * su + fi * sv) / 3.0 + (fi * fj) * suv / 9.0;
     }
   }
+  return ok_status();
+}
 
-  // Adjacency, cusp flags; shared boundary rows copied from one side to the other so
-  // they are identical to the bit.
-  for (const auto& [e, sides] : edge_sides) {
+// Adjacency, cusp flags; shared boundary rows copied from one side to the other so
+// they are identical to the bit.
+void link_patches(PatchBuild& b) {
+  const QuadMesh& mesh = b.mesh;
+  PatchSurface& surface = b.out.surface;
+  for (const auto& [e, sides] : b.edge_sides) {
     const auto [qa, sa] = sides[0];
     const auto [qb, sb] = sides[1];
     const bool reversed = mesh.quads[qa][kSideFrom[sa]] != mesh.quads[qb][kSideFrom[sb]];
-    const bool c = cusp.count(e) > 0;
-    out.surface.adjacency[qa][sa] = {qb, static_cast<std::int8_t>(sb), reversed, c};
-    out.surface.adjacency[qb][sb] = {qa, static_cast<std::int8_t>(sa), reversed, c};
-    const auto src = side_points(out.surface.patches[qa], sa);
-    Patch& pb = out.surface.patches[qb];
+    const bool c = b.cusp.count(e) > 0;
+    surface.adjacency[qa][sa] = {qb, static_cast<std::int8_t>(sb), reversed, c};
+    surface.adjacency[qb][sb] = {qa, static_cast<std::int8_t>(sa), reversed, c};
+    const auto src = side_points(surface.patches[qa], sa);
+    Patch& pb = surface.patches[qb];
     for (int k = 0; k < 4; ++k) {
       const Vec3& x = src[reversed ? 3 - k : k];
       switch (sb) {
@@ -387,25 +446,51 @@ Result<PatchResult> build_patches(const QuadMesh& mesh) {
       }
     }
   }
+}
 
-  for (int v = 0; v < nv; ++v) {
-    switch (kind[v]) {
+void count_vertices(PatchBuild& b) {
+  PatchStats& stats = b.out.stats;
+  for (int v = 0; v < b.nv; ++v) {
+    switch (b.kind[v]) {
       case Kind::kRegular:
-        out.stats.regular_vertices += ring[v].valence() > 0;
+        stats.regular_vertices += b.ring[v].valence() > 0;
         break;
       case Kind::kCrease:
-        ++out.stats.crease_vertices;
+        ++stats.crease_vertices;
         break;
       case Kind::kExtraordinary:
-        ++out.stats.extraordinary_vertices;
+        ++stats.extraordinary_vertices;
         break;
       case Kind::kPole:
-        ++out.stats.poles;
+        ++stats.poles;
         break;
     }
   }
-  out.vertices = std::move(pos);
-  return out;
+}
+
+}  // namespace
+
+// The steps in order; each one's errors come before the next one's.
+Result<PatchResult> build_patches(const QuadMesh& mesh) {
+  const int nq = static_cast<int>(mesh.quads.size());
+  if (nq == 0) return internal("the quad mesh is empty");
+  if (static_cast<int>(mesh.quad_segment.size()) != nq) return internal("quad_segment size");
+
+  PatchBuild b(mesh);
+  std::vector<std::vector<Corner>> corners(b.nv);
+  BODYSKIN_RETURN_IF_ERROR(read_quads(b, corners));
+  BODYSKIN_RETURN_IF_ERROR(order_rings(b, corners));
+  BODYSKIN_RETURN_IF_ERROR(collect_edges(b));
+  BODYSKIN_RETURN_IF_ERROR(mark_creases(b));
+  BODYSKIN_RETURN_IF_ERROR(fit_poles(b));
+  BODYSKIN_RETURN_IF_ERROR(place_spokes(b));
+  regular_tangents(b);
+  twists(b);
+  BODYSKIN_RETURN_IF_ERROR(assemble_patches(b));
+  link_patches(b);
+  count_vertices(b);
+  b.out.vertices = std::move(b.pos);
+  return std::move(b.out);
 }
 
 }  // namespace bodyskin

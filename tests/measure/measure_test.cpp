@@ -264,6 +264,19 @@ TEST(MeasureCube, G1AngleAlongADentedTopEdge) {
   EXPECT_NEAR(measure_surface(c, {.g1_samples = 2}).g1_max_deg, 90.0, 1e-9);
 }
 
+// g1_samples 1, or less: the midpoint of each edge only, where the dent is deepest.
+TEST(MeasureCube, OneG1SampleIsTheEdgeMidpoint) {
+  const double s = 20.0, h = -4.0;
+  PatchSurface c = bulged_cube(s, h);
+  test::flag_cusps(c, [](int p, int q) { return p != 4 && q != 4; });
+  const double want = 90.0 + std::atan(9.0 * std::abs(h) / (4.0 * s)) * 180.0 / std::numbers::pi;
+  for (int samples : {1, 0, -3}) {
+    const SurfaceMeasures m = measure_surface(c, {.g1_samples = samples});
+    EXPECT_NEAR(m.g1_max_deg, want, 1e-9) << samples;
+    EXPECT_EQ(m.g1_skipped_samples, 0) << samples;
+  }
+}
+
 // ---------------------------------------------------------------- (b) smooth torus
 
 TEST(MeasureTorus, SmoothClosedSurface) {

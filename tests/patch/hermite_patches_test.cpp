@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <string>
 
 #include "measure/measure.h"
 #include "quad_meshes.h"
@@ -229,6 +230,70 @@ TEST(HermitePatches, AdjacentExtraordinaryVerticesAreRefused) {
   auto r = build_patches(m);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("extraordinary"), std::string::npos) << r.error().message;
+}
+
+// The steps of build_patches, each through an input only it refuses or a figure only it
+// fills (they are internal to hermite_patches.cpp).
+
+// Regular vertex (row, column) of uv_sphere(kColumns, kRows, ...).
+constexpr int kColumns = 16, kRows = 11;
+int sphere_vertex(int row, int column) { return row * kColumns + column; }
+
+void expect_refused(const QuadMesh& m, const std::string& what) {
+  auto r = build_patches(m);
+  ASSERT_FALSE(r.ok()) << what;
+  EXPECT_EQ(r.error().code, ExitCode::kInternal);
+  EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error().message;
+}
+
+TEST(HermitePatchSteps, QuadsWithBadIndicesOrRepeatedVerticesAreRefused) {
+  const QuadMesh sphere = uv_sphere(kColumns, kRows, Vec3(80, 60, 150));
+  QuadMesh m = sphere;
+  m.quads[3][2] = static_cast<int>(m.vertices.size());
+  expect_refused(m, "quad 3 has a bad index");
+  m = sphere;
+  m.quads[3][3] = m.quads[3][1];
+  expect_refused(m, "quad 3 repeats a vertex");
+  m = sphere;
+  const std::size_t pole_quad = m.quads.size() - 1;  // {P, P, a, b}
+  m.quads[pole_quad][3] = m.quads[pole_quad][2];
+  expect_refused(m, "pole quad " + std::to_string(pole_quad) + " is degenerate");
+}
+
+TEST(HermitePatchSteps, CuspEdgesMustBeMeshEdgesCrossingTheirVertices) {
+  QuadMesh m = uv_sphere(kColumns, kRows, Vec3(80, 60, 150));
+  m.cusp_edges = {{sphere_vertex(2, 0), sphere_vertex(4, 0)}};
+  expect_refused(m, "a cusp edge is not a mesh edge");
+  // Two cusp edges at a right angle: a corner, not a crease through the vertex.
+  m.cusp_edges = {{sphere_vertex(2, 0), sphere_vertex(2, 1)},
+                  {sphere_vertex(2, 0), sphere_vertex(3, 0)}};
+  expect_refused(
+      m, "vertex " + std::to_string(sphere_vertex(2, 0)) + " has cusp edges that do not cross it");
+}
+
+TEST(HermitePatchSteps, APoleOfTwoFansIsRefused) {
+  QuadMesh m = uv_sphere(kColumns, kRows, Vec3(80, 60, 150));
+  const int south = kColumns * kRows, north = south + 1;
+  for (auto& q : m.quads) {
+    for (int& v : q) {
+      if (v == north) v = south;
+    }
+  }
+  expect_refused(m, "pole " + std::to_string(south) + " does not close into one fan");
+}
+
+TEST(HermitePatchSteps, VerticesAreCountedByKindAndUnusedOnesNot) {
+  QuadMesh m = uv_sphere(kColumns, kRows, Vec3(80, 60, 150));
+  m.vertices.push_back(Vec3(1000, 0, 0));  // in no quad
+  auto r = build_patches(m);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->stats.regular_vertices, kColumns * kRows);
+  EXPECT_EQ(r->stats.poles, 2);
+  EXPECT_EQ(r->stats.extraordinary_vertices, 0);
+  EXPECT_EQ(r->stats.crease_vertices, 0);
+  EXPECT_EQ(r->stats.moved_spoke_ends, 0);
+  EXPECT_EQ(r->vertices.size(), m.vertices.size());
+  EXPECT_EQ(r->vertices.back(), m.vertices.back());
 }
 
 }  // namespace
