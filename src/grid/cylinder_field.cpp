@@ -129,14 +129,35 @@ void from_capsule_e(const Capsule& c, double sigma, double* lo, double* mo, doub
 
 }  // namespace
 
-Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& points, double z0,
-                                           double z1, const FieldAxes& axes,
-                                           const FieldOptions& options, const char* name) {
-  CylinderField f;
-  f.z0_ = z0;
-  f.z1_ = z1;
-  f.step_ = options.slice_mm;
-  f.sectors_ = options.sectors;
+// The state the steps of CylinderField::build share: the field being made, the segment's
+// points per slice, and what the sector medians leave for the gap filling and the noise.
+struct CylinderField::Builder {
+  Builder(CylinderField& field, const FieldOptions& opts, const char* segment)
+      : f(field), options(opts), name(segment) {}
+
+  CylinderField& f;
+  const FieldOptions& options;
+  const char* name;
+  int n = 0;  // slices
+  // Points per slice, in (lambda, mu) of the slice plane (origin at 0 for now).
+  std::vector<std::vector<Eigen::Vector2d>> slice;
+  std::vector<double> deviations;  // |r_a - r_b| of pairs of a sector's radii, all slices
+  std::vector<bool> row_ok;        // per slice: enough sectors filled
+  std::size_t filled = 0;          // sectors with data, all slices
+
+  void set_axes(const FieldAxes& axes);
+  void slice_points(const std::vector<Eigen::Vector3d>& points, double z0, double z1);
+  void choose_sectors();
+  Status make_frames();
+  void sector_radii();
+  int sector_medians(int k, std::vector<std::vector<double>>& bins);
+  void fill_around_slice(int k);
+  Status fill_between_slices();
+  void estimate_noise();
+  void smooth();
+};
+
+void CylinderField::Builder::set_axes(const FieldAxes& axes) {
   const Eigen::Vector3d up = axes.up.normalized();
   if (up != Eigen::Vector3d::UnitZ()) {
     // The tube's x along e across the axis, y = up x e, z = up.
@@ -150,10 +171,11 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     f.e_ = Eigen::Vector2d(axes.e.x(), axes.e.y()).normalized();
   }
   f.f_ = Eigen::Vector2d(-f.e_.y(), f.e_.x());  // z x e
-  const int n = std::max(1, static_cast<int>(std::ceil((z1 - z0) / f.step_)));
+}
 
-  // Points per slice, in (lambda, mu) of the slice plane (origin at 0 for now).
-  std::vector<std::vector<Eigen::Vector2d>> slice(n);
+void CylinderField::Builder::slice_points(const std::vector<Eigen::Vector3d>& points, double z0,
+                                          double z1) {
+  slice.assign(static_cast<std::size_t>(n), {});
   std::vector<double> zsum(n, 0.0);
   for (const auto& body_point : points) {
     const Eigen::Vector3d p = f.to_local(body_point);
@@ -170,29 +192,29 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     f.slice_z_[k] = slice[k].empty() ? z0 + (k + 0.5) * f.step_
                                      : zsum[k] / static_cast<double>(slice[k].size());
   }
+}
 
-  // Sectors: as many as the data fill (a typical slice has 0.6 points per sector or
-  // more; gaps are filled), at most options.sectors: a thin arm of a small body gets fewer.
-  {
-    std::vector<std::size_t> counts;
-    for (const auto& sl : slice) {
-      if (!sl.empty()) counts.push_back(sl.size());
-    }
-    std::size_t typical = 0;
-    if (!counts.empty()) {
-      std::nth_element(counts.begin(),
-                       counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2),
-                       counts.end());
-      typical = counts[counts.size() / 2];
-    }
-    int k = static_cast<int>(static_cast<double>(typical) / kPointsPerSector);
-    k = std::clamp(k, kMinSectors, std::max(kMinSectors, options.sectors));
-    f.sectors_ = k + (k & 1);
+// Sectors: as many as the data fill (a typical slice has 0.6 points per sector or
+// more; gaps are filled), at most options.sectors: a thin arm of a small body gets fewer.
+void CylinderField::Builder::choose_sectors() {
+  std::vector<std::size_t> counts;
+  for (const auto& sl : slice) {
+    if (!sl.empty()) counts.push_back(sl.size());
   }
-  const int K = f.sectors_;
+  std::size_t typical = 0;
+  if (!counts.empty()) {
+    std::nth_element(counts.begin(),
+                     counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2), counts.end());
+    typical = counts[counts.size() / 2];
+  }
+  int k = static_cast<int>(static_cast<double>(typical) / kPointsPerSector);
+  k = std::clamp(k, kMinSectors, std::max(kMinSectors, options.sectors));
+  f.sectors_ = k + (k & 1);
+}
 
-  // Frames: centre of the extents along e and f (robust to one-sided sampling),
-  // core half-length from the difference of the extents.
+// Frames: centre of the extents along e and f (robust to one-sided sampling),
+// core half-length from the difference of the extents.
+Status CylinderField::Builder::make_frames() {
   std::vector<Frame> raw(n);
   std::vector<bool> has(n, false);
   std::vector<double> ea, fa;
@@ -247,82 +269,104 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     }
     f.frames_[k] = {acc.centre / cnt, acc.half_length / cnt, acc.ref_radius / cnt};
   }
+  return ok_status();
+}
 
-  // Median radius per sector; the spread about it estimates the range noise.
+// Median radius per sector; the spread about it estimates the range noise.
+void CylinderField::Builder::sector_radii() {
+  const int K = f.sectors_;
   f.radius_.assign(static_cast<std::size_t>(n) * K, -1.0);
   std::vector<std::vector<double>> bins(K);
-  std::vector<double> deviations;
-  std::vector<bool> row_ok(n, false);
-  std::size_t filled = 0;
+  row_ok.assign(static_cast<std::size_t>(n), false);
   for (int k = 0; k < n; ++k) {
-    for (auto& b : bins) b.clear();
-    const Frame& fr = f.frames_[k];
-    const Capsule cap{fr.half_length, fr.ref_radius};
-    for (const auto& q : slice[k]) {
-      const Eigen::Vector2d d = q - fr.centre;
-      double sigma, r;
-      to_capsule(cap, d.dot(f.e_), d.dot(f.f_), &sigma, &r);
-      bins[std::min(K - 1, static_cast<int>(sigma * K))].push_back(r);
-    }
-    const auto min_count = std::max<std::size_t>(
-        1, static_cast<std::size_t>(kMinSectorShare * static_cast<double>(slice[k].size()) / K));
-    int nf = 0;
-    for (int s = 0; s < K; ++s) {
-      auto& b = bins[s];
-      if (b.size() < min_count) continue;
-      // Independent pairs of the sector's radii, in the order the points came (before
-      // nth_element reorders them): |r_a - r_b| of two normal samples has median
-      // 0.954 sigma whatever the sector's size, where a deviation from the sector's own
-      // median would be biased low for the few points a sector holds.
-      for (std::size_t i = 0; i + 1 < b.size(); i += 2)
-        deviations.push_back(std::abs(b[i] - b[i + 1]));
-      auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
-      std::nth_element(b.begin(), mid, b.end());
-      // For an even count the mean of the two middle radii: taking the upper one alone
-      // biased every sector of 2 or 4 points outwards.
-      double median = *mid;
-      if (b.size() % 2 == 0) median = 0.5 * (median + *std::max_element(b.begin(), mid));
-      f.radius_[static_cast<std::size_t>(k) * K + s] = median;
-
-      ++nf;
-    }
+    const int nf = sector_medians(k, bins);
     filled += static_cast<std::size_t>(nf);
     if (nf >= kMinFilledShare * K) {
       row_ok[k] = true;
-      // Around the slice: linear interpolation across empty sectors, or along the
-      // straight chord between the sectors either side (options.fill_chords).
-      double* row = &f.radius_[static_cast<std::size_t>(k) * K];
-      std::vector<double> copy(row, row + K);
-      const auto ray = [&](int s) {  // the sector's middle: origin and direction
-        double lo, mo, de, df;
-        from_capsule(cap, (s + 0.5) / K, &lo, &mo, &de, &df);
-        return std::pair{Eigen::Vector2d(lo, mo), Eigen::Vector2d(de, df)};
-      };
-      const auto point = [&](int s, double r) {
-        const auto [o, d] = ray(s);
-        return Eigen::Vector2d(o + r * d);
-      };
-      for (int s = 0; s < K; ++s) {
-        if (copy[s] >= 0) continue;
-        int da = 1, db = 1;
-        while (copy[((s - da) % K + K) % K] < 0) ++da;
-        while (copy[(s + db) % K] < 0) ++db;
-        const int sa = ((s - da) % K + K) % K, sb = (s + db) % K;
-        const double ra = copy[sa], rb = copy[sb];
-        row[s] = ra + (rb - ra) * da / double(da + db);
-        if (!options.fill_chords) continue;
-        // The sector's ray o + r d meets the chord pa + t (pb - pa): solve for (r, t).
-        const Eigen::Vector2d pa = point(sa, ra), pb = point(sb, rb);
-        const auto [o, d] = ray(s);
-        Eigen::Matrix2d m;
-        m << d.x(), pa.x() - pb.x(), d.y(), pa.y() - pb.y();
-        if (std::abs(m.determinant()) < 1e-9) continue;
-        const Eigen::Vector2d rt = m.inverse() * (pa - o);
-        if (rt.x() > 0 && rt.y() >= 0 && rt.y() <= 1) row[s] = rt.x();
-      }
+      fill_around_slice(k);
     }
   }
   f.filled_fraction_ = static_cast<double>(filled) / (static_cast<double>(n) * K);
+}
+
+// Slice k's points binned by sigma, and the median radius of every sector holding enough of
+// them; the sectors filled.
+int CylinderField::Builder::sector_medians(int k, std::vector<std::vector<double>>& bins) {
+  const int K = f.sectors_;
+  for (auto& b : bins) b.clear();
+  const Frame& fr = f.frames_[k];
+  const Capsule cap{fr.half_length, fr.ref_radius};
+  for (const auto& q : slice[k]) {
+    const Eigen::Vector2d d = q - fr.centre;
+    double sigma, r;
+    to_capsule(cap, d.dot(f.e_), d.dot(f.f_), &sigma, &r);
+    bins[std::min(K - 1, static_cast<int>(sigma * K))].push_back(r);
+  }
+  const auto min_count = std::max<std::size_t>(
+      1, static_cast<std::size_t>(kMinSectorShare * static_cast<double>(slice[k].size()) / K));
+  int nf = 0;
+  for (int s = 0; s < K; ++s) {
+    auto& b = bins[s];
+    if (b.size() < min_count) continue;
+    // Independent pairs of the sector's radii, in the order the points came (before
+    // nth_element reorders them): |r_a - r_b| of two normal samples has median
+    // 0.954 sigma whatever the sector's size, where a deviation from the sector's own
+    // median would be biased low for the few points a sector holds.
+    for (std::size_t i = 0; i + 1 < b.size(); i += 2)
+      deviations.push_back(std::abs(b[i] - b[i + 1]));
+    auto mid = b.begin() + static_cast<std::ptrdiff_t>(b.size() / 2);
+    std::nth_element(b.begin(), mid, b.end());
+    // For an even count the mean of the two middle radii: taking the upper one alone
+    // biased every sector of 2 or 4 points outwards.
+    double median = *mid;
+    if (b.size() % 2 == 0) median = 0.5 * (median + *std::max_element(b.begin(), mid));
+    f.radius_[static_cast<std::size_t>(k) * K + s] = median;
+
+    ++nf;
+  }
+  return nf;
+}
+
+// Around the slice: linear interpolation across empty sectors, or along the
+// straight chord between the sectors either side (options.fill_chords).
+void CylinderField::Builder::fill_around_slice(int k) {
+  const int K = f.sectors_;
+  const Frame& fr = f.frames_[k];
+  const Capsule cap{fr.half_length, fr.ref_radius};
+  double* row = &f.radius_[static_cast<std::size_t>(k) * K];
+  std::vector<double> copy(row, row + K);
+  const auto ray = [&](int s) {  // the sector's middle: origin and direction
+    double lo, mo, de, df;
+    from_capsule(cap, (s + 0.5) / K, &lo, &mo, &de, &df);
+    return std::pair{Eigen::Vector2d(lo, mo), Eigen::Vector2d(de, df)};
+  };
+  const auto point = [&](int s, double r) {
+    const auto [o, d] = ray(s);
+    return Eigen::Vector2d(o + r * d);
+  };
+  for (int s = 0; s < K; ++s) {
+    if (copy[s] >= 0) continue;
+    int da = 1, db = 1;
+    while (copy[((s - da) % K + K) % K] < 0) ++da;
+    while (copy[(s + db) % K] < 0) ++db;
+    const int sa = ((s - da) % K + K) % K, sb = (s + db) % K;
+    const double ra = copy[sa], rb = copy[sb];
+    row[s] = ra + (rb - ra) * da / double(da + db);
+    if (!options.fill_chords) continue;
+    // The sector's ray o + r d meets the chord pa + t (pb - pa): solve for (r, t).
+    const Eigen::Vector2d pa = point(sa, ra), pb = point(sb, rb);
+    const auto [o, d] = ray(s);
+    Eigen::Matrix2d m;
+    m << d.x(), pa.x() - pb.x(), d.y(), pa.y() - pb.y();
+    if (std::abs(m.determinant()) < 1e-9) continue;
+    const Eigen::Vector2d rt = m.inverse() * (pa - o);
+    if (rt.x() > 0 && rt.y() >= 0 && rt.y() <= 1) row[s] = rt.x();
+  }
+}
+
+// Between slices: rows without enough data from the nearest good rows.
+Status CylinderField::Builder::fill_between_slices() {
+  const int K = f.sectors_;
   int ok_rows = 0;
   for (bool b : row_ok) ok_rows += b;
   if (ok_rows < 2) {
@@ -330,7 +374,6 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
         std::string("grid: the ") + name +
         " is too sparse to model (no two slices cover a quarter of its outline)");
   }
-  // Between slices: rows without enough data from the nearest good rows.
   for (int k = 0; k < n; ++k) {
     if (row_ok[k]) continue;
     int a = k - 1, b = k + 1;
@@ -350,9 +393,12 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
       f.radius_[static_cast<std::size_t>(k) * K + s] = v;
     }
   }
-  // Mean filter, 3 x 3 over (slice, sector), sectors wrapping, slices clamped; by
-  // default as many passes as the noise asks for (the paper: "window size selected as
-  // appropriate for each segment").
+  return ok_status();
+}
+
+// The range noise (1 sigma) from the pairs' deviations, and the passes of the mean filter
+// (smooth) it asks for.
+void CylinderField::Builder::estimate_noise() {
   if (!deviations.empty()) {
     auto mid = deviations.begin() + static_cast<std::ptrdiff_t>(deviations.size() / 2);
     std::nth_element(deviations.begin(), mid, deviations.end());
@@ -362,6 +408,13 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
                      : f.noise_mm_ < kNoiseForOnePass   ? 0
                      : f.noise_mm_ < kNoiseForTwoPasses ? 1
                                                         : 2;
+}
+
+// Mean filter, 3 x 3 over (slice, sector), sectors wrapping, slices clamped; by
+// default as many passes as the noise asks for (the paper: "window size selected as
+// appropriate for each segment").
+void CylinderField::Builder::smooth() {
+  const int K = f.sectors_;
   std::vector<double> tmp(f.radius_.size());
   for (int pass = 0; pass < f.smooth_passes_; ++pass) {
     for (int k = 0; k < n; ++k) {
@@ -377,6 +430,29 @@ Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& p
     }
     f.radius_.swap(tmp);
   }
+}
+
+// The steps in order (cylinder_field.h): slices and their heights, the sector count, the
+// frames, sector medians with the gaps around each slice filled, slices without enough data
+// from their neighbours ("data complement"), the noise, the smoothing.
+Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& points, double z0,
+                                           double z1, const FieldAxes& axes,
+                                           const FieldOptions& options, const char* name) {
+  CylinderField f;
+  f.z0_ = z0;
+  f.z1_ = z1;
+  f.step_ = options.slice_mm;
+  f.sectors_ = options.sectors;
+  Builder b(f, options, name);
+  b.set_axes(axes);
+  b.n = std::max(1, static_cast<int>(std::ceil((z1 - z0) / f.step_)));
+  b.slice_points(points, z0, z1);
+  b.choose_sectors();
+  BODYSKIN_RETURN_IF_ERROR(b.make_frames());
+  b.sector_radii();
+  BODYSKIN_RETURN_IF_ERROR(b.fill_between_slices());
+  b.estimate_noise();
+  b.smooth();
   return f;
 }
 

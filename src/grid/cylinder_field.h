@@ -80,6 +80,7 @@ class CylinderField {
   int smooth_passes() const { return smooth_passes_; }         // mean-filter passes applied
 
  private:
+  struct Builder;  // build's steps and the state they share (cylinder_field.cpp)
   struct Frame {
     Eigen::Vector2d centre;
     double half_length = 0;  // h: > 0 core along e, < 0 along f (see cylinder_field.cpp)

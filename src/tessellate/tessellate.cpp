@@ -188,35 +188,82 @@ struct PoleLines {
   std::vector<int> segments;  // per line index 0..n across; w on lines kept whole
 };
 
-// The welded tessellation with grid[p] = {n_u, n_v} interior segments on patch p and
-// sides[p][s] segments on its side s (each >= 1; a side shared by two patches has the
-// same count on both; a degenerate side has the grid's count; a side whose count is not
-// the grid's leaves room for a strip: the grid must keep at least one column/row then,
-// n_u >= 2 when both sides 1 and 3 are stitched, n_v >= 2 for sides 0 and 2). lines[p], when
-// there (`lines` may be empty), thins patch p's lines next to a collapsed side; it keeps
-// every point of the grid box's outer lines.
-Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::array<int, 2>> grid,
-                               std::vector<std::array<int, 4>> sides,
-                               const std::vector<PoleLines>& lines, bool uvs = true) {
+// The state the steps of tessellate_counts share: the mesh being made, the corners' vertices,
+// the vertices of every side's inner points, and the per-patch buffers.
+struct CountsMesher {
+  CountsMesher(const PatchSurface& s, const std::vector<PoleLines>& l, bool with_uvs)
+      : surface(s), lines(l), uvs(with_uvs) {}
+
+  const PatchSurface& surface;
+  const std::vector<PoleLines>& lines;
+  bool uvs;
   Tessellation out;
-  const int np = static_cast<int>(surface.patches.size());
-  if (np == 0) return out;
-  out.patch_grid = std::move(grid);
-  out.side_segments = std::move(sides);
-  const auto& counts = out.patch_grid;
-  const auto& side_counts = out.side_segments;
+  int np = 0;
+  std::size_t estimate = 2;        // vertices, about
+  std::vector<int> corner_id;      // per patch corner 4p + c: the id of its exact position
+  std::vector<int> corner_vertex;  // per position id: its class's vertex
+  std::vector<char> degenerate;    // per patch side 4p + s
+  // side_vert[side_start[4p + s] + k - 1]: vertex of inner point k of side s of patch p.
+  std::vector<std::size_t> side_start;
+  std::vector<int> side_vert;
+  std::vector<Vector3d> acc;  // per vertex, sum of unit normals
+  std::vector<BernsteinTable> tables;
+  std::vector<int> idx;
+  std::vector<char> keep;  // per grid box point: made (not left out by a thinned line)
+  std::vector<std::pair<int, Vector3d>> point_normals;  // the patch's points: vertex, normal
 
-  std::vector<Vector3d>& verts = out.mesh.vertices;
-  std::size_t estimate = 2;
-  for (const auto& c : counts) estimate += static_cast<std::size_t>(c[0]) * c[1];
-  verts.reserve(estimate);
+  int new_vertex(const Vector3d& x) {
+    out.mesh.vertices.push_back(x);
+    return static_cast<int>(out.mesh.vertices.size()) - 1;
+  }
+  // Triangles, counter-clockwise in (u, v); drop those with a repeated vertex.
+  void emit(int p, int x, int y, int z, const Vector2d& ux, const Vector2d& uy,
+            const Vector2d& uz) {
+    if (x == y || y == z || z == x) return;
+    out.mesh.triangles.push_back({x, y, z});
+    out.triangle_patch.push_back(p);
+    if (uvs) out.triangle_uvs.push_back({ux, uy, uz});
+  }
+};
 
-  // ---- Corners: one id per exact position, degenerate sides merge their two ends ----
+// One patch of tessellate_counts: its counts and its grid, columns a0..a1 and rows b0..b1
+// of box (a stitched side's row or column left out), less the points that thinned lines
+// leave out.
+struct PatchPass {
+  int p;
+  const ControlNet& cp;
+  int nu, nv;
+  std::size_t pc;  // 4p: the patch's corners and sides
+  double min_cross;
+  GridBox box;
+  int g;                  // grid box columns
+  const PoleLines* thin;  // nullptr: no thinned lines
+  int w;                  // grid steps along a thinned line
+
+  std::size_t at(int a, int b) const {
+    return static_cast<std::size_t>((b - box.b0) * g + (a - box.a0));
+  }
+  Vector2d grid_uv(int a, int b) const {
+    return Vector2d(static_cast<double>(a) / nu, static_cast<double>(b) / nv);
+  }
+  std::array<int, 2> line_point(int line, int k) const {
+    const int j = kept_step(w, thin->segments[static_cast<std::size_t>(line)], k);
+    return thin->columns ? std::array{line, box.b0 + j} : std::array{box.a0 + j, line};
+  }
+};
+
+// ---- Corners: one id per exact position, degenerate sides merge their two ends ----
+void weld_corners(CountsMesher& m) {
+  const PatchSurface& surface = m.surface;
+  const int np = m.np;
+  std::vector<Vector3d>& verts = m.out.mesh.vertices;
   std::unordered_map<PointKey, int, PointKeyHash> corner_ids;
   corner_ids.reserve(static_cast<std::size_t>(np) * 2);
-  std::vector<int> corner_id(static_cast<std::size_t>(np) * 4);
+  std::vector<int>& corner_id = m.corner_id;
+  corner_id.assign(static_cast<std::size_t>(np) * 4, 0);
   std::vector<Vector3d> corner_pos;
-  std::vector<char> degenerate(static_cast<std::size_t>(np) * 4);
+  std::vector<char>& degenerate = m.degenerate;
+  degenerate.assign(static_cast<std::size_t>(np) * 4, 0);
   for (int p = 0; p < np; ++p) {
     for (int c = 0; c < 4; ++c) {
       const Vector3d& x = corner_point(surface.patches[p].cp, c);
@@ -236,7 +283,8 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
                             corner_id[static_cast<std::size_t>(p) * 4 + kSideEnd[s]]);
     }
   }
-  std::vector<int> corner_vertex(corner_pos.size(), -1);
+  std::vector<int>& corner_vertex = m.corner_vertex;
+  corner_vertex.assign(corner_pos.size(), -1);
   for (int i = 0; i < static_cast<int>(corner_pos.size()); ++i) {
     const int r = classes.find(i);
     if (corner_vertex[static_cast<std::size_t>(r)] < 0) {
@@ -245,250 +293,273 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
     }
     corner_vertex[static_cast<std::size_t>(i)] = corner_vertex[static_cast<std::size_t>(r)];
   }
+}
 
-  // ---- Per patch: sides, grid, strips; triangles and normals ----
-  // side_vert[side_start[4p + s] + k - 1]: vertex of inner point k of side s of patch p.
-  std::vector<std::size_t> side_start(static_cast<std::size_t>(np) * 4 + 1, 0);
+// Where each side's inner points' vertices go; the buffers, sized for the largest count.
+void lay_out_sides(CountsMesher& m) {
+  const int np = m.np;
+  const auto& counts = m.out.patch_grid;
+  const auto& side_counts = m.out.side_segments;
+  m.side_start.assign(static_cast<std::size_t>(np) * 4 + 1, 0);
   int max_count = 1;
   for (int p = 0; p < np; ++p) {
     for (int s = 0; s < 4; ++s) {
       const std::size_t i = static_cast<std::size_t>(p) * 4 + s;
-      side_start[i + 1] = side_start[i] + static_cast<std::size_t>(side_counts[p][s] - 1);
+      m.side_start[i + 1] = m.side_start[i] + static_cast<std::size_t>(side_counts[p][s] - 1);
       max_count = std::max(max_count, side_counts[p][s]);
     }
     max_count = std::max({max_count, counts[p][0], counts[p][1]});
   }
-  std::vector<int> side_vert(side_start.back());
-  std::vector<Vector3d> acc;  // per vertex, sum of unit normals
-  acc.reserve(estimate);
-  std::vector<BernsteinTable> tables(static_cast<std::size_t>(max_count) + 1);
-  std::vector<int> idx;
-  std::vector<char> keep;  // per grid box point: made (not left out by a thinned line)
-  std::vector<std::pair<int, Vector3d>> point_normals;  // the patch's points: vertex, normal
-  out.mesh.triangles.reserve(2 * estimate);
-  out.triangle_patch.reserve(out.mesh.triangles.capacity());
-  if (uvs) out.triangle_uvs.reserve(out.mesh.triangles.capacity());
+  m.side_vert.assign(m.side_start.back(), 0);
+  m.acc.reserve(m.estimate);
+  m.tables.resize(static_cast<std::size_t>(max_count) + 1);
+  m.out.mesh.triangles.reserve(2 * m.estimate);
+  m.out.triangle_patch.reserve(m.out.mesh.triangles.capacity());
+  if (m.uvs) m.out.triangle_uvs.reserve(m.out.mesh.triangles.capacity());
+}
 
-  for (int p = 0; p < np; ++p) {
-    const ControlNet& cp = surface.patches[p].cp;
-    const int nu = counts[p][0], nv = counts[p][1];
-    const std::size_t pc = static_cast<std::size_t>(p) * 4;
-    const double diag = control_net_diagonal(cp);
-    const double min_cross = kUndefinedNormalRelTol * diag * diag;
-    point_normals.clear();
-    auto new_vertex = [&](const Vector3d& x) {
-      verts.push_back(x);
-      return static_cast<int>(verts.size()) - 1;
-    };
-    const GridBox box = grid_box(counts[p], side_counts[p], &degenerate[pc]);
-    const auto& stitched = box.stitched;
-    // Sides: collapsed, copied from the owner, or owned here.
-    for (int s = 0; s < 4; ++s) {
-      const int n = side_counts[p][s];
-      int* mine = side_vert.data() + side_start[pc + static_cast<std::size_t>(s)];
-      if (degenerate[pc + static_cast<std::size_t>(s)]) {
-        const int v = corner_vertex[static_cast<std::size_t>(
-            corner_id[pc + static_cast<std::size_t>(kSideStart[s])])];
-        std::fill(mine, mine + (n - 1), v);
-        continue;
-      }
-      const PatchSide& link = surface.adjacency.size() > static_cast<std::size_t>(p)
-                                  ? surface.adjacency[p][s]
-                                  : PatchSide{};
-      const bool from_owner = n > 1 && check_link(surface, p, s) == LinkState::kShared &&
-                              (link.patch < p || (link.patch == p && link.side < s)) &&
-                              side_counts[link.patch][link.side] == n;
-      if (from_owner) {
-        const int* src = side_vert.data() + side_start[static_cast<std::size_t>(link.patch) * 4 +
-                                                       static_cast<std::size_t>(link.side)];
-        for (int k = 1; k < n; ++k) mine[k - 1] = src[(link.reversed ? n - k : k) - 1];
-      } else {
-        for (int k = 1; k < n; ++k) {
-          const SideParam sp = side_param(tables, s, k, n);
-          mine[k - 1] = new_vertex(Row(cp, *sp.bv, *sp.dv).point(*sp.bu));
-        }
-      }
-    }
-    auto side_vertex = [&](int s, int k) {
-      const int n = side_counts[p][s];
-      if (k == 0 || k == n) {
-        return corner_vertex[static_cast<std::size_t>(
-            corner_id[pc + static_cast<std::size_t>(k == 0 ? kSideStart[s] : kSideEnd[s])])];
-      }
-      return side_vert[side_start[pc + static_cast<std::size_t>(s)] + static_cast<std::size_t>(k) -
-                       1];
-    };
+PatchPass patch_pass(const CountsMesher& m, int p) {
+  const ControlNet& cp = m.surface.patches[p].cp;
+  const std::size_t pc = static_cast<std::size_t>(p) * 4;
+  const double diag = control_net_diagonal(cp);
+  const GridBox box = grid_box(m.out.patch_grid[p], m.out.side_segments[p], &m.degenerate[pc]);
+  const PoleLines* thin =
+      static_cast<std::size_t>(p) < m.lines.size() && !m.lines[p].segments.empty() ? &m.lines[p]
+                                                                                   : nullptr;
+  const int w = thin == nullptr ? 0 : thin->columns ? box.b1 - box.b0 : box.a1 - box.a0;
+  return {p,
+          cp,
+          m.out.patch_grid[p][0],
+          m.out.patch_grid[p][1],
+          pc,
+          kUndefinedNormalRelTol * diag * diag,
+          box,
+          box.a1 - box.a0 + 1,
+          thin,
+          w};
+}
 
-    // The grid: columns a0..a1, rows b0..b1 (a stitched side's row or column left out),
-    // less the points that thinned lines leave out.
-    const int a0 = box.a0, a1 = box.a1, b0 = box.b0, b1 = box.b1;
-    const int g = a1 - a0 + 1;
-    auto at = [&](int a, int b) { return static_cast<std::size_t>((b - b0) * g + (a - a0)); };
-    const BernsteinTable& tu = table_for(tables, nu);
-    const BernsteinTable& tv = table_for(tables, nv);
-    idx.resize(static_cast<std::size_t>(g * (b1 - b0 + 1)));
-    const PoleLines* thin = static_cast<std::size_t>(p) < lines.size() && !lines[p].segments.empty()
-                                ? &lines[p]
-                                : nullptr;
-    const int w = thin == nullptr ? 0 : thin->columns ? b1 - b0 : a1 - a0;
-    auto line_point = [&](int line, int k) {
-      const int j = kept_step(w, thin->segments[static_cast<std::size_t>(line)], k);
-      return thin->columns ? std::array{line, b0 + j} : std::array{a0 + j, line};
-    };
-    keep.assign(idx.size(), thin == nullptr);
-    if (thin != nullptr) {
-      for (int line = thin->columns ? a0 : b0, end = thin->columns ? a1 : b1; line <= end; ++line) {
-        for (int k = 0; k <= thin->segments[static_cast<std::size_t>(line)]; ++k) {
-          const std::array<int, 2> q = line_point(line, k);
-          keep[at(q[0], q[1])] = 1;
-        }
-      }
+// Sides: collapsed, copied from the owner, or owned here.
+void make_sides(CountsMesher& m, const PatchPass& pp) {
+  const PatchSurface& surface = m.surface;
+  const auto& side_counts = m.out.side_segments;
+  const int p = pp.p;
+  const std::size_t pc = pp.pc;
+  for (int s = 0; s < 4; ++s) {
+    const int n = side_counts[p][s];
+    int* mine = m.side_vert.data() + m.side_start[pc + static_cast<std::size_t>(s)];
+    if (m.degenerate[pc + static_cast<std::size_t>(s)]) {
+      const int v = m.corner_vertex[static_cast<std::size_t>(
+          m.corner_id[pc + static_cast<std::size_t>(kSideStart[s])])];
+      std::fill(mine, mine + (n - 1), v);
+      continue;
     }
-    for (int b = b0; b <= b1; ++b) {
-      for (int a = a0; a <= a1; ++a) {
-        int v;
-        if (!keep[at(a, b)]) {
-          v = -1;  // left out: never made
-        } else if (a == 0 || a == nu || b == 0 || b == nv) {
-          // On an unstitched side, whose count is the grid's: that side's point.
-          const int s = b == 0 ? 0 : b == nv ? 2 : a == 0 ? 3 : 1;
-          v = side_vertex(s, (s == 0 || s == 2) ? a : b);
-        } else {
-          v = -1;  // interior, made below in the same row-major order
-        }
-        idx[at(a, b)] = v;
-      }
-    }
-    for (int b = b0; b <= b1; ++b) {
-      const Row row(cp, tv.b[b], tv.d[b]);
-      for (int a = a0; a <= a1; ++a) {
-        if (!keep[at(a, b)]) continue;
-        int& v = idx[at(a, b)];
-        if (v < 0) v = new_vertex(row.point(tu.b[a]));
-        point_normals.emplace_back(v, row.normal(cp, tu.b[a], tu.d[a], static_cast<double>(a) / nu,
-                                                 static_cast<double>(b) / nv, min_cross));
-      }
-    }
-    // The patch's other points: stitched sides' inner points, corners outside the grid.
-    for (int s = 0; s < 4; ++s) {
-      if (!stitched[s]) continue;
-      const int n = side_counts[p][s];
-      for (int k = 1; k < n; ++k) {
-        const SideParam sp = side_param(tables, s, k, n);
-        point_normals.emplace_back(
-            side_vertex(s, k),
-            Row(cp, *sp.bv, *sp.dv).normal(cp, *sp.bu, *sp.du, sp.uv.x(), sp.uv.y(), min_cross));
-      }
-    }
-    for (int c = 0; c < 4; ++c) {
-      const int a = (c & 1) ? nu : 0, b = c >= 2 ? nv : 0;
-      if (a >= a0 && a <= a1 && b >= b0 && b <= b1) continue;
-      const BernsteinTable& t1 = table_for(tables, 1);
-      const int eu = c & 1, ev = c >= 2 ? 1 : 0;
-      point_normals.emplace_back(
-          corner_vertex[static_cast<std::size_t>(corner_id[pc + static_cast<std::size_t>(c)])],
-          Row(cp, t1.b[ev], t1.d[ev]).normal(cp, t1.b[eu], t1.d[eu], eu, ev, min_cross));
-    }
-    acc.resize(verts.size(), Vector3d::Zero());
-    for (const auto& [v, nrm] : point_normals) acc[static_cast<std::size_t>(v)] += nrm;
-
-    // Triangles, counter-clockwise in (u, v); drop those with a repeated vertex.
-    auto emit = [&](int x, int y, int z, const Vector2d& ux, const Vector2d& uy,
-                    const Vector2d& uz) {
-      if (x == y || y == z || z == x) return;
-      out.mesh.triangles.push_back({x, y, z});
-      out.triangle_patch.push_back(p);
-      if (uvs) out.triangle_uvs.push_back({ux, uy, uz});
-    };
-    auto grid_uv = [&](int a, int b) {
-      return Vector2d(static_cast<double>(a) / nu, static_cast<double>(b) / nv);
-    };
-    auto cell = [&](int a, int b) {
-      const int v00 = idx[at(a, b)], v10 = idx[at(a + 1, b)];
-      const int v01 = idx[at(a, b + 1)], v11 = idx[at(a + 1, b + 1)];
-      emit(v00, v10, v11, grid_uv(a, b), grid_uv(a + 1, b), grid_uv(a + 1, b + 1));
-      emit(v00, v11, v01, grid_uv(a, b), grid_uv(a + 1, b + 1), grid_uv(a, b + 1));
-    };
-    if (thin == nullptr) {
-      for (int b = b0; b < b1; ++b) {
-        for (int a = a0; a < a1; ++a) cell(a, b);
-      }
+    const PatchSide& link = surface.adjacency.size() > static_cast<std::size_t>(p)
+                                ? surface.adjacency[p][s]
+                                : PatchSide{};
+    const bool from_owner = n > 1 && check_link(surface, p, s) == LinkState::kShared &&
+                            (link.patch < p || (link.patch == p && link.side < s)) &&
+                            side_counts[link.patch][link.side] == n;
+    if (from_owner) {
+      const int* src = m.side_vert.data() + m.side_start[static_cast<std::size_t>(link.patch) * 4 +
+                                                         static_cast<std::size_t>(link.side)];
+      for (int k = 1; k < n; ++k) mine[k - 1] = src[(link.reversed ? n - k : k) - 1];
     } else {
-      // Line pairs that keep every point are grid cells; the others are zipped or fanned
-      // (line_pair). (p0, q, p1)
-      // is counter-clockwise in (u, v) for rows (line + 1 above line); columns mirror it.
-      const int lo = thin->columns ? a0 : b0, hi = thin->columns ? a1 : b1;
-      for (int line = lo; line < hi; ++line) {
-        const int m0 = thin->segments[static_cast<std::size_t>(line)];
-        const int m1 = thin->segments[static_cast<std::size_t>(line) + 1];
-        if (m0 == w && m1 == w) {
-          for (int k = 0; k < w; ++k) {
-            if (thin->columns) {
-              cell(line, b0 + k);
-            } else {
-              cell(a0 + k, line);
-            }
-          }
-          continue;
-        }
-        const bool pole0 = line == lo && degenerate[pc + (thin->columns ? 3 : 0)];
-        const bool pole1 = line + 1 == hi && degenerate[pc + (thin->columns ? 1 : 2)];
-        line_pair(w, m0, m1, pole0, pole1, [&](int x, int y, bool first) {
-          const std::array<int, 2> p0 = line_point(line, x), p1 = line_point(line + 1, y);
-          const std::array<int, 2> q =
-              first ? line_point(line, x + 1) : line_point(line + 1, y + 1);
-          const std::array<int, 2>& second = thin->columns ? p1 : q;
-          const std::array<int, 2>& third = thin->columns ? q : p1;
-          emit(idx[at(p0[0], p0[1])], idx[at(second[0], second[1])], idx[at(third[0], third[1])],
-               grid_uv(p0[0], p0[1]), grid_uv(second[0], second[1]), grid_uv(third[0], third[1]));
-        });
+      for (int k = 1; k < n; ++k) {
+        const SideParam sp = side_param(m.tables, s, k, n);
+        mine[k - 1] = m.new_vertex(Row(pp.cp, *sp.bv, *sp.dv).point(*sp.bu));
       }
-    }
-    // Strips: the side's polyline (m segments) zipped to the grid's outer row or column
-    // along it, always advancing the chain whose next point comes first in the side's
-    // parameter (ties: the side). Each triangle then spans at most one grid cell in both
-    // directions, which is what the counts were chosen for. Seen from the strip, the grid
-    // lies to the left of the walking direction on sides 0 and 1, to the right on 2 and 3.
-    for (int s = 0; s < 4; ++s) {
-      if (!stitched[s]) continue;
-      const int m = side_counts[p][s];
-      const bool along_u = s == 0 || s == 2;
-      const int c0 = along_u ? a0 : b0, c1 = along_u ? a1 : b1;  // grid chain, t = c / n
-      const int n = along_u ? nu : nv;
-      const int fixed = s == 0 ? b0 : s == 2 ? b1 : s == 1 ? a1 : a0;
-      auto grid_at = [&](int c) { return along_u ? std::array{c, fixed} : std::array{fixed, c}; };
-      const bool flip = s >= 2;
-      auto tri = [&](int x, int y, int z, const Vector2d& ux, const Vector2d& uy,
-                     const Vector2d& uz) {
-        if (flip) {
-          emit(x, z, y, ux, uz, uy);
-        } else {
-          emit(x, y, z, ux, uy, uz);
-        }
-      };
-      zip_chains(
-          m, c1 - c0,
-          // Next side point (i + 1) / m against next grid point (c + 1) / n, in integers.
-          [&](int i, int j) {
-            return static_cast<long>(i + 1) * n <= static_cast<long>(c0 + j + 1) * m;
-          },
-          [&](int i, int j, bool side_first) {
-            const std::array<int, 2> gc = grid_at(c0 + j);
-            const int vc = idx[at(gc[0], gc[1])];
-            const Vector2d ui = side_param(tables, s, i, m).uv;
-            if (side_first) {
-              tri(side_vertex(s, i), side_vertex(s, i + 1), vc, ui,
-                  side_param(tables, s, i + 1, m).uv, grid_uv(gc[0], gc[1]));
-            } else {
-              const std::array<int, 2> gn = grid_at(c0 + j + 1);
-              tri(side_vertex(s, i), idx[at(gn[0], gn[1])], vc, ui, grid_uv(gn[0], gn[1]),
-                  grid_uv(gc[0], gc[1]));
-            }
-          });
     }
   }
+}
 
-  // ---- Normals: normalise; fall back to the triangles' normals where undefined ----
+// The vertex of point k of side s of the patch (its corners at k = 0 and the side's count).
+int side_vertex(const CountsMesher& m, const PatchPass& pp, int s, int k) {
+  const int n = m.out.side_segments[pp.p][s];
+  if (k == 0 || k == n) {
+    return m.corner_vertex[static_cast<std::size_t>(
+        m.corner_id[pp.pc + static_cast<std::size_t>(k == 0 ? kSideStart[s] : kSideEnd[s])])];
+  }
+  return m.side_vert[m.side_start[pp.pc + static_cast<std::size_t>(s)] +
+                     static_cast<std::size_t>(k) - 1];
+}
+
+// The grid box's points that are made, their vertices (idx) and their normals.
+void make_grid(CountsMesher& m, const PatchPass& pp) {
+  const ControlNet& cp = pp.cp;
+  const int nu = pp.nu, nv = pp.nv;
+  const int a0 = pp.box.a0, a1 = pp.box.a1, b0 = pp.box.b0, b1 = pp.box.b1;
+  const PoleLines* thin = pp.thin;
+  std::vector<int>& idx = m.idx;
+  std::vector<char>& keep = m.keep;
+  const BernsteinTable& tu = table_for(m.tables, nu);
+  const BernsteinTable& tv = table_for(m.tables, nv);
+  idx.resize(static_cast<std::size_t>(pp.g * (b1 - b0 + 1)));
+  keep.assign(idx.size(), thin == nullptr);
+  if (thin != nullptr) {
+    for (int line = thin->columns ? a0 : b0, end = thin->columns ? a1 : b1; line <= end; ++line) {
+      for (int k = 0; k <= thin->segments[static_cast<std::size_t>(line)]; ++k) {
+        const std::array<int, 2> q = pp.line_point(line, k);
+        keep[pp.at(q[0], q[1])] = 1;
+      }
+    }
+  }
+  for (int b = b0; b <= b1; ++b) {
+    for (int a = a0; a <= a1; ++a) {
+      int v;
+      if (!keep[pp.at(a, b)]) {
+        v = -1;  // left out: never made
+      } else if (a == 0 || a == nu || b == 0 || b == nv) {
+        // On an unstitched side, whose count is the grid's: that side's point.
+        const int s = b == 0 ? 0 : b == nv ? 2 : a == 0 ? 3 : 1;
+        v = side_vertex(m, pp, s, (s == 0 || s == 2) ? a : b);
+      } else {
+        v = -1;  // interior, made below in the same row-major order
+      }
+      idx[pp.at(a, b)] = v;
+    }
+  }
+  for (int b = b0; b <= b1; ++b) {
+    const Row row(cp, tv.b[b], tv.d[b]);
+    for (int a = a0; a <= a1; ++a) {
+      if (!keep[pp.at(a, b)]) continue;
+      int& v = idx[pp.at(a, b)];
+      if (v < 0) v = m.new_vertex(row.point(tu.b[a]));
+      m.point_normals.emplace_back(v, row.normal(cp, tu.b[a], tu.d[a], static_cast<double>(a) / nu,
+                                                 static_cast<double>(b) / nv, pp.min_cross));
+    }
+  }
+}
+
+// The patch's other points: stitched sides' inner points, corners outside the grid.
+void other_point_normals(CountsMesher& m, const PatchPass& pp) {
+  const ControlNet& cp = pp.cp;
+  const int nu = pp.nu, nv = pp.nv;
+  const int a0 = pp.box.a0, a1 = pp.box.a1, b0 = pp.box.b0, b1 = pp.box.b1;
+  const double min_cross = pp.min_cross;
+  for (int s = 0; s < 4; ++s) {
+    if (!pp.box.stitched[s]) continue;
+    const int n = m.out.side_segments[pp.p][s];
+    for (int k = 1; k < n; ++k) {
+      const SideParam sp = side_param(m.tables, s, k, n);
+      m.point_normals.emplace_back(
+          side_vertex(m, pp, s, k),
+          Row(cp, *sp.bv, *sp.dv).normal(cp, *sp.bu, *sp.du, sp.uv.x(), sp.uv.y(), min_cross));
+    }
+  }
+  for (int c = 0; c < 4; ++c) {
+    const int a = (c & 1) ? nu : 0, b = c >= 2 ? nv : 0;
+    if (a >= a0 && a <= a1 && b >= b0 && b <= b1) continue;
+    const BernsteinTable& t1 = table_for(m.tables, 1);
+    const int eu = c & 1, ev = c >= 2 ? 1 : 0;
+    m.point_normals.emplace_back(
+        m.corner_vertex[static_cast<std::size_t>(m.corner_id[pp.pc + static_cast<std::size_t>(c)])],
+        Row(cp, t1.b[ev], t1.d[ev]).normal(cp, t1.b[eu], t1.d[eu], eu, ev, min_cross));
+  }
+}
+
+// The grid's triangles: cells, or the thinned lines' zipped and fanned pairs.
+void grid_triangles(CountsMesher& m, const PatchPass& pp) {
+  const int a0 = pp.box.a0, a1 = pp.box.a1, b0 = pp.box.b0, b1 = pp.box.b1;
+  const PoleLines* thin = pp.thin;
+  const int w = pp.w;
+  const std::vector<int>& idx = m.idx;
+  auto cell = [&](int a, int b) {
+    const int v00 = idx[pp.at(a, b)], v10 = idx[pp.at(a + 1, b)];
+    const int v01 = idx[pp.at(a, b + 1)], v11 = idx[pp.at(a + 1, b + 1)];
+    m.emit(pp.p, v00, v10, v11, pp.grid_uv(a, b), pp.grid_uv(a + 1, b), pp.grid_uv(a + 1, b + 1));
+    m.emit(pp.p, v00, v11, v01, pp.grid_uv(a, b), pp.grid_uv(a + 1, b + 1), pp.grid_uv(a, b + 1));
+  };
+  if (thin == nullptr) {
+    for (int b = b0; b < b1; ++b) {
+      for (int a = a0; a < a1; ++a) cell(a, b);
+    }
+    return;
+  }
+  // Line pairs that keep every point are grid cells; the others are zipped or fanned
+  // (line_pair). (p0, q, p1)
+  // is counter-clockwise in (u, v) for rows (line + 1 above line); columns mirror it.
+  const int lo = thin->columns ? a0 : b0, hi = thin->columns ? a1 : b1;
+  for (int line = lo; line < hi; ++line) {
+    const int m0 = thin->segments[static_cast<std::size_t>(line)];
+    const int m1 = thin->segments[static_cast<std::size_t>(line) + 1];
+    if (m0 == w && m1 == w) {
+      for (int k = 0; k < w; ++k) {
+        if (thin->columns) {
+          cell(line, b0 + k);
+        } else {
+          cell(a0 + k, line);
+        }
+      }
+      continue;
+    }
+    const bool pole0 = line == lo && m.degenerate[pp.pc + (thin->columns ? 3 : 0)];
+    const bool pole1 = line + 1 == hi && m.degenerate[pp.pc + (thin->columns ? 1 : 2)];
+    line_pair(w, m0, m1, pole0, pole1, [&](int x, int y, bool first) {
+      const std::array<int, 2> p0 = pp.line_point(line, x), p1 = pp.line_point(line + 1, y);
+      const std::array<int, 2> q =
+          first ? pp.line_point(line, x + 1) : pp.line_point(line + 1, y + 1);
+      const std::array<int, 2>& second = thin->columns ? p1 : q;
+      const std::array<int, 2>& third = thin->columns ? q : p1;
+      m.emit(pp.p, idx[pp.at(p0[0], p0[1])], idx[pp.at(second[0], second[1])],
+             idx[pp.at(third[0], third[1])], pp.grid_uv(p0[0], p0[1]),
+             pp.grid_uv(second[0], second[1]), pp.grid_uv(third[0], third[1]));
+    });
+  }
+}
+
+// Strips: the side's polyline (m segments) zipped to the grid's outer row or column
+// along it, always advancing the chain whose next point comes first in the side's
+// parameter (ties: the side). Each triangle then spans at most one grid cell in both
+// directions, which is what the counts were chosen for. Seen from the strip, the grid
+// lies to the left of the walking direction on sides 0 and 1, to the right on 2 and 3.
+void strip_triangles(CountsMesher& mesher, const PatchPass& pp) {
+  const int nu = pp.nu, nv = pp.nv;
+  const int a0 = pp.box.a0, a1 = pp.box.a1, b0 = pp.box.b0, b1 = pp.box.b1;
+  const std::vector<int>& idx = mesher.idx;
+  for (int s = 0; s < 4; ++s) {
+    if (!pp.box.stitched[s]) continue;
+    const int m = mesher.out.side_segments[pp.p][s];
+    const bool along_u = s == 0 || s == 2;
+    const int c0 = along_u ? a0 : b0, c1 = along_u ? a1 : b1;  // grid chain, t = c / n
+    const int n = along_u ? nu : nv;
+    const int fixed = s == 0 ? b0 : s == 2 ? b1 : s == 1 ? a1 : a0;
+    auto grid_at = [&](int c) { return along_u ? std::array{c, fixed} : std::array{fixed, c}; };
+    const bool flip = s >= 2;
+    auto tri = [&](int x, int y, int z, const Vector2d& ux, const Vector2d& uy,
+                   const Vector2d& uz) {
+      if (flip) {
+        mesher.emit(pp.p, x, z, y, ux, uz, uy);
+      } else {
+        mesher.emit(pp.p, x, y, z, ux, uy, uz);
+      }
+    };
+    zip_chains(
+        m, c1 - c0,
+        // Next side point (i + 1) / m against next grid point (c + 1) / n, in integers.
+        [&](int i, int j) {
+          return static_cast<long>(i + 1) * n <= static_cast<long>(c0 + j + 1) * m;
+        },
+        [&](int i, int j, bool side_first) {
+          const std::array<int, 2> gc = grid_at(c0 + j);
+          const int vc = idx[pp.at(gc[0], gc[1])];
+          const Vector2d ui = side_param(mesher.tables, s, i, m).uv;
+          if (side_first) {
+            tri(side_vertex(mesher, pp, s, i), side_vertex(mesher, pp, s, i + 1), vc, ui,
+                side_param(mesher.tables, s, i + 1, m).uv, pp.grid_uv(gc[0], gc[1]));
+          } else {
+            const std::array<int, 2> gn = grid_at(c0 + j + 1);
+            tri(side_vertex(mesher, pp, s, i), idx[pp.at(gn[0], gn[1])], vc, ui,
+                pp.grid_uv(gn[0], gn[1]), pp.grid_uv(gc[0], gc[1]));
+          }
+        });
+  }
+}
+
+// ---- Normals: normalise; fall back to the triangles' normals where undefined ----
+void finish_normals(CountsMesher& m) {
+  const std::vector<Vector3d>& verts = m.out.mesh.vertices;
+  std::vector<Vector3d>& acc = m.acc;
   acc.resize(verts.size(), Vector3d::Zero());
   std::vector<char> undefined(verts.size(), 0);
   bool any_undefined = false;
@@ -496,19 +567,55 @@ Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::arr
     if (acc[v].squaredNorm() == 0.0) undefined[v] = any_undefined = true;
   }
   if (any_undefined) {
-    for (const auto& t : out.mesh.triangles) {
+    for (const auto& t : m.out.mesh.triangles) {
       const Vector3d f = (verts[t[1]] - verts[t[0]]).cross(verts[t[2]] - verts[t[0]]);
       for (int k = 0; k < 3; ++k) {
         if (undefined[static_cast<std::size_t>(t[k])]) acc[static_cast<std::size_t>(t[k])] += f;
       }
     }
   }
-  out.normals.resize(verts.size());
+  m.out.normals.resize(verts.size());
   for (std::size_t v = 0; v < verts.size(); ++v) {
     const double len = acc[v].norm();
-    out.normals[v] = len > 0.0 && std::isfinite(len) ? Vector3d(acc[v] / len) : Vector3d::UnitZ();
+    m.out.normals[v] = len > 0.0 && std::isfinite(len) ? Vector3d(acc[v] / len) : Vector3d::UnitZ();
   }
-  return out;
+}
+
+// The welded tessellation with grid[p] = {n_u, n_v} interior segments on patch p and
+// sides[p][s] segments on its side s (each >= 1; a side shared by two patches has the
+// same count on both; a degenerate side has the grid's count; a side whose count is not
+// the grid's leaves room for a strip: the grid must keep at least one column/row then,
+// n_u >= 2 when both sides 1 and 3 are stitched, n_v >= 2 for sides 0 and 2). lines[p], when
+// there (`lines` may be empty), thins patch p's lines next to a collapsed side; it keeps
+// every point of the grid box's outer lines.
+Tessellation tessellate_counts(const PatchSurface& surface, std::vector<std::array<int, 2>> grid,
+                               std::vector<std::array<int, 4>> sides,
+                               const std::vector<PoleLines>& lines, bool uvs = true) {
+  const int np = static_cast<int>(surface.patches.size());
+  if (np == 0) return Tessellation{};
+  CountsMesher m(surface, lines, uvs);
+  m.np = np;
+  m.out.patch_grid = std::move(grid);
+  m.out.side_segments = std::move(sides);
+  for (const auto& c : m.out.patch_grid) m.estimate += static_cast<std::size_t>(c[0]) * c[1];
+  m.out.mesh.vertices.reserve(m.estimate);
+
+  weld_corners(m);
+  lay_out_sides(m);
+  // ---- Per patch: sides, grid, strips; triangles and normals ----
+  for (int p = 0; p < np; ++p) {
+    const PatchPass pp = patch_pass(m, p);
+    m.point_normals.clear();
+    make_sides(m, pp);
+    make_grid(m, pp);
+    other_point_normals(m, pp);
+    m.acc.resize(m.out.mesh.vertices.size(), Vector3d::Zero());
+    for (const auto& [v, nrm] : m.point_normals) m.acc[static_cast<std::size_t>(v)] += nrm;
+    grid_triangles(m, pp);
+    strip_triangles(m, pp);
+  }
+  finish_normals(m);
+  return std::move(m.out);
 }
 
 int capped_count(double n) {
@@ -638,6 +745,145 @@ bool triangle_within(const ControlNet& cp, const std::array<Vector2d, 3>& uv,
   return true;
 }
 
+// The state pole_lines' steps share: patch cp's grid of {nu, nv} segments, the lines lo..hi
+// across (w grid steps each, from s0 along them) and m[i - lo], the segments line i keeps.
+struct PoleFit {
+  const ControlNet& cp;
+  bool columns;
+  bool pole_lo, pole_hi;  // a pole at the first line, at the last
+  int lo, hi, s0, w;
+  int nu, nv;
+  double limit;
+  std::vector<Vector3d> x;  // the grid points, row-major
+  std::vector<int> m;
+
+  Vector3d& grid_at(int a, int b) { return x[static_cast<std::size_t>(b * (nu + 1) + a)]; }
+  const Vector3d& grid_at(int a, int b) const {
+    return x[static_cast<std::size_t>(b * (nu + 1) + a)];
+  }
+  // Point j (grid step from the line's start) of line i: grid (a, b), position, (u, v).
+  std::array<int, 2> ab(int i, int j) const {
+    return columns ? std::array{i, s0 + j} : std::array{s0 + j, i};
+  }
+  Vector2d uv(const std::array<int, 2>& g) const {
+    return Vector2d(static_cast<double>(g[0]) / nu, static_cast<double>(g[1]) / nv);
+  }
+  int& count(int i) { return m[static_cast<std::size_t>(i - lo)]; }
+  int count(int i) const { return m[static_cast<std::size_t>(i - lo)]; }
+};
+
+// The grid points, a collapsed side's all at its (one) corner point as in the mesh.
+void pole_grid_points(PoleFit& f, const char* degenerate, std::vector<BernsteinTable>& tables) {
+  const int nu = f.nu, nv = f.nv;
+  const BernsteinTable& tu = table_for(tables, nu);
+  const BernsteinTable& tv = table_for(tables, nv);
+  f.x.resize(static_cast<std::size_t>(nu + 1) * (nv + 1));
+  for (int b = 0; b <= nv; ++b) {
+    const Row row(f.cp, tv.b[b], tv.d[b]);
+    for (int a = 0; a <= nu; ++a) f.grid_at(a, b) = row.point(tu.b[a]);
+  }
+  for (int s = 0; s < 4; ++s) {
+    if (!degenerate[s]) continue;
+    const Vector3d& pole = corner_point(f.cp, kSideStart[s]);
+    for (int k = 0; k <= ((s & 1) ? nv : nu); ++k) {
+      const int a = s == 3 ? 0 : s == 1 ? nu : k, b = s == 0 ? 0 : s == 2 ? nv : k;
+      f.grid_at(a, b) = pole;
+    }
+  }
+}
+
+// Inner line i's own need: the fewest segments whose chords are within the limit of the
+// line's curve (at a quarter, half and three quarters of each chord's parameter span).
+int own_need(const PoleFit& f, int i) {
+  const int w = f.w;
+  auto chords_pass = [&](int c) {
+    for (int k = 0; k < c; ++k) {
+      const int j0 = kept_step(w, c, k), j1 = kept_step(w, c, k + 1);
+      const Vector3d &p = f.grid_at(f.ab(i, j0)[0], f.ab(i, j0)[1]),
+                     &q = f.grid_at(f.ab(i, j1)[0], f.ab(i, j1)[1]);
+      for (double t : {0.25, 0.5, 0.75}) {
+        const Vector2d at = (1 - t) * f.uv(f.ab(i, j0)) + t * f.uv(f.ab(i, j1));
+        const Vector3d s = patch_point(f.cp, at.x(), at.y());
+        const Vector3d d = q - p;
+        const double along = std::clamp((s - p).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        if (!((s - p - along * d).norm() <= f.limit)) return false;
+      }
+    }
+    return true;
+  };
+  int c = 1;
+  while (c < w && !chords_pass(c)) ++c;
+  return c;
+}
+
+// Counts never fall towards a pole: the running maximum outwards from each pole (the
+// smaller of the two between two poles). Only raises counts.
+void make_monotone(PoleFit& f) {
+  const int lo = f.lo, hi = f.hi, w = f.w;
+  std::vector<int> from_lo(f.m.size(), w), from_hi(f.m.size(), w);
+  for (int i = lo + 1, r = 1; f.pole_lo && i < hi; ++i)
+    from_lo[static_cast<std::size_t>(i - lo)] = r = std::max(r, f.count(i));
+  for (int i = hi - 1, r = 1; f.pole_hi && i > lo; --i)
+    from_hi[static_cast<std::size_t>(i - lo)] = r = std::max(r, f.count(i));
+  for (int i = lo + 1; i < hi; ++i) {
+    f.count(i) = std::min(from_lo[static_cast<std::size_t>(i - lo)],
+                          from_hi[static_cast<std::size_t>(i - lo)]);
+  }
+}
+
+// Whether a triangle with its base (two corners) on line i, and one on line i + 1, fails,
+// with the lines' counts m0, m1 (zipped or fanned as in the mesh, line_pair).
+std::array<bool, 2> pair_fails(const PoleFit& f, int i, int m0, int m1) {
+  const int w = f.w;
+  std::array<bool, 2> fails = {false, false};
+  line_pair(w, m0, m1, i == f.lo && f.pole_lo, i + 1 == f.hi && f.pole_hi,
+            [&](int xk, int yk, bool first) {
+              const std::array<int, 2> g0 = f.ab(i, kept_step(w, m0, xk)),
+                                       g1 = f.ab(i + 1, kept_step(w, m1, yk));
+              const std::array<int, 2> gq =
+                  first ? f.ab(i, kept_step(w, m0, xk + 1)) : f.ab(i + 1, kept_step(w, m1, yk + 1));
+              if (!triangle_within(f.cp, {f.uv(g0), f.uv(gq), f.uv(g1)},
+                                   {&f.grid_at(g0[0], g0[1]), &f.grid_at(gq[0], gq[1]),
+                                    &f.grid_at(g1[0], g1[1])},
+                                   f.limit)) {
+                fails[first ? 0 : 1] = true;
+              }
+            });
+  return fails;
+}
+
+// Then every zipped pair of lines is checked, and where a triangle fails, the line holding
+// its base (two corners) gains a quarter of its segments, at least one (the other line
+// when the base line keeps all its points already: lines far from a pole mostly end up
+// whole, and one at a time would recheck them w times); pairs that keep all points are
+// grid cells, passed by the counts. Counts only rise, so this ends, at the latest with the
+// plain grid.
+void raise_failing(PoleFit& f) {
+  const int lo = f.lo, hi = f.hi, w = f.w;
+  std::vector<char> dirty(f.m.size(), 1);
+  for (bool raised = true; raised;) {
+    raised = false;
+    const std::vector<int> before = f.m;
+    for (int i = lo; i < hi; ++i) {
+      const int m0 = f.count(i), m1 = f.count(i + 1);
+      if ((m0 == w && m1 == w) ||
+          !(dirty[static_cast<std::size_t>(i - lo)] || dirty[static_cast<std::size_t>(i + 1 - lo)]))
+        continue;
+      const std::array<bool, 2> fails = pair_fails(f, i, m0, m1);
+      if (!fails[0] && !fails[1]) continue;
+      bool raise0 = fails[0] && m0 < w, raise1 = fails[1] && m1 < w;
+      if (!raise0 && !raise1) (m0 < w ? raise0 : raise1) = true;
+      auto grow = [&](int c) { return std::min(w, c + std::max(1, c / 4)); };
+      if (raise0) f.count(i) = grow(m0);
+      if (raise1) f.count(i + 1) = grow(m1);
+      raised = true;
+    }
+    if (!raised) break;
+    make_monotone(f);
+    for (std::size_t k = 0; k < f.m.size(); ++k) dirty[k] = f.m[k] != before[k];
+  }
+}
+
 // Thinned lines next to the collapsed sides of patch `cp` (tessellate.h, "Poles"): the
 // fewest points per line whose triangles stay within `limit` of the surface, never fewer
 // farther from a pole. Empty when nothing can be left out.
@@ -652,115 +898,17 @@ PoleLines pole_lines(const ControlNet& cp, const std::array<int, 2>& n, const ch
   const int w = (out.columns ? box.b1 : box.a1) - s0;
   if ((!pole_lo && !pole_hi) || w < 2 || hi - lo < 2) return {};
 
-  // The grid points, a collapsed side's all at its (one) corner point as in the mesh.
   const int nu = n[0], nv = n[1];
-  const BernsteinTable& tu = table_for(tables, nu);
-  const BernsteinTable& tv = table_for(tables, nv);
-  std::vector<Vector3d> x(static_cast<std::size_t>(nu + 1) * (nv + 1));
-  auto grid_at = [&](int a, int b) -> Vector3d& {
-    return x[static_cast<std::size_t>(b * (nu + 1) + a)];
-  };
-  for (int b = 0; b <= nv; ++b) {
-    const Row row(cp, tv.b[b], tv.d[b]);
-    for (int a = 0; a <= nu; ++a) grid_at(a, b) = row.point(tu.b[a]);
-  }
-  for (int s = 0; s < 4; ++s) {
-    if (!degenerate[s]) continue;
-    const Vector3d& pole = corner_point(cp, kSideStart[s]);
-    for (int k = 0; k <= ((s & 1) ? nv : nu); ++k) {
-      const int a = s == 3 ? 0 : s == 1 ? nu : k, b = s == 0 ? 0 : s == 2 ? nv : k;
-      grid_at(a, b) = pole;
-    }
-  }
-  // Point j (grid step from the line's start) of line i: grid (a, b), position, (u, v).
-  auto ab = [&](int i, int j) {
-    return out.columns ? std::array{i, s0 + j} : std::array{s0 + j, i};
-  };
-  auto uv = [&](const std::array<int, 2>& g) {
-    return Vector2d(static_cast<double>(g[0]) / nu, static_cast<double>(g[1]) / nv);
-  };
-
+  PoleFit f{cp, out.columns, pole_lo, pole_hi, lo, hi, s0, w, nu, nv, limit, {}, {}};
+  pole_grid_points(f, degenerate, tables);
   // m[i - lo]: segments kept on line i; the outer lines keep all (a pole, a side or a strip's
   // grid line).
-  std::vector<int> m(static_cast<std::size_t>(hi - lo + 1), w);
-  auto count = [&](int i) -> int& { return m[static_cast<std::size_t>(i - lo)]; };
-  // Start: each inner line's own need, its chords within the limit of the line's curve (at a
-  // quarter, half and three quarters of each chord's parameter span).
-  for (int i = lo + 1; i < hi; ++i) {
-    auto chords_pass = [&](int c) {
-      for (int k = 0; k < c; ++k) {
-        const int j0 = kept_step(w, c, k), j1 = kept_step(w, c, k + 1);
-        const Vector3d &p = grid_at(ab(i, j0)[0], ab(i, j0)[1]),
-                       &q = grid_at(ab(i, j1)[0], ab(i, j1)[1]);
-        for (double t : {0.25, 0.5, 0.75}) {
-          const Vector2d at = (1 - t) * uv(ab(i, j0)) + t * uv(ab(i, j1));
-          const Vector3d s = patch_point(cp, at.x(), at.y());
-          const Vector3d d = q - p;
-          const double along = std::clamp((s - p).dot(d) / d.squaredNorm(), 0.0, 1.0);
-          if (!((s - p - along * d).norm() <= limit)) return false;
-        }
-      }
-      return true;
-    };
-    int c = 1;
-    while (c < w && !chords_pass(c)) ++c;
-    count(i) = c;
-  }
-  // Counts never fall towards a pole: the running maximum outwards from each pole (the
-  // smaller of the two between two poles). Only raises counts.
-  auto monotone = [&] {
-    std::vector<int> from_lo(m.size(), w), from_hi(m.size(), w);
-    for (int i = lo + 1, r = 1; pole_lo && i < hi; ++i)
-      from_lo[static_cast<std::size_t>(i - lo)] = r = std::max(r, count(i));
-    for (int i = hi - 1, r = 1; pole_hi && i > lo; --i)
-      from_hi[static_cast<std::size_t>(i - lo)] = r = std::max(r, count(i));
-    for (int i = lo + 1; i < hi; ++i) {
-      count(i) = std::min(from_lo[static_cast<std::size_t>(i - lo)],
-                          from_hi[static_cast<std::size_t>(i - lo)]);
-    }
-  };
-  monotone();
-  // Then every zipped pair of lines is checked, and where a triangle fails, the line holding
-  // its base (two corners) gains a quarter of its segments, at least one (the other line
-  // when the base line keeps all its points already: lines far from a pole mostly end up
-  // whole, and one at a time would recheck them w times); pairs that keep all points are
-  // grid cells, passed by the counts. Counts only rise, so this ends, at the latest with the
-  // plain grid.
-  std::vector<char> dirty(m.size(), 1);
-  for (bool raised = true; raised;) {
-    raised = false;
-    const std::vector<int> before = m;
-    for (int i = lo; i < hi; ++i) {
-      const int m0 = count(i), m1 = count(i + 1);
-      if ((m0 == w && m1 == w) ||
-          !(dirty[static_cast<std::size_t>(i - lo)] || dirty[static_cast<std::size_t>(i + 1 - lo)]))
-        continue;
-      bool fails[2] = {false, false};
-      line_pair(w, m0, m1, i == lo && pole_lo, i + 1 == hi && pole_hi,
-                [&](int xk, int yk, bool first) {
-                  const std::array<int, 2> g0 = ab(i, kept_step(w, m0, xk)),
-                                           g1 = ab(i + 1, kept_step(w, m1, yk));
-                  const std::array<int, 2> gq =
-                      first ? ab(i, kept_step(w, m0, xk + 1)) : ab(i + 1, kept_step(w, m1, yk + 1));
-                  if (!triangle_within(
-                          cp, {uv(g0), uv(gq), uv(g1)},
-                          {&grid_at(g0[0], g0[1]), &grid_at(gq[0], gq[1]), &grid_at(g1[0], g1[1])},
-                          limit)) {
-                    fails[first ? 0 : 1] = true;
-                  }
-                });
-      if (!fails[0] && !fails[1]) continue;
-      bool raise0 = fails[0] && m0 < w, raise1 = fails[1] && m1 < w;
-      if (!raise0 && !raise1) (m0 < w ? raise0 : raise1) = true;
-      auto grow = [&](int c) { return std::min(w, c + std::max(1, c / 4)); };
-      if (raise0) count(i) = grow(m0);
-      if (raise1) count(i + 1) = grow(m1);
-      raised = true;
-    }
-    if (!raised) break;
-    monotone();
-    for (std::size_t k = 0; k < m.size(); ++k) dirty[k] = m[k] != before[k];
-  }
+  f.m.assign(static_cast<std::size_t>(hi - lo + 1), w);
+  // Start: each inner line's own need.
+  for (int i = lo + 1; i < hi; ++i) f.count(i) = own_need(f, i);
+  make_monotone(f);
+  raise_failing(f);
+  const std::vector<int>& m = f.m;
   if (std::all_of(m.begin(), m.end(), [&](int c) { return c == w; })) return {};
   out.segments.assign(static_cast<std::size_t>((out.columns ? nu : nv) + 1), w);
   std::copy(m.begin(), m.end(), out.segments.begin() + lo);
