@@ -27,6 +27,9 @@ packages=(
   # readers of the written files in the tests: FreeCAD (freecadcmd), Node.js for the
   # Khronos glTF validator and Google's Draco decoder (npm ci, tests/exporters/js)
   freecad xvfb xauth
+  # the report's JSON Schema (src/report/report.schema.json) checked by the C++ and Python
+  # tests (tools/validate_report.py)
+  python3-jsonschema
   # batch: xxHash for the scan hash resume keys on, GNU parallel for the multi-host route,
   # GNU time for peak memory in the benchmarks
   libxxhash-dev parallel time

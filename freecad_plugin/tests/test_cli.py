@@ -24,16 +24,59 @@ from bodyskin_wb.report import ReportError, parse_report, read_report  # noqa: E
 
 SAMPLE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "samples",
                       "neutral_scan.ply")
+# The report's JSON Schema (src/report/report.schema.json), which the C++ tests check the
+# CLI's reports against too, and a real report of the sample at 80 mm patches.
+SCHEMA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "src", "report",
+                      "report.schema.json")
+SAMPLE_REPORT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data",
+                             "sample_report.json")
+
+
+def schema_errors(report):
+    """The schema's complaints about `report` (a dict), one line each; [] when valid."""
+    import jsonschema  # Debian's python3-jsonschema (tools/install-deps.sh)
+    with open(SCHEMA) as f:
+        validator = jsonschema.Draft202012Validator(json.load(f))
+    return [f"{'/'.join(str(p) for p in e.absolute_path)}: {e.message}"
+            for e in validator.iter_errors(report)]
 
 
 def valid_report(**overrides):
-    segs = {n: {"area_m2": 0.1 + i / 100, "volume_m3": 0.01} for i, n in enumerate(SEGMENTS)}
-    r = {"area_m2": 1.5, "volume_m3": 0.06, "patch_count": 6, "watertight": True,
-         "g1_max_deg": 1e-9, "segments": segs, "patch_segments": list(SEGMENTS),
-         "units_in": "mm", "up_in": "z", "input_points": 100, "body_points": 80,
-         "timings_ms": {"read": 1.5}}
+    """The sample's real report with small round figures in place of its own (a report the
+    schema takes), and `overrides` on top."""
+    with open(SAMPLE_REPORT) as f:
+        r = json.load(f)
+    for i, n in enumerate(SEGMENTS):
+        r["segments"][n].update({"area_m2": 0.1 + i / 100, "volume_m3": 0.01})
+    r.update({"area_m2": 1.5, "volume_m3": 0.06, "patch_count": 6, "watertight": True,
+              "g1_max_deg": 1e-9, "patch_segments": list(SEGMENTS), "units_in": "mm",
+              "up_in": "z", "input_points": 100, "body_points": 80,
+              "timings_ms": {"read": 1.5}})
     r.update(overrides)
     return r
+
+
+class ReportSchemaTest(unittest.TestCase):
+    def test_the_fixtures_are_reports_the_schema_takes(self):
+        with open(SAMPLE_REPORT) as f:
+            self.assertEqual(schema_errors(json.load(f)), [])
+        self.assertEqual(schema_errors(valid_report()), [])
+        sel = valid_report(selection={"patches": [0, 5], "patch_count": 2, "area_m2": 0.2,
+                                      "segment_area_m2": {n: 0.0 for n in SEGMENTS}})
+        self.assertEqual(schema_errors(sel), [])
+
+    def test_the_schema_refuses_what_the_parser_refuses(self):
+        r = valid_report()
+        del r["area_m2"]
+        self.assertTrue(schema_errors(r))
+        self.assertTrue(schema_errors(valid_report(volume_m3="big")))
+        self.assertTrue(schema_errors(valid_report(watertight="yes")))
+        self.assertTrue(schema_errors(valid_report(area_m2=-1.0)))
+
+    def test_the_patch_size_range_is_the_schemas(self):
+        with open(SCHEMA) as f:
+            p = json.load(f)["properties"]["patch_size_mm"]
+        self.assertEqual(cli.PATCH_SIZE_RANGE_MM, (p["minimum"], p["maximum"]))
 
 
 class ReportParserTest(unittest.TestCase):
@@ -403,6 +446,7 @@ class RealCliTest(unittest.TestCase):
                             on_event=seen.append)
         try:
             self.assertGreater(r.report.patch_count, 0)
+            self.assertEqual(schema_errors(r.report.raw), [])
             ended = [e.text for e in seen if e.kind == "end"]
             for stage in cli.RECONSTRUCT_STAGES:
                 self.assertIn(stage, ended)

@@ -13,5 +13,5 @@ find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 target_include_directories(bodyskin_batch PUBLIC ${PROJECT_SOURCE_DIR}/src
                            PRIVATE ${PROJECT_SOURCE_DIR} ${XXHASH_INCLUDE_DIR})
-target_link_libraries(bodyskin_batch PUBLIC bodyskin_core nlohmann_json::nlohmann_json
+target_link_libraries(bodyskin_batch PUBLIC bodyskin_core bodyskin_report_figures nlohmann_json::nlohmann_json
                       PRIVATE ${XXHASH_LIBRARY} bodyskin_warnings)

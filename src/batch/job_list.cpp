@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -14,6 +15,7 @@
 
 #include "batch/outdir_layout.h"
 #include "core/axes.h"
+#include "core/limits.h"
 #include "exporters/output_files.h"
 
 namespace bodyskin::batch {
@@ -297,8 +299,10 @@ Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanS
     if (const std::string p = cell("patch_size"); !p.empty()) {
       const auto v = manifest_number(where, "patch_size", p);
       if (!v.ok() && v.error().code == ExitCode::kUsage) return v.error();  // NaN, inf
-      if (!v.ok() || *v < 5 || *v > 200) {
-        return input_error(where + "patch_size '" + p + "' (a number of mm, 5 to 200)");
+      if (!v.ok() || *v < kMinPatchSizeMm || *v > kMaxPatchSizeMm) {
+        char range[64];
+        std::snprintf(range, sizeof range, "%g to %g", kMinPatchSizeMm, kMaxPatchSizeMm);
+        return input_error(where + "patch_size '" + p + "' (a number of mm, " + range + ")");
       }
       job.settings.patch_size_mm = *v;
     }

@@ -46,17 +46,8 @@ nlohmann::json to_json(const ScanResult& r) {
   j["error"] = r.error;
   j["exit_code"] = r.exit_code;
   j["stage"] = r.stage;
-  j["area_m2"] = r.area_m2;
-  j["volume_m3"] = r.volume_m3;
-  j["patch_count"] = r.patch_count;
-  j["watertight"] = r.watertight;
+  put_surface_figures(r.figures, j);  // the report's keys (report/report_figures.h)
   j["warnings"] = r.warnings;
-  nlohmann::json seg = nlohmann::json::object();
-  for (Segment s : kAllSegments) {
-    seg[to_string(s)] = {{"area_m2", r.segment_area_m2[index_of(s)]},
-                         {"volume_m3", r.segment_volume_m3[index_of(s)]}};
-  }
-  j["segments"] = seg;
   j["wall_ms"] = r.wall_ms;
   j["timings_ms"] = r.timings_ms;
   j["outputs"] = r.outputs;
@@ -72,15 +63,7 @@ namespace {
 
 // The figures a report and a result share (same keys); throws nlohmann::json::exception.
 void read_figures(const nlohmann::json& j, ScanResult& r) {
-  r.area_m2 = j.at("area_m2").get<double>();
-  r.volume_m3 = j.at("volume_m3").get<double>();
-  r.patch_count = j.at("patch_count").get<std::size_t>();
-  r.watertight = j.at("watertight").get<bool>();
-  for (Segment s : kAllSegments) {
-    const auto& g = j.at("segments").at(to_string(s));
-    r.segment_area_m2[index_of(s)] = g.at("area_m2").get<double>();
-    r.segment_volume_m3[index_of(s)] = g.at("volume_m3").get<double>();
-  }
+  r.figures = read_surface_figures(j);
   r.timings_ms = j.at("timings_ms");
   // Reports and results written before warnings were kept have none.
   r.warnings = j.contains("warnings") ? j.at("warnings").get<std::vector<std::string>>()
@@ -131,18 +114,9 @@ Status take_report_figures(const nlohmann::json& report, ScanResult& r) {
 }
 
 void take_failure_figures(const nlohmann::json& report, ScanResult& r) {
-  if (!report.is_object()) return;
-  const auto error = report.find("error");
-  if (error != report.end() && error->is_object()) {
-    const auto stage = error->find("stage");
-    if (stage != error->end() && stage->is_string()) r.stage = stage->get<std::string>();
-  }
-  const auto timings = report.find("timings_ms");
-  if (timings != report.end() && timings->is_object()) {
-    for (const auto& [name, ms] : timings->items()) {
-      if (ms.is_number()) r.timings_ms[name] = ms;
-    }
-  }
+  ReportFailure f = read_report_failure(report);
+  if (!f.stage.empty()) r.stage = std::move(f.stage);
+  for (const auto& [name, ms] : f.timings_ms.items()) r.timings_ms[name] = ms;
 }
 
 std::string summary_csv(const std::vector<const ScanResult*>& results) {
@@ -166,12 +140,12 @@ std::string summary_csv(const std::vector<const ScanResult*>& results) {
     add(csv_field(r->error));
     add(csv_field(r->stage));
     if (r->ok()) {
-      add(number(r->area_m2));
-      add(number(r->volume_m3));
-      add(std::to_string(r->patch_count));
-      add(r->watertight ? "true" : "false");
-      for (double a : r->segment_area_m2) add(number(a));
-      for (double v : r->segment_volume_m3) add(number(v));
+      add(number(r->figures.area_m2));
+      add(number(r->figures.volume_m3));
+      add(std::to_string(r->figures.patch_count));
+      add(r->figures.watertight ? "true" : "false");
+      for (double a : r->figures.segment_area_m2) add(number(a));
+      for (double v : r->figures.segment_volume_m3) add(number(v));
     } else {
       out += std::string(4 + 2 * kSegmentCount, ',');
     }
@@ -200,14 +174,14 @@ std::string summary_jsonl(const std::vector<const ScanResult*>& results) {
     j["error"] = r->error;
     j["stage"] = r->stage;
     if (r->ok()) {
-      j["area_m2"] = r->area_m2;
-      j["volume_m3"] = r->volume_m3;
-      j["patch_count"] = r->patch_count;
-      j["watertight"] = r->watertight;
+      j["area_m2"] = r->figures.area_m2;
+      j["volume_m3"] = r->figures.volume_m3;
+      j["patch_count"] = r->figures.patch_count;
+      j["watertight"] = r->figures.watertight;
       nlohmann::ordered_json seg;
       for (Segment s : kAllSegments) {
-        seg[to_string(s)] = {{"area_m2", r->segment_area_m2[index_of(s)]},
-                             {"volume_m3", r->segment_volume_m3[index_of(s)]}};
+        seg[to_string(s)] = {{"area_m2", r->figures.segment_area_m2[index_of(s)]},
+                             {"volume_m3", r->figures.segment_volume_m3[index_of(s)]}};
       }
       j["segments"] = seg;
     }

@@ -13,6 +13,7 @@
 #include "batch/scan_key.h"
 #include "core/result.h"
 #include "core/segments.h"
+#include "report/report_figures.h"
 
 namespace bodyskin::batch {
 
@@ -26,11 +27,7 @@ struct ScanResult {
   // segment, grid, join, patch, write), or "read" when the batch could not read the scan;
   // "" when ok, or when no report says (a crash, a timeout).
   std::string stage;
-  // Figures of the report, when status is "ok".
-  double area_m2 = 0, volume_m3 = 0;
-  std::size_t patch_count = 0;
-  bool watertight = false;
-  std::array<double, kSegmentCount> segment_area_m2{}, segment_volume_m3{};
+  SurfaceFigures figures;             // the report's, when status is "ok"
   std::vector<std::string> warnings;  // the report's (plausibility, coverage)
   // Not deterministic: left out when runs are compared.
   double wall_ms = 0;                                    // the worker's wall time

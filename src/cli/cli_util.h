@@ -7,12 +7,9 @@
 
 #include "core/axes.h"
 #include "core/result.h"
+#include "report/report_figures.h"  // kMm2PerM2, kMm3PerM3
 
 namespace bodyskin::cli {
-
-// The report's SI figures from the pipeline's millimetres.
-constexpr double kMm2PerM2 = 1e6;
-constexpr double kMm3PerM3 = 1e9;
 
 // Prints "error: <message>" on stderr and returns the error's exit code.
 int report(const Error& e);

@@ -13,6 +13,7 @@
 #include "batch/run_batch.h"
 #include "cli/cli_util.h"
 #include "cli/commands.h"
+#include "core/limits.h"
 #include "core/source_date.h"
 
 namespace bodyskin::cli {
@@ -164,12 +165,12 @@ Runner add_batch_command(CLI::App& app) {
   cmd->add_option("--patch-size", o->patch_size_mm,
                   "Target patch edge length, mm (default: reconstruct's)")
       ->check(finite_number())
-      ->check(CLI::Range(5.0, 200.0));
+      ->check(CLI::Range(kMinPatchSizeMm, kMaxPatchSizeMm));
   cmd->add_option("--tolerance", o->tolerance_mm,
                   "Chordal tolerance of the glTF/STL/OBJ tessellation, mm (default: "
                   "reconstruct's)")
       ->check(finite_number())
-      ->check(CLI::Range(0.001, 10.0));
+      ->check(CLI::Range(kMinToleranceMm, kMaxToleranceMm));
   cmd->add_flag("--no-draco", o->no_draco, "glTF: write plain, uncompressed buffers");
   cmd->add_flag("--require-complete", o->require_complete,
                 "A scan missing a large region (see reconstruct --require-complete) fails");

@@ -14,6 +14,7 @@
 #include "cli/debug_output.h"
 #include "core/atomic_file.h"
 #include "core/json_text.h"
+#include "core/limits.h"
 #include "core/source_date.h"
 #include "core/temp_registry.h"
 #include "exporters/export.h"
@@ -21,6 +22,7 @@
 #include "io/scan_reader.h"
 #include "reconstruct/plausibility.h"
 #include "reconstruct/reconstruct.h"
+#include "report/report.h"
 
 namespace bodyskin::cli {
 
@@ -96,30 +98,6 @@ Result<Eigen::Isometry3d> parse_transform(const std::vector<double>& m) {
   return t;
 }
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-// The report lists at most this many crossing patches (self_intersections.where).
-constexpr std::size_t kMaxCrossingsListed = 200;
-
-// The report's `input`: a point cloud, or a mesh whose surface was sampled.
-nlohmann::json input_json(const MeshInput& m) {
-  if (!m.sampled) return {{"kind", "points"}};
-  const bool closed = m.edges.closed();
-  return {{"kind", "mesh"},
-          {"vertices", m.vertices},
-          {"triangles", m.triangles},
-          {"closed", closed},
-          {"open_edges", m.edges.open},
-          {"non_manifold_edges", m.edges.non_manifold},
-          {"misoriented_edges", m.edges.misoriented},
-          {"degenerate_triangles", m.degenerate},
-          {"area_m2", m.area_mm2 / kMm2PerM2},
-          {"volume_m3", closed ? nlohmann::json(m.volume_mm3 / kMm3PerM3) : nlohmann::json()},
-          {"sampled_points", m.samples},
-          {"sample_spacing_mm", m.spacing_mm},
-          {"clean_skipped", m.clean_skipped}};
-}
-
 // One line for stderr: what a mesh input became.
 std::string describe_mesh_input(const MeshInput& m) {
   const SurfaceEdges& e = m.edges;
@@ -138,175 +116,15 @@ std::string describe_mesh_input(const MeshInput& m) {
   return buf;
 }
 
-// The figures of every stage `run` ran, as far as it got: all of them when it succeeded
-// (the success path adds the plausibility warnings and the height); a failed run's report
-// is these and its `error` (README, "Report"). `run` is null when the scan was not read.
+// The report's figures of `run` (report/report.h) under these options.
 nlohmann::json make_report(const ReconstructCliOptions& o, const ReconstructRun* run) {
-  nlohmann::json j;
-  j["scan"] = o.scan;
-  j["warnings"] = nlohmann::json::array();  // the plausibility checks' (plausibility.h)
-  j["patch_size_mm"] = o.pipeline.join.patch_size_mm;
-  j["outputs"] = o.outputs;
-  if (!o.views_dir.empty()) j["views"] = body_view_paths(o.views_dir);
-  j["timings_ms"] = nlohmann::json::object();
-  if (!run) return j;
-  using enum PipelineStage;
-  const Reconstruction& r = run->result;
-  j["input_points"] = r.input_points;
-  j["input"] = input_json(r.mesh_input);
-  if (run->completed(kAxes)) {
-    j["units_in"] = to_string(r.axes.units);
-    j["up_in"] = to_string(r.axes.up);
-    j["units_detected"] = r.axes.units_detected;
-    j["up_detected"] = r.axes.up_detected;
-    j["up_planes"] = {{"planes", r.axes.planes},
-                      {"share", r.axes.plane_share},
-                      {"floor_found", r.axes.floor_found},
-                      {"floor_tilt_deg", r.axes.floor_tilt_deg},
-                      {"sign_from_body", r.axes.sign_from_body}};
-  }
-  if (run->ran(kClean)) {  // a failed clean's counts too: what each step removed
-    j["body_points"] = r.clean.body.size();
-    const CleanReport& c = r.clean.report;
-    j["clean"] = {{"low_intensity", c.low_intensity},
-                  {"walls", c.walls},
-                  {"floor", c.floor},
-                  {"outliers", c.outliers},
-                  {"kept", c.kept},
-                  {"intensity_used", c.intensity_used},
-                  {"intensity_threshold", c.intensity_threshold},
-                  {"floor_z_mm", c.floor_z_mm}};
-  }
-  if (run->ran(kSegment)) {  // a failed segmentation's slices and clusters too
-    const SegmentFigures& f = r.segment_figures;
-    j["segmentation"] = {
-        {"height_mm", f.height_mm}, {"span_mm", f.span_mm},   {"slices", f.slices},
-        {"slice_mm", f.slice_mm},   {"gap_mm", f.gap_mm},     {"clusterings", f.clusterings},
-        {"clusters", f.clusters},   {"branches", f.branches}, {"long_branches", f.long_branches}};
-  }
-  if (run->completed(kSegment)) {
-    const Landmarks& l = r.segmentation.landmarks;
-    j["landmarks_mm"] = {{"head_top", vec(l.head_top)},
-                         {"c7", vec(l.c7)},
-                         {"left_armpit", vec(l.left_armpit)},
-                         {"right_armpit", vec(l.right_armpit)},
-                         {"crotch", vec(l.crotch)},
-                         {"left_hand", vec(l.left_hand)},
-                         {"right_hand", vec(l.right_hand)},
-                         {"left_foot", vec(l.left_foot)},
-                         {"right_foot", vec(l.right_foot)},
-                         {"forward", vec(l.forward)},
-                         {"left", vec(l.left)},
-                         {"left_arm_axis", vec(l.left_arm_axis)},
-                         {"right_arm_axis", vec(l.right_arm_axis)}};
-    j["facing_found"] = l.facing_found;
-    j["arms_held_out"] = l.arms_held_out;
-  }
-  if (run->completed(kJoin)) {
-    const SurfaceMeasures& m = r.measures;
-    const bool measured = run->completed(kMeasure);
-    nlohmann::json seg = nlohmann::json::object();
-    for (Segment s : kAllSegments) {
-      const auto& g = r.body_mesh.grid[index_of(s)];
-      seg[to_string(s)] = {{"grid_rows", g.rows},
-                           {"grid_columns", g.columns},
-                           {"data_coverage", g.filled_fraction},
-                           {"noise_mm", g.noise_mm},
-                           {"smooth_passes", g.smooth_passes}};
-      if (measured) {
-        seg[to_string(s)]["area_m2"] = m.segment_area_mm2[index_of(s)] / kMm2PerM2;
-        seg[to_string(s)]["volume_m3"] = m.segment_volume_mm3[index_of(s)] / kMm3PerM3;
-      }
-    }
-    j["segments"] = seg;
-    j["mesh"] = {{"crotch_seam_edges", r.body_mesh.crotch_seam_edges},
-                 {"armpit_seam_edges", r.body_mesh.armpit_seam_edges}};
-  }
-  if (run->completed(kFit)) {
-    j["fit"] = {{"vertices", r.fit.vertices},
-                {"fitted_vertices", r.fit.fitted},
-                {"mean_move_mm", r.fit.mean_move_mm},
-                {"max_move_mm", r.fit.max_move_mm}};
-    if (!r.fit_skipped.empty()) j["fit"]["skipped"] = r.fit_skipped;
-  }
-  if (run->completed(kPatch)) {
-    const PatchStats& ps = r.patches.stats;
-    j["mesh"].update({{"extraordinary_vertices", ps.extraordinary_vertices},
-                      {"poles", ps.poles},
-                      {"crease_vertices", ps.crease_vertices},
-                      {"moved_spoke_ends", ps.moved_spoke_ends},
-                      {"max_spoke_move_mm", ps.max_spoke_move_mm}});
-    j["patch_count"] = r.patches.surface.patches.size();
-    // The segment of every patch, in patch order: the face order of the per-patch STEP and
-    // IGES files, so that receivers can group the faces by segment.
-    nlohmann::json patch_segments = nlohmann::json::array();
-    for (const Patch& p : r.patches.surface.patches) patch_segments.push_back(to_string(p.segment));
-    j["patch_segments"] = patch_segments;
-  }
-  if (run->completed(kUntangle)) {
-    const UntangleStats& u = r.untangle;
-    j["untangle"] = {{"enabled", o.pipeline.untangle.enabled},
-                     {"rounds", u.rounds},
-                     {"patches_before", u.patches_before},
-                     {"triangle_pairs_before", u.triangle_pairs_before},
-                     {"moved_vertices", u.moved_vertices},
-                     {"max_move_mm", u.max_move_mm},
-                     {"area_limited", u.area_limited}};
-    if (!r.untangle_skipped.empty()) j["untangle"]["skipped"] = r.untangle_skipped;
-  }
-  if (run->completed(kMeasure)) {
-    const SurfaceMeasures& m = r.measures;
-    j["area_m2"] = m.area_mm2 / kMm2PerM2;
-    j["volume_m3"] = m.volume_mm3 / kMm3PerM3;
-    j["watertight"] = m.watertight;
-    j["g1_max_deg"] = m.g1_max_deg;
-    j["pole_max_deg"] = m.pole_max_deg;  // largest angle between the limit normals at a pole
-    j["shared_edges"] = m.shared_edges;
-    j["cusp_edges"] = m.cusp_edges;
-    j["degenerate_sides"] = m.degenerate_sides;
-    j["open_sides"] = m.open_sides;
-    j["mismatched_edges"] = m.mismatched_edges;
-    if (r.crossings) {
-      const SurfaceCrossings& c = *r.crossings;
-      nlohmann::json where = nlohmann::json::array();
-      for (std::size_t k = 0; k < c.patches.size() && k < kMaxCrossingsListed; ++k) {
-        where.push_back({{"patch", c.patches[k]},
-                         {"segment", to_string(r.patches.surface.patches[c.patches[k]].segment)},
-                         {"at_mm", vec(c.middles[k])}});
-      }
-      j["self_intersections"] = {{"segments_per_side", c.segments_per_side},
-                                 {"triangle_pairs", c.triangle_pairs},
-                                 {"patches", c.patches.size()},
-                                 {"refused_triangles", c.refused},
-                                 {"where", where}};
-    }
-    // What the scan measured of each segment (measure/coverage.h).
-    const Coverage& cv = r.coverage;
-    nlohmann::json cseg = nlohmann::json::object();
-    for (Segment s : kAllSegments) {
-      const SegmentCoverage& c = cv.segments[index_of(s)];
-      const MissingRegion& g = c.largest_missing;
-      cseg[to_string(s)] = {{"fraction", c.fraction},
-                            {"missing_regions", c.missing_regions},
-                            {"largest_missing",
-                             {{"degrees", g.degrees},
-                              {"height_mm", g.height_mm},
-                              {"area_mm2", g.area_mm2},
-                              {"patches", g.patches}}}};
-    }
-    j["coverage"] = {{"fraction", cv.fraction},
-                     {"segments", cseg},
-                     {"patches_without_data", cv.patches_without_data}};
-  }
-  for (const auto& [stage, ms] : r.timings_ms) j["timings_ms"][stage] = ms;
-  return j;
-}
-
-Status write_report(const std::string& path, const nlohmann::json& rep) {
-  auto f = AtomicOutput::create(path);
-  BODYSKIN_TRY(f);
-  f->write(dump_json(rep, 2) + "\n");
-  return f->commit();
+  ReportContext c;
+  c.scan = o.scan;
+  c.outputs = o.outputs;
+  if (!o.views_dir.empty()) c.views = body_view_paths(o.views_dir);
+  c.patch_size_mm = o.pipeline.join.patch_size_mm;
+  c.untangle_enabled = o.pipeline.untangle.enabled;
+  return report_json(c, run);
 }
 
 // What a failed run leaves: its report and the debug files of the stages that ran.
@@ -326,10 +144,7 @@ int fail_with_evidence(const ReconstructCliOptions& o, OutputSet& outputs, Evide
                        const std::string& stage, const Error& e) {
   std::vector<std::string> keep = std::move(ev.debug);
   if (!o.report.empty()) {
-    ev.report["error"] = {
-        {"stage", stage}, {"message", e.message}, {"exit_code", static_cast<int>(e.code)}};
-    ev.report["outputs"] = nlohmann::json::array();  // none was written
-    if (ev.report.contains("views")) ev.report["views"] = nlohmann::json::array();
+    report_error(stage, e, ev.report);
     if (Status s = write_report(o.report, ev.report); s.ok()) {
       keep.push_back(o.report);
     } else {
@@ -508,15 +323,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
   nlohmann::json rep = make_report(o, &run);
   rep["warnings"] = warnings;  // [] when none
   rep["height_m"] = figures.height_mm / 1000;
-  if (!selection.empty()) {
-    nlohmann::json seg = nlohmann::json::object();
-    for (Segment sg : kAllSegments)
-      seg[to_string(sg)] = part.segment_area_mm2[index_of(sg)] / kMm2PerM2;
-    rep["selection"] = {{"patches", selection},
-                        {"patch_count", selection.size()},
-                        {"area_m2", part.area_mm2 / kMm2PerM2},
-                        {"segment_area_m2", seg}};
-  }
+  if (!selection.empty()) report_selection(selection, part, rep);
   if (!o.transform.empty()) rep["transform"] = o.transform;
 
   std::vector<std::string> debug_files;
@@ -622,7 +429,7 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--tolerance", o->exports.tolerance_mm,
                   "Chordal tolerance of the glTF/STL/OBJ tessellation, mm")
       ->check(finite_number())
-      ->check(CLI::Range(0.001, 10.0))
+      ->check(CLI::Range(kMinToleranceMm, kMaxToleranceMm))
       ->capture_default_str();
   cmd->add_option("--draco-bits", o->exports.draco_bits, "glTF: Draco position quantization bits")
       ->check(CLI::Range(8, 30))
@@ -643,7 +450,7 @@ Runner add_reconstruct_command(CLI::App& app) {
                 "from points sampled on its surface");
   cmd->add_option("--patch-size", o->pipeline.join.patch_size_mm, "Target patch edge length, mm")
       ->check(finite_number())
-      ->check(CLI::Range(5.0, 200.0))
+      ->check(CLI::Range(kMinPatchSizeMm, kMaxPatchSizeMm))
       ->capture_default_str();
   cmd->add_option("--min-intensity", o->min_intensity,
                   "Drop points below this intensity (default: from the histogram)")

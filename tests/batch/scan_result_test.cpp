@@ -14,11 +14,11 @@ ScanResult sample_ok() {
   r.id = "S01";
   r.scan = "scans/s01.ply";
   r.status = "ok";
-  r.area_m2 = 0.1 + 0.2;  // a double whose shortest text has 17 digits
-  r.volume_m3 = 0.05511;
-  r.patch_count = 1372;
-  r.watertight = true;
-  r.segment_area_m2[0] = 0.3321;
+  r.figures.area_m2 = 0.1 + 0.2;  // a double whose shortest text has 17 digits
+  r.figures.volume_m3 = 0.05511;
+  r.figures.patch_count = 1372;
+  r.figures.watertight = true;
+  r.figures.segment_area_m2[0] = 0.3321;
   r.wall_ms = 812.5;
   r.timings_ms = {{"read", 95.0}, {"clean", 75.0}};
   r.outputs = {"report.json", "S01.stl"};
@@ -31,7 +31,8 @@ TEST(ScanResult, JsonRoundTrip) {
   auto back = scan_result_from_json(nlohmann::json::parse(to_json(r).dump()));
   ASSERT_TRUE(back.ok()) << back.error().message;
   EXPECT_EQ(to_json(*back), to_json(r));
-  EXPECT_EQ(back->area_m2, r.area_m2);  // exact: the figures survive a resume unchanged
+  EXPECT_EQ(back->figures.area_m2,
+            r.figures.area_m2);  // exact: the figures survive a resume unchanged
 }
 
 TEST(ScanResult, TruncatedJsonIsAnError) {

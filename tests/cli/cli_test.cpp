@@ -72,6 +72,23 @@ class Cli : public ::testing::Test {
 // The first line of `text`.
 std::string line_of(const std::string& text) { return text.substr(0, text.find('\n')); }
 
+// The report is valid against src/report/report.schema.json, the schema the workbench's
+// tests check their reports against too: tools/validate_report.py, Debian's python3 with
+// python3-jsonschema (tools/install-deps.sh).
+void expect_valid_report(const fs::path& report) {
+  const std::string cmd = std::string("/usr/bin/python3 ") + BODYSKIN_SAMPLES_DIR +
+                          "/../tools/validate_report.py " + report.string() + " 2>&1";
+  std::string out;
+  if (FILE* p = ::popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    const int status = ::pclose(p);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  } else {
+    ADD_FAILURE() << "cannot run " << cmd;
+  }
+}
+
 // An error is exactly one line on stderr, starting "error: ".
 void expect_one_error_line(const CliRun& r, const std::string& needle) {
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
@@ -217,6 +234,7 @@ TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
                  "/neutral_scan.ply --report " + rep.string() + " --debug-dir " + dbg.string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(rep));
+  expect_valid_report(rep);
   // The keys DESIGN.md promises other tools.
   for (const char* k :
        {"area_m2", "volume_m3", "patch_count", "watertight", "g1_max_deg", "segments", "units_in",
@@ -299,6 +317,7 @@ class FailedRun : public Cli {
   static nlohmann::json expect_error(const fs::path& report, const CliRun& r,
                                      const std::string& stage) {
     auto j = nlohmann::json::parse(slurp(report));  // not const: a missing key reads as null
+    expect_valid_report(report);
     EXPECT_EQ("error: " + j["error"]["message"].get<std::string>(), line_of(r.err));
     EXPECT_EQ(j["error"]["stage"], stage);
     EXPECT_EQ(j["error"]["exit_code"].get<int>(), r.code);
@@ -555,6 +574,7 @@ TEST_F(Cli, ReconstructWritesAPartOfTheBodyMovedByATransform) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j0 = nlohmann::json::parse(slurp(dir_ / "p0.json"));
   const auto j1 = nlohmann::json::parse(slurp(dir_ / "p1.json"));
+  expect_valid_report(dir_ / "p1.json");  // with its selection and transform
   EXPECT_EQ(j1["selection"]["patch_count"], 51);
   EXPECT_EQ(j1["selection"]["patches"].back(), 300);
   EXPECT_EQ(j1["area_m2"], j0["area_m2"]);  // the whole body's figures, unchanged
