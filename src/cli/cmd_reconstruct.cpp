@@ -244,6 +244,90 @@ int run(ReconstructCliOptions o) {
   return code;
 }
 
+// A stage failed: its report and the debug files of the stages that ran (fail_with_evidence).
+int fail_in_stage(const ReconstructCliOptions& o, OutputSet& outputs, const ReconstructRun& run) {
+  Evidence ev{make_report(o, &run), {}, ""};
+  if (!o.debug_dir.empty()) {
+    auto written = write_debug_outputs(o.debug_dir, run);
+    if (written.ok()) {
+      ev.debug = std::move(*written);
+    } else {
+      ev.lost = written.error().message;
+    }
+  }
+  const Error& e = run.failure->error;
+  return fail_with_evidence(o, outputs, std::move(ev), to_string(run.failure->stage),
+                            Error{e.code, o.scan + ": " + e.message});
+}
+
+// The notes on stderr before the warnings: the axes taken, what a mesh input became, and
+// an intensity threshold not applied.
+void print_notes(const ReconstructCliOptions& o, const Reconstruction& r, bool has_intensity) {
+  std::fprintf(stderr, "axes: %s\n", r.axes.describe().c_str());
+  if (r.mesh_input.sampled)
+    std::fprintf(stderr, "input: %s\n", describe_mesh_input(r.mesh_input).c_str());
+  if (!r.clean.report.intensity_used && !r.mesh_input.sampled) {
+    std::fprintf(stderr, "warning: %s: no intensity threshold was applied: %s\n", o.scan.c_str(),
+                 has_intensity
+                     ? "the intensity histogram has no clear valley; give --min-intensity "
+                       "if the scan has secondary reflections"
+                     : "the scan has no intensity, so secondary reflections, if the scanner "
+                       "makes them, cannot be told from the body");
+  }
+}
+
+// Every -o file, from the one surface, moved by `transform` when there is one; the figures
+// of `part` when a selection is written.
+Status write_surfaces(const ReconstructCliOptions& o, const Reconstruction& r,
+                      const std::optional<Eigen::Isometry3d>& transform,
+                      const std::vector<int>& selection, const SurfaceMeasures& part,
+                      Progress& progress) {
+  PatchSurface moved;
+  if (transform) {
+    moved = r.patches.surface;
+    for (Patch& p : moved.patches) {
+      for (auto& row : p.cp) {
+        for (Eigen::Vector3d& q : row) q = *transform * q;
+      }
+    }
+  }
+  ExportInput in;
+  in.surface = transform ? &moved : &r.patches.surface;
+  in.measures = selection.empty() ? &r.measures : &part;
+  in.selection = selection;
+  in.product_name = std::filesystem::path(o.scan).stem().string();
+  std::string names;
+  for (const std::string& path : o.outputs) names += (names.empty() ? "" : ", ") + path;
+  progress.begin("write " + names);
+  Status s = write_exports(o.outputs, in, o.exports);
+  progress.end();
+  return s;
+}
+
+// The figures on stdout: the whole surface, each segment with its coverage, the selection.
+void print_figures(const Reconstruction& r, const nlohmann::json& rep,
+                   const std::vector<int>& selection, const SurfaceMeasures& part) {
+  std::printf("patches %zu  area %.4f m2  volume %.5f m3  watertight %s  g1_max %.3g deg\n",
+              r.patches.surface.patches.size(), rep["area_m2"].get<double>(),
+              rep["volume_m3"].get<double>(), r.measures.watertight ? "yes" : "NO",
+              r.measures.g1_max_deg);
+  for (Segment s : kAllSegments) {
+    const SegmentCoverage& c = r.coverage.segments[index_of(s)];
+    std::printf("  %-10s %.4f m2  %.5f m3  coverage %3.0f%%", to_string(s),
+                r.measures.segment_area_mm2[index_of(s)] / kMm2PerM2,
+                r.measures.segment_volume_mm3[index_of(s)] / kMm3PerM3, 100 * c.fraction);
+    if (c.largest_missing.patches > 0) {
+      std::printf("  largest gap %.0f deg x %.0f mm", c.largest_missing.degrees,
+                  c.largest_missing.height_mm);
+    }
+    std::printf("\n");
+  }
+  if (!selection.empty()) {
+    std::printf("selection: %zu patches, area %.6f m2\n", selection.size(),
+                part.area_mm2 / kMm2PerM2);
+  }
+}
+
 // The pipeline and every output, written into `outputs`' temporaries and committed together
 // at the end: a failure anywhere leaves no new file and every previous one as it was, but
 // for the evidence of a failure after the work began (fail_with_evidence).
@@ -270,35 +354,12 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     }
   };
   const ReconstructRun run = run_reconstruction(std::move(*cloud), o.pipeline, show);
-  if (!run.ok()) {
-    Evidence ev{make_report(o, &run), {}, ""};
-    if (!o.debug_dir.empty()) {
-      auto written = write_debug_outputs(o.debug_dir, run);
-      if (written.ok()) {
-        ev.debug = std::move(*written);
-      } else {
-        ev.lost = written.error().message;
-      }
-    }
-    const Error& e = run.failure->error;
-    return fail_with_evidence(o, outputs, std::move(ev), to_string(run.failure->stage),
-                              Error{e.code, o.scan + ": " + e.message});
-  }
+  if (!run.ok()) return fail_in_stage(o, outputs, run);
   const Reconstruction* r = &run.result;
   if (Status s = check_selection({&r->patches.surface, nullptr, "", selection}); !s.ok()) {
     return report(usage_error("--patches: " + s.error().message));
   }
-  std::fprintf(stderr, "axes: %s\n", r->axes.describe().c_str());
-  if (r->mesh_input.sampled)
-    std::fprintf(stderr, "input: %s\n", describe_mesh_input(r->mesh_input).c_str());
-  if (!r->clean.report.intensity_used && !r->mesh_input.sampled) {
-    std::fprintf(stderr, "warning: %s: no intensity threshold was applied: %s\n", o.scan.c_str(),
-                 has_intensity
-                     ? "the intensity histogram has no clear valley; give --min-intensity "
-                       "if the scan has secondary reflections"
-                     : "the scan has no intensity, so secondary reflections, if the scanner "
-                       "makes them, cannot be told from the body");
-  }
+  print_notes(o, *r, has_intensity);
 
   const PlausibilityFigures figures = plausibility_figures(*r);
   std::vector<std::string> warnings = plausibility_warnings(figures);
@@ -337,25 +398,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     debug_files = std::move(*written);
   }
   if (!o.outputs.empty()) {
-    PatchSurface moved;
-    if (transform) {
-      moved = r->patches.surface;
-      for (Patch& p : moved.patches) {
-        for (auto& row : p.cp) {
-          for (Eigen::Vector3d& q : row) q = *transform * q;
-        }
-      }
-    }
-    ExportInput in;
-    in.surface = transform ? &moved : &r->patches.surface;
-    in.measures = selection.empty() ? &r->measures : &part;
-    in.selection = selection;
-    in.product_name = std::filesystem::path(o.scan).stem().string();
-    std::string names;
-    for (const std::string& path : o.outputs) names += (names.empty() ? "" : ", ") + path;
-    progress.begin("write " + names);
-    Status s = write_exports(o.outputs, in, o.exports);
-    progress.end();
+    Status s = write_surfaces(o, *r, transform, selection, part, progress);
     if (!s.ok()) return fail_with_evidence(o, outputs, {rep, debug_files, ""}, "write", s.error());
   }
   if (!o.views_dir.empty()) {
@@ -370,25 +413,7 @@ int reconstruct_and_write(ReconstructCliOptions& o,
     if (Status s = write_report(o.report, rep); !s.ok()) return report(s.error());
   }
   if (Status s = outputs.commit_all(); !s.ok()) return report(s.error());
-  std::printf("patches %zu  area %.4f m2  volume %.5f m3  watertight %s  g1_max %.3g deg\n",
-              r->patches.surface.patches.size(), rep["area_m2"].get<double>(),
-              rep["volume_m3"].get<double>(), r->measures.watertight ? "yes" : "NO",
-              r->measures.g1_max_deg);
-  for (Segment s : kAllSegments) {
-    const SegmentCoverage& c = r->coverage.segments[index_of(s)];
-    std::printf("  %-10s %.4f m2  %.5f m3  coverage %3.0f%%", to_string(s),
-                r->measures.segment_area_mm2[index_of(s)] / kMm2PerM2,
-                r->measures.segment_volume_mm3[index_of(s)] / kMm3PerM3, 100 * c.fraction);
-    if (c.largest_missing.patches > 0) {
-      std::printf("  largest gap %.0f deg x %.0f mm", c.largest_missing.degrees,
-                  c.largest_missing.height_mm);
-    }
-    std::printf("\n");
-  }
-  if (!selection.empty()) {
-    std::printf("selection: %zu patches, area %.6f m2\n", selection.size(),
-                part.area_mm2 / kMm2PerM2);
-  }
+  print_figures(*r, rep, selection, part);
   return 0;
 }
 
