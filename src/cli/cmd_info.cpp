@@ -88,6 +88,118 @@ std::string describe_edges(const SurfaceEdges& e) {
          " non-manifold and " + std::to_string(e.misoriented) + " misoriented edges";
 }
 
+// What info prints, the same for the table and the JSON: the scan in mm, Z up.
+struct InfoFigures {
+  ScanFormat format;
+  const PcdStats* pcd;  // PCD only: the organization and the NaN points dropped; else null
+  const PointCloud& cloud;
+  const AxesDecision& axes;
+  const Bounds& b;
+  const IntensityStats& st;
+  const MeshFigures& mesh;
+};
+
+void print_info_json(const InfoOptions& o, const InfoFigures& f) {
+  const PointCloud& cloud = f.cloud;
+  const AxesDecision& axes = f.axes;
+  const MeshFigures& mesh = f.mesh;
+  const Bounds& b = f.b;
+  const IntensityStats& st = f.st;
+  nlohmann::json j;
+  j["scan"] = o.scan;
+  j["format"] = to_string(f.format);
+  j["points"] = cloud.size();
+  if (mesh.mesh) {
+    j["mesh"] = {
+        {"triangles", mesh.triangles},
+        {"closed", mesh.edges.closed()},
+        {"open_edges", mesh.edges.open},
+        {"non_manifold_edges", mesh.edges.non_manifold},
+        {"misoriented_edges", mesh.edges.misoriented},
+        {"area_m2", mesh.area / kMm2PerM2},
+        {"volume_m3", mesh.edges.closed() ? nlohmann::json(mesh.volume / kMm3PerM3) : nullptr},
+        {"reconstruct_samples", mesh.samples},
+        {"sample_spacing_mm", mesh.spacing_mm}};
+  } else {
+    j["mesh"] = nullptr;
+  }
+  if (f.pcd) {
+    const PcdStats& pcd = *f.pcd;
+    j["pcd"] = {{"data", pcd.data},
+                {"width", pcd.width},
+                {"height", pcd.height},
+                {"points_in_file", pcd.points_in_file},
+                {"non_finite_dropped", pcd.non_finite}};
+  }
+  j["units_in"] = to_string(axes.units);
+  j["up_in"] = to_string(axes.up);
+  j["units_detected"] = axes.units_detected;
+  j["up_detected"] = axes.up_detected;
+  j["up_planes"] = {{"planes", axes.planes},
+                    {"share", axes.plane_share},
+                    {"floor_found", axes.floor_found},
+                    {"floor_tilt_deg", axes.floor_tilt_deg}};
+  j["bounds_mm"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}},
+                    {"max", {b.max.x(), b.max.y(), b.max.z()}}};
+  j["height_mm"] = axes.height_in_units * millimetres_per_unit(axes.units);
+  if (cloud.has_intensity()) {
+    j["intensity"] = {{"min", st.min},
+                      {"max", st.max},
+                      {"mean", st.mean},
+                      {"median", st.median},
+                      {"histogram", st.histogram}};
+  } else {
+    j["intensity"] = nullptr;
+  }
+  std::printf("%s\n", dump_json(j, 2).c_str());
+}
+
+void print_info_table(const InfoOptions& o, const InfoFigures& f) {
+  const PointCloud& cloud = f.cloud;
+  const AxesDecision& axes = f.axes;
+  const MeshFigures& mesh = f.mesh;
+  const Bounds& b = f.b;
+  const IntensityStats& st = f.st;
+  std::printf("scan        %s\n", o.scan.c_str());
+  std::printf("format      %s\n", to_string(f.format));
+  std::printf("points      %zu\n", cloud.size());
+  if (mesh.mesh) {
+    std::printf("mesh        %zu triangles, %s; area %.4f m2", mesh.triangles,
+                describe_edges(mesh.edges).c_str(), mesh.area / kMm2PerM2);
+    if (mesh.edges.closed()) std::printf(", volume %.5f m3", mesh.volume / kMm3PerM3);
+    std::printf("\n            reconstruct samples its surface: about %zu points %.2g mm apart\n",
+                mesh.samples, mesh.spacing_mm);
+  }
+  if (f.pcd) {
+    const PcdStats& pcd = *f.pcd;
+    std::printf("pcd         DATA %s, %s %llu x %llu; %llu non-finite points dropped\n",
+                pcd.data.c_str(), pcd.height > 1 ? "organized" : "unorganized",
+                static_cast<unsigned long long>(pcd.width),
+                static_cast<unsigned long long>(pcd.height),
+                static_cast<unsigned long long>(pcd.non_finite));
+  }
+  std::printf("axes        %s\n", axes.describe().c_str());
+  std::printf("bounds mm   x [%.1f, %.1f]  y [%.1f, %.1f]  z [%.1f, %.1f]  (Z up)\n", b.min.x(),
+              b.max.x(), b.min.y(), b.max.y(), b.min.z(), b.max.z());
+  const Eigen::Vector3d e = b.extent();
+  std::printf("size mm     %.1f x %.1f x %.1f; robust height %.1f\n", e.x(), e.y(), e.z(),
+              axes.height_in_units * millimetres_per_unit(axes.units));
+  if (!cloud.has_intensity()) {
+    std::printf("intensity   none\n");
+    return;
+  }
+  std::printf("intensity   min %.4g  max %.4g  mean %.4g  median %.4g\n", st.min, st.max, st.mean,
+              st.median);
+  const double width = (st.max - st.min) / kHistogramBins;
+  for (int i = 0; i < kHistogramBins; ++i) {
+    const double share =
+        100.0 * static_cast<double>(st.histogram[i]) / static_cast<double>(cloud.size());
+    std::printf("  [%8.4g, %8.4g)  %9zu  %5.1f%%  %s\n", st.min + i * width,
+                st.min + (i + 1) * width, st.histogram[i], share,
+                std::string(static_cast<std::size_t>(share / 2 + 0.5), '#').c_str());
+  }
+}
+
 int run(const InfoOptions& o) {
   auto format = detect_scan_format(o.scan);
   if (!format.ok()) return report(format.error());
@@ -101,92 +213,11 @@ int run(const InfoOptions& o) {
   const IntensityStats st = intensity_stats(cloud->intensity);
   const MeshFigures mesh = mesh_figures(*cloud);  // mm: after the axes
 
+  const InfoFigures figures{*format, is_pcd ? &pcd : nullptr, *cloud, *axes, b, st, mesh};
   if (o.json) {
-    nlohmann::json j;
-    j["scan"] = o.scan;
-    j["format"] = to_string(*format);
-    j["points"] = cloud->size();
-    if (mesh.mesh) {
-      j["mesh"] = {
-          {"triangles", mesh.triangles},
-          {"closed", mesh.edges.closed()},
-          {"open_edges", mesh.edges.open},
-          {"non_manifold_edges", mesh.edges.non_manifold},
-          {"misoriented_edges", mesh.edges.misoriented},
-          {"area_m2", mesh.area / kMm2PerM2},
-          {"volume_m3", mesh.edges.closed() ? nlohmann::json(mesh.volume / kMm3PerM3) : nullptr},
-          {"reconstruct_samples", mesh.samples},
-          {"sample_spacing_mm", mesh.spacing_mm}};
-    } else {
-      j["mesh"] = nullptr;
-    }
-    if (is_pcd) {
-      j["pcd"] = {{"data", pcd.data},
-                  {"width", pcd.width},
-                  {"height", pcd.height},
-                  {"points_in_file", pcd.points_in_file},
-                  {"non_finite_dropped", pcd.non_finite}};
-    }
-    j["units_in"] = to_string(axes->units);
-    j["up_in"] = to_string(axes->up);
-    j["units_detected"] = axes->units_detected;
-    j["up_detected"] = axes->up_detected;
-    j["up_planes"] = {{"planes", axes->planes},
-                      {"share", axes->plane_share},
-                      {"floor_found", axes->floor_found},
-                      {"floor_tilt_deg", axes->floor_tilt_deg}};
-    j["bounds_mm"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}},
-                      {"max", {b.max.x(), b.max.y(), b.max.z()}}};
-    j["height_mm"] = axes->height_in_units * millimetres_per_unit(axes->units);
-    if (cloud->has_intensity()) {
-      j["intensity"] = {{"min", st.min},
-                        {"max", st.max},
-                        {"mean", st.mean},
-                        {"median", st.median},
-                        {"histogram", st.histogram}};
-    } else {
-      j["intensity"] = nullptr;
-    }
-    std::printf("%s\n", dump_json(j, 2).c_str());
-    return 0;
-  }
-
-  std::printf("scan        %s\n", o.scan.c_str());
-  std::printf("format      %s\n", to_string(*format));
-  std::printf("points      %zu\n", cloud->size());
-  if (mesh.mesh) {
-    std::printf("mesh        %zu triangles, %s; area %.4f m2", mesh.triangles,
-                describe_edges(mesh.edges).c_str(), mesh.area / kMm2PerM2);
-    if (mesh.edges.closed()) std::printf(", volume %.5f m3", mesh.volume / kMm3PerM3);
-    std::printf("\n            reconstruct samples its surface: about %zu points %.2g mm apart\n",
-                mesh.samples, mesh.spacing_mm);
-  }
-  if (is_pcd) {
-    std::printf("pcd         DATA %s, %s %llu x %llu; %llu non-finite points dropped\n",
-                pcd.data.c_str(), pcd.height > 1 ? "organized" : "unorganized",
-                static_cast<unsigned long long>(pcd.width),
-                static_cast<unsigned long long>(pcd.height),
-                static_cast<unsigned long long>(pcd.non_finite));
-  }
-  std::printf("axes        %s\n", axes->describe().c_str());
-  std::printf("bounds mm   x [%.1f, %.1f]  y [%.1f, %.1f]  z [%.1f, %.1f]  (Z up)\n", b.min.x(),
-              b.max.x(), b.min.y(), b.max.y(), b.min.z(), b.max.z());
-  const Eigen::Vector3d e = b.extent();
-  std::printf("size mm     %.1f x %.1f x %.1f; robust height %.1f\n", e.x(), e.y(), e.z(),
-              axes->height_in_units * millimetres_per_unit(axes->units));
-  if (!cloud->has_intensity()) {
-    std::printf("intensity   none\n");
-    return 0;
-  }
-  std::printf("intensity   min %.4g  max %.4g  mean %.4g  median %.4g\n", st.min, st.max, st.mean,
-              st.median);
-  const double width = (st.max - st.min) / kHistogramBins;
-  for (int i = 0; i < kHistogramBins; ++i) {
-    const double share =
-        100.0 * static_cast<double>(st.histogram[i]) / static_cast<double>(cloud->size());
-    std::printf("  [%8.4g, %8.4g)  %9zu  %5.1f%%  %s\n", st.min + i * width,
-                st.min + (i + 1) * width, st.histogram[i], share,
-                std::string(static_cast<std::size_t>(share / 2 + 0.5), '#').c_str());
+    print_info_json(o, figures);
+  } else {
+    print_info_table(o, figures);
   }
   return 0;
 }

@@ -1,6 +1,7 @@
 // bodyskin simulate MESH -o SCAN.ply: scan a ground-truth mesh with the virtual
 // body-line scanner, and print (and write with --truth) its exact area, volume and
 // height.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -78,19 +79,28 @@ Status commit_with_truth(const SimulateOptions& o, const nlohmann::json& truth,
   return outputs.commit_all();
 }
 
-void print_mesh_and_truth(const SimulateOptions& o, const TriMesh& mesh, const AxesDecision& axes,
-                          const std::optional<LegPose>& legs, double area_mm2, double volume_mm3,
-                          double height_mm) {
+// The body read, posed and placed in the scanner, and its truth: what the steps of both
+// scanners (the booth, the depth camera) share.
+struct BodyInScanner {
+  TriMesh mesh;
+  AxesDecision axes;
+  std::optional<LegPose> legs;
+  double area_mm2 = 0, volume_mm3 = 0, height_mm = 0;
+};
+
+void print_mesh_and_truth(const SimulateOptions& o, const BodyInScanner& body) {
+  const TriMesh& mesh = body.mesh;
+  const std::optional<LegPose>& legs = body.legs;
   std::printf("mesh    %s: %zu vertices, %zu triangles; %s\n", o.mesh.c_str(), mesh.vertices.size(),
-              mesh.triangles.size(), axes.describe().c_str());
+              mesh.triangles.size(), body.axes.describe().c_str());
   if (legs) {
     std::printf(
         "legs    crotch at %.0f mm, the thighs %.1f mm apart at their narrowest (z %.0f mm)%s\n",
         legs->crotch_z_mm, legs->gap_mm, legs->gap_z_mm,
         o.thigh_gap_mm > 0 ? ", brought together (--thigh-gap)" : "");
   }
-  std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", area_mm2 / kMm2PerM2,
-              std::abs(volume_mm3) / kMm3PerM3, height_mm / 1000.0);
+  std::printf("truth   area %.6f m2  volume %.6f m3  height %.4f m\n", body.area_mm2 / kMm2PerM2,
+              std::abs(body.volume_mm3) / kMm3PerM3, body.height_mm / 1000.0);
 }
 
 // The legs' figures in the truth file (simulate/pose.h), when the mesh has legs apart.
@@ -118,16 +128,16 @@ int run(SimulateOptions o) {
   return simulate_and_write(o, **set);
 }
 
-// The scan and the truth, written into `outputs`' temporaries, committed together.
-int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
-  Progress progress(o.verbose || stderr_is_terminal());
+// The mesh read and put in mm, Z up; posed (the legs measured or brought together, the
+// arms turned) and placed; its truth measured.
+Result<BodyInScanner> body_in_scanner(const SimulateOptions& o, Progress& progress) {
   progress.begin("reading mesh");
   auto mesh = read_mesh(o.mesh);
   progress.end();
-  if (!mesh.ok()) return report(mesh.error());
-  if (mesh->triangles.empty()) return report(input_error(o.mesh + ": the mesh has no triangles"));
+  if (!mesh.ok()) return mesh.error();
+  if (mesh->triangles.empty()) return input_error(o.mesh + ": the mesh has no triangles");
   auto axes = normalize_axes(mesh->vertices, o.axes.parsed_units(), o.axes.parsed_up());
-  if (!axes.ok()) return report(Error{axes.error().code, o.mesh + ": " + axes.error().message});
+  if (!axes.ok()) return Error{axes.error().code, o.mesh + ": " + axes.error().message};
   // Posed and measured as it stands, before it is turned and moved: the legs' truth (the
   // crotch, the thigh gap) when it has legs apart, for --truth or --thigh-gap.
   stand_in_scanner(*mesh, {0, 0, 0, o.height_mm});
@@ -139,93 +149,89 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
     if (measured.ok()) {
       legs = *measured;
     } else if (o.thigh_gap_mm > 0) {
-      return report(Error{measured.error().code, o.mesh + ": " + measured.error().message});
+      return Error{measured.error().code, o.mesh + ": " + measured.error().message};
     }
   }
   if (o.arms_in_deg != 0) swing_arms(*mesh, o.arms_in_deg);
   stand_in_scanner(*mesh, {o.rotate_deg, o.offset[0], o.offset[1], 0});
 
-  const double area_mm2 = mesh_area(*mesh);
-  const double volume_mm3 = mesh_volume(*mesh);
-  const double height_mm = bounds_of(mesh->vertices).extent().z();
-  if (volume_mm3 < 0) {
+  BodyInScanner body{std::move(*mesh), *axes, legs};
+  body.area_mm2 = mesh_area(body.mesh);
+  body.volume_mm3 = mesh_volume(body.mesh);
+  body.height_mm = bounds_of(body.mesh.vertices).extent().z();
+  if (body.volume_mm3 < 0) {
     std::fprintf(stderr,
                  "warning: %s: the triangles face inwards (negative volume); using |volume|\n",
                  o.mesh.c_str());
   }
+  return body;
+}
 
-  if (o.depth_views > 0) {
-    // A depth camera's capture, written as such cameras write it (depth_camera.h).
-    DepthCameraOptions d;
-    d.views = o.depth_views;
-    d.noise_mm = o.scanner.noise_mm;
-    d.room = !o.no_walls;
-    d.pitch_deg = o.depth_pitch_deg;
-    d.seed = o.scanner.seed;
-    progress.begin("capturing");
-    const DepthCapture cap = simulate_depth_capture(*mesh, d);
-    progress.end();
-    progress.begin("writing scan");
-    Status written = write_ply(o.out, cap.cloud,
-                               o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
-    progress.end();
-    if (!written.ok()) return report(written.error());
-    nlohmann::json truth = {
-        {"mesh", o.mesh},
-        {"scan", o.out},
-        {"area_m2", area_mm2 / kMm2PerM2},
-        {"volume_m3", std::abs(volume_mm3) / kMm3PerM3},
-        {"height_m", height_mm / 1000.0},
-        {"units_in", to_string(axes->units)},
-        {"up_in", to_string(axes->up)},
-        {"scan_units", "m"},
-        {"scan_up", "-y"},
-        {"points", cap.cloud.size()},
-        {"points_by_source", {{"body", cap.body_points}, {"room", cap.room_points}}},
-        {"depth_camera",
-         {{"views", d.views},
-          {"width", d.width},
-          {"height", d.height},
-          {"fov_x_deg", d.fov_x_deg},
-          {"distance_mm", d.distance_mm},
-          {"camera_height_mm", d.camera_height_mm},
-          {"pitch_deg", d.pitch_deg},
-          {"noise_mm_at_1m", d.noise_mm},
-          {"room", d.room},
-          {"wall_behind_mm", d.wall_behind_mm},
-          {"seed", d.seed}}}};
-    add_legs(o, truth, legs);
-    if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
-    print_mesh_and_truth(o, *mesh, *axes, legs, area_mm2, volume_mm3, height_mm);
-    std::printf(
-        "scan    %zu points from %d depth view%s (body %zu, room %zu) -> %s (m, x right, "
-        "y down, z forward: -y up)\n",
-        cap.cloud.size(), d.views, d.views == 1 ? "" : "s", cap.body_points, cap.room_points,
-        o.out.c_str());
-    return 0;
-  }
-
-  progress.begin("scanning");
-  SimulatedScan scan = simulate_scan(*mesh, o.scanner);
+// A depth camera's capture, written as such cameras write it (depth_camera.h).
+int capture_depth_and_write(const SimulateOptions& o, const BodyInScanner& body, Progress& progress,
+                            OutputSet& outputs) {
+  DepthCameraOptions d;
+  d.views = o.depth_views;
+  d.noise_mm = o.scanner.noise_mm;
+  d.room = !o.no_walls;
+  d.pitch_deg = o.depth_pitch_deg;
+  d.seed = o.scanner.seed;
+  progress.begin("capturing");
+  const DepthCapture cap = simulate_depth_capture(body.mesh, d);
   progress.end();
-  std::size_t count[5] = {0, 0, 0, 0, 0};
-  for (PointSource s : scan.source) ++count[static_cast<int>(s)];
-
-  to_output_axes(scan.cloud, *parse_units(o.out_units), *parse_up_axis(o.out_up));
   progress.begin("writing scan");
-  Status written = write_ply(o.out, scan.cloud,
-                             o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
+  Status written =
+      write_ply(o.out, cap.cloud, o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
   progress.end();
   if (!written.ok()) return report(written.error());
+  nlohmann::json truth = {
+      {"mesh", o.mesh},
+      {"scan", o.out},
+      {"area_m2", body.area_mm2 / kMm2PerM2},
+      {"volume_m3", std::abs(body.volume_mm3) / kMm3PerM3},
+      {"height_m", body.height_mm / 1000.0},
+      {"units_in", to_string(body.axes.units)},
+      {"up_in", to_string(body.axes.up)},
+      {"scan_units", "m"},
+      {"scan_up", "-y"},
+      {"points", cap.cloud.size()},
+      {"points_by_source", {{"body", cap.body_points}, {"room", cap.room_points}}},
+      {"depth_camera",
+       {{"views", d.views},
+        {"width", d.width},
+        {"height", d.height},
+        {"fov_x_deg", d.fov_x_deg},
+        {"distance_mm", d.distance_mm},
+        {"camera_height_mm", d.camera_height_mm},
+        {"pitch_deg", d.pitch_deg},
+        {"noise_mm_at_1m", d.noise_mm},
+        {"room", d.room},
+        {"wall_behind_mm", d.wall_behind_mm},
+        {"seed", d.seed}}}};
+  add_legs(o, truth, body.legs);
+  if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
+  print_mesh_and_truth(o, body);
+  std::printf(
+      "scan    %zu points from %d depth view%s (body %zu, room %zu) -> %s (m, x right, "
+      "y down, z forward: -y up)\n",
+      cap.cloud.size(), d.views, d.views == 1 ? "" : "s", cap.body_points, cap.room_points,
+      o.out.c_str());
+  return 0;
+}
 
+// Points of the booth's scan by source: body, secondary, outlier, wall, floor.
+using SourceCounts = std::array<std::size_t, 5>;
+
+nlohmann::json booth_truth(const SimulateOptions& o, const BodyInScanner& body,
+                           const SimulatedScan& scan, const SourceCounts& count) {
   nlohmann::json truth;
   truth["mesh"] = o.mesh;
   truth["scan"] = o.out;
-  truth["area_m2"] = area_mm2 / kMm2PerM2;
-  truth["volume_m3"] = std::abs(volume_mm3) / kMm3PerM3;
-  truth["height_m"] = height_mm / 1000.0;
-  truth["units_in"] = to_string(axes->units);
-  truth["up_in"] = to_string(axes->up);
+  truth["area_m2"] = body.area_mm2 / kMm2PerM2;
+  truth["volume_m3"] = std::abs(body.volume_mm3) / kMm3PerM3;
+  truth["height_m"] = body.height_mm / 1000.0;
+  truth["units_in"] = to_string(body.axes.units);
+  truth["up_in"] = to_string(body.axes.up);
   truth["scan_units"] = o.out_units;
   truth["scan_up"] = o.out_up;
   truth["points"] = scan.cloud.size();
@@ -235,7 +241,7 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
                                {"wall", count[3]},
                                {"floor", count[4]}};
   truth["slices"] = scan.slices;
-  add_legs(o, truth, legs);
+  add_legs(o, truth, body.legs);
   truth["scanner"] = {{"step_mm", o.scanner.step_mm},
                       {"cameras", o.scanner.cameras},
                       {"leds", o.scanner.leds},
@@ -250,8 +256,28 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
                       {"working_radius_mm", scan.booth.working_radius_mm},
                       {"ring_radius_mm", scan.booth.ring_radius_mm},
                       {"wall_radius_mm", scan.booth.wall_radius_mm}};
+  return truth;
+}
+
+// The virtual body-line scanner's scan, written in the units and up axis asked for.
+int scan_booth_and_write(const SimulateOptions& o, const BodyInScanner& body, Progress& progress,
+                         OutputSet& outputs) {
+  progress.begin("scanning");
+  SimulatedScan scan = simulate_scan(body.mesh, o.scanner);
+  progress.end();
+  SourceCounts count = {0, 0, 0, 0, 0};
+  for (PointSource s : scan.source) ++count[static_cast<std::size_t>(s)];
+
+  to_output_axes(scan.cloud, *parse_units(o.out_units), *parse_up_axis(o.out_up));
+  progress.begin("writing scan");
+  Status written = write_ply(o.out, scan.cloud,
+                             o.ascii ? PlyEncoding::kAscii : PlyEncoding::kBinaryLittleEndian);
+  progress.end();
+  if (!written.ok()) return report(written.error());
+
+  const nlohmann::json truth = booth_truth(o, body, scan, count);
   if (Status st = commit_with_truth(o, truth, outputs); !st.ok()) return report(st.error());
-  print_mesh_and_truth(o, *mesh, *axes, legs, area_mm2, volume_mm3, height_mm);
+  print_mesh_and_truth(o, body);
   std::printf(
       "scan    %zu points in %d slices (body %zu, secondary %zu, outliers %zu, walls %zu, "
       "floor %zu) -> %s (%s, %s up)\n",
@@ -266,6 +292,15 @@ int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
         b.working_height_mm, b.working_radius_mm, b.ring_radius_mm, b.wall_radius_mm);
   }
   return 0;
+}
+
+// The scan and the truth, written into `outputs`' temporaries, committed together.
+int simulate_and_write(SimulateOptions& o, OutputSet& outputs) {
+  Progress progress(o.verbose || stderr_is_terminal());
+  auto body = body_in_scanner(o, progress);
+  if (!body.ok()) return report(body.error());
+  if (o.depth_views > 0) return capture_depth_and_write(o, *body, progress, outputs);
+  return scan_booth_and_write(o, *body, progress, outputs);
 }
 
 }  // namespace

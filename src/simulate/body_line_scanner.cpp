@@ -360,16 +360,29 @@ ScannerOptions booth_for(const TriMesh& mesh, const ScannerOptions& options) {
   return o;
 }
 
-SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options) {
-  assert(check_scanner_options(options).ok());
-  const ScannerOptions o = booth_for(mesh, options);
-  const double half_angle = std::asin(o.working_radius_mm / o.ring_radius_mm);
-  const std::vector<Head> heads = make_heads(o, half_angle);
-  SimulatedScan scan;
-  scan.booth = o;
-  scan.slices = slice_count(o);
-  const std::vector<std::vector<int>> by_slice = triangles_by_slice(mesh, scan.slices, o.step_mm);
+namespace {
 
+// What simulate_scan's steps share: the booth and its heads, the one random stream they
+// draw from in turn (so the order of the steps is the order of the draws: a seed's scan
+// stays the same only if it stays), and the scan they build.
+struct ScanRun {
+  const TriMesh& mesh;
+  const ScannerOptions& o;  // the booth (booth_for)
+  double half_angle;        // of each head's fan
+  const std::vector<Head>& heads;
+  const std::vector<Eigen::Vector3d>& normals;  // per triangle: unit, or zero if degenerate
+  Random& rng;
+  SimulatedScan& scan;
+  // Pass 1: the real returns, and how many of them are body hits.
+  std::vector<Primary> primaries{};
+  std::size_t body_count = 0;
+  // Pass 2: the secondaries per primary, and the outliers the selection sampling still
+  // has to place among the body hits still to come.
+  std::vector<int> secondaries_of{};
+  std::size_t outliers_left = 0, bodies_left = 0;
+};
+
+std::vector<Eigen::Vector3d> triangle_normals(const TriMesh& mesh) {
   std::vector<Eigen::Vector3d> normals(mesh.triangles.size(), Eigen::Vector3d::Zero());
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tri = mesh.triangles[t];
@@ -377,23 +390,25 @@ SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options) 
                                   .cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]);
     if (n.norm() > 0.0) normals[t] = n.normalized();
   }
+  return normals;
+}
 
-  Random rng(o.seed);
-
-  // Pass 1: the real returns, slice by slice, head by head, LED by LED.
-  std::vector<Primary> primaries;
+// Pass 1: the real returns, slice by slice, head by head, LED by LED.
+void cast_primaries(ScanRun& run, const std::vector<std::vector<int>>& by_slice) {
+  const ScannerOptions& o = run.o;
+  Random& rng = run.rng;
+  std::vector<Primary>& primaries = run.primaries;
   std::vector<Segment> segments;
   std::vector<double> range;
   std::vector<int> hit_segment;
-  std::size_t body_count = 0;
-  for (int k = 0; k < scan.slices; ++k) {
+  for (int k = 0; k < run.scan.slices; ++k) {
     const double h = slice_height(k, o.step_mm);
     const bool floor_slice = o.walls && h < kFloorSliceHeightMm;
-    cut_slice(mesh, by_slice[static_cast<std::size_t>(k)], h, segments);
+    cut_slice(run.mesh, by_slice[static_cast<std::size_t>(k)], h, segments);
     if (segments.empty() && !o.walls) continue;
     for (int i = 0; i < o.cameras; ++i) {
-      const Head& head = heads[static_cast<std::size_t>(i)];
-      cast_fan(head, segments, half_angle, range, hit_segment);
+      const Head& head = run.heads[static_cast<std::size_t>(i)];
+      cast_fan(head, segments, run.half_angle, range, hit_segment);
       for (int j = 0; j < o.leds; ++j) {
         const auto jj = static_cast<std::size_t>(j);
         const bool hit = hit_segment[jj] >= 0;
@@ -404,14 +419,19 @@ SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options) 
         } else if (hit) {
           const int tri = segments[static_cast<std::size_t>(hit_segment[jj])].triangle;
           primaries.push_back({k, i, j, PointSource::kBody, tri, range[jj], end_range, true});
-          ++body_count;
+          ++run.body_count;
         } else if (o.walls && rng.chance(o.wall_probability)) {
           primaries.push_back({k, i, j, PointSource::kWall, -1, end_range, end_range, false});
         }
       }
     }
   }
+}
 
+// The artefacts' counts and the secondaries' rays; returns the scan's point count.
+std::size_t plan_artefacts(ScanRun& run) {
+  const ScannerOptions& o = run.o;
+  const std::vector<Primary>& primaries = run.primaries;
   // Artefact counts: secondaries are extra points, `secondary_fraction` of the total;
   // outliers replace body hits, `outlier_fraction` of the total.
   const auto primary_count = static_cast<double>(primaries.size());
@@ -419,85 +439,123 @@ SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options) 
       std::llround(o.secondary_fraction / (1.0 - o.secondary_fraction) * primary_count));
   const std::size_t total = primaries.size() + secondary_count;
   const std::size_t outlier_count = std::min(
-      body_count, static_cast<std::size_t>(std::llround(o.outlier_fraction * double(total))));
+      run.body_count, static_cast<std::size_t>(std::llround(o.outlier_fraction * double(total))));
 
   // Secondary reflections go to rays of real returns chosen uniformly (with repeats).
-  std::vector<int> secondaries_of(primaries.size(), 0);
+  std::vector<int>& secondaries_of = run.secondaries_of;
+  secondaries_of.assign(primaries.size(), 0);
   if (!primaries.empty()) {
-    for (std::size_t s = 0; s < secondary_count; ++s) ++secondaries_of[rng.below(primaries.size())];
+    for (std::size_t s = 0; s < secondary_count; ++s)
+      ++secondaries_of[run.rng.below(primaries.size())];
   }
+  run.outliers_left = outlier_count;
+  run.bodies_left = run.body_count;
+  return total;
+}
+
+void emit(SimulatedScan& scan, const Eigen::Vector3d& p, double intensity, PointSource source,
+          const Eigen::Vector3d& origin, int k) {
+  scan.cloud.positions.push_back(p);
+  scan.cloud.intensity.push_back(static_cast<float>(std::clamp(intensity, 0.0, 1.0)));
+  scan.source.push_back(source);
+  scan.ray_origin.push_back(origin);
+  scan.slice.push_back(k);
+}
+
+// A body hit at `p` (noise added), ray direction d: a body point, or one of the outliers.
+void emit_body_hit(ScanRun& run, const Primary& pr, const Eigen::Vector2d& d,
+                   const Eigen::Vector3d& p, const Eigen::Vector3d& origin) {
+  Random& rng = run.rng;
+  // Selection sampling: exactly outlier_count of the body hits, uniformly.
+  const bool outlier = rng.uniform() * static_cast<double>(run.bodies_left--) <
+                       static_cast<double>(run.outliers_left);
+  if (outlier) {
+    --run.outliers_left;
+    const double offset = rng.uniform(kOutlierMinMm, kOutlierMaxMm);
+    const Eigen::Vector2d dir = rotate(-d, rng.uniform(-kOutlierMaxAngle, kOutlierMaxAngle));
+    const Eigen::Vector3d q = p + offset * Eigen::Vector3d(dir.x(), dir.y(), 0.0);
+    emit(run.scan, q, rng.uniform(kOutlierIntensityMin, kOutlierIntensityMax),
+         PointSource::kOutlier, origin, pr.slice);
+  } else {
+    const double cos_incidence = std::abs(
+        run.normals[static_cast<std::size_t>(pr.triangle)].dot(Eigen::Vector3d(d.x(), d.y(), 0.0)));
+    const double intensity = kBodyIntensityBase + kBodyIntensityPerCos * cos_incidence +
+                             kBodyIntensitySigma * rng.normal();
+    emit(run.scan, p, std::max(intensity, kBodyIntensityMin), PointSource::kBody, origin, pr.slice);
+  }
+}
+
+// Pass 2 for primary n: its point with noise (or as an outlier), then its secondaries.
+void emit_primary(ScanRun& run, std::size_t n) {
+  const ScannerOptions& o = run.o;
+  Random& rng = run.rng;
+  const Primary& pr = run.primaries[n];
+  const Head& head = run.heads[static_cast<std::size_t>(pr.camera)];
+  const Eigen::Vector2d& d = head.rays[static_cast<std::size_t>(pr.led)];
+  const double h = slice_height(pr.slice, o.step_mm);
+  const Eigen::Vector3d origin(head.position.x(), head.position.y(), h);
+  const auto on_ray = [&](double t) {
+    const Eigen::Vector2d q = head.position + t * d;
+    return Eigen::Vector3d(q.x(), q.y(), h);
+  };
+  switch (pr.source) {
+    case PointSource::kBody:
+      emit_body_hit(run, pr, d, on_ray(pr.range + o.noise_mm * rng.normal()), origin);
+      break;
+    case PointSource::kWall: {
+      // The intensity drawn first, then the noise: once one call's two arguments, whose order
+      // was the compiler's (GCC the intensity first, Clang the noise), so that a seed gave
+      // Clang builds other scans. GCC's scans are as they were.
+      const double intensity = rng.uniform(kStructureIntensityMin, kStructureIntensityMax);
+      const double noise = o.noise_mm * rng.normal();
+      emit(run.scan, on_ray(pr.range + noise), intensity, PointSource::kWall, origin, pr.slice);
+      break;
+    }
+    case PointSource::kFloor: {
+      Eigen::Vector3d p = on_ray(pr.range);
+      p.z() = o.noise_mm * rng.normal();
+      emit(run.scan, p, rng.uniform(kStructureIntensityMin, kStructureIntensityMax),
+           PointSource::kFloor, origin, pr.slice);
+      break;
+    }
+    default:
+      assert(false && "a primary is a body, wall or floor return");
+  }
+  const double far = pr.end_range + (pr.ray_hits_body ? kSecondaryBeyondBodyMm : 0.0);
+  for (int s = 0; s < run.secondaries_of[n]; ++s) {
+    const double t = rng.uniform(kSecondaryNearFraction * pr.end_range, far);
+    emit(run.scan, on_ray(t), rng.uniform(kSecondaryIntensityMin, kSecondaryIntensityMax),
+         PointSource::kSecondary, origin, pr.slice);
+  }
+}
+
+}  // namespace
+
+SimulatedScan simulate_scan(const TriMesh& mesh, const ScannerOptions& options) {
+  assert(check_scanner_options(options).ok());
+  const ScannerOptions o = booth_for(mesh, options);
+  const double half_angle = std::asin(o.working_radius_mm / o.ring_radius_mm);
+  const std::vector<Head> heads = make_heads(o, half_angle);
+  SimulatedScan scan;
+  scan.booth = o;
+  scan.slices = slice_count(o);
+  const std::vector<std::vector<int>> by_slice = triangles_by_slice(mesh, scan.slices, o.step_mm);
+  const std::vector<Eigen::Vector3d> normals = triangle_normals(mesh);
+  Random rng(o.seed);
+  ScanRun run{mesh, o, half_angle, heads, normals, rng, scan};
+
+  cast_primaries(run, by_slice);
+  const std::size_t total = plan_artefacts(run);
 
   scan.cloud.positions.reserve(total);
   scan.cloud.intensity.reserve(total);
   scan.source.reserve(total);
   scan.ray_origin.reserve(total);
   scan.slice.reserve(total);
-  const auto emit = [&](const Eigen::Vector3d& p, double intensity, PointSource source,
-                        const Eigen::Vector3d& origin, int k) {
-    scan.cloud.positions.push_back(p);
-    scan.cloud.intensity.push_back(static_cast<float>(std::clamp(intensity, 0.0, 1.0)));
-    scan.source.push_back(source);
-    scan.ray_origin.push_back(origin);
-    scan.slice.push_back(k);
-  };
 
   // Pass 2: noise and artefacts, in output order.
-  std::size_t outliers_left = outlier_count, bodies_left = body_count;
-  for (std::size_t n = 0; n < primaries.size(); ++n) {
-    const Primary& pr = primaries[n];
-    const Head& head = heads[static_cast<std::size_t>(pr.camera)];
-    const Eigen::Vector2d& d = head.rays[static_cast<std::size_t>(pr.led)];
-    const double h = slice_height(pr.slice, o.step_mm);
-    const Eigen::Vector3d origin(head.position.x(), head.position.y(), h);
-    const auto on_ray = [&](double t) {
-      const Eigen::Vector2d q = head.position + t * d;
-      return Eigen::Vector3d(q.x(), q.y(), h);
-    };
-    switch (pr.source) {
-      case PointSource::kBody: {
-        const Eigen::Vector3d p = on_ray(pr.range + o.noise_mm * rng.normal());
-        // Selection sampling: exactly outlier_count of the body hits, uniformly.
-        const bool outlier =
-            rng.uniform() * static_cast<double>(bodies_left--) < static_cast<double>(outliers_left);
-        if (outlier) {
-          --outliers_left;
-          const double offset = rng.uniform(kOutlierMinMm, kOutlierMaxMm);
-          const Eigen::Vector2d dir = rotate(-d, rng.uniform(-kOutlierMaxAngle, kOutlierMaxAngle));
-          const Eigen::Vector3d q = p + offset * Eigen::Vector3d(dir.x(), dir.y(), 0.0);
-          emit(q, rng.uniform(kOutlierIntensityMin, kOutlierIntensityMax), PointSource::kOutlier,
-               origin, pr.slice);
-        } else {
-          const double cos_incidence = std::abs(normals[static_cast<std::size_t>(pr.triangle)].dot(
-              Eigen::Vector3d(d.x(), d.y(), 0.0)));
-          const double intensity = kBodyIntensityBase + kBodyIntensityPerCos * cos_incidence +
-                                   kBodyIntensitySigma * rng.normal();
-          emit(p, std::max(intensity, kBodyIntensityMin), PointSource::kBody, origin, pr.slice);
-        }
-        break;
-      }
-      case PointSource::kWall:
-        emit(on_ray(pr.range + o.noise_mm * rng.normal()),
-             rng.uniform(kStructureIntensityMin, kStructureIntensityMax), PointSource::kWall,
-             origin, pr.slice);
-        break;
-      case PointSource::kFloor: {
-        Eigen::Vector3d p = on_ray(pr.range);
-        p.z() = o.noise_mm * rng.normal();
-        emit(p, rng.uniform(kStructureIntensityMin, kStructureIntensityMax), PointSource::kFloor,
-             origin, pr.slice);
-        break;
-      }
-      default:
-        assert(false && "a primary is a body, wall or floor return");
-    }
-    const double far = pr.end_range + (pr.ray_hits_body ? kSecondaryBeyondBodyMm : 0.0);
-    for (int s = 0; s < secondaries_of[n]; ++s) {
-      const double t = rng.uniform(kSecondaryNearFraction * pr.end_range, far);
-      emit(on_ray(t), rng.uniform(kSecondaryIntensityMin, kSecondaryIntensityMax),
-           PointSource::kSecondary, origin, pr.slice);
-    }
-  }
-  assert(outliers_left == 0);
+  for (std::size_t n = 0; n < run.primaries.size(); ++n) emit_primary(run, n);
+  assert(run.outliers_left == 0);
   return scan;
 }
 

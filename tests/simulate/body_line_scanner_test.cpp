@@ -418,6 +418,29 @@ TEST(BodyLineScanner, ArtefactFractionsAndIntensities) {
               kStandardErrors * binomial_se(o.floor_probability, floor_rays));
 }
 
+// Outliers replace body hits, so there are never more than body hits (the rest of the
+// fraction is not made up from other points): with outlier_fraction 1 every body hit is
+// one, displaced 5-40 mm from where the exact scan puts it, on the same ray.
+TEST(BodyLineScanner, OutliersAreAtMostTheBodyHits) {
+  ScannerOptions o = exact_options();
+  const TriMesh mesh = test_cylinder();
+  const SimulatedScan exact = simulate_scan(mesh, o);
+  o.outlier_fraction = 1.0;
+  const SimulatedScan all = simulate_scan(mesh, o);
+  ASSERT_GT(exact.cloud.size(), 1000u);
+  ASSERT_EQ(all.cloud.size(), exact.cloud.size());
+  EXPECT_EQ(count_of(all, PointSource::kBody), 0u);
+  EXPECT_EQ(count_of(all, PointSource::kOutlier), count_of(exact, PointSource::kBody));
+  EXPECT_EQ(all.slice, exact.slice);
+  EXPECT_EQ(all.ray_origin, exact.ray_origin);
+  for (std::size_t i = 0; i < all.cloud.size(); ++i) {
+    const double d = (all.cloud.positions[i] - exact.cloud.positions[i]).norm();
+    ASSERT_GE(d, 5.0 - kOnMeshMm) << i;
+    ASSERT_LE(d, 40.0 + kOnMeshMm) << i;
+    ASSERT_GE(all.cloud.intensity[i], 0.85f) << i;
+  }
+}
+
 TEST(BodyLineScanner, DeterministicForASeed) {
   ScannerOptions o;
   const SimulatedScan& a = noisy_scan(o.seed);
