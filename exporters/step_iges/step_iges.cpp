@@ -40,6 +40,37 @@
 #include "core/source_date.h"
 #include "exporters/step_iges/brep.h"
 
+// How the STEP and IGES files are made (the contracts are in step_iges.h).
+//
+// Both write one solid: the closed B-rep built directly from the patch adjacency
+// (exporters/step_iges/brep.h), checked (one closed shell, every edge in two faces,
+// positive volume) before anything is written; BRepCheck_Analyzer runs in the tests. Faces
+// are exact: non-rational bicubic B-spline surfaces whose poles are the patches' control
+// points. Units are millimetres. Both write under a temporary name beside `path` and rename
+// it into place only when the writer reports success and the file is complete. The area
+// and volume in the STEP file are in.measures' (measure_surface's result for in.surface).
+//
+// STEP: schema AP214 (AUTOMOTIVE_DESIGN), AP242 or AP203 (CONFIG_CONTROL_DESIGN). One
+// MANIFOLD_SOLID_BREP over a CLOSED_SHELL of B_SPLINE_SURFACE_WITH_KNOTS faces:
+//  - StepFaces::kPatch: one face per patch (knots {0, 1}, multiplicity 4);
+//  - StepFaces::kSegment: a few faces per body segment, each a maximal regular block of
+//    that segment's patches merged into one multi-span B-spline with interior knots of
+//    multiplicity 3 (the same surface exactly; the head of brep.cpp says how blocks are
+//    chosen and why a segment is not a single face).
+// The area (mm2) and volume (mm3) are STEP validation properties of the solid
+// (PROPERTY_DEFINITION 'geometric validation property', written by STEPCAFControl_Writer
+// from XCAFDoc_Area / XCAFDoc_Volume), and the header's FILE_DESCRIPTION repeats them in
+// words. Edges carry their 3D curve only (EDGE_CURVE over a B_SPLINE_CURVE_WITH_KNOTS)
+// unless `pcurves`: then each is a SURFACE_CURVE with its line in the parameter plane of
+// both faces as well (one third of the file and of the write time, measured by
+// bench_step_iges; OCCT's and FreeCAD's readers make the same lines when they are missing,
+// and read both files as the same valid solid).
+//
+// IGES: the global section names the product (in.product_name) and the file.
+//
+// CadWriter keeps each solid it builds for the next output, so that
+// `-o body.step -o body.igs` builds the B-rep once.
+
 namespace bodyskin {
 
 namespace {

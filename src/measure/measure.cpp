@@ -4,6 +4,53 @@
 #include <cmath>
 #include <numbers>
 
+// How measure.h's figures are computed (the contracts are in the header).
+//
+// Area and volume by Gauss-Legendre quadrature over every patch; volume by the
+// divergence theorem, V = 1/3 * integral of (S . n) dA, which needs a closed,
+// outward-oriented surface. gauss_legendre finds the rule by Newton's iteration on the
+// Legendre polynomial P_n.
+//
+// Quadrature order. For a bicubic patch write S = a0 + a1 u + a2 u^2 + a3 u^3 (a_k
+// cubic in v). Su is degree 2 and Sv degree 3 in u, so the volume integrand
+// S . (Su x Sv) = det[S, Su, Sv] looks degree 8 in u; but its u^8 coefficient is
+// det[a3, 3 a3, a3'] = 0 (a repeated column), so it is degree 7 in u, and likewise in v
+// (the u^7 coefficient, det[a2, a3, a3'], is not zero in general). An n-point
+// Gauss-Legendre rule is exact for degree 2n - 1: n >= 4 integrates the volume exactly,
+// up to rounding (tests/measure: VolumeExactFromFourPoints; 3 points are not). Collapsed
+// rows change nothing: the integrand is still that polynomial, merely zero along them.
+// The area integrand |Su x Sv| is the square root of a polynomial of degree 10 in each
+// variable: not a polynomial (except on flat patches, where it is the Jacobian, degree
+// 5, exact from 3 points), so the area converges (exponentially: the integrand is
+// analytic where Su x Sv != 0). The default of 8 points gives the volume exactly and the
+// area to ~1e-9 relative on a coarse, strongly curved test torus of 48 patches (45 x 60
+// degree spans), 2e-13 on a 32-patch sphere (AreaQuadratureConverges). On the sample
+// body it is 4.2e-6 low against 32 points (1594308.2 vs 1594314.9 mm2): the error sits on
+// the rough patches (poles, pinched or strongly skewed ones at the joins, where |Su x Sv|
+// nearly vanishes). That is kept on purpose: OpenCASCADE's BRepGProp, hence FreeCAD's
+// Shape.Area, integrate single-span bicubic faces with the same 8-point rule, so the
+// report agrees with what CAD receivers compute from the exported faces to ~1e-12, and
+// 4e-6 is far below the reconstruction's own error (~1 %). Cost grows as n^2.
+//
+// Segment volumes (segment_volume_mm3): each segment region is closed across its joins:
+// the region's patches plus, over every shared edge whose two patches belong to different
+// segments, the cone from one apex per pair of segments (the mean of the corners of their
+// shared edges: the middle of the join loop) to the edge's curve. Both regions of a join
+// use the same cone with opposite orientation, so the segment volumes add up to volume_mm3
+// exactly (rounding aside); a flat join loop gives the volume cut off by its plane.
+//
+// G1 (g1_max_deg): mismatched edges have no common point, so only edges whose control
+// points match are sampled. Where a normal is undefined (|Su x Sv| ~ 0 at a collapsed
+// corner) the sample moves along the edge towards its middle by kNormalSteps: the same
+// surface point on both patches.
+//
+// Poles (pole_max_deg). Per-edge G1 cannot see a pole without a tangent plane (a cone tip:
+// neighbours agree along every shared edge), so the pole figure is the largest angle
+// between the limit normals at the pole over every patch and direction meeting there.
+//
+// asymmetric_sides, g1_skipped_samples, g1_max_patch and g1_max_side are additions to the
+// original contract of SurfaceMeasures.
+
 namespace bodyskin {
 
 namespace {
