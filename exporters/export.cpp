@@ -83,114 +83,162 @@ struct Output {
   Status status = ok_status();
 };
 
-}  // namespace
-
-Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
-                     const ExportOptions& options) {
-  BODYSKIN_RETURN_IF_ERROR(check_selection(input));
-  std::vector<Output> outs;
+// The outputs of `paths` in the order given; the first unknown extension is the error.
+Status parse_outputs(const std::vector<std::string>& paths, std::vector<Output>& outs) {
   for (const std::string& path : paths) {
     auto format = export_format_of(path);
     BODYSKIN_TRY(format);
     outs.push_back({path, *format});
   }
-  // A tolerance too fine for the surface fails here, before any lane starts.
+  return ok_status();
+}
+
+// The triangle budget, checked once if any output is a mesh format.
+Status check_mesh_budget(const std::vector<Output>& outs, const ExportInput& input,
+                         const ExportOptions& options) {
   for (const Output& o : outs) {
     if (!is_mesh_format(o.format)) continue;
     BODYSKIN_RETURN_IF_ERROR(check_triangle_budget(*input.surface, options.tolerance_mm));
     break;
   }
-  // Three lanes, each in the order given: STEP here; IGES in a child process when STEP
-  // is written too (else here); glTF, STL and OBJ on a thread, from one tessellation.
-  // The B-rep that STEP (per-patch faces) and IGES share is built before the fork.
-  CadWriter cad(input);
-  bool step = false, iges = false;
-  for (const Output& o : outs) {
-    step |= o.format == ExportFormat::kStep;
-    iges |= o.format == ExportFormat::kIges;
-  }
-  const auto write_iges_outputs = [&]() -> Status {
-    for (Output& o : outs) {
-      if (o.format != ExportFormat::kIges) continue;
-      Status s = cad.write_iges(o.path, options.iges_form);
-      if (!s.ok()) return s;
-    }
-    return ok_status();
-  };
-  std::optional<ChildJob> iges_child;
-  if (step && iges) {
-    Status built = cad.prepare(options.step_faces);
-    if (!built.ok()) return built;
-    std::vector<std::string> iges_paths;
-    for (const Output& o : outs) {
-      if (o.format == ExportFormat::kIges) iges_paths.push_back(o.path);
-    }
-    iges_child.emplace(write_iges_outputs, iges_paths);
-  }
-  const auto write_mesh_outputs = [&] {
-    std::optional<Tessellation> tess;
-    for (Output& o : outs) {
-      if (!is_mesh_format(o.format)) continue;
-      if (!tess) {
-        tess = tessellate_adaptive(*input.surface, options.tolerance_mm, /*uvs=*/false);
-        if (!input.selection.empty()) tess = keep_patches(*tess, input.selection);
-      }
-      switch (o.format) {
-        case ExportFormat::kGlb:
-        case ExportFormat::kGltf:
-          o.status = write_gltf(
-              o.path, *tess, *input.surface, input,
-              GltfOptions{o.format == ExportFormat::kGlb, options.draco, options.draco_bits});
-          break;
-        case ExportFormat::kStl:
-          o.status = write_stl(o.path, *tess, input.product_name);
-          break;
-        default:
-          o.status = write_obj(o.path, *tess, *input.surface);
-          break;
-      }
-      if (!o.status.ok()) break;
-    }
-  };
-  // After the fork: the child has no threads but its own.
-  std::thread mesh_lane([&] {
-    try {
-      write_mesh_outputs();
-    } catch (const std::exception& e) {  // e.g. bad_alloc: reported, not terminate()
-      for (Output& o : outs) {
-        if (is_mesh_format(o.format) && o.status.ok()) {
-          o.status = Error{ExitCode::kInternal, o.path + ": " + e.what()};
-          break;
-        }
-      }
-    }
-  });
+  return ok_status();
+}
 
+// What the lanes of write_exports share: the outputs, each with its status (the mesh
+// lane's), and the CAD writer of STEP and IGES.
+struct Lanes {
+  Lanes(std::vector<Output> o, const ExportInput& in, const ExportOptions& opts)
+      : outs(std::move(o)), input(in), options(opts), cad(in) {
+    for (const Output& x : outs) {
+      step |= x.format == ExportFormat::kStep;
+      iges |= x.format == ExportFormat::kIges;
+    }
+  }
+
+  std::vector<Output> outs;
+  const ExportInput& input;
+  const ExportOptions& options;
+  CadWriter cad;
+  bool step = false, iges = false;  // any output of the format
+};
+
+Status write_iges_outputs(Lanes& lanes) {
+  for (Output& o : lanes.outs) {
+    if (o.format != ExportFormat::kIges) continue;
+    Status s = lanes.cad.write_iges(o.path, lanes.options.iges_form);
+    if (!s.ok()) return s;
+  }
+  return ok_status();
+}
+
+std::vector<std::string> iges_paths(const std::vector<Output>& outs) {
+  std::vector<std::string> paths;
+  for (const Output& o : outs) {
+    if (o.format == ExportFormat::kIges) paths.push_back(o.path);
+  }
+  return paths;
+}
+
+void write_mesh_outputs(Lanes& lanes) {
+  const ExportInput& input = lanes.input;
+  const ExportOptions& options = lanes.options;
+  std::optional<Tessellation> tess;
+  for (Output& o : lanes.outs) {
+    if (!is_mesh_format(o.format)) continue;
+    if (!tess) {
+      tess = tessellate_adaptive(*input.surface, options.tolerance_mm, /*uvs=*/false);
+      if (!input.selection.empty()) tess = keep_patches(*tess, input.selection);
+    }
+    switch (o.format) {
+      case ExportFormat::kGlb:
+      case ExportFormat::kGltf:
+        o.status = write_gltf(
+            o.path, *tess, *input.surface, input,
+            GltfOptions{o.format == ExportFormat::kGlb, options.draco, options.draco_bits});
+        break;
+      case ExportFormat::kStl:
+        o.status = write_stl(o.path, *tess, input.product_name);
+        break;
+      default:
+        o.status = write_obj(o.path, *tess, *input.surface);
+        break;
+    }
+    if (!o.status.ok()) break;
+  }
+}
+
+// The mesh lane's thread: its failures go into the outputs' statuses.
+void run_mesh_lane(Lanes& lanes) {
+  try {
+    write_mesh_outputs(lanes);
+  } catch (const std::exception& e) {  // e.g. bad_alloc: reported, not terminate()
+    for (Output& o : lanes.outs) {
+      if (is_mesh_format(o.format) && o.status.ok()) {
+        o.status = Error{ExitCode::kInternal, o.path + ": " + e.what()};
+        break;
+      }
+    }
+  }
+}
+
+Status write_step_outputs(Lanes& lanes) {
+  const ExportOptions& options = lanes.options;
   Status cad_status = ok_status();
   try {
-    for (Output& o : outs) {
+    for (Output& o : lanes.outs) {
       if (o.format != ExportFormat::kStep) continue;
-      cad_status =
-          cad.write_step(o.path, options.step_schema, options.step_faces, options.step_pcurves);
+      cad_status = lanes.cad.write_step(o.path, options.step_schema, options.step_faces,
+                                        options.step_pcurves);
       if (!cad_status.ok()) break;
     }
   } catch (const std::exception& e) {  // the mesh lane must be joined, not terminate()d
     cad_status = Error{ExitCode::kInternal, std::string("STEP: ") + e.what()};
   }
-  Status iges_status = ok_status();
-  if (iges_child) {
-    iges_status = iges_child->wait();
-  } else if (iges && cad_status.ok()) {
-    iges_status = write_iges_outputs();
-  }
-  mesh_lane.join();
-  // The first failure: STEP's, then IGES', then the mesh formats' (the lanes all ran to their end).
+  return cad_status;
+}
+
+// The first failure: STEP's, then IGES', then the mesh formats' (the lanes all ran to their end).
+Status first_failure(const Status& cad_status, const Status& iges_status,
+                     const std::vector<Output>& outs) {
   if (!cad_status.ok()) return cad_status;
   if (!iges_status.ok()) return iges_status;
   for (const Output& o : outs) {
     if (!o.status.ok()) return o.status;
   }
   return ok_status();
+}
+
+}  // namespace
+
+Status write_exports(const std::vector<std::string>& paths, const ExportInput& input,
+                     const ExportOptions& options) {
+  BODYSKIN_RETURN_IF_ERROR(check_selection(input));
+  std::vector<Output> outs;
+  BODYSKIN_RETURN_IF_ERROR(parse_outputs(paths, outs));
+  // A tolerance too fine for the surface fails here, before any lane starts.
+  BODYSKIN_RETURN_IF_ERROR(check_mesh_budget(outs, input, options));
+  // Three lanes, each in the order given: STEP here; IGES in a child process when STEP
+  // is written too (else here); glTF, STL and OBJ on a thread, from one tessellation.
+  // The B-rep that STEP (per-patch faces) and IGES share is built before the fork.
+  Lanes lanes(std::move(outs), input, options);
+  std::optional<ChildJob> iges_child;
+  if (lanes.step && lanes.iges) {
+    Status built = lanes.cad.prepare(options.step_faces);
+    if (!built.ok()) return built;
+    iges_child.emplace([&lanes] { return write_iges_outputs(lanes); }, iges_paths(lanes.outs));
+  }
+  // After the fork: the child has no threads but its own.
+  std::thread mesh_lane([&lanes] { run_mesh_lane(lanes); });
+
+  const Status cad_status = write_step_outputs(lanes);
+  Status iges_status = ok_status();
+  if (iges_child) {
+    iges_status = iges_child->wait();
+  } else if (lanes.iges && cad_status.ok()) {
+    iges_status = write_iges_outputs(lanes);
+  }
+  mesh_lane.join();
+  return first_failure(cad_status, iges_status, lanes.outs);
 }
 
 }  // namespace bodyskin

@@ -258,6 +258,108 @@ Status write_gltf_and_bin(const std::string& path, const std::string& bin_path,
   return s;
 }
 
+// Draco's shared quantization grid: the bounding cube of the whole body.
+struct DracoGrid {
+  std::array<float, 3> origin{};
+  float range = 0;
+};
+
+DracoGrid draco_grid(const std::vector<Primitive>& prims) {
+  std::array<float, 3> origin{}, hi{};
+  origin.fill(std::numeric_limits<float>::infinity());
+  hi.fill(-std::numeric_limits<float>::infinity());
+  for (const Primitive& p : prims) {
+    for (int c = 0; c < 3; ++c) {
+      origin[c] = std::min(origin[c], p.min[c]);
+      hi[c] = std::max(hi[c], p.max[c]);
+    }
+  }
+  float range = 0;
+  for (int c = 0; c < 3; ++c) range = std::max(range, hi[c] - origin[c]);
+  // Rounding in origin + range must not leave the top vertices outside the grid.
+  range = std::nextafter(range * (1 + 1e-6f), std::numeric_limits<float>::infinity());
+  return {origin, range};
+}
+
+// The arrays of the document that the primitives append to, and the binary buffer.
+struct Scene {
+  Json nodes = Json::array(), meshes = Json::array(), accessors = Json::array(),
+       views = Json::array(), children = Json::array();
+  BinBuilder bin;
+};
+
+// One primitive's three accessors (indices, positions, normals) before their common
+// fields are set.
+struct Accessors {
+  Json ind, pos, nrm;
+};
+
+// `p` Draco-compressed: one buffer view, referenced by the primitive's extension; the
+// accessors get the decoded counts and bounds.
+Status add_draco(Scene& scene, const Primitive& p, int draco_bits, const DracoGrid& grid,
+                 const std::string& path, Json& prim, Accessors& a) {
+  auto enc = draco_encode(p, draco_bits, grid.origin, grid.range, path);
+  BODYSKIN_TRY(enc);
+  a.ind["count"] = 3 * enc->faces;
+  a.pos["count"] = enc->points;
+  a.pos["min"] = vec3(enc->min);
+  a.pos["max"] = vec3(enc->max);
+  a.nrm["count"] = enc->points;
+  const int view = scene.bin.add(enc->bytes.data(), enc->bytes.size(), std::nullopt, scene.views);
+  prim["extensions"] = {
+      {"KHR_draco_mesh_compression",
+       {{"bufferView", view},
+        {"attributes", {{"POSITION", enc->position_id}, {"NORMAL", enc->normal_id}}}}}};
+  return ok_status();
+}
+
+// `p` as it is: a buffer view per accessor.
+void add_plain(Scene& scene, const Primitive& p, bool u16, Accessors& a) {
+  BinBuilder& bin = scene.bin;
+  Json& views = scene.views;
+  if (u16) {
+    const std::vector<std::uint16_t> narrow(p.indices.begin(), p.indices.end());
+    a.ind["bufferView"] = bin.add(narrow.data(), narrow.size() * 2, kElementArrayBuffer, views);
+  } else {
+    a.ind["bufferView"] =
+        bin.add(p.indices.data(), p.indices.size() * 4, kElementArrayBuffer, views);
+  }
+  a.ind["count"] = p.indices.size();
+  a.pos["bufferView"] = bin.add(p.positions.data(), p.positions.size() * 4, kArrayBuffer, views);
+  a.pos["count"] = p.positions.size() / 3;
+  a.pos["min"] = vec3(p.min);
+  a.pos["max"] = vec3(p.max);
+  a.nrm["bufferView"] = bin.add(p.normals.data(), p.normals.size() * 4, kArrayBuffer, views);
+  a.nrm["count"] = p.normals.size() / 3;
+}
+
+// `p` as a mesh of one primitive and a child node of the root.
+Status add_primitive(Scene& scene, const Primitive& p, const GltfOptions& options,
+                     const DracoGrid& grid, const std::string& path) {
+  const bool u16 = fits_u16(p);
+  Json prim = {{"mode", kTriangles}};
+  Accessors a;
+  a.ind = {{"componentType", u16 ? kUnsignedShort : kUnsignedInt}, {"type", "SCALAR"}};
+  a.pos = {{"componentType", kFloat}, {"type", "VEC3"}};
+  a.nrm = {{"componentType", kFloat}, {"type", "VEC3"}};
+  if (options.draco) {
+    BODYSKIN_RETURN_IF_ERROR(add_draco(scene, p, options.draco_bits, grid, path, prim, a));
+  } else {
+    add_plain(scene, p, u16, a);
+  }
+  Json& accessors = scene.accessors;
+  const int base = static_cast<int>(accessors.size());
+  accessors.push_back(std::move(a.ind));
+  accessors.push_back(std::move(a.pos));
+  accessors.push_back(std::move(a.nrm));
+  prim["indices"] = base;
+  prim["attributes"] = {{"POSITION", base + 1}, {"NORMAL", base + 2}};
+  scene.meshes.push_back({{"name", to_string(p.segment)}, {"primitives", Json::array({prim})}});
+  scene.children.push_back(scene.nodes.size());
+  scene.nodes.push_back({{"name", to_string(p.segment)}, {"mesh", scene.meshes.size() - 1}});
+  return ok_status();
+}
+
 }  // namespace
 
 Status write_gltf(const std::string& path, const Tessellation& tess, const PatchSurface& surface,
@@ -277,90 +379,32 @@ Status write_gltf(const std::string& path, const Tessellation& tess, const Patch
     doc["extensionsUsed"] = Json::array({"KHR_draco_mesh_compression"});
     doc["extensionsRequired"] = Json::array({"KHR_draco_mesh_compression"});
   }
-  Json nodes = Json::array(), meshes = Json::array(), accessors = Json::array(),
-       views = Json::array(), children = Json::array();
-  nodes.push_back({{"name", input.product_name},
-                   {"rotation", Json::array({-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)})}});
+  Scene scene;
+  scene.nodes.push_back({{"name", input.product_name},
+                         {"rotation", Json::array({-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)})}});
 
-  // Draco's shared quantization grid: the bounding cube of the whole body.
-  std::array<float, 3> origin{}, hi{};
-  origin.fill(std::numeric_limits<float>::infinity());
-  hi.fill(-std::numeric_limits<float>::infinity());
+  const DracoGrid grid = draco_grid(prims);
   for (const Primitive& p : prims) {
-    for (int c = 0; c < 3; ++c) {
-      origin[c] = std::min(origin[c], p.min[c]);
-      hi[c] = std::max(hi[c], p.max[c]);
-    }
+    BODYSKIN_RETURN_IF_ERROR(add_primitive(scene, p, options, grid, path));
   }
-  float range = 0;
-  for (int c = 0; c < 3; ++c) range = std::max(range, hi[c] - origin[c]);
-  // Rounding in origin + range must not leave the top vertices outside the grid.
-  range = std::nextafter(range * (1 + 1e-6f), std::numeric_limits<float>::infinity());
-
-  BinBuilder bin;
-  for (const Primitive& p : prims) {
-    const bool u16 = fits_u16(p);
-    Json prim = {{"mode", kTriangles}};
-    Json ind = {{"componentType", u16 ? kUnsignedShort : kUnsignedInt}, {"type", "SCALAR"}};
-    Json pos = {{"componentType", kFloat}, {"type", "VEC3"}};
-    Json nrm = {{"componentType", kFloat}, {"type", "VEC3"}};
-    if (draco) {
-      auto enc = draco_encode(p, draco_bits, origin, range, path);
-      BODYSKIN_TRY(enc);
-      ind["count"] = 3 * enc->faces;
-      pos["count"] = enc->points;
-      pos["min"] = vec3(enc->min);
-      pos["max"] = vec3(enc->max);
-      nrm["count"] = enc->points;
-      const int view = bin.add(enc->bytes.data(), enc->bytes.size(), std::nullopt, views);
-      prim["extensions"] = {
-          {"KHR_draco_mesh_compression",
-           {{"bufferView", view},
-            {"attributes", {{"POSITION", enc->position_id}, {"NORMAL", enc->normal_id}}}}}};
-    } else {
-      if (u16) {
-        const std::vector<std::uint16_t> narrow(p.indices.begin(), p.indices.end());
-        ind["bufferView"] = bin.add(narrow.data(), narrow.size() * 2, kElementArrayBuffer, views);
-      } else {
-        ind["bufferView"] =
-            bin.add(p.indices.data(), p.indices.size() * 4, kElementArrayBuffer, views);
-      }
-      ind["count"] = p.indices.size();
-      pos["bufferView"] = bin.add(p.positions.data(), p.positions.size() * 4, kArrayBuffer, views);
-      pos["count"] = p.positions.size() / 3;
-      pos["min"] = vec3(p.min);
-      pos["max"] = vec3(p.max);
-      nrm["bufferView"] = bin.add(p.normals.data(), p.normals.size() * 4, kArrayBuffer, views);
-      nrm["count"] = p.normals.size() / 3;
-    }
-    const int base = static_cast<int>(accessors.size());
-    accessors.push_back(std::move(ind));
-    accessors.push_back(std::move(pos));
-    accessors.push_back(std::move(nrm));
-    prim["indices"] = base;
-    prim["attributes"] = {{"POSITION", base + 1}, {"NORMAL", base + 2}};
-    meshes.push_back({{"name", to_string(p.segment)}, {"primitives", Json::array({prim})}});
-    children.push_back(nodes.size());
-    nodes.push_back({{"name", to_string(p.segment)}, {"mesh", meshes.size() - 1}});
-  }
-  if (!children.empty()) nodes[0]["children"] = std::move(children);
+  if (!scene.children.empty()) scene.nodes[0]["children"] = std::move(scene.children);
 
   const std::string bin_path = gltf_buffer_path(path);
-  Json buffer = {{"byteLength", bin.bytes().size()}};
+  Json buffer = {{"byteLength", scene.bin.bytes().size()}};
   if (!binary) buffer["uri"] = uri_of(std::filesystem::path(bin_path).filename().string());
 
   doc["scene"] = 0;
   doc["scenes"] = Json::array({Json{{"name", input.product_name}, {"nodes", Json::array({0})}}});
-  doc["nodes"] = std::move(nodes);
-  if (!meshes.empty()) {
-    doc["meshes"] = std::move(meshes);
-    doc["accessors"] = std::move(accessors);
-    doc["bufferViews"] = std::move(views);
+  doc["nodes"] = std::move(scene.nodes);
+  if (!scene.meshes.empty()) {
+    doc["meshes"] = std::move(scene.meshes);
+    doc["accessors"] = std::move(scene.accessors);
+    doc["bufferViews"] = std::move(scene.views);
     doc["buffers"] = Json::array({std::move(buffer)});
   }
 
-  if (binary) return write_glb(path, dump_json(doc), bin.bytes());
-  return write_gltf_and_bin(path, bin_path, dump_json(doc, 1), bin.bytes());
+  if (binary) return write_glb(path, dump_json(doc), scene.bin.bytes());
+  return write_gltf_and_bin(path, bin_path, dump_json(doc, 1), scene.bin.bytes());
 }
 
 }  // namespace bodyskin

@@ -33,6 +33,55 @@
 #include "core/disjoint_set.h"
 #include "measure/measure.h"
 
+// How the B-rep is built (the contracts are in brep.h).
+//
+// Topology, per face (see face_blocks):
+//  - one TopoDS_Vertex per corner class: patch corners joined through shared sides and
+//    collapsed rows (shared corners are bit-identical points, PatchSurface contract);
+//  - one TopoDS_Edge per shared side between two faces: 3D curve the cubic Bezier of
+//    the four shared control points, walked as the side of the lower (patch, side); a
+//    straight-line pcurve on each of the two faces;
+//  - one degenerated edge (no 3D curve, BRep_Builder::Degenerated) per collapsed row;
+//  - one face per FaceBlock: a non-rational bicubic Geom_BSplineSurface whose poles are the
+//    patches' control points, outer wire counter-clockwise in (u, v) so that the face is
+//    FORWARD with Su x Sv pointing out of the body (the PatchSurface convention);
+//  - one closed shell, one solid.
+// Curves and pcurves agree up to rounding (they are the same polynomials), so every
+// tolerance is Precision::Confusion(); vertices at collapsed rows that are equal only to
+// kDegenerateSideRelTol get the tolerance that covers their corners.
+//
+// Face blocks (face_blocks, StepFaces::kSegment). A segment is not one tensor-product
+// rectangle of patches: around an extraordinary vertex (valence 3 or 5: armpits, crotch)
+// and across the seam of each of its tubes the grid does not continue, so a segment is at
+// best a few rectangular blocks (the body: 20 blocks such as 21 x 43). Blocks that are more
+// than one span wide in u, though, are integrated wrongly by OpenCASCADE's default
+// BRepGProp rule (a fixed Gauss rule over the whole u range, not per knot span), hence by
+// FreeCAD's Shape.Volume: 1.8e-3 off in area and 1e-2 in volume on the sample body. Strips
+// (one span in u, many in v) integrate like single patches, so kSegment merges strips:
+// every patch not yet in a face seeds one, extended back along the grid to the start of its
+// run and then forward while the next patch is in the same segment, not yet used,
+// continues the grid (its side towards the strip walked the same way) and touches the
+// strip only through the cell before it (a strip never closes a ring: it would meet itself
+// along an edge); of the seed's four turns the longest strip is kept. The face is the
+// B-spline of the cells' Bezier control points with knots {0, 1} (multiplicity 4) in u and
+// 0, 1, .., cells in v, interior multiplicity 3: the same surface exactly, C0-joined spans,
+// bit-identical poles. The sample body's 5,146 patches become 129 faces (most strips run
+// the 42 to 44 patches along a limb or the torso).
+//
+// build_solid's checks. The orientation test uses the surface's own volume
+// (measure_surface, exact for bicubic patches): OCCT's face normals are Su x Sv (faces
+// FORWARD), so its sign is the solid's orientation (the tests compare BRepGProp's volume;
+// computing that here would cost 1.5 s on the body, against 0.1 s for the build). The
+// writers skip BRepCheck_Analyzer (1.5 s on the body, more than the build itself): the
+// B-rep is valid by construction, and the tests run the analyzer on every kind of surface
+// the builder meets (cube, sphere with poles, torus, turned domains, the body in both face
+// modes) with kFull.
+//
+// self_interfering_face_pairs runs BOPAlgo_ArgumentAnalyzer in its self-interference mode
+// (BOPAlgo_CheckerSI): it finds what a boolean, an offset or a shell of the solid stumbles
+// on (issue 14 point 5; measure/crossings.h finds the same folds on a tessellation, in a
+// fraction of the time).
+
 namespace bodyskin::brep {
 
 namespace {
@@ -245,131 +294,183 @@ std::vector<FaceBlock> face_blocks(const PatchSurface& surface, StepFaces faces)
   return blocks;
 }
 
+namespace {
+
+// Edges on block boundaries, indexed 4 * patch + side; `flipped`: the edge runs
+// against that side's walk (it was made from the neighbour's side).
+struct SideEdge {
+  TopoDS_Edge edge;
+  bool flipped = false;
+};
+
+// What the steps of build_solid share: the surface and its faces, then the topology in
+// the order it is built (vertices, edges, the shell).
+struct SolidBuild {
+  explicit SolidBuild(const PatchSurface& s) : surface(s), n(s.patches.size()) {}
+
+  const PatchSurface& surface;
+  const double tol = Precision::Confusion();
+  const std::size_t n;
+  std::vector<FaceBlock> blocks;
+  std::vector<int> block_of;                   // per patch: its block
+  std::vector<std::array<bool, 4>> collapsed;  // per patch side: side_is_degenerate
+  DisjointSet classes;                         // of patch corners (join_corners)
+  std::vector<double> spread;                  // per class root: farthest corner from the root's
+  BRep_Builder builder;
+  std::vector<TopoDS_Vertex> vertex;  // per class root, made on first use (vertex_at)
+  std::vector<SideEdge> edge_of;
+  std::vector<TopoDS_Edge> edges;
+  TopoDS_Shell shell;
+};
+
+// The faces, the block of each patch, and which sides are collapsed.
+void index_blocks(SolidBuild& sb, StepFaces faces) {
+  const std::size_t n = sb.n;
+  sb.blocks = face_blocks(sb.surface, faces);
+  sb.block_of.assign(n, -1);
+  for (std::size_t b = 0; b < sb.blocks.size(); ++b) {
+    for (int p : sb.blocks[b].patches)
+      sb.block_of[static_cast<std::size_t>(p)] = static_cast<int>(b);
+  }
+  sb.collapsed.resize(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int s = 0; s < 4; ++s) sb.collapsed[p][s] = side_is_degenerate(sb.surface.patches[p], s);
+  }
+}
+
+// Vertices: corners joined through shared sides and collapsed rows.
+void join_corners(SolidBuild& sb) {
+  const std::size_t n = sb.n;
+  const PatchSurface& surface = sb.surface;
+  // Classes over patch corners 4 * patch + (u ? 1 : 0) + (v ? 2 : 0); a's set joins b's.
+  sb.classes = DisjointSet(4 * n);
+  auto unite = [&](int a, int b) { sb.classes.unite_into(b, a); };
+  for (std::size_t p = 0; p < n; ++p) {
+    const int base = 4 * static_cast<int>(p);
+    for (int s = 0; s < 4; ++s) {
+      const int first = base + side_corner(s, false), last = base + side_corner(s, true);
+      if (sb.collapsed[p][s]) {
+        unite(first, last);
+        continue;
+      }
+      const PatchSide& link = surface.adjacency[p][s];
+      const int qbase = 4 * link.patch;
+      unite(first, qbase + side_corner(link.side, link.reversed));
+      unite(last, qbase + side_corner(link.side, !link.reversed));
+    }
+  }
+  sb.spread.assign(4 * n, 0.0);
+  for (std::size_t c = 0; c < 4 * n; ++c) {
+    const std::size_t r = static_cast<std::size_t>(sb.classes.find(static_cast<int>(c)));
+    const double d = (corner_point(surface.patches[c / 4].cp, static_cast<int>(c % 4)) -
+                      corner_point(surface.patches[r / 4].cp, static_cast<int>(r % 4)))
+                         .norm();
+    sb.spread[r] = std::max(sb.spread[r], d);
+  }
+  sb.vertex.resize(4 * n);
+}
+
+const TopoDS_Vertex& vertex_at(SolidBuild& sb, std::size_t patch, int corner) {
+  const std::size_t r =
+      static_cast<std::size_t>(sb.classes.find(4 * static_cast<int>(patch) + corner));
+  if (sb.vertex[r].IsNull()) {
+    sb.builder.MakeVertex(
+        sb.vertex[r], to_gp(corner_point(sb.surface.patches[r / 4].cp, static_cast<int>(r % 4))),
+        sb.tol + sb.spread[r]);
+  }
+  return sb.vertex[r];
+}
+
+// The edges of block boundaries and of collapsed rows (degenerated), with their vertices.
+void make_edges(SolidBuild& sb) {
+  const std::size_t n = sb.n;
+  const PatchSurface& surface = sb.surface;
+  sb.edge_of.resize(4 * n);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      SideEdge& se = sb.edge_of[4 * p + static_cast<std::size_t>(s)];
+      if (!se.edge.IsNull()) continue;
+      const TopoDS_Vertex& v0 = vertex_at(sb, p, side_corner(s, false));
+      const TopoDS_Vertex& v1 = vertex_at(sb, p, side_corner(s, true));
+      if (sb.collapsed[p][s]) {
+        sb.builder.MakeEdge(se.edge);
+        sb.builder.Degenerated(se.edge, true);
+      } else {
+        const PatchSide& link = surface.adjacency[p][s];
+        if (sb.block_of[static_cast<std::size_t>(link.patch)] == sb.block_of[p])
+          continue;  // inside a face
+        sb.builder.MakeEdge(se.edge, bezier_curve(side_points(surface.patches[p], s)), sb.tol);
+        sb.edge_of[4 * static_cast<std::size_t>(link.patch) + static_cast<std::size_t>(link.side)] =
+            {se.edge, link.reversed};
+      }
+      sb.builder.Add(se.edge, v0.Oriented(TopAbs_FORWARD));
+      sb.builder.Add(se.edge, v1.Oriented(TopAbs_REVERSED));
+      sb.edges.push_back(se.edge);
+    }
+  }
+}
+
+// Side `logical` of cell `cell` of block `b` into `wire`, with its pcurve on `face`.
+void add_side(SolidBuild& sb, const FaceBlock& b, const TopoDS_Face& face, TopoDS_Wire& wire,
+              int cell, int logical) {
+  const std::size_t c = static_cast<std::size_t>(cell);
+  const std::size_t p = static_cast<std::size_t>(b.patches[c]);
+  const SideMap m = kSides[b.rotation[c]][static_cast<std::size_t>(logical)];
+  const SideEdge& se = sb.edge_of[4 * p + static_cast<std::size_t>(m.side)];
+  // The edge parameter t runs along the cell's side (logical walk) unless flipped.
+  const bool flip = m.reversed != se.flipped;
+  const Vector2d at = Vector2d(0, cell) + side_uv(logical, flip ? 1.0 : 0.0);
+  const Vector2d to = Vector2d(0, cell) + side_uv(logical, flip ? 0.0 : 1.0);
+  sb.builder.UpdateEdge(
+      se.edge,
+      new Geom2d_Line(gp_Pnt2d(at.x(), at.y()), gp_Dir2d(to.x() - at.x(), to.y() - at.y())), face,
+      sb.tol);
+  const bool forward = !flip == (logical < 2);  // sides 2 and 3 are walked backwards
+  sb.builder.Add(wire, se.edge.Oriented(forward ? TopAbs_FORWARD : TopAbs_REVERSED));
+}
+
+// Faces: the strip's boundary counter-clockwise in (u, v): first cell's side 0 along
+// +u, the cells' sides 1 along +v, last cell's side 2 along -u, sides 3 along -v.
+void make_faces(SolidBuild& sb) {
+  sb.builder.MakeShell(sb.shell);
+  for (const FaceBlock& b : sb.blocks) {
+    TopoDS_Face face;
+    sb.builder.MakeFace(face, strip_surface(sb.surface, b), sb.tol);
+    TopoDS_Wire wire;
+    sb.builder.MakeWire(wire);
+    const int cells = static_cast<int>(b.patches.size());
+    add_side(sb, b, face, wire, 0, 0);
+    for (int cell = 0; cell < cells; ++cell) add_side(sb, b, face, wire, cell, 1);
+    add_side(sb, b, face, wire, cells - 1, 2);
+    for (int cell = cells - 1; cell >= 0; --cell) add_side(sb, b, face, wire, cell, 3);
+    wire.Closed(true);
+    sb.builder.Add(face, wire);
+    sb.builder.Add(sb.shell, face);
+  }
+}
+
+// The closed shell made a solid.
+TopoDS_Solid make_solid(SolidBuild& sb) {
+  // Every representation (3D curve, both pcurves) on the edge's parameter range.
+  for (const TopoDS_Edge& e : sb.edges) sb.builder.Range(e, 0.0, 1.0);
+  sb.shell.Closed(true);
+  TopoDS_Solid solid;
+  sb.builder.MakeSolid(solid);
+  sb.builder.Add(solid, sb.shell);
+  return solid;
+}
+
+}  // namespace
+
 Result<TopoDS_Solid> build_solid(const PatchSurface& surface, StepFaces faces, SolidCheck check) {
   BODYSKIN_RETURN_IF_ERROR(check_closed(surface));
-  const double tol = Precision::Confusion();
-  const std::size_t n = surface.patches.size();
   try {
-    const std::vector<FaceBlock> blocks = face_blocks(surface, faces);
-    std::vector<int> block_of(n, -1);
-    for (std::size_t b = 0; b < blocks.size(); ++b) {
-      for (int p : blocks[b].patches) block_of[static_cast<std::size_t>(p)] = static_cast<int>(b);
-    }
-    std::vector<std::array<bool, 4>> collapsed(n);
-    for (std::size_t p = 0; p < n; ++p) {
-      for (int s = 0; s < 4; ++s) collapsed[p][s] = side_is_degenerate(surface.patches[p], s);
-    }
-
-    // Vertices: corners joined through shared sides and collapsed rows.
-    // Classes over patch corners 4 * patch + (u ? 1 : 0) + (v ? 2 : 0); a's set joins b's.
-    DisjointSet classes(4 * n);
-    auto unite = [&](int a, int b) { classes.unite_into(b, a); };
-    for (std::size_t p = 0; p < n; ++p) {
-      const int base = 4 * static_cast<int>(p);
-      for (int s = 0; s < 4; ++s) {
-        const int first = base + side_corner(s, false), last = base + side_corner(s, true);
-        if (collapsed[p][s]) {
-          unite(first, last);
-          continue;
-        }
-        const PatchSide& link = surface.adjacency[p][s];
-        const int qbase = 4 * link.patch;
-        unite(first, qbase + side_corner(link.side, link.reversed));
-        unite(last, qbase + side_corner(link.side, !link.reversed));
-      }
-    }
-    std::vector<double> spread(4 * n, 0.0);  // per class root: farthest corner from the root's
-    for (std::size_t c = 0; c < 4 * n; ++c) {
-      const std::size_t r = static_cast<std::size_t>(classes.find(static_cast<int>(c)));
-      const double d = (corner_point(surface.patches[c / 4].cp, static_cast<int>(c % 4)) -
-                        corner_point(surface.patches[r / 4].cp, static_cast<int>(r % 4)))
-                           .norm();
-      spread[r] = std::max(spread[r], d);
-    }
-    BRep_Builder builder;
-    std::vector<TopoDS_Vertex> vertex(4 * n);
-    auto vertex_at = [&](std::size_t patch, int corner) -> const TopoDS_Vertex& {
-      const std::size_t r =
-          static_cast<std::size_t>(classes.find(4 * static_cast<int>(patch) + corner));
-      if (vertex[r].IsNull()) {
-        builder.MakeVertex(vertex[r],
-                           to_gp(corner_point(surface.patches[r / 4].cp, static_cast<int>(r % 4))),
-                           tol + spread[r]);
-      }
-      return vertex[r];
-    };
-
-    // Edges on block boundaries, indexed 4 * patch + side; `flipped`: the edge runs
-    // against that side's walk (it was made from the neighbour's side).
-    struct SideEdge {
-      TopoDS_Edge edge;
-      bool flipped = false;
-    };
-    std::vector<SideEdge> edge_of(4 * n);
-    std::vector<TopoDS_Edge> edges;
-    for (std::size_t p = 0; p < n; ++p) {
-      for (int s = 0; s < 4; ++s) {
-        SideEdge& se = edge_of[4 * p + static_cast<std::size_t>(s)];
-        if (!se.edge.IsNull()) continue;
-        const TopoDS_Vertex& v0 = vertex_at(p, side_corner(s, false));
-        const TopoDS_Vertex& v1 = vertex_at(p, side_corner(s, true));
-        if (collapsed[p][s]) {
-          builder.MakeEdge(se.edge);
-          builder.Degenerated(se.edge, true);
-        } else {
-          const PatchSide& link = surface.adjacency[p][s];
-          if (block_of[static_cast<std::size_t>(link.patch)] == block_of[p])
-            continue;  // inside a face
-          builder.MakeEdge(se.edge, bezier_curve(side_points(surface.patches[p], s)), tol);
-          edge_of[4 * static_cast<std::size_t>(link.patch) + static_cast<std::size_t>(link.side)] =
-              {se.edge, link.reversed};
-        }
-        builder.Add(se.edge, v0.Oriented(TopAbs_FORWARD));
-        builder.Add(se.edge, v1.Oriented(TopAbs_REVERSED));
-        edges.push_back(se.edge);
-      }
-    }
-
-    // Faces: the strip's boundary counter-clockwise in (u, v): first cell's side 0 along
-    // +u, the cells' sides 1 along +v, last cell's side 2 along -u, sides 3 along -v.
-    TopoDS_Shell shell;
-    builder.MakeShell(shell);
-    for (const FaceBlock& b : blocks) {
-      TopoDS_Face face;
-      builder.MakeFace(face, strip_surface(surface, b), tol);
-      TopoDS_Wire wire;
-      builder.MakeWire(wire);
-      auto add_side = [&](int cell, int logical) {
-        const std::size_t c = static_cast<std::size_t>(cell);
-        const std::size_t p = static_cast<std::size_t>(b.patches[c]);
-        const SideMap m = kSides[b.rotation[c]][static_cast<std::size_t>(logical)];
-        const SideEdge& se = edge_of[4 * p + static_cast<std::size_t>(m.side)];
-        // The edge parameter t runs along the cell's side (logical walk) unless flipped.
-        const bool flip = m.reversed != se.flipped;
-        const Vector2d at = Vector2d(0, cell) + side_uv(logical, flip ? 1.0 : 0.0);
-        const Vector2d to = Vector2d(0, cell) + side_uv(logical, flip ? 0.0 : 1.0);
-        builder.UpdateEdge(
-            se.edge,
-            new Geom2d_Line(gp_Pnt2d(at.x(), at.y()), gp_Dir2d(to.x() - at.x(), to.y() - at.y())),
-            face, tol);
-        const bool forward = !flip == (logical < 2);  // sides 2 and 3 are walked backwards
-        builder.Add(wire, se.edge.Oriented(forward ? TopAbs_FORWARD : TopAbs_REVERSED));
-      };
-      const int cells = static_cast<int>(b.patches.size());
-      add_side(0, 0);
-      for (int cell = 0; cell < cells; ++cell) add_side(cell, 1);
-      add_side(cells - 1, 2);
-      for (int cell = cells - 1; cell >= 0; --cell) add_side(cell, 3);
-      wire.Closed(true);
-      builder.Add(face, wire);
-      builder.Add(shell, face);
-    }
-    // Every representation (3D curve, both pcurves) on the edge's parameter range.
-    for (const TopoDS_Edge& e : edges) builder.Range(e, 0.0, 1.0);
-    shell.Closed(true);
-    TopoDS_Solid solid;
-    builder.MakeSolid(solid);
-    builder.Add(solid, shell);
+    SolidBuild sb(surface);
+    index_blocks(sb, faces);
+    join_corners(sb);
+    make_edges(sb);
+    make_faces(sb);
+    TopoDS_Solid solid = make_solid(sb);
     if (check != SolidCheck::kNone) {
       BODYSKIN_RETURN_IF_ERROR(check_solid(solid, check == SolidCheck::kFull));
       const double volume = measure_surface(surface, {4, 1}).volume_mm3;  // 4 points: exact
