@@ -185,20 +185,37 @@ struct Floor {
   std::vector<bool> removed;  // per alive index
 };
 
-Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
-  Floor out;
-  out.removed.assign(alive.size(), false);
-  if (alive.empty()) return out;
+// find_floor's steps, over the heights of the alive points and the uncovered low ones.
+struct FloorSearch {
+  const std::vector<Eigen::Vector3d>& pos;
+  const Ids& alive;
+  std::vector<double> z = {};          // per alive index
+  double z_low = 0;                    // the robust lowest point's (kLowRankMin, kLowRankFraction)
+  std::vector<std::size_t> open = {};  // uncovered low points (alive indices)
+  std::vector<bool> is_open = {};      // per alive index
+  double floor_z = 0, sigma = 0, band = 0;  // of the densest layer of `open` (fit_layer)
+};
 
-  std::vector<double> z(alive.size());
-  for (std::size_t k = 0; k < alive.size(); ++k) z[k] = pos[alive[k]].z();
+// The heights and the robust lowest point.
+void robust_low(FloorSearch& f) {
+  const Ids& alive = f.alive;
+  std::vector<double>& z = f.z;
+  z.resize(alive.size());
+  for (std::size_t k = 0; k < alive.size(); ++k) z[k] = f.pos[alive[k]].z();
   const std::size_t rank = std::min(
       alive.size() - 1,
       std::max(kLowRankMin, static_cast<std::size_t>(kLowRankFraction * double(alive.size()))));
   std::vector<double> zs = z;
   std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(rank), zs.end());
-  const double z_low = zs[rank];
+  f.z_low = zs[rank];
+}
 
+// The low points that no point covers from above.
+void find_open(FloorSearch& f) {
+  const auto& pos = f.pos;
+  const Ids& alive = f.alive;
+  const std::vector<double>& z = f.z;
+  const double z_low = f.z_low;
   Ids cover_ids;
   for (std::size_t k = 0; k < alive.size(); ++k) {
     if (z[k] > z_low + kCoverGapMm && z[k] <= z_low + kCoverGapMm + kCoverHeightMm) {
@@ -216,18 +233,19 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
     return false;
   };
 
-  std::vector<std::size_t> open;  // uncovered low points (alive indices)
-  std::vector<bool> is_open(alive.size(), false);
+  f.is_open.assign(alive.size(), false);
   for (std::size_t k = 0; k < alive.size(); ++k) {
     if (z[k] <= z_low + kFloorSearchMm && !covered(pos[alive[k]])) {
-      open.push_back(k);
-      is_open[k] = true;
+      f.open.push_back(k);
+      f.is_open[k] = true;
     }
   }
-  if (open.size() < kMinFloorPoints) return out;
+}
 
+// The densest thin layer of the uncovered low points: its median height, noise and band.
+void fit_layer(FloorSearch& f) {
   std::vector<double> oz;
-  for (const std::size_t k : open) oz.push_back(z[k]);
+  for (const std::size_t k : f.open) oz.push_back(f.z[k]);
   std::sort(oz.begin(), oz.end());
   // Densest window [oz[i], oz[i] + 2w].
   std::size_t best_i = 0, best_n = 0;
@@ -257,27 +275,36 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
   for (double& x : near) x = std::abs(x - floor_z);
   std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2),
                    near.end());
-  const double sigma = kMadToSigma * near[near.size() / 2];
-  const double band = std::max(kMinFloorBandMm, kFloorSigmas * sigma);
+  f.floor_z = floor_z;
+  f.sigma = kMadToSigma * near[near.size() / 2];
+  f.band = std::max(kMinFloorBandMm, kFloorSigmas * f.sigma);
+}
 
+// Whether the layer is a floor: thin, dense, wide and the bottom of the scan.
+bool is_floor(const FloorSearch& f) {
+  const double floor_z = f.floor_z, band = f.band;
   std::size_t in_band = 0;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   Eigen::Vector2d lo(kInf, kInf), hi(-kInf, -kInf);
-  for (const std::size_t k : open) {
-    if (std::abs(z[k] - floor_z) > band) continue;
+  for (const std::size_t k : f.open) {
+    if (std::abs(f.z[k] - floor_z) > band) continue;
     ++in_band;
-    lo = lo.cwiseMin(pos[alive[k]].head<2>());
-    hi = hi.cwiseMax(pos[alive[k]].head<2>());
+    lo = lo.cwiseMin(f.pos[f.alive[k]].head<2>());
+    hi = hi.cwiseMax(f.pos[f.alive[k]].head<2>());
   }
   std::size_t below = 0;
-  for (const double x : z) below += x < floor_z - band;
-  if (in_band < kMinFloorPoints || double(in_band) < kMinFloorShare * double(open.size()) ||
-      sigma > kMaxFloorSigmaMm || (hi - lo).norm() < kMinFloorSpanMm ||
-      double(below) > kMaxBelowFloorShare * double(in_band)) {
-    return out;
-  }
-  out.fit = {true, floor_z, band};
+  for (const double x : f.z) below += x < floor_z - band;
+  return !(in_band < kMinFloorPoints || double(in_band) < kMinFloorShare * double(f.open.size()) ||
+           f.sigma > kMaxFloorSigmaMm || (hi - lo).norm() < kMinFloorSpanMm ||
+           double(below) > kMaxBelowFloorShare * double(in_band));
+}
 
+// What the floor removes: everything below its band, and the uncovered points in it.
+void mark_floor(const FloorSearch& f, std::vector<bool>& removed) {
+  const auto& pos = f.pos;
+  const Ids& alive = f.alive;
+  const std::vector<double>& z = f.z;
+  const double floor_z = f.floor_z, band = f.band;
   // Uncovered points in the band next to something standing on the floor (a toe tip
   // beside the toes of the slice above the band) stay.
   Ids standing;
@@ -301,9 +328,23 @@ Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
     return false;
   };
   for (std::size_t k = 0; k < alive.size(); ++k) {
-    out.removed[k] =
-        z[k] < floor_z - band || (is_open[k] && z[k] <= floor_z + band && !attached(pos[alive[k]]));
+    removed[k] = z[k] < floor_z - band ||
+                 (f.is_open[k] && z[k] <= floor_z + band && !attached(pos[alive[k]]));
   }
+}
+
+Floor find_floor(const std::vector<Eigen::Vector3d>& pos, const Ids& alive) {
+  Floor out;
+  out.removed.assign(alive.size(), false);
+  if (alive.empty()) return out;
+  FloorSearch f{pos, alive};
+  robust_low(f);
+  find_open(f);
+  if (f.open.size() < kMinFloorPoints) return out;
+  fit_layer(f);
+  if (!is_floor(f)) return out;
+  out.fit = {true, f.floor_z, f.band};
+  mark_floor(f, out.removed);
   return out;
 }
 
@@ -437,20 +478,31 @@ void take_in_sparse_sides(const std::vector<Eigen::Vector3d>& pos, const CellGri
   frontier.insert(frontier.end(), added.begin(), added.end());
 }
 
-// Which of `ids` are connected to the body (see the top of the file).
-std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, const Ids& ids) {
-  std::vector<bool> keep(ids.size(), false);
-  if (ids.empty()) return keep;
-  const CellGrid grid(pos, ids, kVoxelMm);
-  const std::size_t cells = grid.cell_count();
-  const auto cell_index = [](std::int32_t c) { return static_cast<std::size_t>(c); };
+std::size_t cell_index(std::int32_t c) { return static_cast<std::size_t>(c); }
 
-  // Core threshold from the point-weighted distribution of voxel counts: of the whole
-  // scan, or of the voxels' height band where that is lower (density varying with height).
-  std::vector<std::size_t> sizes(cells);
+// connected_to_body's steps, over the voxels of its points and their components.
+struct Voxels {
+  Voxels(const std::vector<Eigen::Vector3d>& p, const Ids& ids)
+      : pos(p), grid(p, ids, kVoxelMm), cells(grid.cell_count()), uf(cells) {}
+  const std::vector<Eigen::Vector3d>& pos;
+  const CellGrid grid;
+  const std::size_t cells;
+  std::vector<std::size_t> sizes;  // points per voxel
+  std::vector<bool> core;          // the voxels that join (find_core)
+  DisjointSet uf;                  // the components of the core voxels (join_core)
+  std::vector<Stats> stats;        // per component (by root): points and horizontal moments
+};
+
+// Core threshold from the point-weighted distribution of voxel counts: of the whole
+// scan, or of the voxels' height band where that is lower (density varying with height).
+void find_core(Voxels& v) {
+  const CellGrid& grid = v.grid;
+  const std::size_t cells = v.cells;
+  std::vector<std::size_t>& sizes = v.sizes;
+  sizes.resize(cells);
   for (std::size_t c = 0; c < cells; ++c) sizes[c] = grid.size(static_cast<std::int32_t>(c));
-  const auto typical_of = [](std::vector<std::size_t> v) {
-    return point_weighted_quantile(std::move(v), kTypicalVoxelQuantile);
+  const auto typical_of = [](std::vector<std::size_t> s) {
+    return point_weighted_quantile(std::move(s), kTypicalVoxelQuantile);
   };
   const std::size_t typical = typical_of(sizes);
   int zlo = std::numeric_limits<int>::max(), zhi = std::numeric_limits<int>::min();
@@ -480,28 +532,54 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     band_min[b] = std::max(kMinCoreCount,
                            static_cast<std::size_t>(std::ceil(kCoreShareOfTypical * double(t))));
   }
-  std::vector<bool> core(cells);
-  for (std::size_t c = 0; c < cells; ++c) core[c] = sizes[c] >= band_min[band_of(c)];
+  v.core.resize(cells);
+  for (std::size_t c = 0; c < cells; ++c) v.core[c] = sizes[c] >= band_min[band_of(c)];
+}
 
-  DisjointSet uf(cells);
+// The components of the core voxels (26-neighbourhood), and their points' moments.
+void join_core(Voxels& v) {
+  const std::size_t cells = v.cells;
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!core[c]) continue;
-    for_neighbours(grid, static_cast<std::int32_t>(c), [&](std::int32_t n) {
-      if (core[cell_index(n)]) uf.unite_smaller(static_cast<std::int32_t>(c), n);
+    if (!v.core[c]) continue;
+    for_neighbours(v.grid, static_cast<std::int32_t>(c), [&](std::int32_t n) {
+      if (v.core[cell_index(n)]) v.uf.unite_smaller(static_cast<std::int32_t>(c), n);
     });
   }
 
   // Per component (by root): points and horizontal moments.
-  std::vector<Stats> stats(cells);
+  v.stats.resize(cells);
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!core[c]) continue;
-    Stats& s = stats[cell_index(uf.find(static_cast<std::int32_t>(c)))];
-    for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) s.add(pos[id]);
+    if (!v.core[c]) continue;
+    Stats& s = v.stats[cell_index(v.uf.find(static_cast<std::int32_t>(c)))];
+    for (const std::uint32_t id : v.grid.points(static_cast<std::int32_t>(c))) s.add(v.pos[id]);
   }
+}
+
+// Whether the points of component `root` fill kMinSectorsSeen sectors about their centroid.
+bool surrounds_its_axis(Voxels& v, std::int32_t root) {
+  const auto& pos = v.pos;
+  const Stats& s = v.stats[cell_index(root)];
+  const double mx = s.sx / s.n, my = s.sy / s.n;
+  std::array<double, kSectors> in_sector{};
+  for (std::size_t c = 0; c < v.cells; ++c) {
+    if (!v.core[c] || v.uf.find(static_cast<std::int32_t>(c)) != root) continue;
+    for (const std::uint32_t id : v.grid.points(static_cast<std::int32_t>(c))) {
+      const double a = std::atan2(pos[id].y() - my, pos[id].x() - mx);  // [-pi, pi]
+      const auto k = static_cast<std::size_t>((a + kPi) / (2.0 * kPi) * kSectors);
+      in_sector[std::min(k, kSectors - 1)] += 1.0;
+    }
+  }
+  std::size_t filled = 0;
+  for (const double n : in_sector) filled += n >= kMinSectorShare * s.n;
+  return filled >= kMinSectorsSeen;
+}
+
+// The body's component (its root), or -1.
+std::int32_t find_body(Voxels& v) {
   // Candidates by score, best first; the body is the first that surrounds its axis.
   std::vector<std::pair<double, std::int32_t>> candidates;
-  for (std::size_t c = 0; c < cells; ++c) {
-    const Stats& s = stats[c];
+  for (std::size_t c = 0; c < v.cells; ++c) {
+    const Stats& s = v.stats[c];
     if (s.n == 0) continue;
     const double r = s.rms_radius();
     if (r < kMinBodyRadiusMm || r > kMaxBodyRadiusMm) continue;
@@ -509,44 +587,25 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
                             static_cast<std::int32_t>(c));
   }
   std::sort(candidates.begin(), candidates.end(), std::greater<>());
-  const auto surrounds_its_axis = [&](std::int32_t root) {
-    const Stats& s = stats[cell_index(root)];
-    const double mx = s.sx / s.n, my = s.sy / s.n;
-    std::array<double, kSectors> in_sector{};
-    for (std::size_t c = 0; c < cells; ++c) {
-      if (!core[c] || uf.find(static_cast<std::int32_t>(c)) != root) continue;
-      for (const std::uint32_t id : grid.points(static_cast<std::int32_t>(c))) {
-        const double a = std::atan2(pos[id].y() - my, pos[id].x() - mx);  // [-pi, pi]
-        const auto k = static_cast<std::size_t>((a + kPi) / (2.0 * kPi) * kSectors);
-        in_sector[std::min(k, kSectors - 1)] += 1.0;
-      }
-    }
-    std::size_t filled = 0;
-    for (const double n : in_sector) filled += n >= kMinSectorShare * s.n;
-    return filled >= kMinSectorsSeen;
-  };
   std::int32_t body = -1;
   for (std::size_t i = 0; i < std::min(candidates.size(), kMaxCandidates) && body < 0; ++i) {
-    if (surrounds_its_axis(candidates[i].second)) body = candidates[i].second;
+    if (surrounds_its_axis(v, candidates[i].second)) body = candidates[i].second;
   }
+  return body;
+}
 
-  std::vector<bool> kept_cell(cells, false);
-  if (body < 0) {
-    // No core voxel at all (a handful of points): nothing to tell apart here. Core
-    // voxels but none of them body-like (an empty booth): nothing is kept.
-    if (std::none_of(core.begin(), core.end(), [](bool c) { return c; })) {
-      std::fill(keep.begin(), keep.end(), true);
-    }
-    return keep;
-  }
-
-  // The body's neighbourhood: its voxels grown by kFootprintDilation in every direction;
-  // components mostly inside it are taken in. Not its columns: a strip of booth wall
-  // within the columns of a hand stands there over the whole height, above the head too
-  // (issue 11, case 9: a 2.3 m body's hands 40 mm from the wall kept 915 wall points).
+// The body's neighbourhood: its voxels grown by kFootprintDilation in every direction;
+// components mostly inside it are taken in (kept and on the frontier). Not its columns: a
+// strip of booth wall within the columns of a hand stands there over the whole height, above
+// the head too (issue 11, case 9: a 2.3 m body's hands 40 mm from the wall kept 915 wall
+// points).
+void take_in_near_body(Voxels& v, std::int32_t body, std::vector<bool>& kept_cell,
+                       std::vector<std::int32_t>& frontier) {
+  const CellGrid& grid = v.grid;
+  const std::size_t cells = v.cells;
   std::unordered_set<std::uint64_t> near_body;
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!core[c] || uf.find(static_cast<std::int32_t>(c)) != body) continue;
+    if (!v.core[c] || v.uf.find(static_cast<std::int32_t>(c)) != body) continue;
     const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
     for (int dx = -kFootprintDilation; dx <= kFootprintDilation; ++dx) {
       for (int dy = -kFootprintDilation; dy <= kFootprintDilation; ++dy) {
@@ -558,30 +617,30 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
   }
   std::vector<double> inside(cells, 0.0);
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!core[c]) continue;
+    if (!v.core[c]) continue;
     const Eigen::Vector3i& k = grid.coord(static_cast<std::int32_t>(c));
     if (near_body.count(key3(k.x(), k.y(), k.z()))) {
-      inside[cell_index(uf.find(static_cast<std::int32_t>(c)))] += double(sizes[c]);
+      inside[cell_index(v.uf.find(static_cast<std::int32_t>(c)))] += double(v.sizes[c]);
     }
   }
-  std::vector<std::int32_t> frontier;
   for (std::size_t c = 0; c < cells; ++c) {
-    if (!core[c]) continue;
-    const std::size_t r = cell_index(uf.find(static_cast<std::int32_t>(c)));
-    if (inside[r] >= kTakeInShare * stats[r].n) {
+    if (!v.core[c]) continue;
+    const std::size_t r = cell_index(v.uf.find(static_cast<std::int32_t>(c)));
+    if (inside[r] >= kTakeInShare * v.stats[r].n) {
       kept_cell[c] = true;
       frontier.push_back(static_cast<std::int32_t>(c));
     }
   }
+}
 
-  take_in_sparse_sides(pos, grid, sizes, kept_cell, frontier);
-
-  // Grow into sparse voxels.
+// Grow into sparse voxels: kGrowSteps voxels from the frontier.
+void grow_into_sparse(const Voxels& v, std::vector<bool>& kept_cell,
+                      std::vector<std::int32_t>& frontier) {
   for (int step = 0; step < kGrowSteps && !frontier.empty(); ++step) {
     std::vector<std::int32_t> next;
     for (const std::int32_t c : frontier) {
-      for_neighbours(grid, c, [&](std::int32_t n) {
-        if (!core[cell_index(n)] && !kept_cell[cell_index(n)]) {
+      for_neighbours(v.grid, c, [&](std::int32_t n) {
+        if (!v.core[cell_index(n)] && !kept_cell[cell_index(n)]) {
           kept_cell[cell_index(n)] = true;
           next.push_back(n);
         }
@@ -589,9 +648,34 @@ std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, con
     }
     frontier.swap(next);
   }
+}
+
+// Which of `ids` are connected to the body (see the top of the file).
+std::vector<bool> connected_to_body(const std::vector<Eigen::Vector3d>& pos, const Ids& ids) {
+  std::vector<bool> keep(ids.size(), false);
+  if (ids.empty()) return keep;
+  Voxels v(pos, ids);
+  find_core(v);
+  join_core(v);
+  const std::int32_t body = find_body(v);
+
+  std::vector<bool> kept_cell(v.cells, false);
+  if (body < 0) {
+    // No core voxel at all (a handful of points): nothing to tell apart here. Core
+    // voxels but none of them body-like (an empty booth): nothing is kept.
+    if (std::none_of(v.core.begin(), v.core.end(), [](bool c) { return c; })) {
+      std::fill(keep.begin(), keep.end(), true);
+    }
+    return keep;
+  }
+
+  std::vector<std::int32_t> frontier;
+  take_in_near_body(v, body, kept_cell, frontier);
+  take_in_sparse_sides(pos, v.grid, v.sizes, kept_cell, frontier);
+  grow_into_sparse(v, kept_cell, frontier);
 
   for (std::size_t k = 0; k < ids.size(); ++k)
-    keep[k] = kept_cell[cell_index(grid.cell_of_input(k))];
+    keep[k] = kept_cell[cell_index(v.grid.cell_of_input(k))];
   return keep;
 }
 

@@ -229,24 +229,41 @@ void join_fragments(const Tree& t, int k, double side, double gap, UnionFind& uf
   }
 }
 
-}  // namespace
+// build_clusters' steps, over the tree they build and the grid's cell side.
+struct ClusterBuild {
+  const std::vector<Eigen::Vector3d>& p;
+  const Slicing& s;
+  Tree& t;
+  double side = 0;  // of the grid cells (mm), set by set_gaps
+};
 
-// One function, its three parts (cells, clusters, links) in sequence: it is most of the
-// stage's time, and split into four helper functions it ran 1.4% more instructions on a
-// 1 M-point scan (callgrind, gcc 12 -O3).
-Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap,
-                    const std::vector<double>& scales) {
-  Tree t;
-  const int slices = s.count;
-  // Points by slice (counting sort).
-  t.slice_first_point.assign(static_cast<std::size_t>(slices) + 1, 0);
-  for (int k : s.index) ++t.slice_first_point[static_cast<std::size_t>(k) + 1];
-  for (int k = 0; k < slices; ++k) t.slice_first_point[k + 1] += t.slice_first_point[k];
-  t.pt_index.resize(p.size());  // by slice here; by slice, then cell below
-  {
-    std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
-    for (std::size_t i = 0; i < p.size(); ++i) t.pt_index[next[s.index[i]]++] = static_cast<int>(i);
+// Whether a point of cell a and one of cell b are closer than sqrt(g2).
+bool any_close(const Tree& t, const Cell& a, const Cell& b, double g2) {
+  for (int i = a.first; i < a.end; ++i) {
+    for (int j = b.first; j < b.end; ++j) {
+      if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
+    }
   }
+  return false;
+}
+
+// Points by slice (counting sort).
+void sort_by_slice(ClusterBuild& b) {
+  Tree& t = b.t;
+  const int slices = b.s.count;
+  t.slice_first_point.assign(static_cast<std::size_t>(slices) + 1, 0);
+  for (int k : b.s.index) ++t.slice_first_point[static_cast<std::size_t>(k) + 1];
+  for (int k = 0; k < slices; ++k) t.slice_first_point[k + 1] += t.slice_first_point[k];
+  t.pt_index.resize(b.p.size());  // by slice here; by slice, then cell below
+  std::vector<int> next(t.slice_first_point.begin(), t.slice_first_point.end() - 1);
+  for (std::size_t i = 0; i < b.p.size(); ++i)
+    t.pt_index[next[b.s.index[i]]++] = static_cast<int>(i);
+}
+
+// The gap, each slice's where `scales` has them, and the cells' side.
+void set_gaps(ClusterBuild& b, double gap, const std::vector<double>& scales) {
+  Tree& t = b.t;
+  const int slices = b.s.count;
   t.gap = gap;
   if (!scales.empty()) {
     t.slice_gap.resize(static_cast<std::size_t>(slices));
@@ -258,9 +275,15 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
   // Cells as wide as the narrowest gap's diagonal allows.
   double narrowest = gap;
   for (double v : t.slice_gap) narrowest = std::min(narrowest, v);
-  const double side = narrowest / std::numbers::sqrt2 * (1.0 - 1e-9);
+  b.side = narrowest / std::numbers::sqrt2 * (1.0 - 1e-9);
+}
 
-  // Each slice's points sorted by cell; the cells.
+// Each slice's points sorted by cell; the cells.
+void make_cells(ClusterBuild& b) {
+  Tree& t = b.t;
+  const auto& p = b.p;
+  const double side = b.side;
+  const int slices = b.s.count;
   t.pts.resize(p.size());
   t.pt_cluster.assign(p.size(), -1);
   t.slice_first_cell.assign(static_cast<std::size_t>(slices) + 1, 0);
@@ -288,136 +311,187 @@ Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, dou
     }
     t.slice_first_cell[k + 1] = static_cast<int>(t.cells.size());
   }
+}
 
-  // Clusters: exact single linkage of each slice's points, on the cells: two cells
-  // are linked by any pair of their points closer than g.
-  t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
-  const auto any_close = [&](const Cell& a, const Cell& b, double g2) {
-    for (int i = a.first; i < a.end; ++i) {
-      for (int j = b.first; j < b.end; ++j) {
-        if ((t.pt(i) - t.pt(j)).squaredNorm() < g2) return true;
-      }
+// Slice k's cells united in `uf` where any pair of their points is closer than the slice's
+// gap, its fragments joined (join_fragments); its sparse cells marked, linking none.
+void unite_cells(ClusterBuild& b, int k, UnionFind& uf) {
+  Tree& t = b.t;
+  const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+  // A cell holding fewer than kMinLinkShare of the slice's mean per cell (rounded up)
+  // links nothing, here or to the slice below: the outliers a dense scan keeps (a share
+  // of its points, one here and one there) would otherwise chain two limbs across their
+  // gap. One point while the mean is ten or less (the default density), as before.
+  const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
+  const int min_points =
+      std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
+  for (int c = c0; c < c1; ++c) t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
+  const double g = t.gap_at(k), g2 = g * g;
+  for (int c = c0; c < c1; ++c) {
+    const Cell& a = t.cells[c];
+    if (a.sparse) continue;
+    for_near_cells(t, k, a.ix, a.iy, b.side, g, [&](int d) {
+      if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) &&
+          any_close(t, a, t.cells[d], g2))
+        uf.unite_into(c, d);
+    });
+  }
+  join_fragments(t, k, b.side, g, uf);
+}
+
+// Slice k's clusters, one per set of `uf`: each cell's and point's cluster, each cluster's
+// count, centroid and radius.
+void make_clusters(ClusterBuild& b, int k, UnionFind& uf) {
+  Tree& t = b.t;
+  const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+  const auto base = static_cast<int>(t.clusters.size());
+  for (int c = c0; c < c1; ++c) {
+    Cell& cell = t.cells[c];
+    const int r = uf.find(c);
+    if (t.cells[r].cluster < 0) {
+      t.cells[r].cluster = static_cast<int>(t.clusters.size());
+      t.clusters.emplace_back();
+      t.clusters.back().slice = k;
     }
-    return false;
-  };
+    cell.cluster = t.cells[r].cluster;
+    Cluster& cl = t.clusters[cell.cluster];
+    for (int i = cell.first; i < cell.end; ++i) {
+      t.pt_cluster[i] = cell.cluster;
+      ++cl.count;
+      cl.centroid += t.pt(i);
+    }
+  }
+  for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
+    t.clusters[i].centroid /= t.clusters[i].count;
+  }
+  for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
+    Cluster& cl = t.clusters[t.pt_cluster[i]];
+    cl.radius += (t.pt(i) - cl.centroid).norm();
+  }
+  for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
+    t.clusters[i].radius /= t.clusters[i].count;
+  }
+  t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
+}
+
+// Clusters: exact single linkage of each slice's points, on the cells: two cells
+// are linked by any pair of their points closer than g.
+void cluster_slices(ClusterBuild& b) {
+  Tree& t = b.t;
+  const int slices = b.s.count;
+  t.slice_first_cluster.assign(static_cast<std::size_t>(slices) + 1, 0);
   UnionFind uf(t.cells.size());
   for (int k = 0; k < slices; ++k) {
-    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
-    // A cell holding fewer than kMinLinkShare of the slice's mean per cell (rounded up)
-    // links nothing, here or to the slice below: the outliers a dense scan keeps (a share
-    // of its points, one here and one there) would otherwise chain two limbs across their
-    // gap. One point while the mean is ten or less (the default density), as before.
-    const int points = t.slice_first_point[k + 1] - t.slice_first_point[k];
-    const int min_points =
-        std::max(1, static_cast<int>(std::ceil(kMinLinkShare * points / std::max(1, c1 - c0))));
-    for (int c = c0; c < c1; ++c)
-      t.cells[c].sparse = t.cells[c].end - t.cells[c].first < min_points;
-    const double g = t.gap_at(k), g2 = g * g;
-    for (int c = c0; c < c1; ++c) {
-      const Cell& a = t.cells[c];
-      if (a.sparse) continue;
-      for_near_cells(t, k, a.ix, a.iy, side, g, [&](int d) {
-        if (d > c && !t.cells[d].sparse && uf.find(c) != uf.find(d) && any_close(a, t.cells[d], g2))
-          uf.unite_into(c, d);
-      });
-    }
-    join_fragments(t, k, side, g, uf);
-    const auto base = static_cast<int>(t.clusters.size());
-    for (int c = c0; c < c1; ++c) {
-      Cell& cell = t.cells[c];
-      const int r = uf.find(c);
-      if (t.cells[r].cluster < 0) {
-        t.cells[r].cluster = static_cast<int>(t.clusters.size());
-        t.clusters.emplace_back();
-        t.clusters.back().slice = k;
-      }
-      cell.cluster = t.cells[r].cluster;
-      Cluster& cl = t.clusters[cell.cluster];
-      for (int i = cell.first; i < cell.end; ++i) {
-        t.pt_cluster[i] = cell.cluster;
-        ++cl.count;
-        cl.centroid += t.pt(i);
-      }
-    }
-    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
-      t.clusters[i].centroid /= t.clusters[i].count;
-    }
-    for (int i = t.slice_first_point[k]; i < t.slice_first_point[k + 1]; ++i) {
-      Cluster& cl = t.clusters[t.pt_cluster[i]];
-      cl.radius += (t.pt(i) - cl.centroid).norm();
-    }
-    for (auto i = static_cast<std::size_t>(base); i < t.clusters.size(); ++i) {
-      t.clusters[i].radius /= t.clusters[i].count;
-    }
-    t.slice_first_cluster[k + 1] = static_cast<int>(t.clusters.size());
+    unite_cells(b, k, uf);
+    make_clusters(b, k, uf);
   }
-  // Points of each cluster (CSR over positions in pts).
+}
+
+// Points of each cluster (CSR over positions in pts).
+void list_cluster_points(ClusterBuild& b) {
+  Tree& t = b.t;
   const std::size_t nc = t.clusters.size();
   t.cluster_first_point.assign(nc + 1, 0);
   for (int c : t.pt_cluster) ++t.cluster_first_point[static_cast<std::size_t>(c) + 1];
   for (std::size_t c = 0; c < nc; ++c) t.cluster_first_point[c + 1] += t.cluster_first_point[c];
-  t.cluster_points.resize(p.size());
-  {
-    std::vector<int> next(t.cluster_first_point.begin(), t.cluster_first_point.end() - 1);
-    for (std::size_t i = 0; i < p.size(); ++i)
-      t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
-  }
+  t.cluster_points.resize(b.p.size());
+  std::vector<int> next(t.cluster_first_point.begin(), t.cluster_first_point.end() - 1);
+  for (std::size_t i = 0; i < b.p.size(); ++i)
+    t.cluster_points[next[t.pt_cluster[i]]++] = static_cast<int>(i);
+}
 
-  // 3. Links to the previous non-empty slice.
-  std::vector<std::pair<int, int>> here;
+// link_slices' lists, kept from one slice to the next.
+struct LinkLists {
+  std::vector<std::pair<int, int>> here;  // the links of the slice being linked
   std::vector<char> has_link, linked;
+};
+
+// The links of slice k's clusters to those of slice `below` with a point closer than the
+// wider of their gaps, into l.here (sorted, each once).
+void link_close(const ClusterBuild& b, int k, int below, LinkLists& l) {
+  const Tree& t = b.t;
+  const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
+  auto& here = l.here;
+  here.clear();
+  // Each pair of clusters needs one close pair of points: once linked, their
+  // other cells are not compared (a table of the pairs found, or a sorted list
+  // when the slices hold very many clusters).
+  const int q0 = t.slice_first_cluster[k], nq = t.slice_first_cluster[k + 1] - q0;
+  const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
+  const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
+  l.linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
+  // Across two slices, the wider of their gaps.
+  const double g = std::max(t.gap_at(k), t.gap_at(below)), g2 = g * g;
+  for (int c = c0; c < c1; ++c) {
+    const Cell& a = t.cells[c];
+    if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
+    for_near_cells(t, below, a.ix, a.iy, b.side, g, [&](int d) {
+      const Cell& o = t.cells[d];
+      if (o.sparse) return;
+      const std::pair<int, int> link(a.cluster, o.cluster);
+      char* known =
+          table
+              ? &l.linked[static_cast<std::size_t>(a.cluster - q0) * static_cast<std::size_t>(nb) +
+                          static_cast<std::size_t>(o.cluster - b0)]
+              : nullptr;
+      if (known ? *known : (!here.empty() && here.back() == link)) return;
+      if (!any_close(t, a, o, g2)) return;
+      here.push_back(link);
+      if (known) *known = 1;
+    });
+  }
+  std::sort(here.begin(), here.end());
+  here.erase(std::unique(here.begin(), here.end()), here.end());
+}
+
+// Caps: each of slice k's clusters without a link in l.here, linked to the clusters of
+// slice `below` whose disc holds its centroid.
+void link_caps(const ClusterBuild& b, int k, int below, LinkLists& l) {
+  const Tree& t = b.t;
+  const int q0 = t.slice_first_cluster[k], q1 = t.slice_first_cluster[k + 1];
+  l.has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
+  for (const auto& link : l.here) l.has_link[link.first - q0] = 1;
+  for (int c = q0; c < q1; ++c) {
+    if (l.has_link[c - q0]) continue;
+    for (int d = t.slice_first_cluster[below]; d < t.slice_first_cluster[below + 1]; ++d) {
+      if ((t.clusters[c].centroid - t.clusters[d].centroid).norm() < t.clusters[d].radius) {
+        l.here.emplace_back(c, d);
+      }
+    }
+  }
+}
+
+// 3. Links to the previous non-empty slice.
+void link_slices(ClusterBuild& b) {
+  Tree& t = b.t;
+  LinkLists l;
   int below = -1;
-  for (int k = 0; k < slices; ++k) {
-    const int c0 = t.slice_first_cell[k], c1 = t.slice_first_cell[k + 1];
-    if (c0 == c1) continue;
+  for (int k = 0; k < b.s.count; ++k) {
+    if (t.slice_first_cell[k] == t.slice_first_cell[k + 1]) continue;
     if (below >= 0 && k - below <= kMaxSliceGap) {
-      here.clear();
-      // Each pair of clusters needs one close pair of points: once linked, their
-      // other cells are not compared (a table of the pairs found, or a sorted list
-      // when the slices hold very many clusters).
-      const int q0 = t.slice_first_cluster[k], nq = t.slice_first_cluster[k + 1] - q0;
-      const int b0 = t.slice_first_cluster[below], nb = t.slice_first_cluster[below + 1] - b0;
-      const bool table = static_cast<std::int64_t>(nq) * nb <= kMaxLinkTable;
-      linked.assign(table ? static_cast<std::size_t>(nq) * static_cast<std::size_t>(nb) : 0, 0);
-      // Across two slices, the wider of their gaps.
-      const double g = std::max(t.gap_at(k), t.gap_at(below)), g2 = g * g;
-      for (int c = c0; c < c1; ++c) {
-        const Cell& a = t.cells[c];
-        if (a.sparse) continue;  // as within a slice: stray points chain parts diagonally too
-        for_near_cells(t, below, a.ix, a.iy, side, g, [&](int d) {
-          const Cell& b = t.cells[d];
-          if (b.sparse) return;
-          const std::pair<int, int> link(a.cluster, b.cluster);
-          char* known = table ? &linked[static_cast<std::size_t>(a.cluster - q0) *
-                                            static_cast<std::size_t>(nb) +
-                                        static_cast<std::size_t>(b.cluster - b0)]
-                              : nullptr;
-          if (known ? *known : (!here.empty() && here.back() == link)) return;
-          if (!any_close(a, b, g2)) return;
-          here.push_back(link);
-          if (known) *known = 1;
-        });
-      }
-      std::sort(here.begin(), here.end());
-      here.erase(std::unique(here.begin(), here.end()), here.end());
-      // Caps: inside the disc of a cluster below.
-      const int q1 = q0 + nq;
-      has_link.assign(static_cast<std::size_t>(q1 - q0), 0);
-      for (const auto& l : here) has_link[l.first - q0] = 1;
-      for (int c = q0; c < q1; ++c) {
-        if (has_link[c - q0]) continue;
-        for (int d = t.slice_first_cluster[below]; d < t.slice_first_cluster[below + 1]; ++d) {
-          if ((t.clusters[c].centroid - t.clusters[d].centroid).norm() < t.clusters[d].radius) {
-            here.emplace_back(c, d);
-          }
-        }
-      }
-      t.links.insert(t.links.end(), here.begin(), here.end());
+      link_close(b, k, below, l);
+      link_caps(b, k, below, l);
+      t.links.insert(t.links.end(), l.here.begin(), l.here.end());
     }
     below = k;
   }
   std::sort(t.links.begin(), t.links.end());
   t.links.erase(std::unique(t.links.begin(), t.links.end()), t.links.end());
+}
+
+}  // namespace
+
+// Its parts in sequence (cells, clusters, links), each a step over ClusterBuild.
+Tree build_clusters(const std::vector<Eigen::Vector3d>& p, const Slicing& s, double gap,
+                    const std::vector<double>& scales) {
+  Tree t;
+  ClusterBuild b{p, s, t};
+  sort_by_slice(b);
+  set_gaps(b, gap, scales);
+  make_cells(b);
+  cluster_slices(b);
+  list_cluster_points(b);
+  link_slices(b);
   return t;
 }
 

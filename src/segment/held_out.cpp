@@ -115,132 +115,193 @@ Eigen::Vector2d held_out_lateral(const Parts& parts) {
   return span.n < 2 ? Eigen::Vector2d(1, 0) : unit2(span.direction());
 }
 
-HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, const Cuts& cuts) {
-  const int crotch_slice = cuts.crotch.slice;
-  const Tree& t = parts.tree;
+namespace {
+
+// find_held_out_arms' steps, over the torso's waist band, its centre there and its reach.
+struct HeldOutSearch {
+  const Parts& parts;
+  const Tree& t;
+  const Slicing& s;
+  Eigen::Vector2d left;                              // up x forward
+  int w0 = 0, w1 = 0;                                // the waist band's slices
+  int top = 0;                                       // the top of the upper body's (kSpanHigh)
+  int first = 0;                                     // the lowest slice whose reach is measured
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // the torso's in the waist band
+  std::vector<std::array<double, 2>> out_to = {};    // per slice and side: reach
+};
+
+// The waist band and the slices looked at, above the crotch's slice.
+HeldOutSearch waist_band(const Parts& parts, const Facing& facing, int crotch_slice) {
   const Slicing& s = parts.slicing;
-  HeldOutArms out;
-  const Eigen::Vector2d left(-facing.forward.y(), facing.forward.x());  // up x forward
-  const int w0 = std::max(slice_at(s, kHeldWaistLow),
-                          crotch_slice + static_cast<int>(std::ceil(kAboveCrotchShare * s.count)));
-  const int w1 = std::max(w0, slice_at(s, kHeldWaistHigh));
-  const int top = slice_at(s, kSpanHigh);
-  // The torso's centre in the waist band.
+  HeldOutSearch h{parts, parts.tree, s, Eigen::Vector2d(-facing.forward.y(), facing.forward.x())};
+  h.w0 = std::max(slice_at(s, kHeldWaistLow),
+                  crotch_slice + static_cast<int>(std::ceil(kAboveCrotchShare * s.count)));
+  h.w1 = std::max(h.w0, slice_at(s, kHeldWaistHigh));
+  h.top = slice_at(s, kSpanHigh);
+  h.first = std::min(crotch_slice + 1, h.w0);
+  return h;
+}
+
+// The torso's centre in the waist band; false when the band holds none of its points.
+bool torso_centre(HeldOutSearch& h) {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double n = 0;
-  for (int k = w0; k <= w1; ++k) {
-    for (int i : parts.slice_points(k, parts.limbs.main)) centre += t.pt(i), n += 1;
+  for (int k = h.w0; k <= h.w1; ++k) {
+    for (int i : h.parts.slice_points(k, h.parts.limbs.main)) centre += h.t.pt(i), n += 1;
   }
-  if (n == 0) {
+  if (n == 0) return false;
+  h.centre = centre / n;
+  return true;
+}
+
+// The first slice reaching kJoinedReach times as far as the least within kJoinWindowMm
+// below it (the hips, wider than the chest on some, are no reference for the arms); -1 for
+// none.
+int joined_slice(const HeldOutSearch& h, int side) {
+  const int window = std::max(1, static_cast<int>(std::lround(kJoinWindowMm / h.s.step)));
+  int joined = -1;
+  for (int k = h.w0 + 1; k <= h.top && joined < 0; ++k) {
+    double least = kInf;
+    for (int j = std::max(h.w0, k - window); j < k; ++j) least = std::min(least, h.out_to[j][side]);
+    if (std::isfinite(least) && least > 0 && h.out_to[k][side] > kJoinedReach * least) joined = k;
+  }
+  return joined;
+}
+
+// Down the run of fast widening: the slice below it (k, which k + 1 widens fast from) is
+// the armpit's.
+int armpit_slice(const HeldOutSearch& h, int side, int joined) {
+  int k = joined;
+  const double widening = kMinWideningPerMm * h.s.step;
+  while (k - 1 > h.w0 && std::isfinite(h.out_to[k - 1][side]) &&
+         h.out_to[k][side] - h.out_to[k - 1][side] > widening) {
+    --k;
+  }
+  return k;
+}
+
+// The arm's torso side, armpit and reach below it, from the armpit's slice.
+void place_armpit(const HeldOutSearch& h, int side, int armpit, const Eigen::Vector2d& lateral,
+                  HeldOutArm& arm) {
+  const Tree& t = h.t;
+  const Slicing& s = h.s;
+  const Eigen::Vector2d& centre = h.centre;
+  arm.side_mm = h.out_to[armpit][side];
+  arm.centre = centre;
+  arm.lateral = lateral;
+  // The armpit: the torso's side at the top of that slice (its points there, across).
+  const double g = t.gap_at(armpit);
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double m = 0;
+  for (int i : h.parts.slice_points(armpit, h.parts.limbs.main)) {
+    const double u = (t.pt(i) - centre).dot(lateral);
+    if (u >= arm.side_mm - g && u <= arm.side_mm) sum += t.pt(i), m += 1;
+  }
+  const Eigen::Vector2d side_point = m > 0 ? Eigen::Vector2d(sum / m) : centre;
+  const Eigen::Vector2d across = side_point - centre - (side_point - centre).dot(lateral) * lateral;
+  const Eigen::Vector2d at = centre + arm.side_mm * lateral + across;
+  const Eigen::Vector3d point(at.x(), at.y(), s.z(armpit) + 0.5 * s.step);
+  arm.armpit.slice = armpit;
+  arm.armpit.slice0 = armpit;
+  arm.armpit.point = point;
+  arm.armpit.axis = lateral;
+  arm.first_slice = h.first;
+  arm.apart_mm = kReachStepGaps * g;
+  for (int kk = h.first; kk <= armpit; ++kk) arm.torso_reach.push_back(h.out_to[kk][side]);
+}
+
+// The arm's axis: the main direction of its points beyond the side (and its branch's).
+MainDirection<3> arm_points(const HeldOutSearch& h, const HeldOutArm& arm) {
+  const Tree& t = h.t;
+  const Parts& parts = h.parts;
+  const int armpit = arm.armpit.slice;
+  const double g = t.gap_at(armpit);
+  MainDirection<3> along;
+  for (int i = 0; i < static_cast<int>(t.pts.size()); ++i) {
+    const int part = parts.of_cluster(t.pt_cluster[i]);
+    const int ki = t.clusters[t.pt_cluster[i]].slice;
+    const double u = (t.pt(i) - arm.centre).dot(arm.lateral);
+    const bool beyond = part == parts.limbs.main && ki >= arm.first_slice &&
+                        (ki > armpit ? u >= arm.side_mm + kAxisBeyondGaps * g
+                                     : held_out_arm_point(arm, parts.point(i), ki));
+    if (beyond || (arm.branch >= 0 && part == arm.branch)) along.add(parts.point(i));
+  }
+  return along;
+}
+
+// The hand: the point furthest along the axis.
+void find_hand(const HeldOutSearch& h, HeldOutArm& arm) {
+  const Tree& t = h.t;
+  const Parts& parts = h.parts;
+  const Eigen::Vector3d& point = arm.armpit.point;
+  double far = -kInf;
+  for (int i = 0; i < static_cast<int>(t.pts.size()); ++i) {
+    const int part = parts.of_cluster(t.pt_cluster[i]);
+    if (!(arm.branch >= 0 && part == arm.branch) &&
+        !(part == parts.limbs.main &&
+          held_out_arm_point(arm, parts.point(i), t.clusters[t.pt_cluster[i]].slice)))
+      continue;
+    const double d = (parts.point(i) - point).dot(arm.axis);
+    if (d > far) {
+      far = d;
+      arm.hand.point = parts.point(i);
+      arm.hand.slice = t.clusters[t.pt_cluster[i]].slice;
+    }
+  }
+}
+
+// The arm on `side` (0: left, 1: right): its armpit, axis and hand; the failure, or empty.
+// `branch`: the tree's arm branch on this side, when it found the arms (arms_steep; -1 for
+// none).
+std::string find_arm(const HeldOutSearch& h, int side, int branch, HeldOutArm& arm) {
+  const char* name = side == 0 ? "left" : "right";
+  const Eigen::Vector2d lateral = side == 0 ? h.left : Eigen::Vector2d(-h.left);
+  const int joined = joined_slice(h, side);
+  if (joined < 0) {
+    return std::string("armpits not found: the arms are held out sideways, but the ") + name +
+           " arm never joins the torso's outline between " + mm(h.s.z(h.w0)) + " and " +
+           mm(h.s.z(h.top));
+  }
+  place_armpit(h, side, armpit_slice(h, side, joined), lateral, arm);
+  arm.branch = branch;
+  const MainDirection<3> along = arm_points(h, arm);
+  const Eigen::Vector3d& point = arm.armpit.point;
+  if (along.n < 10) {
+    return std::string("armpits not found: the arms are held out sideways, but the ") + name +
+           " arm has no points beyond the torso's side at z " + mm(point.z());
+  }
+  Eigen::Vector3d axis = along.direction();
+  if (axis.head<2>().dot(lateral) < 0) axis = -axis;
+  const double tilt =
+      std::asin(std::clamp(std::abs(axis.z()), 0.0, 1.0)) * 180.0 / std::numbers::pi;
+  if (tilt > kMaxTiltDeg) {
+    return std::string("armpits not found: the ") + name + " arm is held " +
+           std::to_string(std::lround(tilt)) + " degrees " + (axis.z() > 0 ? "up" : "down") +
+           " from the horizontal (an arm held out " + "sideways is modelled up to " +
+           std::to_string(std::lround(kMaxTiltDeg)) + " degrees)";
+  }
+  arm.axis = axis;
+  find_hand(h, arm);
+  return {};
+}
+
+}  // namespace
+
+HeldOutArms find_held_out_arms(const Parts& parts, const Facing& facing, const Cuts& cuts) {
+  HeldOutSearch h = waist_band(parts, facing, cuts.crotch.slice);
+  HeldOutArms out;
+  if (!torso_centre(h)) {
     out.failure =
         "armpits not found: the arms are held out sideways, but the scan has no torso "
         "below them (between " +
         percent(kHeldWaistLow) + " and " + percent(kHeldWaistHigh) + " of the height)";
     return out;
   }
-  centre /= n;
   // Per slice and side, how far out the main branch reaches (reach).
-  std::vector<std::array<double, 2>> out_to(static_cast<std::size_t>(s.count), {-kInf, -kInf});
-  const int first = std::min(crotch_slice + 1, w0);
-  for (int k = first; k <= top; ++k) out_to[k] = reach(parts, k, centre, left);
-  for (int side = 0; side < 2; ++side) {
-    HeldOutArm& arm = side == 0 ? out.left : out.right;
-    const char* name = side == 0 ? "left" : "right";
-    const Eigen::Vector2d lateral = side == 0 ? left : Eigen::Vector2d(-left);
-    // The first slice reaching kJoinedReach times as far as the least within kJoinWindowMm
-    // below it (the hips, wider than the chest on some, are no reference for the arms).
-    const int window = std::max(1, static_cast<int>(std::lround(kJoinWindowMm / s.step)));
-    int joined = -1;
-    for (int k = w0 + 1; k <= top && joined < 0; ++k) {
-      double least = kInf;
-      for (int j = std::max(w0, k - window); j < k; ++j) least = std::min(least, out_to[j][side]);
-      if (std::isfinite(least) && least > 0 && out_to[k][side] > kJoinedReach * least) joined = k;
-    }
-    if (joined < 0) {
-      out.failure = std::string("armpits not found: the arms are held out sideways, but the ") +
-                    name + " arm never joins the torso's outline between " + mm(s.z(w0)) + " and " +
-                    mm(s.z(top));
-      return out;
-    }
-    // Down the run of fast widening: the slice below it (k, which k + 1 widens fast from) is
-    // the armpit's.
-    int k = joined;
-    const double widening = kMinWideningPerMm * s.step;
-    while (k - 1 > w0 && std::isfinite(out_to[k - 1][side]) &&
-           out_to[k][side] - out_to[k - 1][side] > widening) {
-      --k;
-    }
-    const int armpit = k;
-    arm.side_mm = out_to[armpit][side];
-    arm.centre = centre;
-    arm.lateral = lateral;
-    // The armpit: the torso's side at the top of that slice (its points there, across).
-    const double g = t.gap_at(armpit);
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    double m = 0;
-    for (int i : parts.slice_points(armpit, parts.limbs.main)) {
-      const double u = (t.pt(i) - centre).dot(lateral);
-      if (u >= arm.side_mm - g && u <= arm.side_mm) sum += t.pt(i), m += 1;
-    }
-    const Eigen::Vector2d side_point = m > 0 ? Eigen::Vector2d(sum / m) : centre;
-    const Eigen::Vector2d across =
-        side_point - centre - (side_point - centre).dot(lateral) * lateral;
-    const Eigen::Vector2d at = centre + arm.side_mm * lateral + across;
-    const Eigen::Vector3d point(at.x(), at.y(), s.z(armpit) + 0.5 * s.step);
-    arm.armpit.slice = armpit;
-    arm.armpit.slice0 = armpit;
-    arm.armpit.point = point;
-    arm.armpit.axis = lateral;
-    arm.first_slice = first;
-    arm.apart_mm = kReachStepGaps * g;
-    for (int kk = first; kk <= armpit; ++kk) arm.torso_reach.push_back(out_to[kk][side]);
-    // The tree's arm branch on this side, when it found the arms (arms_steep; -1 for none).
-    arm.branch = side == 0 ? cuts.left_arm : cuts.right_arm;
-    // The arm's axis: the main direction of its points beyond the side (and its branch's).
-    MainDirection<3> along;
-    for (int i = 0; i < static_cast<int>(t.pts.size()); ++i) {
-      const int part = parts.of_cluster(t.pt_cluster[i]);
-      const int ki = t.clusters[t.pt_cluster[i]].slice;
-      const double u = (t.pt(i) - centre).dot(lateral);
-      const bool beyond = part == parts.limbs.main && ki >= first &&
-                          (ki > armpit ? u >= arm.side_mm + kAxisBeyondGaps * g
-                                       : held_out_arm_point(arm, parts.point(i), ki));
-      if (beyond || (arm.branch >= 0 && part == arm.branch)) along.add(parts.point(i));
-    }
-    if (along.n < 10) {
-      out.failure = std::string("armpits not found: the arms are held out sideways, but the ") +
-                    name + " arm has no points beyond the torso's side at z " + mm(point.z());
-      return out;
-    }
-    Eigen::Vector3d axis = along.direction();
-    if (axis.head<2>().dot(lateral) < 0) axis = -axis;
-    const double tilt =
-        std::asin(std::clamp(std::abs(axis.z()), 0.0, 1.0)) * 180.0 / std::numbers::pi;
-    if (tilt > kMaxTiltDeg) {
-      out.failure = std::string("armpits not found: the ") + name + " arm is held " +
-                    std::to_string(std::lround(tilt)) + " degrees " +
-                    (axis.z() > 0 ? "up" : "down") + " from the horizontal (an arm held out " +
-                    "sideways is modelled up to " + std::to_string(std::lround(kMaxTiltDeg)) +
-                    " degrees)";
-      return out;
-    }
-    arm.axis = axis;
-    // The hand: the point furthest along the axis.
-    double far = -kInf;
-    for (int i = 0; i < static_cast<int>(t.pts.size()); ++i) {
-      const int part = parts.of_cluster(t.pt_cluster[i]);
-      if (!(arm.branch >= 0 && part == arm.branch) &&
-          !(part == parts.limbs.main &&
-            held_out_arm_point(arm, parts.point(i), t.clusters[t.pt_cluster[i]].slice)))
-        continue;
-      const double d = (parts.point(i) - point).dot(axis);
-      if (d > far) {
-        far = d;
-        arm.hand.point = parts.point(i);
-        arm.hand.slice = t.clusters[t.pt_cluster[i]].slice;
-      }
-    }
-  }
+  h.out_to.assign(static_cast<std::size_t>(h.s.count), std::array<double, 2>{-kInf, -kInf});
+  for (int k = h.first; k <= h.top; ++k) h.out_to[k] = reach(parts, k, h.centre, h.left);
+  out.failure = find_arm(h, 0, cuts.left_arm, out.left);
+  if (out.failure.empty()) out.failure = find_arm(h, 1, cuts.right_arm, out.right);
   return out;
 }
 

@@ -192,128 +192,187 @@ std::size_t count_long_branches(const Tree& t, const Slicing& s) {
       t.branches.begin(), t.branches.end(), [&](const Branch& b) { return life(b) >= min_life; }));
 }
 
-LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const Extent& extent) {
-  const auto& br = t.branches;
-  const int h_slices = s.count;
-  const int min_life = min_branch_life(s);
-  const int floor_band = std::max(2, static_cast<int>(std::ceil(kFloorBandFraction * h_slices)));
-  const auto significant = [&](int b) { return life(br[b]) >= min_life; };
-  const auto failed = [](std::string message, bool retry = false) {
-    return LimbSearch{{}, LimbFailure{std::move(message), retry}};
-  };
+namespace {
 
-  Candidates cand;
-  cand.main = find_main(t);
-  // Other big alive branches are separate parts that never join the main one
-  // (small ones are loose fragments: an inner thigh seen through the gap).
+// find_limbs' steps, over the tree and the candidates they pick.
+struct LimbFind {
+  const Tree& t;
+  const Slicing& s;
+  const Extent& extent;
+  int min_life = 0;    // slices a significant branch lives
+  int floor_band = 0;  // slices above the lowest where a leg is born
+  Candidates cand = {};
+  double min_apart = 0;                          // a limb is this far from the body (mm)...
+  bool legs_fused = false, arm_against = false;  // ...or not (drop_fused)
+  bool significant(int b) const { return life(t.branches[b]) >= min_life; }
+};
+
+LimbSearch limb_failure(std::string message, bool retry = false) {
+  return LimbSearch{{}, LimbFailure{std::move(message), retry}};
+}
+
+// Other big alive branches are separate parts that never join the main one
+// (small ones are loose fragments: an inner thigh seen through the gap).
+std::optional<LimbSearch> separate_parts(const LimbFind& f, std::size_t points) {
+  const auto& br = f.t.branches;
   std::vector<int> big_roots;
   for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-    if (br[b].death < 0 && significant(b) &&
+    if (br[b].death < 0 && f.significant(b) &&
         static_cast<double>(br[b].points) >= kMinPartShare * static_cast<double>(points)) {
       big_roots.push_back(b);
     }
   }
-  if (big_roots.size() > 1) {
-    std::string parts;
-    for (int b : big_roots) {
-      if (!parts.empty()) parts += ", ";
-      parts += "z " + mm(s.z(br[b].birth)) + " to " + mm(s.z(br[b].top));
-    }
-    const bool from_floor = std::all_of(big_roots.begin(), big_roots.end(),
-                                        [&](int b) { return br[b].birth <= floor_band; });
-    return failed("not a standing human: " + std::to_string(big_roots.size()) +
-                      " separate parts that never join (" + parts + ")" +
-                      (from_floor ? ": only the legs scanned?" : ""),
-                  true);
+  if (big_roots.size() <= 1) return std::nullopt;
+  std::string parts;
+  for (int b : big_roots) {
+    if (!parts.empty()) parts += ", ";
+    parts += "z " + mm(f.s.z(br[b].birth)) + " to " + mm(f.s.z(br[b].top));
   }
-  // The crotch: a leg (born at the floor) dying into the main branch.
+  const bool from_floor = std::all_of(big_roots.begin(), big_roots.end(),
+                                      [&](int b) { return br[b].birth <= f.floor_band; });
+  return limb_failure("not a standing human: " + std::to_string(big_roots.size()) +
+                          " separate parts that never join (" + parts + ")" +
+                          (from_floor ? ": only the legs scanned?" : ""),
+                      true);
+}
+
+// The crotch: a leg (born at the floor) dying into the main branch.
+void pick_leg(LimbFind& f) {
+  const auto& br = f.t.branches;
+  Candidates& cand = f.cand;
   for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-    if (b == cand.main || br[b].parent != cand.main || !significant(b)) continue;
-    if (br[b].birth > floor_band) continue;
+    if (b == cand.main || br[b].parent != cand.main || !f.significant(b)) continue;
+    if (br[b].birth > f.floor_band) continue;
     if (cand.leg < 0 || life(br[b]) > life(br[cand.leg])) cand.leg = b;
   }
-  // The arms: other branches dying into the main one above the crotch.
+}
+
+// The arms: other branches dying into the main one above the crotch.
+void pick_arms(LimbFind& f) {
+  const auto& br = f.t.branches;
+  Candidates& cand = f.cand;
   for (int b = 0; b < static_cast<int>(br.size()); ++b) {
-    if (b == cand.main || b == cand.leg || br[b].parent != cand.main || !significant(b)) continue;
-    if (br[b].birth <= floor_band) continue;
+    if (b == cand.main || b == cand.leg || br[b].parent != cand.main || !f.significant(b)) continue;
+    if (br[b].birth <= f.floor_band) continue;
     if (cand.leg >= 0 && br[b].death <= br[cand.leg].death) continue;
     cand.arms.push_back(b);
   }
   std::sort(cand.arms.begin(), cand.arms.end(),
             [&](int a, int b) { return life(br[a]) > life(br[b]); });
   if (cand.arms.size() > 2) cand.arms.resize(2);
-  // Limbs must be seen apart somewhere: two halves of one column (a long skirt, an
-  // arm pressed to the torso) may come apart in the slices only because the heads'
-  // rays miss the fold between them, never by much more than the rays' spacing.
-  const double min_apart = kMinApartGaps * t.gap;
-  const bool legs_fused = cand.leg >= 0 && apart(t, cand, cand.leg) < min_apart;
+}
+
+// Limbs must be seen apart somewhere: two halves of one column (a long skirt, an
+// arm pressed to the torso) may come apart in the slices only because the heads'
+// rays miss the fold between them, never by much more than the rays' spacing.
+void drop_fused(LimbFind& f) {
+  Candidates& cand = f.cand;
+  f.min_apart = kMinApartGaps * f.t.gap;
+  f.legs_fused = cand.leg >= 0 && apart(f.t, cand, cand.leg) < f.min_apart;
   std::vector<int> clear;
   for (int a : cand.arms) {
-    if (apart(t, cand, a) >= min_apart) clear.push_back(a);
+    if (apart(f.t, cand, a) >= f.min_apart) clear.push_back(a);
   }
-  const bool arm_against = clear.size() < cand.arms.size();
-  if (legs_fused) cand.leg = -1;
+  f.arm_against = clear.size() < cand.arms.size();
+  if (f.legs_fused) cand.leg = -1;
   cand.arms = clear;
-  if (cand.leg < 0 && cand.arms.empty()) return failed(never_branches(t, s, extent));
+}
+
+// The failure when there is no leg, or it joins the main branch outside the crotch's band.
+std::optional<LimbSearch> check_crotch(const LimbFind& f) {
+  const Candidates& cand = f.cand;
+  const Slicing& s = f.s;
+  if (cand.leg < 0 && cand.arms.empty()) return limb_failure(never_branches(f.t, s, f.extent));
   if (cand.leg < 0) {
-    return failed(
-        std::string("crotch not found: the legs are not apart (") +
-        (legs_fused ? "never more than " + mm(min_apart) + " apart: legs together, or a long skirt"
-                    : std::string("a single branch rises from the floor: a leg "
-                                  "missing from the scan, or the legs together "
-                                  "(a long skirt)")) +
-        "; paper section 3.2 assumes the legs apart below the crotch)");
+    return limb_failure(std::string("crotch not found: the legs are not apart (") +
+                        (f.legs_fused ? "never more than " + mm(f.min_apart) +
+                                            " apart: legs together, or a long skirt"
+                                      : std::string("a single branch rises from the floor: a leg "
+                                                    "missing from the scan, or the legs together "
+                                                    "(a long skirt)")) +
+                        "; paper section 3.2 assumes the legs apart below the crotch)");
   }
-  const int kc = br[cand.leg].death - 1;
+  const int kc = f.t.branches[cand.leg].death - 1;
   if (s.fraction(kc) < kMinCrotchFraction || s.fraction(kc) > kMaxCrotchFraction) {
-    return failed("crotch not found: the legs join at z " + mm(s.z(kc)) + ", " +
-                      percent(s.fraction(kc)) + " of the height (a crotch is at " +
-                      percent(kMinCrotchFraction) + "-" + percent(kMaxCrotchFraction) +
-                      "): the legs are not apart up to the crotch",
-                  s.fraction(kc) > kMaxCrotchFraction);
+    return limb_failure("crotch not found: the legs join at z " + mm(s.z(kc)) + ", " +
+                            percent(s.fraction(kc)) + " of the height (a crotch is at " +
+                            percent(kMinCrotchFraction) + "-" + percent(kMaxCrotchFraction) +
+                            "): the legs are not apart up to the crotch",
+                        s.fraction(kc) > kMaxCrotchFraction);
   }
-  if (cand.arms.size() < 2) {
-    if (arms_held_out(t, s)) {
-      Limbs held{cand.main, cand.leg, {-1, -1}, true};
-      return {held, std::nullopt};
-    }
-    if (const int k = arms_raised(t, s); k >= 0) {
-      return failed("armpits not found: the arms are raised above the head (at z " + mm(s.z(k)) +
-                    ", the top of the scan, two hands apart); paper section 3.2 assumes the "
-                    "arms down beside the torso, or held out sideways");
-    }
-    if (!arm_against) {
-      // Nothing lies against the torso: the missing branch is not in the scan at all.
-      return failed(std::string("armpits not found: ") +
-                    (cand.arms.empty() ? "no arm leaves" : "only one arm leaves") +
-                    " the torso (an arm missing from the scan, or held against the body "
-                    "from the shoulder down; paper section 3.2 assumes both arms clear of "
-                    "the torso below the armpits)");
-    }
-    // A candidate arm lies against the torso.
-    return failed(std::string("armpits not found: ") +
-                  (cand.arms.empty() ? "the arms touch" : "one arm touches") +
-                  " the torso (an arm lies against it, never more than " + mm(min_apart) +
-                  " from it; paper section 3.2 assumes the arms clear of the torso below the "
-                  "armpits)");
+  return std::nullopt;
+}
+
+// Fewer than two arms: held out sideways (found later), or the failure saying why.
+LimbSearch without_two_arms(const LimbFind& f) {
+  const Candidates& cand = f.cand;
+  const Slicing& s = f.s;
+  if (arms_held_out(f.t, s)) {
+    Limbs held{cand.main, cand.leg, {-1, -1}, true};
+    return {held, std::nullopt};
   }
+  if (const int k = arms_raised(f.t, s); k >= 0) {
+    return limb_failure("armpits not found: the arms are raised above the head (at z " +
+                        mm(s.z(k)) +
+                        ", the top of the scan, two hands apart); paper section 3.2 assumes the "
+                        "arms down beside the torso, or held out sideways");
+  }
+  if (!f.arm_against) {
+    // Nothing lies against the torso: the missing branch is not in the scan at all.
+    return limb_failure(std::string("armpits not found: ") +
+                        (cand.arms.empty() ? "no arm leaves" : "only one arm leaves") +
+                        " the torso (an arm missing from the scan, or held against the body "
+                        "from the shoulder down; paper section 3.2 assumes both arms clear of "
+                        "the torso below the armpits)");
+  }
+  // A candidate arm lies against the torso.
+  return limb_failure(std::string("armpits not found: ") +
+                      (cand.arms.empty() ? "the arms touch" : "one arm touches") +
+                      " the torso (an arm lies against it, never more than " + mm(f.min_apart) +
+                      " from it; paper section 3.2 assumes the arms clear of the torso below the "
+                      "armpits)");
+}
+
+// The failure when an arm joins the torso outside the armpits' band, or the two far apart.
+std::optional<LimbSearch> check_armpits(const LimbFind& f) {
+  const auto& br = f.t.branches;
+  const Candidates& cand = f.cand;
+  const Slicing& s = f.s;
   for (int a : cand.arms) {
     const int k = br[a].death - 1;
     if (s.fraction(k) < kMinArmpitFraction || s.fraction(k) > kMaxArmpitFraction) {
-      return failed("armpits not found: an arm joins the torso at z " + mm(s.z(k)) + ", " +
-                        percent(s.fraction(k)) + " of the height (armpits are at " +
-                        percent(kMinArmpitFraction) + "-" + percent(kMaxArmpitFraction) +
-                        "): the arm touches the torso below the armpit",
-                    s.fraction(k) > kMaxArmpitFraction);
+      return limb_failure("armpits not found: an arm joins the torso at z " + mm(s.z(k)) + ", " +
+                              percent(s.fraction(k)) + " of the height (armpits are at " +
+                              percent(kMinArmpitFraction) + "-" + percent(kMaxArmpitFraction) +
+                              "): the arm touches the torso below the armpit",
+                          s.fraction(k) > kMaxArmpitFraction);
     }
   }
   const int ka = br[cand.arms[0]].death - 1, kb = br[cand.arms[1]].death - 1;
   if (std::abs(s.fraction(ka) - s.fraction(kb)) > kMaxArmpitDifference) {
-    return failed("armpits not found: the arms join the torso at z " + mm(s.z(std::min(ka, kb))) +
-                  " and " + mm(s.z(std::max(ka, kb))) + ", " +
-                  percent(std::abs(s.fraction(ka) - s.fraction(kb))) +
-                  " of the height apart: one arm touches the torso below its armpit");
+    return limb_failure("armpits not found: the arms join the torso at z " +
+                        mm(s.z(std::min(ka, kb))) + " and " + mm(s.z(std::max(ka, kb))) + ", " +
+                        percent(std::abs(s.fraction(ka) - s.fraction(kb))) +
+                        " of the height apart: one arm touches the torso below its armpit");
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+LimbSearch find_limbs(const Tree& t, const Slicing& s, std::size_t points, const Extent& extent) {
+  LimbFind f{t, s, extent};
+  f.min_life = min_branch_life(s);
+  f.floor_band = std::max(2, static_cast<int>(std::ceil(kFloorBandFraction * s.count)));
+  f.cand.main = find_main(t);
+  if (auto found = separate_parts(f, points)) return *found;
+  pick_leg(f);
+  pick_arms(f);
+  drop_fused(f);
+  if (auto found = check_crotch(f)) return *found;
+  if (f.cand.arms.size() < 2) return without_two_arms(f);
+  if (auto found = check_armpits(f)) return *found;
+  const Candidates& cand = f.cand;
   return {Limbs{cand.main, cand.leg, {cand.arms[0], cand.arms[1]}}, std::nullopt};
 }
 

@@ -751,6 +751,69 @@ TEST(CleanIntensity, ABrightMinorityIsNotTheBody) {
       clean_detail::intensity_valley_threshold(mixture({{9700, 0.2, 0.03}, {300, 0.8, 0.03}}, 8)));
 }
 
+// ---- Stage 2 on its own: a column, a floor and a panel ----
+
+// A vertical column like a body-line scan of a torso: rings of radius 150 mm about
+// (cx, cy), 5 mm apart from z0 up to 1700 mm, a point every ~10 mm along each.
+std::vector<Eigen::Vector3d> column(double cx, double cy, double z0) {
+  std::vector<Eigen::Vector3d> pos;
+  for (double z = z0; z <= 1700; z += 5) {
+    for (int i = 0; i < 94; ++i) {
+      const double a = 2 * kPi * i / 94;
+      pos.emplace_back(cx + 150 * std::cos(a), cy + 150 * std::sin(a), z);
+    }
+  }
+  return pos;
+}
+
+clean_detail::Ids all_ids(std::size_t n) {
+  clean_detail::Ids ids(n);
+  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::uint32_t>(i);
+  return ids;
+}
+
+// The floor (find_floor): a noiseless plane 2.4 m wide under the column, whose lowest ring is
+// 5 mm above it. Its band is the least (1.5 mm); what no ring covers from above goes, the
+// rest (within 30 mm of the column's outline) stays with the column; the column stays whole.
+TEST(CleanSpatial, TheFloorUnderAColumnGoesAndTheColumnStays) {
+  std::vector<Eigen::Vector3d> pos = column(0, 0, 5);
+  const std::size_t body = pos.size();
+  for (int i = -60; i <= 60; ++i) {
+    for (int j = -60; j <= 60; ++j) pos.emplace_back(20.0 * i, 20.0 * j, 0);
+  }
+  const std::size_t floor = pos.size() - body;
+  const clean_detail::SpatialResult r =
+      clean_detail::remove_walls_and_floor(pos, all_ids(pos.size()));
+  ASSERT_TRUE(r.floor_fit.found);
+  EXPECT_EQ(r.floor_fit.z_mm, 0.0);
+  EXPECT_EQ(r.floor_fit.band_mm, 1.5);
+  EXPECT_GE(double(r.floor), 0.9 * double(floor));
+  EXPECT_EQ(r.walls, 0u);
+  EXPECT_EQ(r.floor + r.kept.size(), pos.size());
+  std::size_t body_kept = 0;
+  for (const std::uint32_t i : r.kept) body_kept += i < body;
+  EXPECT_EQ(body_kept, body);
+}
+
+// The body (connected_to_body): the best-scoring component that surrounds its axis. A flat
+// panel beside the column, denser (a point every 5 mm) and so scoring higher (27 200 points
+// at an RMS radius of 115 mm against 31 960 at 150 mm), fills two sectors seen from its
+// centroid: it is not the body, and lying 450 mm from it, it goes as a wall.
+TEST(CleanSpatial, ADenserPanelBesideTheColumnIsAWall) {
+  std::vector<Eigen::Vector3d> pos = column(0, 0, 5);
+  const std::size_t body = pos.size();
+  for (double z = 5; z <= 1700; z += 5) {
+    for (int j = 0; j < 80; ++j) pos.emplace_back(600, -200 + 5.0 * j, z);
+  }
+  const clean_detail::SpatialResult r =
+      clean_detail::remove_walls_and_floor(pos, all_ids(pos.size()));
+  EXPECT_FALSE(r.floor_fit.found);
+  EXPECT_EQ(r.floor, 0u);
+  EXPECT_EQ(r.walls, pos.size() - body);
+  ASSERT_EQ(r.kept.size(), body);
+  EXPECT_EQ(r.kept.back(), body - 1);
+}
+
 // ---- Stage 3 on its own: a plane with points off it ----
 
 TEST(CleanProximity, RemovesPointsOffAPlaneAndKeepsThePlane) {

@@ -213,6 +213,25 @@ TEST(SegmentClusters, LinksReachOverTwoEmptySlicesNotThree) {
   }
 }
 
+// link_close: a table of the cluster pairs found while the two slices hold at most 2^16 pairs,
+// else a sorted list; either way each pair is linked once, however many of its cells are
+// close (here two cells a cluster).
+TEST(SegmentClusters, ManyClustersLinkAsFewDoWithoutThePairTable) {
+  for (const int n : {100, 300}) {  // 10 000 pairs: the table; 90 000: the list
+    Points p;
+    for (int k = 0; k < 2; ++k) {
+      for (int i = 0; i < n; ++i) {
+        for (const double dx : {0.0, 6.0, 12.0}) p.emplace_back(40.0 * i + dx, 1.0 * k, 5.0 * k);
+      }
+    }
+    const Tree t = build_clusters(p, make_slices(p, 5), 10);
+    ASSERT_EQ(t.clusters.size(), static_cast<std::size_t>(2 * n)) << n;
+    std::vector<std::pair<int, int>> want;
+    for (int i = 0; i < n; ++i) want.emplace_back(n + i, i);  // clusters by x in each slice
+    EXPECT_EQ(t.links, want) << n;
+  }
+}
+
 // Issue 13 point 2: each slice's gap is the scan's times its scale, and the cells it looks at
 // reach as far as it needs (here 40 mm against cells of 20 mm / sqrt(2)).
 TEST(SegmentClusters, EachSliceLinksAtItsOwnScaleOfTheGap) {
@@ -573,6 +592,7 @@ struct Figure {
   double foot_y = -40;
   int arm_join = 130;  // slice
   bool left_arm = true, right_arm = true;
+  int crotch = 80;  // slice: the legs below it
 };
 constexpr double kFigureGap = 20;
 
@@ -580,7 +600,7 @@ Points stick_figure(const Figure& f) {
   Points p;
   for (int k = 0; k < 170; ++k) {
     const double z = 10.0 * k;
-    if (k < 80) {
+    if (k < f.crotch) {
       const double y = k < 6 ? f.foot_y : 0;
       add_disc(p, f.leg_x, y, 60, z, 9);
       add_disc(p, -f.leg_x, y, 60, z);
@@ -643,6 +663,28 @@ TEST(SegmentLimbs, EachWayTheTreeIsNotAHumansHasItsMessage) {
             "armpits not found: an arm joins the torso at z 990 mm, 58% of the height (armpits "
             "are at 62%-83%): the arm touches the torso below the armpit");
   EXPECT_FALSE(low.failure->retry);
+}
+
+// The checks before the arms' (find_limbs: separate_parts, check_crotch), each with its
+// message and whether a wider gap may mend it.
+TEST(SegmentLimbs, TwoPartsApartOrLegsApartAboveTheCrotchFail) {
+  // Two figures 3 m apart: two big branches that never join, both from the floor.
+  Points two = stick_figure({});
+  for (const Eigen::Vector3d& q : stick_figure({})) two.emplace_back(q.x() + 3000, q.y(), q.z());
+  const LimbSearch apart = limbs_of(two);
+  ASSERT_TRUE(apart.failure);
+  EXPECT_EQ(apart.failure->message,
+            "not a standing human: 2 separate parts that never join (z 0 mm to 1690 mm, z 0 mm "
+            "to 1690 mm): only the legs scanned?");
+  EXPECT_TRUE(apart.failure->retry);
+
+  // Legs apart up to slice 120: they join at 1190 mm, 70% of the 170 slices.
+  const LimbSearch high = limbs_of(stick_figure({.crotch = 120}));
+  ASSERT_TRUE(high.failure);
+  EXPECT_EQ(high.failure->message,
+            "crotch not found: the legs join at z 1190 mm, 70% of the height (a crotch is at "
+            "30%-65%): the legs are not apart up to the crotch");
+  EXPECT_TRUE(high.failure->retry);
 }
 
 TEST(SegmentLabels, TheStickFigureIsCutAtItsCrotchAndArmpits) {
