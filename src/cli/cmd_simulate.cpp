@@ -134,7 +134,7 @@ Result<BodyInScanner> body_in_scanner(const SimulateOptions& o, Progress& progre
   progress.begin("reading mesh");
   auto mesh = read_mesh(o.mesh);
   progress.end();
-  if (!mesh.ok()) return mesh.error();
+  BODYSKIN_TRY(mesh);
   if (mesh->triangles.empty()) return input_error(o.mesh + ": the mesh has no triangles");
   auto axes = normalize_axes(mesh->vertices, o.axes.parsed_units(), o.axes.parsed_up());
   if (!axes.ok()) return Error{axes.error().code, o.mesh + ": " + axes.error().message};
