@@ -18,6 +18,23 @@
 #include "core/limits.h"
 #include "exporters/output_files.h"
 
+// How job_list.h's rules were chosen (the contracts are in the header).
+//
+// Ids are folder names under OUTDIR and the stems of the files in them. kMaxIdBytes: the
+// longest file name the batch makes in OUTDIR/<id>/ is "<id>.step.tmp-<pid>-<n>", which
+// must fit NAME_MAX (255 bytes) with room for a pid and a counter: 200 bytes leave 55. An
+// id may not start with "summary." or "summary-": those are the batch's own files in
+// OUTDIR. Ids are compared byte for byte: "Zo\u00eb" (NFC) and "Zoe\u0308" (NFD) are two
+// ids, two folders.
+//
+// Manifests. The separator may be ';' or tab besides ',' because spreadsheets write ';'
+// where the decimal mark is ','. A manifest is told from a point cloud CSV by its header
+// (a point cloud CSV has numbers or x,y,z there); a FIFO or device is never opened, since
+// opening it would block.
+//
+// Shards. Scan i of the whole list belongs to shard (i mod N) + 1, so the shards are
+// balanced and the same inputs in the same order always give the same subsets.
+
 namespace bodyskin::batch {
 
 namespace fs = std::filesystem;

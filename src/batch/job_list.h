@@ -1,5 +1,6 @@
-// The job list of a batch: scan files, folders and manifests expanded into one ordered list
-// of scans, each with its output id and its reconstruct settings; and shards of that list.
+// A batch's job list: scan files, folders and manifests expanded into one ordered list of
+// scans, each with its output id and reconstruct settings; and shards of that list. Why
+// these rules and limits: see the head of job_list.cpp.
 #pragma once
 
 #include <cstddef>
@@ -28,20 +29,15 @@ struct ScanJob {
   ScanSettings settings;
 };
 
-// Ids (folder names under OUTDIR, stems of the files in them). The longest file name the
-// batch makes in OUTDIR/<id>/ is "<id>.step.tmp-<pid>-<n>", which must fit NAME_MAX (255
-// bytes) with room for a pid and a counter: 200 bytes leave 55.
+// The longest id (folder name under OUTDIR, stem of the files in it), bytes.
 inline constexpr std::size_t kMaxIdBytes = 200;
 
 // Why `id` cannot be a subject_id, or nullopt when it can. The rule: 1 to kMaxIdBytes bytes
-// of ASCII letters, digits, '.', '_', '-' and any non-ASCII characters (valid UTF-8, no C1
-// controls); not starting with '.'; not "summary." or "summary-" at the start (the batch's
-// own files in OUTDIR). Ids are compared byte for byte: "Zo\u00eb" (NFC) and "Zoe\u0308"
-// (NFD) are two ids, two folders.
+// of ASCII letters, digits, '.', '_', '-' and non-ASCII characters (valid UTF-8, no C1
+// controls); not starting with '.', "summary." or "summary-". Compared byte for byte.
 std::optional<std::string> invalid_id_reason(const std::string& id);
 
-// Canonical extension of a --formats / manifest name ("stp" -> "step", "iges" -> "igs"),
-// or nullopt when unknown.
+// Canonical extension of a --formats / manifest name ("stp" -> "step"), nullopt if unknown.
 std::optional<std::string> canonical_format(const std::string& name);
 
 // "step,igs,glb,stl" (or ';'-separated in a manifest cell) -> canonical extensions, in the
@@ -49,47 +45,39 @@ std::optional<std::string> canonical_format(const std::string& name);
 Result<std::vector<std::string>> parse_formats(const std::string& list, char separator);
 
 // The separator of a manifest whose header line is `line`: ',' ';' or tab, the first that
-// gives a "scan" column (spreadsheets write ';' where the decimal mark is ','); a leading
-// UTF-8 byte order mark is ignored. nullopt: not a manifest's header.
+// gives a "scan" column (a leading UTF-8 BOM ignored). nullopt: not a manifest's header.
 std::optional<char> manifest_separator(std::string line);
 
 // True when `path` is a regular .csv file whose first line is a header with a "scan"
-// column (a point cloud CSV has numbers or x,y,z there). A FIFO or device is never opened
-// (it would block): not a manifest.
+// column. A FIFO or device is never opened: not a manifest.
 bool is_manifest(const std::string& path);
 
-// Expands the inputs in order: a scan file is one job; a folder gives every regular file
-// the scan readers take (.ply .pcd .xyz .asc .pts .csv .txt .obj .stl, recursively, sorted by
-// path) except manifests, files under `outdir`, and what a batch wrote into any other
-// folder (see batch_written_names); a manifest gives one job per row. Ids are assigned and
-// made unique (see assign_ids). Errors: a missing input, a malformed manifest (kInput, file
-// and line named); a manifest number that is NaN or infinite (kUsage, file and line).
+// Expands the inputs in order: a scan file is one job; a folder, every regular file the
+// scan readers take (.ply .pcd .xyz .asc .pts .csv .txt .obj .stl, recursively, sorted by
+// path) but manifests, files under `outdir` and batch_written_names; a manifest, one job a
+// row. Ids: assign_ids. Errors: kInput for a missing input or a malformed manifest; kUsage
+// for a NaN or infinite manifest number (both naming file and line).
 Result<std::vector<ScanJob>> expand_inputs(const std::vector<std::string>& inputs,
                                            const ScanSettings& defaults, const std::string& outdir);
 
-// Manifest rows: header with "scan" and optional subject_id, units, up, patch_size,
-// min_intensity, formats; relative scan paths are relative to the manifest's folder.
-// `explicit_ids[i]` is true when the row named its subject_id.
+// Manifest rows (columns scan; optional subject_id, units, up, patch_size, min_intensity,
+// formats; scan paths relative to the manifest's folder). explicit_ids[i]: row i named an id.
 Result<std::vector<ScanJob>> parse_manifest(const std::string& path, const ScanSettings& defaults,
                                             std::vector<bool>& explicit_ids);
 
-// The names of the files a batch wrote in folder `dir`, for a folder input to leave out:
-// in a scan's folder (one with a result.json) the outputs that result.json lists, their
-// sidecars, result.json and log.txt; in an OUTDIR (one with a ".lock-summary*" file) the
-// summaries. Without either, nothing.
+// The files a batch wrote in folder `dir`, for a folder input to leave out: with a
+// result.json, it, the outputs it lists, their sidecars and log.txt; with a ".lock-summary*"
+// file (an OUTDIR), the summaries; else none.
 std::vector<std::string> batch_written_names(const std::string& dir);
 
-// Ids in input order. A given subject_id (`explicit_ids[i]`) is kept as it is: it must
-// pass invalid_id_reason (checked where it is read) and a repeated one is an error naming
-// both places (`origins`, may be empty). A generated id is the file stem with every byte
-// the rule does not take replaced by '_', cut to leave room for a suffix, and made unique
-// against every given id and the generated ones before it: "-2", "-3", ...
+// Ids in input order. A given subject_id (explicit_ids[i], checked by invalid_id_reason) is
+// kept, a repeated one is kInput naming both places (`origins`, may be empty); others: the
+// file stem, bytes the rule refuses made '_', cut, then "-2", "-3", ... until unique.
 Result<std::vector<std::string>> assign_ids(const std::vector<std::string>& ids,
                                             const std::vector<bool>& explicit_ids,
                                             const std::vector<std::string>& origins = {});
 
-// --shard K/N: 1 <= K <= N. Scan i of the whole list belongs to shard (i mod N) + 1, so the
-// shards are balanced and the same inputs in the same order always give the same subsets.
+// --shard K/N: 1 <= K <= N. Scan i of the whole list belongs to shard (i mod N) + 1.
 struct Shard {
   std::size_t k = 1, n = 1;
 };

@@ -1,4 +1,4 @@
-// The names of the files a batch writes under OUTDIR (run_batch.h describes what each
+// The names of the files a batch writes under OUTDIR (the head of run_batch.cpp says what each
 // holds). One place for the pool that writes them, the folder listing that leaves them
 // out and the check that no scan is one of them.
 #pragma once

@@ -23,6 +23,27 @@
 #include "core/json_text.h"
 #include "exporters/output_files.h"
 
+// How run_batch.h's batch run keeps OUTDIR (the contracts are in the header).
+//
+// Files under OUTDIR (DESIGN.md, "Errors": nothing is ever left half-written under its final
+// name; a `*.tmp-*` file left by a kill -9 is removed by the next run):
+//   <id>/<id>.<ext>    the outputs, written by the worker (temporary name + rename)
+//   <id>/report.json   the worker's report
+//   <id>/log.txt       the worker's stdout and stderr
+//   <id>/result.json   written last: status, error, figures, options, the scan's key
+//                      (path, size, hash) and the size of every output file. Status ok,
+//                      the same key, options and outputs, and every file there at its size
+//                      is what makes a rerun skip the scan.
+//   <summary>.csv, <summary>.jsonl   rewritten (temporary name + rename) after every finished
+//                      scan from the results held in memory, in input order: at any moment
+//                      they name every finished scan exactly once.
+//
+// Summary. It names every scan with a result on disk (its result.json): written by this
+// run, or, for a scan this run was to convert again but did not start (it was stopped),
+// the earlier run's. A scan leaves the summary when its worker starts (before its old
+// files are removed) and comes back when its result is written (just after), so a kill at
+// any moment leaves the summary naming those scans, less at most the --jobs in flight.
+
 namespace bodyskin::batch {
 
 namespace fs = std::filesystem;

@@ -1,17 +1,8 @@
-// The batch run: resume, the worker pool, result files and summaries.
-//
-// Files under OUTDIR (DESIGN.md, "Errors": nothing is ever left half-written under its final
-// name; a `*.tmp-*` file left by a kill -9 is removed by the next run):
-//   <id>/<id>.<ext>    the outputs, written by the worker (temporary name + rename)
-//   <id>/report.json   the worker's report
-//   <id>/log.txt       the worker's stdout and stderr
-//   <id>/result.json   written last: status, error, figures, options, the scan's key
-//                      (path, size, hash) and the size of every output file. Status ok,
-//                      the same key, options and outputs, and every file there at its size
-//                      is what makes a rerun skip the scan.
-//   <summary>.csv, <summary>.jsonl   rewritten (temporary name + rename) after every finished
-//                      scan from the results held in memory, in input order: at any moment
-//                      they name every finished scan exactly once.
+// The batch run: resume, the worker pool, result files and summaries. Under OUTDIR each
+// scan gets <id>/ with its outputs (<id>.<ext>), report.json, log.txt and, written last,
+// result.json (what lets a rerun skip it); <summary>.csv and .jsonl name every finished scan
+// once, in input order. Nothing is left half-written under its final name. The layout,
+// resume and how a kill leaves the summary: see the head of run_batch.cpp.
 #pragma once
 
 #include <cstddef>
@@ -46,11 +37,8 @@ struct BatchProgress {
   double elapsed_s = 0;
 };
 
-// The summary names every scan with a result on disk (its result.json): written by this
-// run, or, for a scan this run was to convert again but did not start (it was stopped),
-// the earlier run's. A scan leaves the summary when its worker starts (before its old
-// files are removed) and comes back when its result is written (just after), so a kill at
-// any moment leaves the summary naming those scans, less at most the --jobs in flight.
+// Every scan with a result.json on disk: this run's, or the earlier run's for a scan this
+// run was to redo but did not start (stopped first: not_run). See run_batch.cpp, "Summary".
 struct BatchOutcome {
   std::vector<ScanResult> results;  // input order, as the summary
   std::size_t skipped = 0, failed = 0;
@@ -61,24 +49,20 @@ struct BatchOutcome {
 // Called after each finished scan (with its result) and about once a second (nullptr).
 using ProgressCallback = std::function<void(const ScanResult*, const BatchProgress&)>;
 
-// The reconstruct command line of a job (argv[0] is options.program) and the part of it
-// that the resume check compares (no paths).
+// The options of a job's reconstruct command line (no paths): what the resume check compares.
 std::vector<std::string> reconstruct_options(const ScanJob& job, const BatchOptions& options);
 // The outputs asked for, as the worker is given them: report.json, "<id>.<ext>"...
 std::vector<std::string> output_names(const ScanJob& job);
-// Every file those outputs consist of in OUTDIR/<id>/: output_names and their sidecars
-// (a .gltf's .bin).
+// Every file of those outputs in OUTDIR/<id>/: output_names and sidecars (a .gltf's .bin).
 std::vector<std::string> output_files(const ScanJob& job);
 
-// The result an earlier run recorded for `job` (its result.json), ok or not, when it was
-// made from the same scan (`key`: path, size, hash) with this run's outputs and options;
-// at this run's index and scan path.
+// The result an earlier run recorded for `job` (its result.json), ok or not, when made from
+// the same scan (`key`) with this run's outputs and options; at this run's index and path.
 std::optional<ScanResult> previous_result(const ScanJob& job, const BatchOptions& options,
                                           const ScanKey& key);
 
-// True when `previous` (previous_result's) is an ok conversion whose files in OUTDIR/<id>
-// (output_files, sidecars included) are all present at the sizes it recorded: the scan is
-// skipped. File times play no part.
+// True (skip the scan) when `previous` (previous_result's) is ok and all its output_files
+// are in OUTDIR/<id> at the sizes it recorded (file times play no part).
 bool is_complete(const ScanJob& job, const BatchOptions& options, const ScanResult& previous);
 
 // Removes the `*.tmp-<digits>...` files directly in `dir` (left by a killed writer).

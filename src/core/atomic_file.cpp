@@ -13,6 +13,37 @@
 
 #include "core/temp_registry.h"
 
+// How atomic_file.h's outputs work (the contracts are in the header).
+//
+// Why. A failed or interrupted run must never leave a half-written output (DESIGN.md,
+// "Errors"; the README's "Reliability"), so each file is written under a temporary name
+// beside it, "<path>.tmp-<pid>-<n>" (temp_prefix gives all but the counter, e.g. to
+// remove what a writer that died left behind), and renamed into place only when complete.
+// Every temporary is registered for the signal handlers (temp_registry.h).
+//
+// AtomicOutput and AtomicPath. While an OutputSet that holds `path` is open, AtomicOutput
+// and AtomicPath of `path` write the temporary the set made and their commit() only
+// completes it: the set renames it, with all the others, in commit_all(). Otherwise each
+// renames its own file. AtomicPath is for writers that open the output by name themselves
+// (OpenCASCADE's STEP writer); its temporary is created (empty) at once, so a missing or
+// read-only directory fails in create(), before any work.
+//
+// OutputSet: every file one run writes, put in place together. open() creates each path's
+// temporary at once, so that a missing or read-only directory, or a full disk's inode
+// table, fails before any work. The writers then write those temporaries through
+// AtomicOutput / AtomicPath (in this process or in a child forked from it, which writes the
+// same files). commit_all(), called once every writer has succeeded, renames them all;
+// otherwise the destructor removes them all, and every previous file at those paths stays
+// as it was. Before the first rename commit_all() checks that every directory is still
+// writable and no path has become a directory, the failures a rename can meet there; one
+// that fails anyway is reported with the paths already in place. commit_only() puts a
+// failed run's evidence in place: its report and the debug files of the stages that ran;
+// the other temporaries stay for the destructor, and their previous files as they were.
+//
+// FileId is the rule check_distinct_outputs and the batch's input guard share: two names
+// are one file when they have the same device and inode (same st_dev, st_ino). Outputs are
+// checked before any work: an output must never overwrite what is read.
+
 namespace bodyskin {
 
 namespace {

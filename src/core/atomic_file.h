@@ -1,6 +1,6 @@
-// AtomicOutput: write a file under a temporary name beside it and rename it into
-// place only when complete, so that a failed or interrupted run never leaves a
-// half-written output (DESIGN.md, "Errors").
+// Outputs written under a temporary name beside them and renamed into place only when
+// complete (AtomicOutput, AtomicPath), all of a run's together (OutputSet), and the check
+// that no output is an input or another output. Why and how: see the head of atomic_file.cpp.
 #pragma once
 
 #include <cstddef>
@@ -15,18 +15,14 @@
 
 namespace bodyskin {
 
-// What the temporary names that process `pid` gives `path` begin with: "<path>.tmp-<pid>-"
-// (a counter follows), e.g. to remove what a writer that died left behind.
+// The prefix "<path>.tmp-<pid>-" of process `pid`'s temporaries for `path` (a counter follows).
 std::string temp_prefix(const std::string& path, long pid);
 
-// While an OutputSet (below) that holds `path` is open, AtomicOutput and AtomicPath of
-// `path` write the temporary the set made and their commit() only completes it: the set
-// renames it, with all the others, in commit_all(). Otherwise each renames its own file.
-// Every temporary is registered for the signal handlers (temp_registry.h).
+// Within an open OutputSet holding `path`, writes the set's temporary and commit() leaves
+// the rename to the set; otherwise renames its own. Temporaries are in temp_registry.h.
 class AtomicOutput {
  public:
-  // Creates "<path>.tmp-<pid>-<n>" in the same directory. Fails (kOutput) when the
-  // directory is missing or not writable.
+  // Creates "<path>.tmp-<pid>-<n>" beside `path`; kOutput when the directory is not writable.
   static Result<AtomicOutput> create(const std::string& path);
 
   AtomicOutput(AtomicOutput&& other) noexcept;
@@ -39,8 +35,7 @@ class AtomicOutput {
   void write(const std::string& s) { write(s.data(), s.size()); }
   std::FILE* stream() { return file_; }
 
-  // Flush, close and rename over `path`. Fails (kOutput) on any write error
-  // (e.g. disk full); the temporary file is removed then.
+  // Flush, close, rename over `path`; kOutput (temporary removed) on any write error.
   Status commit();
 
   const std::string& path() const { return path_; }
@@ -59,10 +54,8 @@ class AtomicOutput {
   bool in_set_ = false;  // the temporary is an OutputSet's: it renames and removes it
 };
 
-// AtomicPath: the same guarantee for writers that open the output by name themselves
-// (OpenCASCADE's STEP writer): they write to temp_path(), commit() renames it over
-// `path`. The temporary file is created (empty) at once, so a missing or read-only
-// directory fails in create(), before any work.
+// The same for writers that open the output by name (OpenCASCADE's STEP writer): they write
+// temp_path(), created empty by create(); commit() renames it over `path`.
 class AtomicPath {
  public:
   // Creates "<path>.tmp-<pid>-<n>" in the same directory; kOutput error when it cannot.
@@ -76,8 +69,8 @@ class AtomicPath {
   const std::string& path() const { return path_; }
   const std::string& temp_path() const { return tmp_; }
 
-  // Renames the temporary file over `path` (kOutput error, temporary removed, on failure).
-  // The caller has checked that its writer succeeded; otherwise let the AtomicPath go.
+  // Renames temp_path() over `path` (kOutput, temporary removed, on failure). Call only
+  // once the writer succeeded; otherwise let the AtomicPath go.
   Status commit();
 
  private:
@@ -89,14 +82,9 @@ class AtomicPath {
   bool in_set_ = false;
 };
 
-// OutputSet: every file one run writes, put in place together (DESIGN.md, "Errors"; the
-// README's "Reliability"). open() creates each path's temporary at once, so that a
-// missing or read-only directory, or a full disk's inode table, fails before any work.
-// The writers then write those temporaries through AtomicOutput / AtomicPath (in this
-// process or in a child forked from it, which writes the same files). commit_all(),
-// called once every writer has succeeded, renames them all; otherwise the destructor
-// removes them all, and every previous file at those paths stays as it was.
-// One set at a time per process.
+// Every file one run writes, put in place together by commit_all() (writers fill open()'s
+// temporaries through AtomicOutput / AtomicPath, here or in a forked child); the destructor
+// removes the rest, previous files staying as they were. One set at a time per process.
 class OutputSet {
  public:
   // kOutput error naming the first path whose temporary cannot be made (those made are
@@ -109,15 +97,12 @@ class OutputSet {
   // The temporary of `path` (nullptr when the set does not hold it).
   const std::string* temp_of(const std::string& path) const;
 
-  // Renames every temporary over its path, with the interrupt signals blocked. Before the
-  // first rename it checks that every directory is still writable and no path has become
-  // a directory, the failures a rename can meet there; one that fails anyway is reported
-  // with the paths already in place.
+  // Renames every temporary over its path, interrupts blocked; kOutput (naming the paths
+  // already in place) when a directory is not writable, a path is a directory or a rename fails.
   Status commit_all();
 
-  // The same for `paths` alone (each one of the set's; written by now): a failed run's
-  // evidence, its report and the debug files of the stages that ran. The other
-  // temporaries stay, for the destructor to remove: their previous files stay as they were.
+  // The same for `paths` alone (each the set's, written by now; e.g. a failed run's report);
+  // the others stay for the destructor. kInternal for a path not in the set.
   Status commit_only(const std::vector<std::string>& paths);
 
  private:
@@ -131,18 +116,15 @@ class OutputSet {
 };
 
 // The file `path` names, as its device and inode (symlinks followed); nullopt when it does
-// not exist. Two names with the same FileId are one file: a hard link, a symlink, another
-// spelling of the path. The rule check_distinct_outputs and the batch's input guard share.
+// not exist. Equal FileIds: one file (a hard link, a symlink, another spelling).
 struct FileId {
   std::uint64_t dev = 0, ino = 0;
   auto operator<=>(const FileId&) const = default;
 };
 std::optional<FileId> file_id(const std::string& path);
 
-// check_distinct_outputs: kUsage unless every output names its own file, and no
-// output is one of the inputs: the same path, a hard link to it (same st_dev, st_ino) or a
-// symlink to it. Checked before any work: an output must never overwrite what is read.
-// NamedOutput::option names each output in the message.
+// kUsage unless every output names its own file and none is an input (the same path, a
+// hard link or a symlink to it); the message names the output by NamedOutput::option.
 struct NamedOutput {
   std::string option;  // e.g. "-o", "--report", "the .bin of -o a.gltf"
   std::string path;

@@ -13,6 +13,49 @@
 
 #include "core/weighted_quantile.h"
 
+// How axes.h decides units and up (the contracts are in the header).
+//
+// Conventions. Internally millimetres, Z up, right-handed. kMinusY is there because depth
+// cameras and the clouds fused from them (OpenCV, PCL, KinectFusion) write x right, y down,
+// z forward.
+//
+// Auto units. A standing adult is 0.5-2.5 m tall (DESIGN.md; the plausibility warnings for
+// the body itself use this range). "auto" looks for the unit in which the extent of the
+// scan along the up axis falls in [kMinScanExtentMm, kMaxScanExtentMm]: a body plus what a
+// booth adds to it (the floor, up to kMaxHeadroomMm of headroom above the head; the
+// simulator leaves 100 mm). The range must stay narrower than a factor 10 (max/min = 6
+// here) so that mm, cm and m cannot both fit one extent. Extents are taken between the
+// kExtentLowQuantile and kExtentHighQuantile quantiles so that a few stray points
+// (outliers, a far wall) do not decide the units or the up axis.
+//
+// Auto up, on a capture of a room (a depth camera's frame: a wall behind the body, the
+// floor under it): planes holding at least kMinPlaneShare of the points within
+// kPlaneTolerance of the largest extent, and little beside them, are found (RANSAC) and set
+// aside; of the rest (the body), the taller of y and z is up (taller by kMinUpExtentRatio,
+// or up cannot be told), and a floor among the planes (normal within kMaxFloorTiltDeg of
+// that axis) tells its sign: the body stands above it. Without a floor the axis is taken
+// positive, as mesh formats and scanners write it (and sign_from_body is set when the body
+// then shows it is no standing body the + way up, and is, turned over: reconstruct.cpp,
+// segment).
+//  - A plane is a wall or a floor when the band from kPlaneTolerance to kPlaneSweep times
+//    it on either side holds at most kMaxBesidePlane of its inliers (a slab through a body
+//    holds as much beside it as in it); its points within kPlaneSweep times the tolerance
+//    are set aside.
+//  - And a room's plane reaches beyond the body: along its longest direction it spans
+//    kMinRoomPlaneSpan times the largest extent of the points off the planes, or more (a
+//    box's own faces are no room). Clouds of fewer than kMinPlanePoints points have no
+//    planes looked for.
+//  - Without a room's planes, up is the taller of y and z of the whole cloud; where the
+//    two are within kAmbiguousUpRatio of each other (a booth's cylindrical wall, no plane,
+//    as wide as it is tall: heads 1 m from the axis, the wall 2.2 m across and 2.1 m
+//    high), of its densest points instead: those in cubes (kDenseCubes to the largest
+//    extent) holding at least a share of a typical cube's count (the point-weighted 90th
+//    percentile), the share the first of kDenseCubeShares whose points are
+//    kAmbiguousUpRatio taller one way than the other. Rays that miss the body see such a
+//    wall more sparsely than the body (1.6k against 8.5k points per m2), but unevenly: at
+//    30 % or 50 % of the typical count its cubes near the heads stay, at 70 % the body
+//    alone (y 750 mm, z 1620 mm).
+
 namespace bodyskin {
 
 std::optional<Units> parse_units(std::string_view s) {
@@ -260,7 +303,7 @@ double angle_deg(const Eigen::Vector3d& unit_normal, int axis) {
   return std::acos(std::min(1.0, std::abs(unit_normal[axis]))) * 180 / std::numbers::pi;
 }
 
-// "auto" up (axes.h): fills d.up, d.height_in_units and the plane figures, or fails.
+// "auto" up (the head of this file): fills d.up, d.height_in_units and the plane figures, or fails.
 Status decide_up(const std::vector<Eigen::Vector3d>& points, AxesDecision& d) {
   d.up_detected = true;
   const std::size_t stride = std::max<std::size_t>(1, points.size() / 50000);

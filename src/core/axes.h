@@ -1,6 +1,6 @@
 // Units and up axis of an input: decide them (from the body's extent when asked
 // for "auto") and convert positions to the internal convention: millimetres,
-// Z up, right-handed.
+// Z up, right-handed. How "auto" decides, and why these constants: see the head of axes.cpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,8 +15,7 @@
 namespace bodyskin {
 
 enum class Units { kAuto, kMillimetres, kCentimetres, kMetres };
-// kMinusY: depth cameras and the clouds fused from them (OpenCV, PCL, KinectFusion)
-// write x right, y down, z forward.
+// kMinusY: x right, y down, z forward (depth cameras: see the head of axes.cpp).
 enum class UpAxis { kAuto, kZ, kY, kMinusY, kMinusZ };
 
 std::optional<Units> parse_units(std::string_view s);     // "mm" "cm" "m" "auto"
@@ -25,58 +24,37 @@ const char* to_string(Units u);                           // "mm" "cm" "m" "auto
 const char* to_string(UpAxis u);                          // "z" "y" "-y" "-z" "auto"
 double millimetres_per_unit(Units u);                     // Precondition: u != kAuto
 
-// A standing adult is 0.5-2.5 m tall (DESIGN.md; the plausibility warnings for the
-// body itself use this range).
+// A standing adult's height range, mm (DESIGN.md; also used by the plausibility warnings).
 inline constexpr double kMinBodyHeightMm = 500.0;
 inline constexpr double kMaxBodyHeightMm = 2500.0;
-// "auto" looks for the unit in which the extent of the scan along the up axis falls
-// in [kMinScanExtentMm, kMaxScanExtentMm]: a body plus what a booth adds to it (the
-// floor, up to kMaxHeadroomMm of headroom above the head; the simulator leaves
-// 100 mm). The range must stay narrower than a factor 10 (max/min = 6 here) so that
-// mm, cm and m cannot both fit one extent.
+// "auto" units: the unit giving an extent along up in [kMinScanExtentMm, kMaxScanExtentMm]
+// (mm: a body plus a booth's floor and headroom; the range under a factor 10, axes.cpp).
 inline constexpr double kMaxHeadroomMm = 500.0;
 inline constexpr double kMinScanExtentMm = kMinBodyHeightMm;
 inline constexpr double kMaxScanExtentMm = kMaxBodyHeightMm + kMaxHeadroomMm;
 static_assert(kMaxScanExtentMm < 10.0 * kMinScanExtentMm,
               "the accepted extents of two units 10x apart must not overlap");
-// Extents are taken between these quantiles so that a few stray points (outliers,
-// a far wall) do not decide the units or the up axis.
+// Extents are taken between these quantiles (fractions of the points).
 inline constexpr double kExtentLowQuantile = 0.001;
 inline constexpr double kExtentHighQuantile = 0.999;
 
-// "auto" up, on a capture of a room (a depth camera's frame: a wall behind the body, the
-// floor under it): planes holding at least kMinPlaneShare of the points within
-// kPlaneTolerance of the largest extent, and little beside them, are found (RANSAC) and
-// set aside; of the rest
-// (the body), the taller of y and z is up, and a floor among the planes (normal within
-// kMaxFloorTiltDeg of that axis) tells its sign: the body stands above it. Without a
-// floor the axis is taken positive, as mesh formats and scanners write it.
+// "auto" up (see the head of axes.cpp, "Auto up"). A room's plane holds kMinPlaneShare of
+// the points within kPlaneTolerance x the largest extent, at most kMaxBesidePlane of that
+// out to kPlaneSweep tolerances, and spans kMinRoomPlaneSpan x the body; at most kMaxPlanes,
+// in clouds of kMinPlanePoints or more. A floor's normal: within kMaxFloorTiltDeg of up.
 inline constexpr double kMinPlaneShare = 0.02;
 inline constexpr double kPlaneTolerance = 0.004;
-// A plane is a wall or a floor when the band from kPlaneTolerance to kPlaneSweep times it
-// on either side holds at most kMaxBesidePlane of its inliers (a slab through a body
-// holds as much beside it as in it); its points within kPlaneSweep times the tolerance
-// are set aside.
 inline constexpr double kPlaneSweep = 3.0;
 inline constexpr double kMaxBesidePlane = 0.5;
-// And a room's plane reaches beyond the body: along its longest direction it spans
-// kMinRoomPlaneSpan times the largest extent of the points off the planes, or more (a
-// box's own faces are no room). Clouds of fewer points have no planes looked for.
 inline constexpr double kMinRoomPlaneSpan = 1.5;
 inline constexpr std::size_t kMinPlanePoints = 500;
 inline constexpr int kMaxPlanes = 3;
 inline constexpr double kMaxFloorTiltDeg = 12.0;
-// The taller of y and z must be taller by this factor, or up cannot be told.
+// With planes, the taller of y and z must be taller by this factor, or up cannot be told.
 inline constexpr double kMinUpExtentRatio = 1.03;
-// Without a room's planes, up is the taller of y and z of the whole cloud; where the two
-// are within kAmbiguousUpRatio of each other (a booth's cylindrical wall, no plane, as wide
-// as it is tall: heads 1 m from the axis, the wall 2.2 m across and 2.1 m high), of its
-// densest points instead: those in cubes (kDenseCubes to the largest extent) holding at
-// least a share of a typical cube's count (the point-weighted 90th percentile), the share
-// the first of kDenseCubeShares whose points are kAmbiguousUpRatio taller one way than the
-// other. Rays that miss the body see such a wall more sparsely than the body (1.6k
-// against 8.5k points per m2), but unevenly: at 30 % or 50 % of the typical count its
-// cubes near the heads stay, at 70 % the body alone (y 750 mm, z 1620 mm).
+// Without planes, y and z within kAmbiguousUpRatio of each other: up from the densest
+// points, in cubes (kDenseCubes to the largest extent) holding one of kDenseCubeShares
+// (fractions) of a typical cube's count, tried in order.
 inline constexpr double kAmbiguousUpRatio = 1.15;
 inline constexpr double kDenseCubes = 50.0;
 inline constexpr double kDenseCubeShares[] = {0.3, 0.5, 0.7, 0.9};
@@ -86,18 +64,15 @@ struct AxesDecision {
   UpAxis up = UpAxis::kZ;             // never kAuto
   bool units_detected = false;        // true when "auto" decided it
   bool up_detected = false;
-  // Robust extent along the up axis, input units: of the body, without the planes set
-  // aside (the floor, walls) when "auto" found some.
+  // Robust extent along the up axis, input units (without the planes "auto" set aside).
   double height_in_units = 0.0;
   int planes = 0;            // planes set aside by "auto" (a room's floor and walls)
   bool floor_found = false;  // one of them is the floor (it decided up's sign)
-  // No floor told the sign; the body did: it is no standing body the + way up, and is,
-  // turned over (reconstruct.cpp: segment).
+  // No floor told up's sign; the body did, turned over (set by reconstruct.cpp: segment).
   bool sign_from_body = false;
   double floor_tilt_deg = 0;  // the floor's normal from the up axis
   double plane_share = 0;     // of the points, on the planes
-  // No planes, y and z as tall: up from the points in cubes holding this share of a
-  // typical cube's count (kDenseCubeShares), else 0.
+  // The kDenseCubeShares entry that decided up, else 0.
   double dense_share = 0;
 
   // e.g. "units m (auto, extent along up 1.666 m), up y (auto: tallest of y and z)"

@@ -7,6 +7,39 @@
 #include <string>
 #include <utility>
 
+// How CylinderField works (the contracts are in cylinder_field.h). Grid stage, paper
+// section 3.3: one body segment as a deformed cylinder.
+//
+// Slices and capsule coordinates. The segment's points are cut into slices across the
+// tube's axis (horizontal: `up` is Z for every segment but an arm held out sideways, a
+// T-pose, whose axis runs from the hand to the armpit). Each slice gets a frame (a centre
+// on the medial axis and a core segment of half-length h across the axis, along the body's
+// left-right axis e, or its front-back axis f where the section is longer that way (feet,
+// hands); h = 0 for round sections) and every point gets capsule coordinates (sigma, r):
+// sigma in [0, 1) runs once around the core counter-clockwise seen from above, r is the
+// distance from the core. For h = 0 these are the paper's local cylindrical coordinates
+// (sigma = theta / 2 pi); h > 0 keeps wide sections (shoulders with the upper arms)
+// single-valued in sigma where a polar ray would graze them. Then, as in the paper:
+// theta-sector binning, the median radius per sector, gaps (occlusions) filled by linear
+// interpolation around the slice and between slices ("data complement"), and mean-filter
+// smoothing.
+//
+// Filling (FieldOptions::fill_chords). Sectors without points then take the radius where
+// their ray meets the straight chord between the sectors with points either side, in the
+// slice's plane, rather than the radii interpolated along sigma: a gap cut by a plane (a
+// held-out arm's) fills along the plane.
+//
+// Columns (column_sigmas). Even steps of sigma (arc length of the capsule) on round
+// sections; on elongated ones (a foot: heel to toe two or three times its width) `share`
+// of the columns are placed by the outline's turning instead, so that the toes' round
+// front, where the outline turns fastest, gets the columns an even spacing spends on the
+// nearly straight sides.
+//
+// Rows (row_heights). Spaced along the surface rather than in z: where the outline changes
+// fast with height (the top of the foot, under the chin, the top of the head) rows come
+// closer together, so that patches are about as long as they are wide and follow the
+// profile.
+
 namespace bodyskin {
 
 namespace {
@@ -432,7 +465,7 @@ void CylinderField::Builder::smooth() {
   }
 }
 
-// The steps in order (cylinder_field.h): slices and their heights, the sector count, the
+// The steps in order (the head of this file): slices and their heights, the sector count, the
 // frames, sector medians with the gaps around each slice filled, slices without enough data
 // from their neighbours ("data complement"), the noise, the smoothing.
 Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& points, double z0,

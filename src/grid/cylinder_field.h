@@ -1,16 +1,7 @@
-// Grid stage (paper section 3.3): one body segment as a deformed cylinder.
-//
-// The segment's points are cut into horizontal slices. Each slice gets a frame (a
-// centre on the medial axis and a horizontal core segment of half-length h along the
-// body's left-right axis e, or its front-back axis f where the section is longer that
-// way (feet, hands); h = 0 for round sections) and every point gets capsule
-// coordinates (sigma, r): sigma in [0, 1) runs once around the core counter-clockwise
-// seen from above, r is the distance from the core. For h = 0 these are the paper's
-// local cylindrical coordinates (sigma = theta / 2 pi); h > 0 keeps wide sections
-// (shoulders with the upper arms) single-valued in sigma where a polar ray would graze
-// them. Then, as in the paper: theta-sector binning, the median radius per sector,
-// gaps (occlusions) filled by linear interpolation around the slice and between
-// slices ("data complement"), and mean-filter smoothing.
+// Grid stage (paper section 3.3): one body segment as a deformed cylinder, a radius (mm)
+// per (sigma, z), sigma in [0, 1) once around the section counter-clockwise seen from
+// above, z the height along the tube's axis; occlusions filled, noise smoothed.
+// Slices, capsule coordinates, filling and smoothing: see the head of cylinder_field.cpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,18 +15,14 @@ struct FieldOptions {
   double slice_mm = 5.0;   // slice thickness
   int sectors = 64;        // sigma bins per slice, at most (fewer where the data are sparse)
   int smooth_passes = -1;  // 3 x 3 mean filter passes over (sigma, z); -1: from the noise
-  // Sectors without points take the radius where their ray meets the straight chord
-  // between the sectors with points either side, in the slice's plane, rather than the
-  // radii interpolated along sigma: a gap cut by a plane (a held-out arm's) fills along
-  // the plane.
+  // Fill empty sectors along the straight chord between their neighbours with points
+  // rather than by radii interpolated along sigma (cylinder_field.cpp, "Filling").
   bool fill_chords = false;
 };
 
-// The left-right axis e (unit, horizontal) and f = up x e... here f = z x e rotated so
-// that (e, f, z) is right-handed: f = z.cross(e).
-// `up` is the tube's axis: its slices are across it, "z" (heights, z0, z1) is p . up. Z for
-// every segment but an arm held out sideways (a T-pose: its axis from the hand to the
-// armpit); e is then taken across `up` (e - (e . up) up, which must not be ~0).
+// e: the body's left-right axis (unit); f = up x e, so (e, f, up) is right-handed.
+// up: the tube's axis (unit); slices are across it and heights (z, z0, z1) are p . up. Z but
+// for an arm held out sideways; e is then taken across up, and e - (e . up) up must not be ~0.
 struct FieldAxes {
   Eigen::Vector3d e{1, 0, 0};
   Eigen::Vector3d up{0, 0, 1};
@@ -43,9 +30,8 @@ struct FieldAxes {
 
 class CylinderField {
  public:
-  // Points of one segment, mm, Z up, kept where z0 <= p . axes.up <= z1. Fails
-  // (kReconstruct) when fewer than three slices hold enough points. Points in and out are
-  // the body's (world) coordinates; heights are along axes.up.
+  // Points of one segment, mm, body (world) coordinates, kept where z0 <= p . axes.up <= z1.
+  // Fails (kReconstruct) when fewer than three slices hold enough points.
   static Result<CylinderField> build(const std::vector<Eigen::Vector3d>& points, double z0,
                                      double z1, const FieldAxes& axes, const FieldOptions& options,
                                      const char* name);
@@ -57,20 +43,14 @@ class CylinderField {
   // The medial axis at z (a point of the body).
   Eigen::Vector3d centre(double z) const;
   // The sigmas of `cols` grid columns around the section at z, the first at sigma0,
-  // increasing. Even steps of sigma (arc length of the capsule) on round sections; on
-  // elongated ones (a foot: heel to toe two or three times its width) `share` of the
-  // columns are placed by the outline's turning instead, so that the toes' round front,
-  // where the outline turns fastest, gets the columns an even spacing spends on the
-  // nearly straight sides.
+  // increasing: even steps on round sections; on elongated ones (a foot) up to `share`
+  // (0..1) of the columns placed by the outline's turning (cylinder_field.cpp, "Columns").
   std::vector<double> column_sigmas(double z, int cols, double sigma0, double share) const;
   // Mean circumference at z, mm.
   double perimeter(double z) const;
 
-  // Heights of the rows of a grid from z0 to z1 (both included, z0 < z1), spaced
-  // about `spacing` apart along the surface rather than in z: where the outline
-  // changes fast with height (the top of the foot, under the chin, the top of the
-  // head) rows come closer together, so that patches are about as long as they are
-  // wide and follow the profile. At least min_rows + 1 rows.
+  // Heights of the rows of a grid from z0 to z1 (both included, z0 < z1), about `spacing`
+  // (mm) apart along the surface rather than in z; at least min_rows + 1 rows.
   std::vector<double> row_heights(double z0, double z1, double spacing, int min_rows) const;
 
   double z0() const { return z0_; }

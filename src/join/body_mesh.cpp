@@ -4,6 +4,36 @@
 #include <cmath>
 #include <string>
 
+// How build_body_mesh joins the six segments (the contracts are in body_mesh.h). Join
+// stage, paper section 3.5.
+//
+// Topology (all rows horizontal, columns counter-clockwise seen from above):
+//  - each leg: rows from just above the sole up to the crotch; the sole is closed by a
+//    pole (collapsed-row patches) at the floor;
+//  - crotch: the top rows of the two legs share the vertices of their inner arcs
+//    (k_c + 1 each): a seam of k_c edges from the front to the back of the crotch,
+//    flagged as cusp edges (paper section 5.2). The legs' outer arcs form the torso's
+//    first row. The two seam ends have 6 edges (extraordinary vertices);
+//  - torso: rows from the crotch up to the armpits;
+//  - armpits: each arm's top row shares its inner arc (k_a + 1 vertices) with the
+//    torso's top row beside it: a smooth seam over the armpit with 6-edge
+//    extraordinary vertices at its front and back (paper section 5.3). The torso's
+//    remaining top row and the arms' outer arcs form the first row of head+shoulders;
+//  - arms: rows from just above the hand tip up to the armpit; the tip is a pole;
+//  - head and shoulders: rows up to just below the top of the head; the top is a pole.
+//
+// JoinOptions::foot_turning_share. Measured on the shared bodies: 0 -> 0.65 lowers the
+// legs' worst mean vertex distance from 2.08 to 2.02 mm (toe tips), more moves columns off
+// the foot's sides.
+//
+// JoinOptions::shoulder_blend_mm. Arms down, the head's rows go on straight up from the
+// armpits' row and turn into the head's field over this height (smoothstep): the field's
+// lowest slices mix the torso and the arms' roots, and their rows folded under the row
+// below (the lip at armpit height). Measured on the four bodies, seed 1, with the fit
+// (tools/evaluate_bodies): 0 / 40 / 60 mm: crossing triangle pairs 2268 / 1652 / 1569,
+// armpit p95 distance 5.6-11.9 / 6.7-9.4 / 7.1-9.5 mm and normal p95 56-84 / 56-65 /
+// 55-64 deg, area -1.3 … -2.3 / -1.6 … -2.2 / -1.6 … -2.2 %.
+
 namespace bodyskin {
 
 namespace {

@@ -6,6 +6,26 @@
 
 #include "core/tri_mesh.h"
 
+// How reconstruct.h's pipeline is put together (the contracts are in the header).
+//
+// Mesh inputs. A scan with faces (a mesh: PointCloud::triangles) is a surface: after the
+// axes its surface is sampled uniformly by area (sample/surface_sample.h) and the samples
+// go on in place of its vertices (before issue 13 a mesh was read as its vertices alone:
+// MeshSampleOptions::use_faces false). The spacing follows what the later stages resolve:
+// the grid's slices (grid.field.slice_mm) and the patches (join.patch_size_mm); by default
+// the smaller of kSpacingPerSlice x the slice thickness and kSpacingPerPatch x the patch
+// size (2.5 mm at the defaults; the figures are at kSpacingPerSlice below).
+//
+// Closed meshes (skip_clean_when_closed). A closed mesh (surface_edges) is taken for the
+// body's own surface: nothing of the scanner's booth is in it, and the clean stage's
+// filters (walls, floor, outliers: designed for the clouds of a scanner) are skipped; on
+// the test meshes they removed no sample. An open mesh (holes, flipped triangles) is
+// cleaned like a cloud. Closed pieces beside the body, say a closed floor slab, are not
+// told apart: the mesh counts as closed.
+//
+// Untangle (check_crossings). The stage takes 0.3-0.5 s a body; `bodyskin reconstruct`
+// turns it on, the library's callers (tests, tools) when they want it.
+
 namespace bodyskin {
 
 namespace {

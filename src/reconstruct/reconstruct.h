@@ -1,9 +1,7 @@
-// The whole pipeline of DESIGN.md from a scan to a measured PatchSurface:
-// axes -> [sample] -> clean -> landmarks + segment -> grid -> join -> fit -> patch ->
-// [untangle] -> measure.
-// A scan with faces (a mesh: PointCloud::triangles) is a surface: after the axes its
-// surface is sampled uniformly by area (sample/surface_sample.h) and the samples go on
-// in place of its vertices.
+// The whole pipeline of DESIGN.md from a scan to a measured PatchSurface: axes -> [sample]
+// -> clean -> landmarks + segment -> grid -> join -> fit -> patch -> [untangle] -> measure.
+// A mesh (PointCloud::triangles) is sampled by area after the axes, the samples replacing
+// its vertices. Why the sampling and the stage switches: see the head of reconstruct.cpp.
 #pragma once
 
 #include <functional>
@@ -30,21 +28,16 @@
 
 namespace bodyskin {
 
-// How a mesh's surface is sampled. The spacing follows what the later stages resolve: the
-// grid's slices (grid.field.slice_mm) and the patches (join.patch_size_mm).
+// How a mesh's surface is sampled (sample/surface_sample.h).
 struct MeshSampleOptions {
   bool use_faces = true;  // false: a mesh is read as its vertices alone (before issue 13)
-  // Mean spacing of the samples, mm; 0: the smaller of kSpacingPerSlice x the grid's slice
-  // thickness and kSpacingPerPatch x the patch size (2.5 mm at the defaults).
+  // Mean spacing of the samples, mm; 0: min(kSpacingPerSlice x grid.field.slice_mm,
+  // kSpacingPerPatch x join.patch_size_mm), 2.5 mm at the defaults (why: reconstruct.cpp).
   double spacing_mm = 0;
   std::size_t max_points = kMaxSurfaceSamples;
   std::uint64_t seed = 1;
-  // A closed mesh (surface_edges) is taken for the body's own surface: nothing of the
-  // scanner's booth is in it, and the clean stage's filters (walls, floor, outliers:
-  // designed for the clouds of a scanner) are skipped; on the test meshes they removed no
-  // sample. An open mesh (holes, flipped triangles) is cleaned like a cloud, as is every
-  // mesh with this false. (Closed pieces beside the body, say a closed floor slab, are not
-  // told apart: the mesh counts as closed.)
+  // A closed mesh (surface_edges) skips the clean stage's filters; an open one, or any
+  // with this false, is cleaned like a cloud.
   bool skip_clean_when_closed = true;
 };
 
@@ -59,10 +52,8 @@ struct ReconstructOptions {
   FitOptions fit;
   MeasureOptions measure;
   CoverageOptions coverage;
-  // The untangle stage (untangle/untangle.h): where the surface crosses itself
-  // (measure/crossings.h), found and smoothed; 0.3-0.5 s a body. `bodyskin reconstruct`
-  // turns it on, the library's callers (tests, tools) when they want it. Without it the
-  // stage does not run and `crossings` stays empty.
+  // Run the untangle stage (untangle/untangle.h): where the surface crosses itself
+  // (measure/crossings.h), found and smoothed. Off: no stage, `crossings` stays empty.
   bool check_crossings = false;
   UntangleOptions untangle;  // untangle.enabled false: the crossings found, not smoothed
 };
@@ -95,8 +86,8 @@ enum class PipelineStage {
   kMeasure
 };
 // "axes", "sample" (a mesh input only), "clean", "segment", "grid", "join", "fit", "patch",
-// "untangle" (when check_crossings), "measure":
-// the names of timings_ms, of the stage callback and of a failed run's report (`error.stage`).
+// "untangle" (when check_crossings), "measure": the names of timings_ms, of the stage
+// callback and of a failed run's report (`error.stage`).
 const char* to_string(PipelineStage stage);
 
 struct Reconstruction {
