@@ -471,6 +471,11 @@ void CylinderField::Builder::smooth() {
 Result<CylinderField> CylinderField::build(const std::vector<Eigen::Vector3d>& points, double z0,
                                            double z1, const FieldAxes& axes,
                                            const FieldOptions& options, const char* name) {
+  // A tube without points comes with z0 = +huge (the lowest of none): no slice to make.
+  if (!(z1 > z0) || !std::isfinite(z1 - z0)) {
+    return reconstruct_error(std::string("grid: the ") + name +
+                             " has too few points to model (no slice with data)");
+  }
   CylinderField f;
   f.z0_ = z0;
   f.z1_ = z1;
