@@ -60,6 +60,14 @@ LONG_TESTS+='|^FailedRun\.AFailedExportWritesTheWholeReportWithTheError$'
 # instrumented. The sampler runs in the quick level in SurfaceSample.* and SurfaceEdges.*,
 # the readers' faces in the io tests, a mesh input in MeshInput.WithoutItsFaces...
 LONG_TESTS+='|^ScannerMeshes/ScannerMesh\.|^MeshInput\.(DecimatedNeutralBodyOfTenThousandVertices|StlObjAndPlyOfOneMeshGiveTheSameSurface|AnOpenMeshIsCleanedAClosedOneIsNot)$|^Cli\.ReconstructOfAMeshSamplesItsSurfaceAndSaysSo$'
+# Dense scans and a second variation of a family (10-15 s each instrumented; the clean clone
+# of 7831d66 took 893 s, 7 s under CI's 15 minutes): the thighs 10 mm apart turned
+# (Reconstruct.ThighsTwelveMillimetresApart... stays), a depth capture without the room
+# (Reconstruct.DepthCameraCapturesAllAround... and ScanMissingTheBack... stay), the 0.6M-point
+# scan of Clean.DenseScanMeetsTheTolerances and Segment.StrayPointsOfADenseScan... (the
+# clean and segment steps run on every scan of the quick level).
+LONG_TESTS+='|^Reconstruct\.(ThighsTenMillimetresApartTurnedAreSplitUpToTheCrotch|ADepthCaptureWithoutTheRoomIsTurnedTheWayItStands)$'
+LONG_TESTS+='|^Clean\.DenseScanMeetsTheTolerances$|^Segment\.StrayPointsOfADenseScanDoNotJoinTheThighs$'
 if [ "${SANITIZER_LONG:-0}" = 1 ]; then
   EXCLUDE=${SANITIZER_TESTS_EXCLUDE:-$THIRD_PARTY}
 else
