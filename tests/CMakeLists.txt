@@ -6,6 +6,7 @@ include(GoogleTest)
 set(BODYSKIN_BODIES_DIR "${PROJECT_SOURCE_DIR}/tests/data/bodies")
 set(BODYSKIN_SAMPLES_DIR "${PROJECT_SOURCE_DIR}/samples")
 set(BODYSKIN_MESHES_DIR "${PROJECT_SOURCE_DIR}/tests/data/meshes")
+set(BODYSKIN_LIMBS_DIR "${PROJECT_SOURCE_DIR}/tests/data/limbs")
 
 # bodyskin_add_test(NAME SOURCES... LIBS... [COST SECONDS])
 # COST: about how long each of its tests runs; ctest -j starts the costliest first, so that
@@ -20,6 +21,7 @@ function(bodyskin_add_test name)
     BODYSKIN_BODIES_DIR="${BODYSKIN_BODIES_DIR}"
     BODYSKIN_SAMPLES_DIR="${BODYSKIN_SAMPLES_DIR}"
     BODYSKIN_MESHES_DIR="${BODYSKIN_MESHES_DIR}"
+    BODYSKIN_LIMBS_DIR="${BODYSKIN_LIMBS_DIR}"
     BODYSKIN_CLI="$<TARGET_FILE:bodyskin>"
     BODYSKIN_SANITIZED=$<BOOL:${BODYSKIN_SANITIZED}>)
   if(T_COST)

@@ -228,6 +228,25 @@ TEST_F(Cli, ReconstructWithViewsWritesThePicturesAndListsThem) {
   EXPECT_EQ(test::files_in(views), 11u);
 }
 
+// A residual limb alone (tests/data/limbs: a real transtibial limb surface, open at its cut)
+// is not a standing body: one error line that says so, exit 5, nothing written, and a report
+// the schema takes. Issue 16's limb mode is to model it. The limb is 256 mm long, so
+// `--units auto` would take it for centimetres (a body 2.56 m tall): hence --units mm.
+TEST_F(Cli, AResidualLimbAloneIsNoStandingBodyAndNothingIsWritten) {
+  const fs::path rep = dir_ / "limb.json", step = dir_ / "limb.step";
+  CliRun r =
+      run(std::string("reconstruct ") + BODYSKIN_LIMBS_DIR +
+          "/openlimbtt_mean_skin.stl --units mm -o " + step.string() + " --report " + rep.string());
+  EXPECT_EQ(r.code, 5) << r.err;
+  expect_one_error_line(r, "segment: not a standing human: the cloud is only 256 mm tall");
+  EXPECT_FALSE(fs::exists(step));
+  expect_valid_report(rep);
+  const auto j = nlohmann::json::parse(slurp(rep));
+  EXPECT_EQ(j["error"]["stage"], "segment");
+  EXPECT_EQ(j["input"]["kind"], "mesh");
+  EXPECT_FALSE(j["input"]["closed"].get<bool>());  // open at the proximal cut
+}
+
 TEST_F(Cli, ReconstructTheBundledSampleWritesTheReport) {
   const fs::path rep = dir_ / "report.json", dbg = dir_ / "debug";
   CliRun r = run(std::string("reconstruct ") + BODYSKIN_SAMPLES_DIR +
