@@ -174,16 +174,7 @@ std::string summary_jsonl(const std::vector<const ScanResult*>& results) {
     j["error"] = r->error;
     j["stage"] = r->stage;
     if (r->ok()) {
-      j["area_m2"] = r->figures.area_m2;
-      j["volume_m3"] = r->figures.volume_m3;
-      j["patch_count"] = r->figures.patch_count;
-      j["watertight"] = r->figures.watertight;
-      nlohmann::ordered_json seg;
-      for (Segment s : kAllSegments) {
-        seg[to_string(s)] = {{"area_m2", r->figures.segment_area_m2[index_of(s)]},
-                             {"volume_m3", r->figures.segment_volume_m3[index_of(s)]}};
-      }
-      j["segments"] = seg;
+      put_surface_figures(r->figures, j);
     }
     j["warnings"] = r->warnings;
     j["wall_ms"] = r->wall_ms;

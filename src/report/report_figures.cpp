@@ -16,19 +16,6 @@ SurfaceFigures read_surface_figures(const nlohmann::json& j) {
   return f;
 }
 
-void put_surface_figures(const SurfaceFigures& f, nlohmann::json& j) {
-  j["area_m2"] = f.area_m2;
-  j["volume_m3"] = f.volume_m3;
-  j["patch_count"] = f.patch_count;
-  j["watertight"] = f.watertight;
-  nlohmann::json seg = nlohmann::json::object();
-  for (Segment s : kAllSegments) {
-    seg[to_string(s)] = {{"area_m2", f.segment_area_m2[index_of(s)]},
-                         {"volume_m3", f.segment_volume_m3[index_of(s)]}};
-  }
-  j["segments"] = seg;
-}
-
 ReportFailure read_report_failure(const nlohmann::json& report) {
   ReportFailure out;
   if (!report.is_object()) return out;

@@ -29,8 +29,21 @@ struct SurfaceFigures {
 // report or a batch result. Throws nlohmann::json::exception when one is missing or of the
 // wrong type.
 SurfaceFigures read_surface_figures(const nlohmann::json& j);
-// The same keys written into `j` (a batch result); segments.<name> gets only the two figures.
-void put_surface_figures(const SurfaceFigures& f, nlohmann::json& j);
+// The same keys written into `j` (a batch result, or a summary line's ordered_json: in this
+// order); segments.<name> gets only the two figures.
+template <class Json>
+void put_surface_figures(const SurfaceFigures& f, Json& j) {
+  j["area_m2"] = f.area_m2;
+  j["volume_m3"] = f.volume_m3;
+  j["patch_count"] = f.patch_count;
+  j["watertight"] = f.watertight;
+  Json seg = Json::object();
+  for (Segment s : kAllSegments) {
+    seg[to_string(s)] = {{"area_m2", f.segment_area_m2[index_of(s)]},
+                         {"volume_m3", f.segment_volume_m3[index_of(s)]}};
+  }
+  j["segments"] = seg;
+}
 
 // What a failed run's report says of where it stopped: `error.stage` ("" when absent) and the
 // stages it timed (`timings_ms`, those with a number). Anything else is ignored: a report
